@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.16)
+project(herd VERSION 0.1.0 DESCRIPTION "Robotic herding with planned routes" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HERD_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(HERD_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(HERD_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.9 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(fcl REQUIRED)
+find_package(octomap REQUIRED)
+find_package(dynamicEDT3D REQUIRED)
+find_package(ompl REQUIRED)  # no CMake target in 1.5.2: OMPL_INCLUDE_DIRS / OMPL_LIBRARIES
+find_package(Threads REQUIRED)
+
+# Warnings travel through an INTERFACE target (not exported).
+add_library(herd_warnings INTERFACE)
+target_compile_options(herd_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+# One direction of dependency: apps -> planning -> maps, apps -> control.
+foreach(dir control maps planning apps)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
+if(HERD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HERD_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# Installed package: find_package(herd) gives herd::control.
+include(CMakePackageConfigHelpers)
+install(EXPORT herdTargets NAMESPACE herd:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/herd)
+configure_package_config_file(cmake/herdConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/herdConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/herd)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/herdConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/herdConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/herdConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/herd)

@@ -1,0 +1,6 @@
+find_package(benchmark REQUIRED)
+foreach(dir control maps planning apps)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,62 @@
+// Collision worlds built from real map files: the one question planning and the closed loop ask.
+// Public surface of herd::maps; no FCL, OctoMap or yaml-cpp type appears here.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace herd::maps {
+
+//! A map file that cannot be used: the message names the file, the key or offset, and the rule broken.
+class MapError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+//! How cells/voxels that were never observed count. Space outside the bounds is always an obstacle.
+enum class UnknownPolicy { kObstacle, kFree };
+
+struct LoadOptions {
+  UnknownPolicy unknown{UnknownPolicy::kObstacle};  //!< policy for unknown cells/voxels
+};
+
+//! Axis-aligned bounds [m]; 2-D worlds have min.z() == max.z() == 0.
+struct Bounds {
+  Eigen::Vector3d min{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d max{Eigen::Vector3d::Zero()};
+};
+
+//! An immutable collision world. Points are [x, y, z] in metres; 2-D worlds ignore z.
+//! Thread-safe for concurrent const queries.
+class World {
+ public:
+  virtual ~World() = default;
+
+  //! Loads a ROS map_server YAML (+PGM), an OctoMap .bt/.ot or a primitives .json. Throws MapError.
+  static std::unique_ptr<World> load(const std::string& path, const LoadOptions& options = {});
+
+  virtual int dimension() const = 0;              //!< 2 or 3
+  virtual double resolution() const = 0;          //!< cell/voxel edge [m]; 0 for exact primitives
+  virtual Bounds bounds() const = 0;              //!< region inside which space may be free [m]
+
+  //! Signed distance [m] from p to the nearest obstacle (occupied cell, unknown cell under kObstacle, or the
+  //! bounds' edge); negative inside an obstacle. Fast path (distance field), exact within resolution().
+  virtual double clearance(const Eigen::Vector3d& p) const = 0;
+  //! Same quantity through exact geometry (FCL); slow, the ground truth.
+  virtual double clearance_exact(const Eigen::Vector3d& p) const = 0;
+
+  //! True if the disc (2-D) / ball (3-D) of radius [m] at p touches an obstacle (fast path).
+  virtual bool collides(const Eigen::Vector3d& p, double radius) const { return clearance(p) < radius; }
+  //! True if the disc/ball touches an obstacle, decided by FCL against the exact geometry.
+  virtual bool collides_exact(const Eigen::Vector3d& p, double radius) const = 0;
+
+  //! Description for `herd map info`: dimension, resolution, bounds {min,max}, width/height for grids, counts.
+  virtual nlohmann::json info() const = 0;
+};
+
+}  // namespace herd::maps

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs the Debian packages herd needs, only those missing. Sourced by scripts/demo and scripts/test.
+set -euo pipefail
+HERD_DEBS=(build-essential cmake pkg-config libeigen3-dev libompl-dev libfcl-dev liboctomap-dev
+  libdynamicedt3d-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libboost-program-options-dev
+  libxml2-utils librsvg2-bin)
+herd_install_deps() {
+  local missing=()
+  for p in "${HERD_DEBS[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  echo "herd: installing missing Debian packages: ${missing[*]}" >&2
+  local SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || { echo "herd: need root or sudo to install: ${missing[*]}" >&2; exit 2; }
+    SUDO=sudo
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq >&2
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+}
