@@ -1,0 +1,85 @@
+// `herd formation`: the sizing tool: speed range and herder offsets for m herders on radius r.
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "apps/commands.h"
+#include "apps/common.h"
+#include "apps/result.h"
+#include "control/formation.h"
+#include "control/speed_map.h"
+
+namespace herd::app {
+
+void add_formation_command(CLI::App& app, CommandRunner& runner) {
+  struct Args {
+    int dim{2};
+    int herders{0};
+    double radius{0.0};
+    double speed{NAN};
+    double gain{1.0};
+    std::string branch{"full"};
+    double spread_beta{3.14159265358979323846};
+  };
+  auto a = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand("formation", "Speed range and herder offsets for M herders on radius R (heading +x)");
+  cmd->add_option("--dim", a->dim, "Dimension, 2 or 3")->required();
+  cmd->add_option("--herders", a->herders, "Number of herders m")->required();
+  cmd->add_option("--radius", a->radius, "Control radius r [m]")->required();
+  cmd->add_option("--speed", a->speed, "Desired herd speed [m/s] (default: the largest)");
+  cmd->add_option("--gain", a->gain, "Repulsion gain G of the herd (default 1)");
+  cmd->add_option("--branch", a->branch, "3-D inverse branch: full (default) or paper (0, 3 pi)");
+  cmd->add_option("--spread-beta", a->spread_beta, "3-D polar spread Delta_beta [rad] (default pi)");
+  cmd->callback([&runner, a] {
+    runner = [a] {
+      if (a->branch != "full" && a->branch != "paper")
+        throw InputError("--branch: must be full or paper, got " + a->branch);
+      const auto branch = a->branch == "paper" ? control::SpeedBranch::kPaper : control::SpeedBranch::kFullMonotone;
+      std::unique_ptr<control::SpeedMap> map;
+      try {
+        map = std::make_unique<control::SpeedMap>(a->dim, a->herders, a->radius, a->gain, branch, a->spread_beta);
+      } catch (const control::ConfigError& e) {
+        // Name the command-line option rather than the scenario key.
+        std::string msg = e.what();
+        for (auto [from, to] : {std::pair<std::string, std::string>{"herders.count", "--herders"},
+                                {"controller.radius", "--radius"}, {"herd.repulsion_gain", "--gain"},
+                                {"dimension", "--dim"}, {"controller.spread_beta", "--spread-beta"}})
+          if (msg.rfind(from, 0) == 0) msg = to + msg.substr(from.size());
+        throw InputError(msg);
+      }
+      double v = map->max_speed();
+      if (!std::isnan(a->speed)) {
+        v = a->speed;
+        if (!std::isfinite(v) || v > map->max_speed() || v < map->min_speed()) {
+          std::ostringstream os;
+          os << "--speed: must be within the speed range [" << map->min_speed() << ", " << map->max_speed()
+             << "] m/s of m = " << a->herders << " herders at r = " << a->radius << " m, got " << a->speed;
+          throw InputError(os.str());
+        }
+      }
+      const double spread = map->spread(v);
+      std::vector<control::Vec3> offsets;
+      control::formation_offsets(a->herders, a->radius, spread, a->dim == 3 ? map->spread_beta() : 0.0, &offsets);
+      nlohmann::json off = nlohmann::json::array();
+      for (const auto& o : offsets) {
+        nlohmann::json p = nlohmann::json::array();
+        for (int k = 0; k < a->dim; ++k) p.push_back(o[k]);
+        off.push_back(p);
+      }
+      nlohmann::json out = {{"dimension", a->dim},
+                            {"herders", a->herders},
+                            {"radius", a->radius},
+                            {"gain", a->gain},
+                            {"speed_range", {map->min_speed(), map->max_speed()}},
+                            {"speed", map->speed(spread)},
+                            {"spread", spread},
+                            {"spread_range", {0.0, map->branch_end()}},
+                            {"offsets", off}};
+      if (a->dim == 3) out["spread_beta"] = map->spread_beta();
+      write_atomic("-", out.dump(2) + "\n");
+      return kOk;
+    };
+  });
+}
+
+}  // namespace herd::app

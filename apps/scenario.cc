@@ -1,0 +1,469 @@
+#include "apps/scenario.h"
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "apps/common.h"
+#include "control/random.h"
+
+namespace herd::app {
+namespace fs = std::filesystem;
+using control::Vec3;
+using nlohmann::json;
+
+namespace {
+
+std::string brief(const json& v) {
+  std::string s = v.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+// A JSON object read strictly: typed getters with defaults, and every key not read is an error.
+class Obj {
+ public:
+  Obj(const json& j, std::string path, const std::string& file) : j_(j), path_(std::move(path)), file_(file) {
+    if (!j_.is_object()) fail(path_.empty() ? "the scenario" : path_, "must be a JSON object", j_);
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& rule, const json& got) const {
+    throw InputError(file_ + ": key '" + key + "': " + rule + ", got " + brief(got));
+  }
+  [[noreturn]] void fail_msg(const std::string& key, const std::string& msg) const {
+    throw InputError(file_ + ": key '" + key + "': " + msg);
+  }
+  std::string key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
+  bool has(const std::string& k) const { return j_.contains(k) && !j_.at(k).is_null(); }
+  const json& raw(const std::string& k) {
+    used_.insert(k);
+    return j_.at(k);
+  }
+
+  double number(const std::string& k, double def) { return has(k) ? number(k) : (used_.insert(k), def); }
+  double number(const std::string& k) {
+    if (!j_.contains(k)) fail_msg(key(k), "is required");
+    const json& v = raw(k);
+    if (!v.is_number()) fail(key(k), "must be a number", v);
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) fail(key(k), "must be finite", v);
+    return d;
+  }
+  double positive(const std::string& k, double def) {
+    const double d = number(k, def);
+    if (!(d > 0.0)) fail(key(k), "must be > 0", json(d));
+    return d;
+  }
+  double non_negative(const std::string& k, double def) {
+    const double d = number(k, def);
+    if (!(d >= 0.0)) fail(key(k), "must be >= 0", json(d));
+    return d;
+  }
+  long long integer(const std::string& k, long long def, long long lo, long long hi) {
+    if (!has(k)) {
+      used_.insert(k);
+      return def;
+    }
+    return integer(k, lo, hi);
+  }
+  long long integer(const std::string& k, long long lo, long long hi) {
+    if (!j_.contains(k)) fail_msg(key(k), "is required");
+    const json& v = raw(k);
+    if (!v.is_number_integer() && !(v.is_number_float() && std::floor(v.get<double>()) == v.get<double>()))
+      fail(key(k), "must be an integer", v);
+    const double d = v.get<double>();
+    if (d < static_cast<double>(lo) || d > static_cast<double>(hi))
+      fail(key(k), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", v);
+    return static_cast<long long>(d);
+  }
+  bool boolean(const std::string& k, bool def) {
+    if (!has(k)) {
+      used_.insert(k);
+      return def;
+    }
+    const json& v = raw(k);
+    if (!v.is_boolean()) fail(key(k), "must be true or false", v);
+    return v.get<bool>();
+  }
+  std::string string(const std::string& k, const std::string& def, const std::vector<std::string>& allowed = {}) {
+    if (!has(k)) {
+      used_.insert(k);
+      return def;
+    }
+    const json& v = raw(k);
+    if (!v.is_string()) fail(key(k), "must be a string", v);
+    const std::string s = v.get<std::string>();
+    if (!allowed.empty()) {
+      bool ok = false;
+      std::string list;
+      for (const auto& a : allowed) {
+        ok = ok || a == s;
+        list += (list.empty() ? "" : ", ") + a;
+      }
+      if (!ok) fail(key(k), "must be one of " + list, v);
+    }
+    return s;
+  }
+  Vec3 point_value(const json& v, const std::string& k, int dim) const {
+    if (!v.is_array() || static_cast<int>(v.size()) != dim)
+      fail(k, "must be an array of " + std::to_string(dim) + " numbers (dimension " + std::to_string(dim) + ")", v);
+    Vec3 p = Vec3::Zero();
+    for (int c = 0; c < dim; ++c) {
+      if (!v[c].is_number() || !std::isfinite(v[c].get<double>())) fail(k, "must hold finite numbers", v);
+      p[c] = v[c].get<double>();
+    }
+    return p;
+  }
+  Vec3 point(const std::string& k, int dim) {
+    if (!j_.contains(k)) fail_msg(key(k), "is required");
+    return point_value(raw(k), key(k), dim);
+  }
+  std::vector<Vec3> points(const std::string& k, int dim, std::size_t min_count = 0) {
+    const json& v = raw(k);
+    if (!v.is_array()) fail(key(k), "must be an array of positions", v);
+    if (v.size() < min_count) fail(key(k), "must hold at least " + std::to_string(min_count) + " positions", v);
+    std::vector<Vec3> out;
+    for (std::size_t i = 0; i < v.size(); ++i) out.push_back(point_value(v[i], key(k) + "[" + std::to_string(i) + "]", dim));
+    return out;
+  }
+  Obj object(const std::string& k) {
+    if (!j_.contains(k)) fail_msg(key(k), "is required");
+    return Obj(raw(k), key(k), file_);
+  }
+  std::optional<Obj> optional_object(const std::string& k) {
+    if (!has(k)) {
+      used_.insert(k);
+      return std::nullopt;
+    }
+    return Obj(raw(k), key(k), file_);
+  }
+  void done() const {
+    for (auto it = j_.begin(); it != j_.end(); ++it)
+      if (!used_.count(it.key())) fail_msg(key(it.key()), "unknown key (misspelt? see docs/scenario.md)");
+  }
+  const std::string& file() const { return file_; }
+
+ private:
+  const json& j_;
+  std::string path_;
+  const std::string& file_;
+  std::set<std::string> used_;
+};
+
+control::NoiseDistribution noise_distribution(const std::string& s) {
+  if (s == "uniform01") return control::NoiseDistribution::kUniformPositive;
+  if (s == "gaussian") return control::NoiseDistribution::kGaussian;
+  return control::NoiseDistribution::kUniformSymmetric;
+}
+const char* noise_distribution_name(control::NoiseDistribution d) {
+  switch (d) {
+    case control::NoiseDistribution::kUniformPositive: return "uniform01";
+    case control::NoiseDistribution::kGaussian: return "gaussian";
+    default: return "uniform";
+  }
+}
+const std::vector<std::string> kDistributions{"uniform", "uniform01", "gaussian"};
+
+// Uniform in the disc/ball of the given radius around c.
+Vec3 uniform_in_ball(control::Rng& rng, const Vec3& c, double radius, int dim) {
+  for (;;) {
+    Vec3 u = Vec3::Zero();
+    for (int k = 0; k < dim; ++k) u[k] = rng.uniform(-1.0, 1.0);
+    if (u.squaredNorm() <= 1.0) return c + radius * u;
+  }
+}
+Vec3 uniform_in_box(control::Rng& rng, const Vec3& lo, const Vec3& hi, int dim) {
+  Vec3 p = Vec3::Zero();
+  for (int k = 0; k < dim; ++k) p[k] = rng.uniform(lo[k], hi[k]);
+  return p;
+}
+
+json point_json(const Vec3& p, int dim) {
+  json a = json::array();
+  for (int k = 0; k < dim; ++k) a.push_back(p[k]);
+  return a;
+}
+json points_json(const std::vector<Vec3>& ps, int dim) {
+  json a = json::array();
+  for (const auto& p : ps) a.push_back(point_json(p, dim));
+  return a;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const json& j, const std::string& file) {
+  Scenario sc;
+  sc.file = file;
+  Obj root(j, "", file);
+  sc.name = root.string("name", fs::path(file).stem().string());
+  root.string("schema", "herd.scenario/1", {"herd.scenario/1"});
+  const int dim = static_cast<int>(root.integer("dimension", 2, 3));
+  control::Model& m = sc.model;
+  m.controller.dimension = dim;
+
+  // simulation (first: the seed drives random initial conditions)
+  if (auto s = root.optional_object("simulation")) {
+    m.sim.dt = s->positive("dt", m.sim.dt);
+    m.sim.duration = s->positive("duration", m.sim.duration);
+    m.sim.seed = static_cast<std::uint64_t>(s->integer("seed", 1, 0, 9007199254740991LL));
+    m.sim.goal_tolerance = s->positive("goal_tolerance", m.sim.goal_tolerance);
+    m.sim.stop_at_goal = s->boolean("stop_at_goal", m.sim.stop_at_goal);
+    m.sim.waypoint_tolerance = s->positive("waypoint_tolerance", m.sim.waypoint_tolerance);
+    m.sim.lookahead = s->non_negative("lookahead", m.sim.lookahead);
+    m.sim.sample_interval = s->positive("sample_interval", m.sim.sample_interval);
+    m.sim.record_trajectory = s->boolean("record_trajectory", m.sim.record_trajectory);
+    m.sim.divergence_distance = s->non_negative("divergence_distance", m.sim.divergence_distance);
+    s->done();
+  }
+  control::Rng herd_rng = control::Rng::substream(m.sim.seed, 1);
+  control::Rng herder_rng = control::Rng::substream(m.sim.seed, 2);
+
+  // goal
+  {
+    Obj g = root.object("goal");
+    sc.mission.goal = g.point("position", dim);
+    if (g.has("tolerance")) m.sim.goal_tolerance = g.positive("tolerance", m.sim.goal_tolerance);
+    else g.number("tolerance", 0.0);
+    g.done();
+  }
+
+  // herd
+  {
+    Obj h = root.object("herd");
+    if (h.has("positions")) {
+      sc.sheep = h.points("positions", dim, 1);
+      if (h.has("count") || h.has("center") || h.has("spread") || h.has("box"))
+        h.fail_msg("herd.positions", "give either positions or a generator (count with center/spread or box), not both");
+    } else {
+      const auto count = h.integer("count", 1, 100000);
+      if (h.has("box")) {
+        Obj b = h.object("box");
+        const Vec3 lo = b.point("min", dim), hi = b.point("max", dim);
+        b.done();
+        for (int k = 0; k < dim; ++k)
+          if (!(hi[k] > lo[k])) h.fail_msg("herd.box", "max must exceed min in every coordinate");
+        for (long long i = 0; i < count; ++i) sc.sheep.push_back(uniform_in_box(herd_rng, lo, hi, dim));
+      } else {
+        if (!h.has("center")) h.fail_msg("herd.positions", "is required (or a generator: count with center and spread, or count with box)");
+        const Vec3 c = h.point("center", dim);
+        const double spread = h.non_negative("spread", 0.0);
+        for (long long i = 0; i < count; ++i) sc.sheep.push_back(uniform_in_ball(herd_rng, c, spread, dim));
+      }
+    }
+    m.herd.repulsion_gain = h.positive("repulsion_gain", m.herd.repulsion_gain);
+    m.herd.min_distance = h.positive("min_distance", m.herd.min_distance);
+    m.herd.body_radius = h.non_negative("body_radius", m.herd.body_radius);
+    if (auto f = h.optional_object("flocking")) {
+      m.herd.flocking = f->boolean("enabled", m.herd.flocking);
+      m.herd.flock_repulsion = f->non_negative("repulsion", m.herd.flock_repulsion);
+      m.herd.flock_attraction = f->non_negative("attraction", m.herd.flock_attraction);
+      f->done();
+    }
+    if (auto nz = h.optional_object("noise")) {
+      m.herd.motion_noise.magnitude = nz->non_negative("motion", 0.0);
+      m.herd.motion_noise.distribution = noise_distribution(nz->string("distribution", "uniform", kDistributions));
+      m.herd.motion_noise.hold = nz->non_negative("hold", 0.0);
+      nz->done();
+    }
+    h.done();
+  }
+
+  // herders
+  {
+    Obj d = root.object("herders");
+    const int count = static_cast<int>(d.integer("count", 1, 1000));
+    m.herders.count = count;
+    m.herders.tracking_gain = d.positive("tracking_gain", m.herders.tracking_gain);
+    m.herders.body_radius = d.non_negative("body_radius", m.herders.body_radius);
+    m.herders.max_speed = d.has("max_speed") ? d.positive("max_speed", 1.0) : (d.number("max_speed", 0.0), std::numeric_limits<double>::infinity());
+    m.herders.measurement_noise.magnitude = d.non_negative("measurement_noise", 0.0);
+    m.herders.measurement_noise.distribution =
+        noise_distribution(d.string("measurement_noise_distribution", "uniform", kDistributions));
+    m.herders.measurement_noise.hold = d.non_negative("measurement_noise_hold", 0.0);
+    m.herders.perfect_tracking = d.boolean("perfect_tracking", false);
+    const std::string placement = d.string("placement", "random", {"random", "formation"});
+    const double box = d.positive("spread", 10.0);
+    const double min_start = d.non_negative("min_start_distance", 0.5);
+    if (d.has("positions")) {
+      sc.herders = d.points("positions", dim);
+      if (static_cast<int>(sc.herders.size()) != count)
+        d.fail_msg("herders.positions", "must hold herders.count = " + std::to_string(count) + " positions, got " +
+                                            std::to_string(sc.herders.size()));
+    } else if (placement == "random") {
+      // Uniform in the box of half-width `spread` around the herd mean, at least min_start_distance from sheep.
+      const Vec3 c = control::herd_mean(sc.sheep);
+      const Vec3 half = Vec3::Constant(box);
+      for (int j = 0; j < count; ++j) {
+        Vec3 p;
+        int tries = 0;
+        bool ok = false;
+        do {
+          p = uniform_in_box(herder_rng, c - half, c + half, dim);
+          ok = true;
+          for (const Vec3& s : sc.sheep) ok = ok && (p - s).norm() >= min_start;
+        } while (!ok && ++tries < 10000);
+        if (!ok) d.fail_msg("herders.spread", "no start position at least herders.min_start_distance from every sheep");
+        sc.herders.push_back(p);
+      }
+    }
+    d.done();
+    // Placement "formation" (herders.positions absent) is resolved once the controller is known (below).
+  }
+
+  // controller
+  {
+    auto c = root.optional_object("controller");
+    json empty = json::object();
+    Obj cc = c ? *c : Obj(empty, "controller", file);
+    m.controller.gain = cc.positive("gain", m.controller.gain);
+    m.controller.offset = cc.positive("offset", m.controller.offset);
+    if (cc.has("radius")) {
+      m.controller.radius = cc.positive("radius", 1.0);
+    } else {
+      cc.number("radius", 0.0);
+      const double rs = control::herd_spread(sc.sheep) + m.herd.body_radius;
+      m.controller.radius = control::control_radius_for_footprint(rs, std::max(2, m.herders.count));
+      sc.radius_from_footprint = true;
+    }
+    const std::string branch = cc.string("branch", "full", {"full", "paper"});
+    m.controller.branch = branch == "paper" ? control::SpeedBranch::kPaper : control::SpeedBranch::kFullMonotone;
+    m.controller.spread_beta = cc.positive("spread_beta", m.controller.spread_beta);
+    if (cc.has("initial_orientation")) {
+      const Vec3 e = cc.point("initial_orientation", 3);
+      sc.initial_orientation = e;
+    } else {
+      cc.number("initial_orientation", 0.0);
+    }
+    if (cc.has("initial_heading")) {
+      sc.initial_orientation = Vec3(0.0, 0.0, cc.number("initial_heading"));
+    } else {
+      cc.number("initial_heading", 0.0);
+    }
+    cc.done();
+  }
+
+  // map and planner
+  if (auto mp = root.optional_object("map")) {
+    MapSpec spec;
+    spec.file = mp->string("file", "");
+    if (spec.file.empty()) mp->fail_msg("map.file", "is required when map is given");
+    spec.unknown_is_free = mp->string("unknown", "obstacle", {"obstacle", "free"}) == "free";
+    const fs::path p(spec.file);
+    spec.resolved_path = p.is_absolute() ? p.string() : (fs::path(file).parent_path() / p).lexically_normal().string();
+    mp->done();
+    sc.map = spec;
+  }
+  if (auto pl = root.optional_object("planner")) {
+    PlannerSpec& ps = sc.planner;
+    ps.algorithm = pl->string("algorithm", ps.algorithm);
+    ps.time_limit = pl->positive("time_limit", ps.time_limit);
+    ps.margin = pl->non_negative("margin", ps.margin);
+    ps.clearance_weight = pl->non_negative("clearance_weight", ps.clearance_weight);
+    ps.waypoint_spacing = pl->positive("waypoint_spacing", ps.waypoint_spacing);
+    ps.max_replans = static_cast<int>(pl->integer("max_replans", ps.max_replans, 0, 100));
+    ps.corridor_tolerance = pl->non_negative("corridor_tolerance", ps.corridor_tolerance);
+    pl->done();
+  }
+  if (root.has("waypoints")) {
+    sc.mission.waypoints = root.points("waypoints", dim);
+    sc.waypoints_given = true;
+  } else {
+    root.number("waypoints", 0.0);
+  }
+  root.done();
+
+  // Model rules (herder counts, radii, gains, step sizes); errors name the key.
+  try {
+    sc.warnings = control::validate(m);
+  } catch (const control::ConfigError& e) {
+    throw InputError(file + ": key " + e.what());
+  }
+  if (sc.herders.empty()) {
+    // placement "formation": start on the formation at rest (largest spread = lowest speed... v* = 0 spread).
+    const control::Controller ctrl(m);
+    const control::State st = control::initial_state(m, ctrl, sc.mission, sc.sheep,
+                                                      std::vector<Vec3>(m.herders.count, Vec3::Zero()),
+                                                      sc.initial_orientation);
+    control::ControlOutput out;
+    out.R = ctrl.rotation(st.control);
+    out.spread = ctrl.speed_map().spread(0.0);
+    ctrl.desired_positions(out, {control::herd_mean(sc.sheep)}, &sc.herders);
+    if (dim == 2)
+      for (auto& p : sc.herders) p.z() = 0.0;
+  }
+  return sc;
+}
+
+Scenario load_scenario(const std::string& file) { return parse_scenario(read_json_file(file), file); }
+
+json to_json(const Scenario& s) {
+  const control::Model& m = s.model;
+  const int dim = m.controller.dimension;
+  auto dist = [](const control::NoiseParams& n) { return noise_distribution_name(n.distribution); };
+  json j;
+  j["name"] = s.name;
+  j["dimension"] = dim;
+  j["goal"] = {{"position", point_json(s.mission.goal, dim)}, {"tolerance", m.sim.goal_tolerance}};
+  j["herd"] = {{"positions", points_json(s.sheep, dim)},
+               {"repulsion_gain", m.herd.repulsion_gain},
+               {"min_distance", m.herd.min_distance},
+               {"body_radius", m.herd.body_radius},
+               {"flocking", {{"enabled", m.herd.flocking}, {"repulsion", m.herd.flock_repulsion}, {"attraction", m.herd.flock_attraction}}},
+               {"noise", {{"motion", m.herd.motion_noise.magnitude}, {"distribution", dist(m.herd.motion_noise)}, {"hold", m.herd.motion_noise.hold}}}};
+  json herders = {{"count", m.herders.count},
+                  {"positions", points_json(s.herders, dim)},
+                  {"tracking_gain", m.herders.tracking_gain},
+                  {"body_radius", m.herders.body_radius},
+                  {"measurement_noise", m.herders.measurement_noise.magnitude},
+                  {"measurement_noise_distribution", dist(m.herders.measurement_noise)},
+                  {"measurement_noise_hold", m.herders.measurement_noise.hold},
+                  {"perfect_tracking", m.herders.perfect_tracking}};
+  if (std::isfinite(m.herders.max_speed)) herders["max_speed"] = m.herders.max_speed;
+  j["herders"] = herders;
+  json ctrl = {{"gain", m.controller.gain},
+               {"offset", m.controller.offset},
+               {"radius", m.controller.radius},
+               {"branch", m.controller.branch == control::SpeedBranch::kPaper ? "paper" : "full"}};
+  if (dim == 3) ctrl["spread_beta"] = m.controller.spread_beta;
+  if (s.initial_orientation) ctrl["initial_orientation"] = point_json(*s.initial_orientation, 3);
+  j["controller"] = ctrl;
+  if (s.map) {
+    j["map"] = {{"file", s.map->file}, {"unknown", s.map->unknown_is_free ? "free" : "obstacle"}};
+  }
+  j["planner"] = {{"algorithm", s.planner.algorithm},         {"time_limit", s.planner.time_limit},
+                  {"margin", s.planner.margin},               {"clearance_weight", s.planner.clearance_weight},
+                  {"waypoint_spacing", s.planner.waypoint_spacing}, {"max_replans", s.planner.max_replans},
+                  {"corridor_tolerance", s.planner.corridor_tolerance}};
+  if (s.waypoints_given) j["waypoints"] = points_json(s.mission.waypoints, dim);
+  j["simulation"] = {{"dt", m.sim.dt},
+                     {"duration", m.sim.duration},
+                     {"seed", m.sim.seed},
+                     {"stop_at_goal", m.sim.stop_at_goal},
+                     {"waypoint_tolerance", m.sim.waypoint_tolerance},
+                     {"lookahead", m.sim.lookahead},
+                     {"sample_interval", m.sim.sample_interval},
+                     {"record_trajectory", m.sim.record_trajectory},
+                     {"divergence_distance", m.sim.divergence_distance}};
+  return j;
+}
+
+void set_dotted(json* j, const std::string& dotted, const json& value) {
+  json* cur = j;
+  std::stringstream ss(dotted);
+  std::string part;
+  std::vector<std::string> parts;
+  while (std::getline(ss, part, '.')) parts.push_back(part);
+  if (parts.empty() || dotted.empty()) throw InputError("sweep key '" + dotted + "': must be a dotted path such as herd.noise.motion");
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    if (parts[i].empty()) throw InputError("sweep key '" + dotted + "': empty path component");
+    if (!cur->contains(parts[i])) (*cur)[parts[i]] = json::object();
+    cur = &(*cur)[parts[i]];
+    if (!cur->is_object()) throw InputError("sweep key '" + dotted + "': '" + parts[i] + "' is not an object in the scenario");
+  }
+  if (parts.back().empty()) throw InputError("sweep key '" + dotted + "': empty path component");
+  (*cur)[parts.back()] = value;
+}
+
+}  // namespace herd::app

@@ -1,0 +1,61 @@
+// Scenario JSON (input) into a resolved, validated description; and back to JSON with defaults filled in.
+// The schema is documented in docs/scenario.md; unknown keys are errors.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control/params.h"
+#include "control/simulation.h"
+
+namespace herd::app {
+
+//! The map section: a file (relative to the scenario's folder) and how unknown space counts.
+struct MapSpec {
+  std::string file;            //!< as written in the scenario
+  std::string resolved_path;   //!< file resolved against the scenario's folder
+  bool unknown_is_free{false}; //!< map.unknown == "free"
+};
+
+//! The planner section (used by `herd plan` and `herd run`).
+struct PlannerSpec {
+  std::string algorithm{"RRTConnect"};   //!< OMPL planner name
+  double time_limit{1.0};                //!< [s]
+  double margin{0.2};                    //!< added to the footprint radius [m]
+  double clearance_weight{0.0};          //!< weight of the clearance objective for optimizing planners
+  double waypoint_spacing{2.0};          //!< spacing of emitted waypoints [m]
+  int max_replans{3};                    //!< closed loop: replans allowed when the herd leaves the corridor
+  double corridor_tolerance{0.0};        //!< closed loop: allowed deviation from the route before replanning [m]; 0 = auto
+};
+
+//! A scenario with every default resolved and every random initial condition drawn.
+struct Scenario {
+  std::string name;
+  std::string file;                          //!< path it was read from
+  control::Model model;
+  control::Mission mission;
+  std::vector<control::Vec3> sheep;          //!< initial herd positions [m]
+  std::vector<control::Vec3> herders;        //!< initial herder positions [m]
+  std::optional<control::Vec3> initial_orientation;  //!< [roll, pitch, yaw] [rad]
+  bool radius_from_footprint{false};         //!< controller.radius was chosen by the paper's rule
+  bool waypoints_given{false};
+  std::optional<MapSpec> map;
+  PlannerSpec planner;
+  std::vector<std::string> warnings;
+};
+
+//! Parses and validates; throws InputError ("FILE: key 'a.b': rule, got X").
+Scenario parse_scenario(const nlohmann::json& j, const std::string& file);
+//! Reads FILE and parses it.
+Scenario load_scenario(const std::string& file);
+//! The resolved scenario as JSON (what the result echoes under "scenario"); parse_scenario() accepts it.
+nlohmann::json to_json(const Scenario& s);
+
+//! Sets a dotted key (e.g. "herd.noise.motion") in a scenario JSON; throws InputError if the path is not an
+//! object path. Used by `herd batch --sweep`.
+void set_dotted(nlohmann::json* j, const std::string& dotted_key, const nlohmann::json& value);
+
+}  // namespace herd::app

@@ -1,0 +1,90 @@
+#include "control/params.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "control/speed_map.h"
+
+namespace herd::control {
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+void require(bool ok, const std::string& key, const std::string& rule, double value) {
+  if (!ok) throw ConfigError(key + ": " + rule + ", got " + fmt(value));
+}
+void positive(const std::string& key, double v) { require(std::isfinite(v) && v > 0.0, key, "must be a finite number > 0", v); }
+void non_negative(const std::string& key, double v) {
+  require(std::isfinite(v) && v >= 0.0, key, "must be a finite number >= 0", v);
+}
+
+}  // namespace
+
+std::vector<std::string> validate(const Model& model) {
+  std::vector<std::string> warnings;
+  const ControllerParams& c = model.controller;
+  if (c.dimension != 2 && c.dimension != 3) require(false, "dimension", "must be 2 or 3", c.dimension);
+  positive("controller.gain", c.gain);
+  positive("controller.offset", c.offset);
+  positive("controller.radius", c.radius);
+  positive("herd.repulsion_gain", model.herd.repulsion_gain);
+  positive("herd.min_distance", model.herd.min_distance);
+  non_negative("herd.flocking.repulsion", model.herd.flock_repulsion);
+  non_negative("herd.flocking.attraction", model.herd.flock_attraction);
+  non_negative("herd.noise.motion", model.herd.motion_noise.magnitude);
+  non_negative("herd.noise.hold", model.herd.motion_noise.hold);
+  non_negative("herd.body_radius", model.herd.body_radius);
+  positive("herders.tracking_gain", model.herders.tracking_gain);
+  require(!std::isnan(model.herders.max_speed) && model.herders.max_speed > 0.0, "herders.max_speed",
+          "must be > 0 (or absent for no limit)", model.herders.max_speed);
+  non_negative("herders.body_radius", model.herders.body_radius);
+  non_negative("herders.measurement_noise", model.herders.measurement_noise.magnitude);
+  non_negative("herders.measurement_noise_hold", model.herders.measurement_noise.hold);
+  const SimParams& s = model.sim;
+  positive("simulation.dt", s.dt);
+  positive("simulation.duration", s.duration);
+  require(s.duration / s.dt <= 1e9, "simulation.duration", "must be at most 1e9 steps of simulation.dt", s.duration);
+  positive("simulation.goal_tolerance", s.goal_tolerance);
+  positive("simulation.waypoint_tolerance", s.waypoint_tolerance);
+  non_negative("simulation.lookahead", s.lookahead);
+  positive("simulation.sample_interval", s.sample_interval);
+  non_negative("simulation.divergence_distance", s.divergence_distance);
+
+  // The speed map decides whether m is usable (m < 2 in 2-D, m < 4 in 3-D are rejected there).
+  const SpeedMap map(c.dimension, model.herders.count, c.radius, model.herd.repulsion_gain, c.branch, c.spread_beta);
+
+  // Explicit Euler on the tracking law is stable only for K_d dt < 2; accurate for K_d dt <~ 0.5.
+  require(model.herders.tracking_gain * s.dt < 2.0, "herders.tracking_gain",
+          "times simulation.dt must be < 2 for a stable explicit Euler step (K_d dt = " +
+              fmt(model.herders.tracking_gain * s.dt) + ")",
+          model.herders.tracking_gain);
+  // Assumption 1 needs K_d >> v_max / r (ERRATA row 16).
+  const double vmax = map.max_speed();
+  if (model.herders.tracking_gain < 2.0 * vmax / c.radius)
+    warnings.push_back("herders.tracking_gain " + fmt(model.herders.tracking_gain) +
+                       " is small for the herd speed: K_d should be >> v_max/r = " + fmt(vmax / c.radius) +
+                       " 1/s (ERRATA row 16); the herders may lag into a limit cycle");
+  if (model.herders.max_speed < 2.0 * vmax)
+    warnings.push_back("herders.max_speed " + fmt(model.herders.max_speed) +
+                       " m/s is below twice the largest herd speed " + fmt(vmax) + " m/s; the herders may lag");
+  return warnings;
+}
+
+double control_radius_for_footprint(double rs, int m) {
+  if (!(std::isfinite(rs) && rs >= 0.0)) throw ConfigError("herd footprint radius must be finite and >= 0, got " + fmt(rs));
+  if (m < 2) throw ConfigError("herders.count: must be >= 2, got " + std::to_string(m));
+  if (rs <= 0.0) return 1.0;  // a point herd: the paper's single-sheep radius (ERRATA parameters)
+  const double kPi = 3.14159265358979323846;
+  // r (cos(pi/m) - sin(pi/(m-1))) < r_s bounds r from above when the bracket is positive.
+  const double bracket = std::cos(kPi / m) - std::sin(kPi / (m - 1));
+  const double upper = bracket > 0.0 ? rs / bracket : std::numeric_limits<double>::infinity();
+  // Keep one metre of room around the herd, never more than half-way to the paper's bound.
+  return std::min(rs + 1.0, 0.5 * (rs + upper));
+}
+
+}  // namespace herd::control

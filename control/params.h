@@ -1,0 +1,99 @@
+// Parameters of the herding system (immutable description; state lives in control/simulation.h).
+// Field names follow the scenario JSON keys (docs/scenario.md) so that errors can name them.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace herd::control {
+
+//! Invalid parameters: the message names the scenario key, the value and the rule.
+class ConfigError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+//! Distribution of the unit noise X in K_n X (Section V-C, eq. 26; ERRATA row 15).
+enum class NoiseDistribution {
+  kUniformSymmetric,  //!< each component U[-1, 1] (zero mean)
+  kUniformPositive,   //!< each component U[0, 1] (MATLAB rand, mean 0.5)
+  kGaussian,          //!< each component N(0, 1)
+};
+
+//! Which monotone branch of the 3-D speed map (eq. 22) the inverse uses (ERRATA row 12).
+enum class SpeedBranch {
+  kFullMonotone,  //!< Delta_alpha on [0, first stationary point], reaches v < 0 (default)
+  kPaper,         //!< Delta_alpha on [0, 3 pi] as printed, v >= 0 only
+};
+
+//! A noise source K_n X.
+struct NoiseParams {
+  double magnitude{0.0};                                     //!< K_n [m/s] (motion) or [m] (measurement)
+  NoiseDistribution distribution{NoiseDistribution::kUniformSymmetric};  //!< law of each component of X
+  double hold{0.0};                                          //!< redraw interval [s]; 0 = every step
+};
+
+//! The herd ("sheep"): potential-field repulsion (eq. 2), flocking, motion noise.
+struct HerdParams {
+  double repulsion_gain{1.0};    //!< G in s_dot = G sum (s - d)/|s - d|^3 [m^3/s]
+  double min_distance{1e-3};     //!< distances below this are clamped (singularity guard) [m]
+  bool flocking{true};           //!< inter-sheep forces when n > 1
+  double flock_repulsion{0.05};  //!< c_rep: short-range repulsion c_rep (s_i - s_k)/|.|^3 [m^3/s]
+  double flock_attraction{2.0};  //!< c_att: long-range attraction -(c_att/n)(s_i - s_k) [1/s]
+  NoiseParams motion_noise;      //!< K_n X added to s_dot (Section V-C) [m/s]
+  double body_radius{0.0};       //!< radius of one sheep's body, for footprints and collisions [m]
+};
+
+//! The robot herders ("dogs"): tracking law (corrected eqs. 13/25), limits, measurement noise (eq. 26).
+struct HerderParams {
+  int count{4};                                                 //!< m
+  double tracking_gain{20.0};                                   //!< K_d [1/s]
+  double max_speed{std::numeric_limits<double>::infinity()};    //!< speed limit [m/s]
+  double body_radius{0.1};                                      //!< radius of a herder's body [m]
+  NoiseParams measurement_noise;                                //!< K_n X_j on each herder's herd estimate [m]
+  bool perfect_tracking{false};                                 //!< Assumption 1: herders sit exactly on d_j*
+};
+
+//! The point-offset controller (eqs. 10/12 in 2-D, 18/23 in 3-D) and the formation (eqs. 11/24).
+struct ControllerParams {
+  int dimension{2};                                   //!< 2 or 3
+  double gain{0.1};                                   //!< k [1/s]
+  double offset{1.0};                                 //!< l, distance of the offset point ahead of the herd [m]
+  double radius{1.0};                                 //!< r, control radius [m]
+  SpeedBranch branch{SpeedBranch::kFullMonotone};     //!< inverse branch of eq. 22 (3-D only)
+  double spread_beta{3.14159265358979323846};         //!< Delta_beta, polar spread (3-D only) [rad]
+};
+
+//! Closed-loop simulation settings.
+struct SimParams {
+  double dt{0.01};                   //!< fixed explicit-Euler step [s]
+  double duration{300.0};            //!< time limit [s]
+  double goal_tolerance{0.1};        //!< reached when |p - g| <= this (offset point to goal) [m]
+  bool stop_at_goal{true};           //!< stop at the first time the goal is reached; else run the full duration
+  double waypoint_tolerance{1.0};    //!< switch waypoint when the offset point is this close [m]
+  double lookahead{0.0};             //!< > 0: follow a carrot this far ahead along the route polyline [m]
+  double sample_interval{0.1};       //!< trajectory sampling interval [s]
+  bool record_trajectory{true};      //!< keep the sampled trajectory
+  double divergence_distance{0.0};   //!< diverged when |herd - goal| exceeds this; 0 = 100 + 10 x initial [m]
+  std::uint64_t seed{1};             //!< seed of every random draw of the run
+};
+
+//! Everything that describes a run, immutable while it runs.
+struct Model {
+  ControllerParams controller;
+  HerdParams herd;
+  HerderParams herders;
+  SimParams sim;
+};
+
+//! Checks every rule of the model; throws ConfigError naming the key. Returns warnings (non-fatal).
+std::vector<std::string> validate(const Model& model);
+
+//! Control radius from the herd's footprint r_s and m by the paper's rule r cos(pi/m) - r_s < C/2,
+//! C = 2 r sin(pi/(m-1)) the herder spacing at Delta = 2 pi (Sec. II-D). See docs/controller.md.
+double control_radius_for_footprint(double footprint_radius, int herders);
+
+}  // namespace herd::control

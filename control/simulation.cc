@@ -1,0 +1,318 @@
+#include "control/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace herd::control {
+namespace {
+
+Vec3 draw_unit_noise(Rng& rng, NoiseDistribution dist, int dim) {
+  Vec3 x;
+  for (int c = 0; c < 3; ++c) {
+    double v = 0.0;
+    if (c < dim) {
+      switch (dist) {
+        case NoiseDistribution::kUniformSymmetric: v = rng.uniform(-1.0, 1.0); break;
+        case NoiseDistribution::kUniformPositive: v = rng.uniform(); break;
+        case NoiseDistribution::kGaussian: v = rng.gaussian(); break;
+      }
+    }
+    x[c] = v;
+  }
+  return x;
+}
+
+void redraw_if_due(const NoiseParams& noise, double t, double dt, int dim, Rng& rng, double* redraw_at,
+                   std::vector<Vec3>* draws) {
+  if (noise.magnitude == 0.0) return;
+  if (t + 0.5 * dt < *redraw_at) return;
+  for (Vec3& x : *draws) x = draw_unit_noise(rng, noise.distribution, dim);
+  *redraw_at = noise.hold > 0.0 ? t + noise.hold : t;
+}
+
+// The route as a polyline: waypoints, then the goal (unless it repeats the last waypoint).
+void route_points(const Mission& mission, std::vector<Vec3>* pts) {
+  *pts = mission.waypoints;
+  if (pts->empty() || ((*pts).back() - mission.goal).norm() > 1e-9) pts->push_back(mission.goal);
+}
+
+// Lookahead target: project h on the polyline (forward only), then walk `lookahead` further along it.
+Vec3 lookahead_target(const Mission& mission, const Vec3& h, double lookahead, State* state) {
+  thread_local std::vector<Vec3> pts;
+  route_points(mission, &pts);
+  if (pts.size() == 1) {
+    state->target = mission.waypoints.size();
+    return pts[0];
+  }
+  const double window = state->route_progress + 4.0 * lookahead + 1.0;
+  double best_d = std::numeric_limits<double>::infinity(), best_s = state->route_progress, acc = 0.0;
+  for (std::size_t i = 0; i + 1 < pts.size() && acc <= window; ++i) {
+    const Vec3 a = pts[i], ab = pts[i + 1] - pts[i];
+    const double len = ab.norm();
+    if (acc + len >= state->route_progress && len > 0.0) {
+      const double u0 = std::max(0.0, (state->route_progress - acc) / len);
+      const double u = std::clamp((h - a).dot(ab) / (len * len), u0, 1.0);
+      const double d = (a + u * ab - h).norm();
+      if (d < best_d) {
+        best_d = d;
+        best_s = acc + u * len;
+      }
+    }
+    acc += len;
+  }
+  const double total = [&] {
+    double s = 0.0;
+    for (std::size_t i = 0; i + 1 < pts.size(); ++i) s += (pts[i + 1] - pts[i]).norm();
+    return s;
+  }();
+  state->route_progress = std::max(state->route_progress, best_s);
+  const double s_target = state->route_progress + lookahead;
+  if (s_target >= total) {
+    state->target = mission.waypoints.size();
+    return pts.back();
+  }
+  acc = 0.0;
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    const double len = (pts[i + 1] - pts[i]).norm();
+    if (acc + len >= s_target) {
+      state->target = std::min(i, mission.waypoints.size());
+      const double u = len > 0.0 ? (s_target - acc) / len : 0.0;
+      return pts[i] + u * (pts[i + 1] - pts[i]);
+    }
+    acc += len;
+  }
+  state->target = mission.waypoints.size();
+  return pts.back();
+}
+
+}  // namespace
+
+Vec3 herd_mean(const std::vector<Vec3>& sheep) {
+  Vec3 m = Vec3::Zero();
+  for (const Vec3& s : sheep) m += s;
+  return sheep.empty() ? m : Vec3(m / static_cast<double>(sheep.size()));
+}
+
+double herd_spread(const std::vector<Vec3>& sheep) {
+  const Vec3 m = herd_mean(sheep);
+  double r = 0.0;
+  for (const Vec3& s : sheep) r = std::max(r, (s - m).norm());
+  return r;
+}
+
+State initial_state(const Model& model, const Controller& controller, const Mission& mission,
+                    std::vector<Vec3> sheep, std::vector<Vec3> herders, const std::optional<Vec3>& euler) {
+  State s;
+  s.sheep = std::move(sheep);
+  s.herders = std::move(herders);
+  s.rng.reseed(model.sim.seed);
+  s.motion_x.assign(s.sheep.size(), Vec3::Zero());
+  s.measurement_x.assign(s.herders.size(), Vec3::Zero());
+  const Vec3 h = herd_mean(s.sheep);
+  const Vec3 first = mission.waypoints.empty() ? mission.goal : mission.waypoints.front();
+  Vec3 aim = first;
+  if ((aim - h).norm() < 1e-9 && mission.waypoints.size() > 1) aim = mission.waypoints[1];
+  if ((aim - h).norm() < 1e-9) aim = mission.goal;
+  if (euler) {
+    s.control.psi = (*euler)[2];
+    s.control.q = Eigen::Quaterniond(rotation_zyx((*euler)[0], (*euler)[1], (*euler)[2]));
+  } else {
+    s.control = controller.facing(h, aim);
+  }
+  s.current_target = first;
+  return s;
+}
+
+void step(const Model& model, const Controller& controller, const Mission& mission, State* st) {
+  const int dim = model.controller.dimension;
+  const double dt = model.sim.dt;
+  const std::size_t n = st->sheep.size(), m = st->herders.size();
+  const Vec3 mean = herd_mean(st->sheep);
+
+  // Each herder's estimate of the herd position, eq. 26; the shared controller state uses their average.
+  thread_local std::vector<Vec3> estimates;
+  const NoiseParams& meas = model.herders.measurement_noise;
+  Vec3 h = mean;
+  if (meas.magnitude > 0.0) {
+    redraw_if_due(meas, st->t, dt, dim, st->rng, &st->measurement_redraw_at, &st->measurement_x);
+    estimates.resize(m);
+    h = Vec3::Zero();
+    for (std::size_t j = 0; j < m; ++j) {
+      estimates[j] = mean + meas.magnitude * st->measurement_x[j];
+      h += estimates[j];
+    }
+    h /= static_cast<double>(m);
+  } else {
+    estimates.assign(1, mean);
+  }
+
+  // Target: waypoint switching on the offset point, or a lookahead carrot along the route.
+  const Mat3 R = controller.rotation(st->control);
+  Vec3 target;
+  if (model.sim.lookahead > 0.0) {
+    target = lookahead_target(mission, h, model.sim.lookahead, st);
+  } else {
+    const Vec3 offset_point = h + model.controller.offset * R.col(0);
+    while (st->target < mission.waypoints.size() &&
+           (offset_point - mission.waypoints[st->target]).norm() < model.sim.waypoint_tolerance)
+      ++st->target;
+    target = st->target < mission.waypoints.size() ? mission.waypoints[st->target] : mission.goal;
+  }
+  st->current_target = target;
+
+  const ControlOutput out = controller.compute(st->control, h, target);
+  controller.desired_positions(out, estimates, &st->desired);
+
+  // Herder motion: corrected tracking law d_dot = K_d (d* - d) (eqs. 13/25, ERRATA row 5), speed-limited.
+  thread_local std::vector<Vec3> herder_vel;
+  herder_vel.resize(m);
+  if (model.herders.perfect_tracking) {
+    st->herders = st->desired;
+    for (auto& v : herder_vel) v.setZero();
+  } else {
+    for (std::size_t j = 0; j < m; ++j) {
+      Vec3 v = model.herders.tracking_gain * (st->desired[j] - st->herders[j]);
+      const double speed = v.norm();
+      if (speed > model.herders.max_speed) v *= model.herders.max_speed / speed;
+      herder_vel[j] = v;
+    }
+  }
+
+  // Herd motion: repulsion (eq. 2), flocking, motion noise (Sec. V-C).
+  const HerdParams& hp = model.herd;
+  redraw_if_due(hp.motion_noise, st->t, dt, dim, st->rng, &st->motion_redraw_at, &st->motion_x);
+  thread_local std::vector<Vec3> sheep_vel;
+  sheep_vel.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 v = repulsion_velocity(st->sheep[i], st->herders, hp.repulsion_gain, hp.min_distance);
+    if (hp.flocking && n > 1) {
+      for (std::size_t k = 0; k < n; ++k) {
+        if (k == i) continue;
+        const Vec3 e = st->sheep[i] - st->sheep[k];
+        const double d = std::max(e.norm(), hp.min_distance);
+        v += hp.flock_repulsion * e / (d * d * d) - (hp.flock_attraction / n) * e;
+      }
+    }
+    if (hp.motion_noise.magnitude > 0.0) v += hp.motion_noise.magnitude * st->motion_x[i];
+    sheep_vel[i] = v;
+  }
+
+  for (std::size_t i = 0; i < n; ++i) st->sheep[i] += dt * sheep_vel[i];
+  for (std::size_t j = 0; j < m; ++j) st->herders[j] += dt * herder_vel[j];
+  if (dim == 2) {
+    for (auto& s : st->sheep) s.z() = 0.0;
+    for (auto& d : st->herders) d.z() = 0.0;
+  }
+  controller.integrate(&st->control, out, dt);
+  st->last_control = out;
+  st->t += dt;
+}
+
+const char* to_string(RunStatus s) {
+  switch (s) {
+    case RunStatus::kRunning: return "running";
+    case RunStatus::kReachedGoal: return "reached_goal";
+    case RunStatus::kTimeout: return "timeout";
+    case RunStatus::kCollision: return "collision";
+    case RunStatus::kDiverged: return "diverged";
+  }
+  return "unknown";
+}
+
+namespace {
+bool finite_state(const State& s) {
+  for (const Vec3& v : s.sheep)
+    if (!v.allFinite()) return false;
+  for (const Vec3& v : s.herders)
+    if (!v.allFinite()) return false;
+  return std::isfinite(s.control.psi) && s.control.q.coeffs().allFinite();
+}
+
+double min_separation(const std::vector<Vec3>& d) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t a = 0; a < d.size(); ++a)
+    for (std::size_t b = a + 1; b < d.size(); ++b) best = std::min(best, (d[a] - d[b]).norm());
+  return best;
+}
+}  // namespace
+
+Outcome simulate(const Model& model, const Controller& controller, Mission mission, State st,
+                 const SimulateOptions& options) {
+  const SimParams& sp = model.sim;
+  Outcome out;
+  const auto total_steps = static_cast<std::size_t>(std::llround(sp.duration / sp.dt));
+  const auto stride = static_cast<std::size_t>(std::max<long long>(1, std::llround(sp.sample_interval / sp.dt)));
+  const double d0 = (herd_mean(st.sheep) - mission.goal).norm();
+  const double diverge_at = sp.divergence_distance > 0.0 ? sp.divergence_distance : 100.0 + 10.0 * d0;
+  out.herder_distance.assign(st.herders.size(), 0.0);
+  out.min_herder_separation = min_separation(st.herders);
+  out.min_offset_distance = std::numeric_limits<double>::infinity();
+
+  auto offset_distance = [&](const State& s) {
+    const Vec3 bx = controller.rotation(s.control).col(0);
+    return (herd_mean(s.sheep) + model.controller.offset * bx - mission.goal).norm();
+  };
+  auto sample = [&](const State& s) {
+    if (!sp.record_trajectory) return;
+    Trajectory& tr = out.trajectory;
+    const Vec3 bx = controller.rotation(s.control).col(0);
+    const Vec3 op = herd_mean(s.sheep) + model.controller.offset * bx;
+    tr.t.push_back(s.t);
+    tr.herd.push_back(s.sheep);
+    tr.herders.push_back(s.herders);
+    tr.offset_point.push_back(op);
+    tr.offset_distance.push_back((op - mission.goal).norm());
+    tr.spread.push_back(herd_spread(s.sheep));
+    tr.target.push_back(s.target);
+  };
+
+  sample(st);
+  std::vector<Vec3> prev_herders;
+  std::size_t k = 0;
+  RunStatus status = RunStatus::kRunning;
+  std::string reason;
+  for (; k < total_steps && status == RunStatus::kRunning; ++k) {
+    prev_herders = st.herders;
+    step(model, controller, mission, &st);
+    ++out.steps;
+    if (!finite_state(st)) {
+      status = RunStatus::kDiverged;
+      reason = "the state became non-finite at t = " + std::to_string(st.t) + " s";
+      break;
+    }
+    for (std::size_t j = 0; j < st.herders.size(); ++j) out.herder_distance[j] += (st.herders[j] - prev_herders[j]).norm();
+    out.min_herder_separation = std::min(out.min_herder_separation, min_separation(st.herders));
+    out.max_spread = std::max(out.max_spread, herd_spread(st.sheep));
+    const double od = offset_distance(st);
+    out.min_offset_distance = std::min(out.min_offset_distance, od);
+    const bool at_goal = st.target >= mission.waypoints.size() && od <= sp.goal_tolerance;
+    if (at_goal && !out.time_to_goal) out.time_to_goal = st.t;
+    if (options.monitor) {
+      const RunStatus verdict = options.monitor->after_step(model, &mission, &st, &reason);
+      if (verdict != RunStatus::kRunning) status = verdict;
+    }
+    if (status == RunStatus::kRunning && at_goal && sp.stop_at_goal) status = RunStatus::kReachedGoal;
+    if (status == RunStatus::kRunning && (herd_mean(st.sheep) - mission.goal).norm() > diverge_at) {
+      status = RunStatus::kDiverged;
+      reason = "the herd went farther than " + std::to_string(diverge_at) + " m from the goal";
+    }
+    if ((k + 1) % stride == 0 && status == RunStatus::kRunning) sample(st);
+    if (options.progress && (k & 1023) == 0) options.progress(st.t);
+  }
+  if (status == RunStatus::kRunning) {
+    const bool held = st.target >= mission.waypoints.size() && offset_distance(st) <= sp.goal_tolerance;
+    status = held ? RunStatus::kReachedGoal : RunStatus::kTimeout;
+    if (!held) reason = "the goal was not reached within " + std::to_string(sp.duration) + " s";
+  }
+  if (sp.record_trajectory && (out.trajectory.t.empty() || out.trajectory.t.back() < st.t)) sample(st);
+  out.status = status;
+  out.reason = status == RunStatus::kReachedGoal ? "" : reason;
+  out.time = st.t;
+  out.final_goal_distance = (herd_mean(st.sheep) - mission.goal).norm();
+  out.final_offset_distance = offset_distance(st);
+  if (!std::isfinite(out.min_herder_separation)) out.min_herder_separation = 0.0;
+  return out;
+}
+
+}  // namespace herd::control

@@ -1,0 +1,103 @@
+// The closed-loop simulator: herd, herders and controller stepped together with a fixed explicit-Euler step.
+// Model (parameters) and State are separate; step() advances a State; simulate() runs to termination and can be
+// driven by a StepMonitor (collision checks, replanning) from libraries that know about maps.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control/controller.h"
+#include "control/params.h"
+#include "control/random.h"
+
+namespace herd::control {
+
+//! Where the herd must go: intermediate waypoints (herd-centre targets), then the goal.
+struct Mission {
+  Vec3 goal{Vec3::Zero()};          //!< goal point g [m]
+  std::vector<Vec3> waypoints;      //!< targets before the goal, in order [m]
+};
+
+//! Mutable state of one run.
+struct State {
+  double t{0.0};                       //!< time [s]
+  std::vector<Vec3> sheep;             //!< s_i [m]
+  std::vector<Vec3> herders;           //!< d_j [m]
+  ControlState control;                //!< heading / orientation
+  std::size_t target{0};               //!< index into waypoints; == waypoints.size() means the goal
+  double route_progress{0.0};          //!< arc length of the herd's projection on the route (lookahead mode) [m]
+  Rng rng{1};                          //!< every random draw of the run
+  std::vector<Vec3> motion_x;          //!< held motion-noise draws X per sheep
+  std::vector<Vec3> measurement_x;     //!< held measurement-noise draws X_j per herder
+  double motion_redraw_at{0.0};        //!< next redraw time of motion noise [s]
+  double measurement_redraw_at{0.0};   //!< next redraw time of measurement noise [s]
+  // Diagnostics of the last step.
+  Vec3 current_target{Vec3::Zero()};   //!< point the offset point was driven to [m]
+  ControlOutput last_control;          //!< controller output of the last step
+  std::vector<Vec3> desired;           //!< d_j* of the last step [m]
+};
+
+//! Herd mean s_bar [m].
+Vec3 herd_mean(const std::vector<Vec3>& sheep);
+//! Largest distance of a sheep from the herd mean [m].
+double herd_spread(const std::vector<Vec3>& sheep);
+
+//! Initial state; orientation faces the first target unless given (2-D: psi = euler[2]; 3-D roll, pitch, yaw).
+State initial_state(const Model& model, const Controller& controller, const Mission& mission,
+                    std::vector<Vec3> sheep, std::vector<Vec3> herders,
+                    const std::optional<Vec3>& euler = std::nullopt);
+
+//! One explicit-Euler step of length model.sim.dt.
+void step(const Model& model, const Controller& controller, const Mission& mission, State* state);
+
+enum class RunStatus { kRunning, kReachedGoal, kTimeout, kCollision, kDiverged };
+const char* to_string(RunStatus status);
+
+//! Sampled trajectory (every sim.sample_interval, plus the first and last instant).
+struct Trajectory {
+  std::vector<double> t;                           //!< [s]
+  std::vector<std::vector<Vec3>> herd;             //!< herd[k][i] [m]
+  std::vector<std::vector<Vec3>> herders;          //!< herders[k][j] [m]
+  std::vector<Vec3> offset_point;                  //!< h + l b_x [m]
+  std::vector<double> offset_distance;             //!< |offset point - goal| [m]
+  std::vector<double> spread;                      //!< herd spread [m]
+  std::vector<std::size_t> target;                 //!< waypoint index
+};
+
+//! How a run ended and what it measured.
+struct Outcome {
+  RunStatus status{RunStatus::kRunning};
+  std::string reason;                       //!< one sentence for non-success
+  double time{0.0};                         //!< simulated time at the end [s]
+  std::size_t steps{0};
+  std::optional<double> time_to_goal;       //!< first time the goal was reached [s]
+  double final_goal_distance{0.0};          //!< |herd mean - goal| at the end [m]
+  double final_offset_distance{0.0};        //!< |offset point - goal| at the end [m]
+  double min_offset_distance{0.0};          //!< smallest |offset point - goal| seen [m]
+  double max_spread{0.0};                   //!< largest herd spread [m]
+  double min_herder_separation{0.0};        //!< smallest centre distance between two herders [m]
+  std::vector<double> herder_distance;      //!< path length of each herder [m]
+  Trajectory trajectory;
+};
+
+//! Hook called after every step (e.g. collision monitoring, replanning). It may change the mission
+//! (new waypoints) and state.target; returning a status other than kRunning ends the run with it.
+class StepMonitor {
+ public:
+  virtual ~StepMonitor() = default;
+  virtual RunStatus after_step(const Model& model, Mission* mission, State* state, std::string* reason) = 0;
+};
+
+struct SimulateOptions {
+  StepMonitor* monitor{nullptr};
+  std::function<void(double t)> progress;   //!< called now and then with the simulated time
+};
+
+//! Runs until the goal (sim.stop_at_goal), the duration, divergence or the monitor stops it.
+Outcome simulate(const Model& model, const Controller& controller, Mission mission, State state,
+                 const SimulateOptions& options = {});
+
+}  // namespace herd::control

@@ -1,0 +1,147 @@
+#include "control/speed_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace herd::control {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kTableIntervals = 1024;
+}  // namespace
+
+double spread_coefficient(int j, int m) { return (2.0 * j - m - 1.0) / (2.0 * m - 2.0); }
+
+SpeedMap::SpeedMap(int dimension, int herders, double radius, double repulsion_gain, SpeedBranch branch,
+                   double spread_beta)
+    : dim_(dimension), m_(herders), r_(radius), gain_(repulsion_gain), beta_(dimension == 3 ? spread_beta : 0.0) {
+  std::ostringstream err;
+  if (dim_ != 2 && dim_ != 3) {
+    err << "dimension: must be 2 or 3, got " << dim_;
+    throw ConfigError(err.str());
+  }
+  if (!(std::isfinite(r_) && r_ > 0.0)) {
+    err << "controller.radius: must be a finite number > 0, got " << r_;
+    throw ConfigError(err.str());
+  }
+  if (!(std::isfinite(gain_) && gain_ > 0.0)) {
+    err << "herd.repulsion_gain: must be a finite number > 0, got " << gain_;
+    throw ConfigError(err.str());
+  }
+  const int m_min = dim_ == 2 ? 2 : 4;
+  if (m_ < m_min || m_ > 1000) {
+    err << "herders.count: must be in [" << m_min << ", 1000] in " << dim_ << "-D, got " << m_;
+    if (dim_ == 3 && m_ == 3)
+      err << " (with Delta_beta = pi the m = 3 speed map is constant, ERRATA row 12)";
+    throw ConfigError(err.str());
+  }
+  if (dim_ == 3 && !(std::isfinite(beta_) && beta_ > 0.0 && beta_ <= 2.0 * kPi)) {
+    err << "controller.spread_beta: must be in (0, 2 pi], got " << beta_;
+    throw ConfigError(err.str());
+  }
+  scale_ = gain_ / (r_ * r_);
+  weight_.resize(m_);
+  for (int j = 1; j <= m_; ++j) weight_[j - 1] = std::cos(beta_ * spread_coefficient(j, m_));
+
+  // Monotone branch: eq. 9 is one-to-one on [0, 2 pi] (ERRATA row 3; wider spreads overlap the herders).
+  // Eq. 22 is decreasing from 0 to its first stationary point (ERRATA row 12), found by scan + bisection.
+  double full_end = 0.0;
+  {
+    const double cap = 12.0 * kPi, step = kPi / 2000.0;
+    double a = 1e-6, v, dv;
+    speed_and_derivative(a, &v, &dv);
+    const double tol = 1e-12 * scale_ * m_;
+    if (dv < -tol) {
+      double b = a;
+      while (b < cap) {
+        const double next = std::min(cap, b + step);
+        speed_and_derivative(next, &v, &dv);
+        if (dv >= 0.0) {
+          double lo = b, hi = next;
+          for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            speed_and_derivative(mid, &v, &dv);
+            (dv < 0.0 ? lo : hi) = mid;
+          }
+          b = lo;
+          break;
+        }
+        b = next;
+      }
+      full_end = b;
+    }
+  }
+  if (dim_ == 2) {
+    end_ = std::min(2.0 * kPi, full_end > 0.0 ? full_end : 2.0 * kPi);
+  } else {
+    end_ = branch == SpeedBranch::kPaper ? std::min(3.0 * kPi, full_end) : full_end;
+  }
+  v_max_ = speed(0.0);
+  v_min_ = end_ > 0.0 ? speed(end_) : v_max_;
+  if (!(end_ > 1e-3) || !(v_max_ - v_min_ > 1e-9 * std::abs(v_max_))) {
+    err << "herders.count: the speed map for m = " << m_ << " in " << dim_ << "-D with Delta_beta = " << beta_
+        << " is not strictly monotone (no usable spread)";
+    if (dim_ == 3 && m_ == 3) err << "; m = 3 gives a constant speed (ERRATA row 12), use m >= 4";
+    throw ConfigError(err.str());
+  }
+  h_ = end_ / kTableIntervals;
+  tab_v_.resize(kTableIntervals + 1);
+  for (int i = 0; i <= kTableIntervals; ++i) tab_v_[i] = speed(i * h_);
+  tab_v_.back() = v_min_;
+}
+
+void SpeedMap::speed_and_derivative(double spread, double* v, double* dv) const {
+  // z_j = exp(i spread c_j) by the recurrence z_{j+1} = z_j w, c_j equally spaced by 1/(m-1).
+  const double c0 = -0.5, dc = 1.0 / (m_ - 1);
+  double zr = std::cos(spread * c0), zi = std::sin(spread * c0);
+  const double wr = std::cos(spread * dc), wi = std::sin(spread * dc);
+  double sv = 0.0, sd = 0.0;
+  for (int j = 0; j < m_; ++j) {
+    const double c = c0 + j * dc;
+    sv += weight_[j] * zr;
+    sd -= weight_[j] * c * zi;
+    const double nr = zr * wr - zi * wi;
+    zi = zr * wi + zi * wr;
+    zr = nr;
+  }
+  *v = scale_ * sv;
+  *dv = scale_ * sd;
+}
+
+double SpeedMap::speed(double spread) const {
+  double v, dv;
+  speed_and_derivative(spread, &v, &dv);
+  return v;
+}
+
+double SpeedMap::derivative(double spread) const {
+  double v, dv;
+  speed_and_derivative(spread, &v, &dv);
+  return dv;
+}
+
+double SpeedMap::spread(double v) const {
+  if (!(v < v_max_)) return 0.0;  // also maps NaN to 0 (no motion demanded beyond the maximum)
+  if (v <= v_min_) return end_;
+  // tab_v_ is strictly decreasing: find i with tab_v_[i] >= v > tab_v_[i+1].
+  const auto it = std::upper_bound(tab_v_.begin(), tab_v_.end(), v, [](double a, double b) { return a > b; });
+  const int i = std::clamp(static_cast<int>(it - tab_v_.begin()) - 1, 0, kTableIntervals - 1);
+  double lo = i * h_, hi = (i + 1) * h_;
+  const double vlo = tab_v_[i], vhi = tab_v_[i + 1];
+  double x = lo + (hi - lo) * (vlo - v) / (vlo - vhi);
+  // Safeguarded Newton on f(x) = v(x) - v, f decreasing on [lo, hi].
+  for (int iter = 0; iter < 30; ++iter) {
+    double fx, dfx;
+    speed_and_derivative(x, &fx, &dfx);
+    fx -= v;
+    if (fx > 0.0) lo = x; else hi = x;
+    double next = dfx < 0.0 ? x - fx / dfx : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    const double step = std::abs(next - x);
+    x = next;
+    if (step <= 1e-14 * std::max(1.0, x) || fx == 0.0) break;
+  }
+  return x;
+}
+
+}  // namespace herd::control

@@ -1,0 +1,46 @@
+// The speed map of the reduced model: herd speed v as a function of the herders' angular spread,
+// eq. 9 (2-D) and eq. 22 (3-D, Delta_beta fixed), with corrected signs (ERRATA rows 2, 3, 10, 11, 12).
+#pragma once
+
+#include <vector>
+
+#include "control/params.h"
+
+namespace herd::control {
+
+//! c_j = (2j - m - 1)/(2m - 2) for j = 1..m (ERRATA notation); c runs over [-1/2, 1/2].
+double spread_coefficient(int j, int m);
+
+//! v(Delta) = (G/r^2) sum_j cos(Delta c_j) cos(Delta_beta c_j); Delta_beta = 0 gives eq. 9 (2-D).
+class SpeedMap {
+ public:
+  //! Throws ConfigError when m, r or G is out of range or the map is not strictly monotone (m = 3 in 3-D).
+  SpeedMap(int dimension, int herders, double radius, double repulsion_gain,
+           SpeedBranch branch = SpeedBranch::kFullMonotone, double spread_beta = 3.14159265358979323846);
+
+  double speed(double spread) const;        //!< v(Delta) [m/s]
+  double derivative(double spread) const;   //!< dv/dDelta [m/s/rad]
+  //! Delta on the monotone branch with v(Delta) = v; v saturates to [min_speed(), max_speed()] [rad].
+  double spread(double v) const;
+
+  double max_speed() const { return v_max_; }        //!< v(0) [m/s]
+  double min_speed() const { return v_min_; }        //!< v at the branch end (may be < 0) [m/s]
+  double branch_end() const { return end_; }         //!< end of the monotone branch [rad]
+  int herders() const { return m_; }
+  int dimension() const { return dim_; }
+  double radius() const { return r_; }
+  double spread_beta() const { return beta_; }
+
+ private:
+  void speed_and_derivative(double spread, double* v, double* dv) const;
+
+  int dim_, m_;
+  double r_, gain_, beta_, scale_;
+  std::vector<double> weight_;  // cos(Delta_beta c_j)
+  double end_{0.0}, v_max_{0.0}, v_min_{0.0};
+  // Hermite table over [0, end_] for the inverse's starting guess.
+  std::vector<double> tab_v_, tab_dv_;
+  double h_{0.0};
+};
+
+}  // namespace herd::control
