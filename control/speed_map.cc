@@ -134,12 +134,13 @@ double SpeedMap::spread(double v) const {
     double fx, dfx;
     speed_and_derivative(x, &fx, &dfx);
     fx -= v;
+    if (fx == 0.0) break;
     if (fx > 0.0) lo = x; else hi = x;
     double next = dfx < 0.0 ? x - fx / dfx : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (!(next >= lo && next <= hi)) next = 0.5 * (lo + hi);
     const double step = std::abs(next - x);
     x = next;
-    if (step <= 1e-14 * std::max(1.0, x) || fx == 0.0) break;
+    if (step <= 1e-15 * std::max(1.0, x)) break;
   }
   return x;
 }

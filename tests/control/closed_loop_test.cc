@@ -1,0 +1,133 @@
+// Closed-loop runs of the paper's free-space figures with the ERRATA parameter set.
+#include <gtest/gtest.h>
+
+#include "control/random.h"
+#include "control/simulation.h"
+
+namespace herd::control {
+namespace {
+
+struct Start {
+  std::vector<Vec3> sheep, dogs;
+};
+
+// Herd and herders uniform in [-10, 10]^dim, herders at least 0.5 m from every sheep (ERRATA parameters).
+Start random_start(Rng& rng, int dim, int n, int m) {
+  Start s;
+  auto draw = [&] {
+    Vec3 p = Vec3::Zero();
+    for (int k = 0; k < dim; ++k) p[k] = rng.uniform(-10.0, 10.0);
+    return p;
+  };
+  for (int i = 0; i < n; ++i) s.sheep.push_back(draw());
+  while (static_cast<int>(s.dogs.size()) < m) {
+    const Vec3 d = draw();
+    bool ok = true;
+    for (const auto& x : s.sheep) ok = ok && (d - x).norm() >= 0.5;
+    if (ok) s.dogs.push_back(d);
+  }
+  return s;
+}
+
+Model paper_model(int dim, int m, double r) {
+  Model model;
+  model.controller.dimension = dim;
+  model.controller.radius = r;
+  model.herders.count = m;
+  model.sim.duration = 100.0;
+  model.sim.sample_interval = 1.0;
+  return model;
+}
+
+TEST(ClosedLoop, Fig5ThirtyRandomStartsConverge) {
+  const Model model = paper_model(2, 4, 1.0);
+  const Controller ctrl(model);
+  Rng rng(5);
+  for (int trial = 0; trial < 30; ++trial) {
+    const Start s = random_start(rng, 2, 1, 4);
+    Mission mission;
+    const Outcome out = simulate(model, ctrl, mission, initial_state(model, ctrl, mission, s.sheep, s.dogs));
+    ASSERT_EQ(out.status, RunStatus::kReachedGoal) << "trial " << trial << ": " << out.reason;
+    EXPECT_LT(*out.time_to_goal, 80.0) << "trial " << trial;  // ||p|| < 0.1 well before 100 s
+    EXPECT_NEAR(out.final_goal_distance, model.controller.offset, 0.1 + 1e-9);  // herd at distance l
+  }
+}
+
+TEST(ClosedLoop, Fig7ThreeDTenHerdersConverge) {
+  const Model model = paper_model(3, 10, 1.0);
+  const Controller ctrl(model);
+  Rng rng(7);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Start s = random_start(rng, 3, 1, 10);
+    Mission mission;
+    const Outcome out = simulate(model, ctrl, mission, initial_state(model, ctrl, mission, s.sheep, s.dogs));
+    ASSERT_EQ(out.status, RunStatus::kReachedGoal) << "trial " << trial << ": " << out.reason;
+    EXPECT_LT(*out.time_to_goal, 80.0);
+  }
+}
+
+TEST(ClosedLoop, Fig8ThreeSheepConvergeOnlyWithTheFullBranch) {
+  // Held at the goal until the end (not just touched once): the stall shows after the first approach.
+  Model model = paper_model(3, 7, 2.0);
+  model.sim.duration = 200.0;
+  model.sim.stop_at_goal = false;
+  const Controller ctrl(model);
+  Model paper = model;
+  paper.controller.branch = SpeedBranch::kPaper;
+  const Controller paper_ctrl(paper);
+  Rng rng(8);
+  int paper_stalls = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const Start s = random_start(rng, 3, 3, 7);
+    Mission mission;
+    const Outcome out = simulate(model, ctrl, mission, initial_state(model, ctrl, mission, s.sheep, s.dogs));
+    ASSERT_EQ(out.status, RunStatus::kReachedGoal) << "trial " << trial << ": " << out.reason;
+    EXPECT_LT(out.final_offset_distance, 0.1);
+    const Outcome p = simulate(paper, paper_ctrl, mission, initial_state(paper, paper_ctrl, mission, s.sheep, s.dogs));
+    paper_stalls += p.status != RunStatus::kReachedGoal;
+  }
+  // ERRATA row 12: the (0, 3 pi) branch cannot realise v* < 0 and stalls multi-sheep herds.
+  EXPECT_GE(paper_stalls, 5);
+}
+
+TEST(ClosedLoop, WaypointRunReachesItsLastWaypointInOrder) {
+  Model model = paper_model(2, 4, 1.0);
+  model.sim.duration = 400.0;
+  model.sim.sample_interval = 0.1;
+  const Controller ctrl(model);
+  Mission mission;
+  mission.waypoints = {Vec3(10, 0, 0), Vec3(10, 10, 0), Vec3(0, 10, 0)};
+  mission.goal = Vec3(0, 10, 0);
+  const std::vector<Vec3> dogs{Vec3(-2, 1, 0), Vec3(-2, -1, 0), Vec3(-3, 0, 0), Vec3(1, 2, 0)};
+  const Outcome out = simulate(model, ctrl, mission, initial_state(model, ctrl, mission, {Vec3(0, 0, 0)}, dogs));
+  ASSERT_EQ(out.status, RunStatus::kReachedGoal) << out.reason;
+  // Targets are visited in order and the offset point passes within the switching tolerance of each waypoint.
+  const auto& tr = out.trajectory;
+  for (std::size_t k = 1; k < tr.target.size(); ++k) EXPECT_GE(tr.target[k], tr.target[k - 1]);
+  for (const Vec3& w : mission.waypoints) {
+    double best = 1e9;
+    for (const auto& p : tr.offset_point) best = std::min(best, (p - w).norm());
+    EXPECT_LT(best, model.sim.waypoint_tolerance + 0.1);
+  }
+}
+
+TEST(ClosedLoop, SameSeedSameTrajectory) {
+  Model model = paper_model(2, 4, 1.0);
+  model.herd.motion_noise.magnitude = 0.5;
+  model.herders.measurement_noise.magnitude = 0.2;
+  const Controller ctrl(model);
+  Mission mission;
+  const std::vector<Vec3> dogs{Vec3(-2, 1, 0), Vec3(-2, -1, 0), Vec3(-3, 0, 0), Vec3(1, 2, 0)};
+  const State st = initial_state(model, ctrl, mission, {Vec3(6, 6, 0)}, dogs);
+  const Outcome a = simulate(model, ctrl, mission, st), b = simulate(model, ctrl, mission, st);
+  ASSERT_EQ(a.trajectory.t.size(), b.trajectory.t.size());
+  for (std::size_t k = 0; k < a.trajectory.t.size(); ++k)
+    EXPECT_EQ(a.trajectory.herd[k][0], b.trajectory.herd[k][0]);
+  model.sim.seed = 2;
+  const State st2 = initial_state(model, ctrl, mission, {Vec3(6, 6, 0)}, dogs);
+  const Outcome c = simulate(model, ctrl, mission, st2);
+  EXPECT_NE(a.trajectory.herd[5][0], c.trajectory.herd[5][0]);
+}
+
+}  // namespace
+}  // namespace herd::control
