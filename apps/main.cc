@@ -16,6 +16,24 @@ int main(int argc, char** argv) {
 #ifdef HERD_HAVE_MAP_COMMAND
   add_map_command(app, runner);
 #endif
+#ifdef HERD_HAVE_PLAN_COMMAND
+  add_plan_command(app, runner);
+#endif
+#ifdef HERD_HAVE_RUN_COMMAND
+  add_run_command(app, runner);
+#endif
+#ifdef HERD_HAVE_BENCH_PLAN_COMMAND
+  add_bench_plan_command(app, runner);
+#endif
+#ifdef HERD_HAVE_BATCH_COMMAND
+  add_batch_command(app, runner);
+#endif
+#ifdef HERD_HAVE_SUMMARIZE_COMMAND
+  add_summarize_command(app, runner);
+#endif
+#ifdef HERD_HAVE_RENDER_COMMAND
+  add_render_command(app, runner);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,5 +1,5 @@
 find_package(benchmark REQUIRED)
-foreach(dir control maps planning apps)
+foreach(dir control maps planning apps batch render)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 # Each area owns its folder of tests.
-foreach(dir control maps planning apps cmake_export)
+foreach(dir control maps planning apps batch render cmake_export)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

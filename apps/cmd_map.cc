@@ -1,0 +1,176 @@
+// `herd map info|convert|generate`: inspect map files, convert between formats, write the synthetic maps.
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "apps/commands.h"
+#include "apps/common.h"
+#include "maps/generate.h"
+#include "maps/grid.h"
+#include "maps/grid_world.h"
+#include "maps/map_file.h"
+#include "maps/octomap_file.h"
+#include "maps/primitives.h"
+#include "maps/ros_map.h"
+#include "maps/world.h"
+
+namespace herd::app {
+namespace {
+
+namespace fs = std::filesystem;
+using maps::Grid;
+
+maps::LoadOptions parse_unknown(const std::string& unknown) {
+  maps::LoadOptions o;
+  if (unknown == "obstacle") {
+    o.unknown = maps::UnknownPolicy::kObstacle;
+  } else if (unknown == "free") {
+    o.unknown = maps::UnknownPolicy::kFree;
+  } else {
+    throw InputError("--unknown: must be 'obstacle' or 'free', got '" + unknown + "'");
+  }
+  return o;
+}
+
+std::string extension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+nlohmann::json point(const Eigen::Vector3d& p, int dim) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int i = 0; i < dim; ++i) a.push_back(p[i]);
+  return a;
+}
+
+// Writes a grid as map_server YAML + PGM (2-D) or .bt (3-D), chosen by the extension of `out`.
+void write_grid(const Grid& grid, const std::string& out) {
+  const std::string ext = extension(out);
+  if (ext == ".yaml" || ext == ".yml") {
+    if (grid.dimension != 2) throw InputError(out + ": a 3-D map needs --z to be written as a 2-D grid");
+    const fs::path image = fs::path(out).replace_extension(".pgm");
+    write_atomic(image.string(), maps::encode_pgm(maps::image_from_grid(grid)));
+    write_atomic(out, maps::encode_ros_map_yaml(grid, image.filename().string()));
+  } else if (ext == ".bt") {
+    if (grid.dimension != 3) throw InputError(out + ": a 2-D map needs --height to be written as .bt");
+    const Eigen::Vector3d snapped = (grid.origin / grid.resolution).array().round().matrix() * grid.resolution;
+    if ((snapped - grid.origin).norm() > 1e-9 * grid.resolution)
+      std::cerr << "herd: note: " << out << ": origin moved by " << (snapped - grid.origin).transpose()
+                << " m onto OctoMap's voxel lattice\n";
+    write_atomic(out, maps::encode_octomap_bt(grid));
+  } else {
+    throw InputError(out + ": unsupported output format '" + ext + "' (expected .yaml, .bt or .json)");
+  }
+}
+
+void add_info(CLI::App& map, CommandRunner& runner) {
+  auto* cmd = map.add_subcommand("info", "Print JSON about a map file (dimension, resolution, bounds, counts)");
+  auto path = std::make_shared<std::string>();
+  auto unknown = std::make_shared<std::string>("obstacle");
+  cmd->add_option("MAP", *path, "map file: .yaml (map_server), .bt/.ot (OctoMap) or .json (primitives)")->required();
+  cmd->add_option("--unknown", *unknown, "how unknown cells count: obstacle (default) or free");
+  cmd->callback([&runner, path, unknown] {
+    runner = [path, unknown] {
+      const auto world = maps::World::load(*path, parse_unknown(*unknown));
+      nlohmann::json j = world->info();
+      j["file"] = *path;
+      write_atomic("-", j.dump(2) + "\n");
+      return static_cast<int>(kOk);
+    };
+  });
+}
+
+void add_convert(CLI::App& map, CommandRunner& runner) {
+  auto* cmd = map.add_subcommand("convert", "Convert a map: grid -> .bt (--height), .bt -> grid (--z), primitives -> either");
+  struct Args {
+    std::string in, out;
+    double height{0.0}, z{std::nan("")}, resolution{0.0};
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("IN", a->in, "input map (.yaml, .bt, .ot, .json)")->required();
+  cmd->add_option("OUT", a->out, "output map (.yaml writes a .pgm beside it, .bt)")->required();
+  cmd->add_option("--height", a->height, "extrude a 2-D map to this height [m] (for .bt output)");
+  cmd->add_option("--z", a->z, "take the layer of a 3-D map at this height [m] (for .yaml output)");
+  cmd->add_option("--resolution", a->resolution, "raster cell edge for primitives input [m] (default: the scene's)");
+  cmd->callback([&runner, a] {
+    runner = [a] {
+      Grid grid = maps::map_format(a->in) == maps::MapFormat::kPrimitives
+                      ? maps::rasterize(maps::read_scene(a->in), a->resolution)
+                      : maps::read_grid(a->in);
+      const std::string ext = extension(a->out);
+      if (grid.dimension == 2 && ext == ".bt") {
+        if (!(a->height > 0.0)) throw InputError("--height: must be > 0 to extrude a 2-D map into .bt");
+        grid = maps::extrude(grid, a->height);
+      } else if (grid.dimension == 3 && (ext == ".yaml" || ext == ".yml")) {
+        if (std::isnan(a->z)) throw InputError("--z: needed to cut a 2-D layer out of a 3-D map");
+        grid = maps::slice(grid, a->z);
+      }
+      write_grid(grid, a->out);
+      nlohmann::json j = maps::make_grid_world(grid)->info();
+      j["file"] = a->out;
+      write_atomic("-", j.dump(2) + "\n");
+      return static_cast<int>(kOk);
+    };
+  });
+}
+
+void add_generate(CLI::App& map, CommandRunner& runner) {
+  auto* cmd = map.add_subcommand("generate", "Write a synthetic map (pillars, room, maze, gate, block3d, columns3d, floors3d)");
+  struct Args {
+    maps::GenerateParams p;
+    std::string out;
+    std::vector<double> size;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("KIND", a->p.kind, "pillars, room, maze, gate (2-D); block3d, columns3d, floors3d (3-D)")->required();
+  cmd->add_option("-o,--output", a->out, "output: .json (primitives), .yaml (+ .pgm, 2-D) or .bt (3-D)")->required();
+  cmd->add_option("--seed", a->p.seed, "random seed");
+  cmd->add_option("--size", a->size, "world extent X,Y[,Z] [m] (default 40,30,20)")->delimiter(',');
+  cmd->add_option("--resolution", a->p.resolution, "raster cell edge [m] (default 0.1)");
+  cmd->add_option("--count", a->p.count, "number of obstacles (default: per kind)");
+  cmd->add_option("--radius", a->p.radius, "pillar/column radius [m] (default 0.5)");
+  cmd->add_option("--gap", a->p.gap, "least gap between obstacles / corridor width / block side [m] (default 6)");
+  cmd->add_option("--door", a->p.door, "door / floor opening width [m] (default 4)");
+  cmd->add_option("--wall", a->p.wall, "wall / floor thickness [m] (default 0.5)");
+  cmd->add_option("--keep-out", a->p.keep_out, "radius kept free around start and goal [m] (default 3)");
+  cmd->callback([&runner, a] {
+    runner = [a] {
+      if (!a->size.empty()) {
+        if (a->size.size() < 2 || a->size.size() > 3) throw InputError("--size: expected X,Y or X,Y,Z");
+        for (std::size_t i = 0; i < a->size.size(); ++i) a->p.size[static_cast<int>(i)] = a->size[i];
+      }
+      const maps::Generated g = maps::generate(a->p);
+      const std::string ext = extension(a->out);
+      if (ext == ".json") {
+        write_atomic(a->out, maps::scene_to_json(g.scene).dump(2) + "\n");
+      } else {
+        write_grid(maps::rasterize(g.scene), a->out);
+      }
+      const int d = g.scene.dimension;
+      nlohmann::json j = maps::make_scene_world(g.scene)->info();
+      j["file"] = a->out;
+      j["kind"] = a->p.kind;
+      j["seed"] = a->p.seed;
+      j["start"] = point(g.start, d);
+      j["goal"] = point(g.goal, d);
+      write_atomic("-", j.dump(2) + "\n");
+      return static_cast<int>(kOk);
+    };
+  });
+}
+
+}  // namespace
+
+void add_map_command(CLI::App& app, CommandRunner& runner) {
+  auto* map = app.add_subcommand("map", "Map files: info, convert, generate");
+  map->require_subcommand(1);
+  add_info(*map, runner);
+  add_convert(*map, runner);
+  add_generate(*map, runner);
+}
+
+}  // namespace herd::app
