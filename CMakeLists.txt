@@ -12,6 +12,7 @@ endif()
 option(HERD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HERD_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(HERD_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+set(HERD_SKIP_DIRS "" CACHE STRING "Folders to leave out of the build (developer convenience), e.g. maps;planning")
 
 include(GNUInstallDirs)
 
@@ -31,7 +32,7 @@ target_compile_options(herd_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
 # One direction of dependency: apps -> planning -> maps, apps -> control.
 foreach(dir control maps planning apps)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST HERD_SKIP_DIRS)
     add_subdirectory(${dir})
   endif()
 endforeach()

@@ -78,6 +78,7 @@ json result_json(const Scenario& sc, const json& plan, const std::optional<json>
   json r;
   r["schema"] = "herd.result/1";
   r["scenario"] = to_json(sc);
+  r["scenario_file"] = sc.file;  // map.file is relative to this file's folder
   r["plan"] = plan;
   if (simulation) r["simulation"] = *simulation;
   r["warnings"] = sc.warnings;

@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
 foreach(dir control maps planning apps batch render)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST HERD_SKIP_DIRS)
     add_subdirectory(${dir})
   endif()
 endforeach()
