@@ -1,0 +1,69 @@
+// Cost of the closed loop: per step, and one whole 800 s 3-D trial (the Table I set-up).
+#include <benchmark/benchmark.h>
+
+#include "control/random.h"
+#include "control/simulation.h"
+
+namespace herd::control {
+namespace {
+
+struct Setup {
+  Model model;
+  Mission mission;
+  std::vector<Vec3> sheep, dogs;
+};
+
+Setup make(int dim, int m, int n, double r) {
+  Setup s;
+  s.model.controller.dimension = dim;
+  s.model.controller.radius = r;
+  s.model.herders.count = m;
+  s.model.sim.record_trajectory = false;
+  Rng rng(11);
+  auto draw = [&] {
+    Vec3 p = Vec3::Zero();
+    for (int k = 0; k < dim; ++k) p[k] = rng.uniform(-10, 10);
+    return p;
+  };
+  for (int i = 0; i < n; ++i) s.sheep.push_back(draw());
+  for (int j = 0; j < m; ++j) s.dogs.push_back(draw());
+  return s;
+}
+
+void step_bench(benchmark::State& bs, int dim, int m, int n, double r) {
+  const Setup s = make(dim, m, n, r);
+  const Controller ctrl(s.model);
+  State st = initial_state(s.model, ctrl, s.mission, s.sheep, s.dogs);
+  for (auto _ : bs) {
+    step(s.model, ctrl, s.mission, &st);
+    benchmark::DoNotOptimize(st.sheep.data());
+  }
+  bs.SetItemsProcessed(bs.iterations());
+}
+
+void BM_Step2D_m4_n1(benchmark::State& bs) { step_bench(bs, 2, 4, 1, 1.0); }
+void BM_Step3D_m7_n1(benchmark::State& bs) { step_bench(bs, 3, 7, 1, 1.0); }
+void BM_Step2D_m10_n100_flocking(benchmark::State& bs) { step_bench(bs, 2, 10, 100, 6.0); }
+BENCHMARK(BM_Step2D_m4_n1);
+BENCHMARK(BM_Step3D_m7_n1);
+BENCHMARK(BM_Step2D_m10_n100_flocking);
+
+// One Table I trial: 3-D, m = 7, n = 1, 800 s at dt = 0.01 (80 000 steps), motion noise on, full duration.
+void BM_Trial3D_800s(benchmark::State& bs) {
+  Setup s = make(3, 7, 1, 1.0);
+  s.model.sim.duration = 800.0;
+  s.model.sim.stop_at_goal = false;
+  s.model.herd.motion_noise.magnitude = 0.5 * 3.732;
+  const Controller ctrl(s.model);
+  for (auto _ : bs) {
+    const Outcome out = simulate(s.model, ctrl, s.mission, initial_state(s.model, ctrl, s.mission, s.sheep, s.dogs));
+    benchmark::DoNotOptimize(out.final_offset_distance);
+  }
+  bs.SetItemsProcessed(bs.iterations() * 80000);
+}
+BENCHMARK(BM_Trial3D_800s)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace herd::control
+
+BENCHMARK_MAIN();

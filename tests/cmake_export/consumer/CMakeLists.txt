@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.16)
+project(herd_consumer LANGUAGES CXX)
+find_package(herd REQUIRED)
+add_executable(consumer main.cc)
+target_link_libraries(consumer PRIVATE herd::control)
