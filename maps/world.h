@@ -12,6 +12,8 @@
 
 namespace herd::maps {
 
+struct Grid;
+
 //! A map file that cannot be used: the message names the file, the key or offset, and the rule broken.
 class MapError : public std::invalid_argument {
  public:
@@ -54,6 +56,11 @@ class World {
   virtual bool collides(const Eigen::Vector3d& p, double radius) const { return clearance(p) < radius; }
   //! True if the disc/ball touches an obstacle, decided by FCL against the exact geometry.
   virtual bool collides_exact(const Eigen::Vector3d& p, double radius) const = 0;
+
+  //! Occupancy raster (e.g. for rendering or conversion): grid worlds return their own grid (argument ignored);
+  //! others are sampled at cell centres with the given cell edge [m] (<= 0: the world's default).
+  //! Needs maps/grid.h.
+  virtual Grid to_grid(double resolution) const;
 
   //! Description for `herd map info`: dimension, resolution, bounds {min,max}, width/height for grids, counts.
   virtual nlohmann::json info() const = 0;

@@ -1,0 +1,22 @@
+# herd::maps: map files (ROS map_server, OctoMap, primitives JSON) as collision worlds.
+add_library(herd_maps
+  distance_field.cc
+  exact_geometry.cc
+  file_bytes.cc
+  generate.cc
+  grid.cc
+  grid_world.cc
+  map_file.cc
+  octomap_file.cc
+  pgm.cc
+  primitives.cc
+  ros_map.cc
+  scene_world.cc
+  world.cc)
+add_library(herd::maps ALIAS herd_maps)
+target_compile_features(herd_maps PUBLIC cxx_std_17)
+target_include_directories(herd_maps PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_include_directories(herd_maps SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(herd_maps
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE fcl ${OCTOMAP_LIBRARIES} yaml-cpp herd_warnings)

@@ -1,0 +1,41 @@
+// Signed Euclidean distance field over a grid, for clearance queries at memory speed.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <vector>
+
+#include "maps/grid.h"
+
+namespace herd::maps {
+
+//! Signed distance [m] from each cell centre to the nearest obstacle cell, treating cells as solid squares/cubes
+//! and everything outside the grid as obstacle; negative inside obstacles (distance to the nearest free cell).
+//! Exact at cell centres (separable exact EDT, Felzenszwalb & Huttenlocher 2012, with the square-cell metric);
+//! between centres it interpolates (bi/trilinear), which errs by at most resolution * sqrt(dimension) / 2.
+class DistanceField {
+ public:
+  //! `obstacle[i]` says whether cell i of `grid` blocks (after the unknown policy).
+  DistanceField(const Grid& grid, const std::vector<bool>& obstacle);
+
+  //! Interpolated signed distance at p [m]; beyond the grid it falls off with the distance to the grid.
+  double at(const Eigen::Vector3d& p) const;
+  //! Exact signed distance at the centre of cell (i, j, k) [m].
+  double at_cell(int i, int j, int k = 0) const;
+
+ private:
+  int dim_;
+  int px_, py_, pz_;  // padded sizes (one ring of obstacle cells around the grid)
+  double res_;
+  double inv_res_;
+  Eigen::Vector3d lo_;  // centre of padded cell (0, 0, 0)
+  Eigen::Vector3d box_min_, box_max_;
+  std::vector<float> d_;
+};
+
+//! Squared distances along one line for an arbitrary convex per-step cost: out[x] = min_q f[q] + cost(x - q).
+//! Exposed for tests. `cost4(k)` is (2|k| - 1)^2 for k != 0 and 0 for k = 0 (quarter-cell units).
+void lower_envelope_1d(const double* f, int n, std::ptrdiff_t stride, double* out, std::vector<int>& v,
+                       std::vector<int>& z);
+
+}  // namespace herd::maps

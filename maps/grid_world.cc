@@ -1,0 +1,112 @@
+#include "maps/grid_world.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <limits>
+#include <mutex>
+
+#include "maps/distance_field.h"
+#include "maps/exact_geometry.h"
+
+namespace herd::maps {
+namespace {
+
+std::vector<bool> obstacle_mask(const Grid& grid, UnknownPolicy unknown) {
+  std::vector<bool> m(grid.size());
+  for (std::size_t i = 0; i < grid.size(); ++i)
+    m[i] = grid.cells[i] == Cell::kOccupied || (grid.cells[i] == Cell::kUnknown && unknown == UnknownPolicy::kObstacle);
+  return m;
+}
+
+nlohmann::json vec(const Eigen::Vector3d& v, int dim) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int i = 0; i < dim; ++i) a.push_back(v[i]);
+  return a;
+}
+
+class GridWorld final : public World {
+ public:
+  GridWorld(Grid grid, const LoadOptions& options)
+      : grid_(std::move(grid)),
+        options_(options),
+        obstacle_(obstacle_mask(grid_, options.unknown)),
+        field_(grid_, obstacle_) {}
+
+  int dimension() const override { return grid_.dimension; }
+  double resolution() const override { return grid_.resolution; }
+  Bounds bounds() const override { return grid_.bounds(); }
+
+  double clearance(const Eigen::Vector3d& p) const override { return field_.at(p); }
+
+  double clearance_exact(const Eigen::Vector3d& p) const override {
+    build_exact();
+    const Eigen::Vector3d q = planar(p);
+    const Eigen::Vector3i c = grid_.cell_of(q);
+    const bool blocked = !grid_.inside(c.x(), c.y(), c.z()) || obstacle_[grid_.index(c.x(), c.y(), c.z())];
+    if (!blocked) return obstacles_.distance(q);
+    const double d = free_space_.distance(q);
+    return std::isfinite(d) ? -d : -std::numeric_limits<double>::max();
+  }
+
+  bool collides_exact(const Eigen::Vector3d& p, double radius) const override {
+    build_exact();
+    return obstacles_.collides(planar(p), radius);
+  }
+
+  nlohmann::json info() const override {
+    const Bounds b = bounds();
+    const CellCounts n = grid_.counts();
+    nlohmann::json j;
+    j["kind"] = "grid";
+    j["dimension"] = grid_.dimension;
+    j["resolution"] = grid_.resolution;
+    j["bounds"] = {{"min", vec(b.min, grid_.dimension)}, {"max", vec(b.max, grid_.dimension)}};
+    j["width"] = grid_.nx;
+    j["height"] = grid_.ny;
+    if (grid_.dimension == 3) j["depth"] = grid_.nz;
+    j["occupied"] = n.occupied;
+    j["free"] = n.free;
+    j["unknown"] = n.unknown;
+    j["unknown_policy"] = options_.unknown == UnknownPolicy::kObstacle ? "obstacle" : "free";
+    return j;
+  }
+
+  Grid to_grid(double) const override { return grid_; }
+
+ private:
+  Eigen::Vector3d planar(const Eigen::Vector3d& p) const {
+    return grid_.dimension == 2 ? Eigen::Vector3d(p.x(), p.y(), 0.0) : p;
+  }
+
+  // FCL structures are built on first use: loading stays fast for callers that only need the distance field.
+  void build_exact() const {
+    std::call_once(exact_once_, [this] {
+      const Bounds b = grid_.bounds();
+      obstacles_.add_cells(grid_, obstacle_);
+      obstacles_.add_outside_of(b.min, b.max, grid_.dimension);
+      std::vector<bool> open(obstacle_.size());
+      for (std::size_t i = 0; i < open.size(); ++i) open[i] = !obstacle_[i];
+      free_space_.add_cells(grid_, open);
+    });
+  }
+
+  Grid grid_;
+  LoadOptions options_;
+  std::vector<bool> obstacle_;
+  DistanceField field_;
+  mutable std::once_flag exact_once_;
+  mutable ExactGeometry obstacles_;
+  mutable ExactGeometry free_space_;
+};
+
+}  // namespace
+
+std::unique_ptr<World> make_grid_world(Grid grid, const LoadOptions& options) {
+  if (grid.nx <= 0 || grid.ny <= 0 || grid.nz <= 0 || grid.cells.size() != static_cast<std::size_t>(grid.nx) * grid.ny * grid.nz)
+    throw MapError("grid: cell count does not match its size");
+  if (!(grid.resolution > 0.0) || !std::isfinite(grid.resolution)) throw MapError("grid: resolution must be > 0");
+  return std::make_unique<GridWorld>(std::move(grid), options);
+}
+
+}  // namespace herd::maps

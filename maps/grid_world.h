@@ -1,0 +1,14 @@
+// A World over a dense grid: distance field for speed, FCL over the cells for exactness.
+#pragma once
+
+#include <memory>
+
+#include "maps/grid.h"
+#include "maps/world.h"
+
+namespace herd::maps {
+
+//! The collision world of a grid under the given unknown policy.
+std::unique_ptr<World> make_grid_world(Grid grid, const LoadOptions& options = {});
+
+}  // namespace herd::maps

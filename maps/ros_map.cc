@@ -1,0 +1,202 @@
+#include "maps/ros_map.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include "maps/file_bytes.h"
+
+namespace herd::maps {
+namespace {
+
+std::string show(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+class KeyReader {
+ public:
+  KeyReader(const YAML::Node& root, const std::string& name) : root_(root), name_(name) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& rule) const {
+    throw MapError(name_ + ": key '" + key + "': " + rule);
+  }
+
+  bool has(const std::string& key) const { return static_cast<bool>(root_[key]); }
+
+  YAML::Node need(const std::string& key) const {
+    const YAML::Node n = root_[key];
+    if (!n) fail(key, "missing (required)");
+    if (n.IsNull()) fail(key, "has no value");
+    return n;
+  }
+
+  double number(const std::string& key) const { return number_of(need(key), key); }
+
+  double number_of(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(key, "must be a number");
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "must be a number, got '" + n.Scalar() + "'");
+    }
+    if (!std::isfinite(v)) fail(key, "must be finite, got " + n.Scalar());
+    return v;
+  }
+
+  std::string string(const std::string& key) const {
+    const YAML::Node n = need(key);
+    if (!n.IsScalar()) fail(key, "must be a string");
+    return n.Scalar();
+  }
+
+  bool flag(const std::string& key) const {
+    const YAML::Node n = need(key);
+    if (!n.IsScalar()) fail(key, "must be 0, 1, true or false");
+    const std::string& s = n.Scalar();
+    if (s == "0" || s == "false" || s == "False" || s == "FALSE") return false;
+    if (s == "1" || s == "true" || s == "True" || s == "TRUE") return true;
+    fail(key, "must be 0, 1, true or false, got '" + s + "'");
+  }
+
+ private:
+  const YAML::Node& root_;
+  const std::string& name_;
+};
+
+}  // namespace
+
+RosMapMeta parse_ros_map_yaml(const std::string& text, const std::string& name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw MapError(name + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (!root.IsMap()) throw MapError(name + ": expected a YAML mapping of map_server keys (image, resolution, ...)");
+  static const std::set<std::string> known{"image", "resolution", "origin",    "negate",
+                                           "occupied_thresh", "free_thresh", "mode"};
+  for (const auto& kv : root) {
+    if (!kv.first.IsScalar()) throw MapError(name + ": keys must be plain strings");
+    const std::string key = kv.first.Scalar();
+    if (!known.count(key))
+      throw MapError(name + ": key '" + key +
+                     "': unknown (allowed: image, resolution, origin, negate, occupied_thresh, free_thresh, mode)");
+  }
+  const KeyReader r(root, name);
+  RosMapMeta m;
+  m.image = r.string("image");
+  if (m.image.empty()) r.fail("image", "must name an image file");
+  m.resolution = r.number("resolution");
+  if (!(m.resolution > 0.0)) r.fail("resolution", "must be > 0, got " + show(m.resolution));
+  const YAML::Node origin = r.need("origin");
+  if (!origin.IsSequence() || origin.size() != 3) r.fail("origin", "must be a list [x, y, yaw]");
+  for (std::size_t i = 0; i < 3; ++i) m.origin[static_cast<int>(i)] = r.number_of(origin[i], "origin");
+  if (std::abs(m.origin.z()) > 1e-9)
+    r.fail("origin", "rotated maps are not supported: yaw must be 0, got " + show(m.origin.z()));
+  if (r.has("negate")) m.negate = r.flag("negate");
+  m.occupied_thresh = r.number("occupied_thresh");
+  m.free_thresh = r.number("free_thresh");
+  if (m.occupied_thresh < 0.0 || m.occupied_thresh > 1.0)
+    r.fail("occupied_thresh", "must be in [0, 1], got " + show(m.occupied_thresh));
+  if (m.free_thresh < 0.0 || m.free_thresh > 1.0)
+    r.fail("free_thresh", "must be in [0, 1], got " + show(m.free_thresh));
+  if (m.free_thresh > m.occupied_thresh)
+    r.fail("free_thresh", "must not exceed occupied_thresh " + show(m.occupied_thresh) + ", got " +
+                              show(m.free_thresh));
+  if (r.has("mode")) {
+    const std::string mode = r.string("mode");
+    if (mode == "trinary") {
+      m.mode = RosMapMode::kTrinary;
+    } else if (mode == "scale") {
+      m.mode = RosMapMode::kScale;
+    } else if (mode == "raw") {
+      m.mode = RosMapMode::kRaw;
+    } else {
+      r.fail("mode", "must be trinary, scale or raw, got '" + mode + "'");
+    }
+  }
+  return m;
+}
+
+Grid grid_from_image(const PgmImage& image, const RosMapMeta& meta) {
+  Grid g = Grid::filled(2, image.width, image.height, 1, meta.resolution,
+                        Eigen::Vector3d(meta.origin.x(), meta.origin.y(), 0.0), Cell::kUnknown);
+  const double inv_max = 1.0 / image.maxval;
+  for (int row = 0; row < image.height; ++row) {
+    const int j = image.height - 1 - row;
+    for (int i = 0; i < image.width; ++i) {
+      const std::uint16_t v = image.px[static_cast<std::size_t>(row) * image.width + i];
+      Cell c = Cell::kUnknown;
+      if (meta.mode == RosMapMode::kRaw) {
+        // Raw values are occupancy percentages; anything above 100 (e.g. 255) is unknown.
+        if (v <= 100) {
+          const double occ = v / 100.0;
+          c = occ > meta.occupied_thresh ? Cell::kOccupied : occ < meta.free_thresh ? Cell::kFree : Cell::kUnknown;
+        }
+      } else {
+        const double shade = v * inv_max;
+        const double occ = meta.negate ? shade : 1.0 - shade;
+        c = occ > meta.occupied_thresh ? Cell::kOccupied : occ < meta.free_thresh ? Cell::kFree : Cell::kUnknown;
+      }
+      g.cells[g.index(i, j)] = c;
+    }
+  }
+  return g;
+}
+
+Grid read_ros_map(const std::string& yaml_path) {
+  const RosMapMeta meta = parse_ros_map_yaml(read_file_bytes(yaml_path), yaml_path);
+  std::filesystem::path image(meta.image);
+  if (image.is_relative()) image = std::filesystem::path(yaml_path).parent_path() / image;
+  std::string bytes;
+  try {
+    bytes = read_file_bytes(image.string());
+  } catch (const MapError& e) {
+    throw MapError(yaml_path + ": key 'image': " + e.what());
+  }
+  const std::string ext = image.extension().string();
+  if (ext != ".pgm" && ext != ".PGM" && !(bytes.size() > 1 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '2')))
+    throw MapError(yaml_path + ": key 'image': only PGM images are supported, got " + image.string());
+  try {
+    return grid_from_image(decode_pgm(bytes, image.string()), meta);
+  } catch (const MapError& e) {
+    throw MapError(yaml_path + ": key 'image': " + e.what());
+  }
+}
+
+PgmImage image_from_grid(const Grid& grid) {
+  PgmImage img;
+  img.width = grid.nx;
+  img.height = grid.ny;
+  img.maxval = 255;
+  img.px.resize(static_cast<std::size_t>(grid.nx) * grid.ny);
+  for (int row = 0; row < grid.ny; ++row) {
+    const int j = grid.ny - 1 - row;
+    for (int i = 0; i < grid.nx; ++i) {
+      const Cell c = grid.at(i, j);
+      img.px[static_cast<std::size_t>(row) * grid.nx + i] = c == Cell::kOccupied ? 0 : c == Cell::kFree ? 254 : 205;
+    }
+  }
+  return img;
+}
+
+std::string encode_ros_map_yaml(const Grid& grid, const std::string& image_name) {
+  std::ostringstream s;
+  s.precision(10);
+  s << "image: " << image_name << "\n"
+    << "mode: trinary\n"
+    << "resolution: " << grid.resolution << "\n"
+    << "origin: [" << grid.origin.x() << ", " << grid.origin.y() << ", 0.0]\n"
+    << "negate: 0\n"
+    << "occupied_thresh: 0.65\n"
+    << "free_thresh: 0.196\n";
+  return s.str();
+}
+
+}  // namespace herd::maps

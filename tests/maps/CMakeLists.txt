@@ -1,0 +1,34 @@
+# Tests of herd::maps: the shared real maps, one property suite over every map kind, the bad-file corpus, the CLI.
+add_executable(maps_tests
+  bad_files_test.cc
+  cli_test.cc
+  distance_field_test.cc
+  formats_test.cc
+  generate_test.cc
+  properties_test.cc
+  shared_maps_test.cc
+  test_support.cc)
+target_include_directories(maps_tests PRIVATE ${PROJECT_SOURCE_DIR} ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(maps_tests PRIVATE herd::maps ${OCTOMAP_LIBRARIES} GTest::gtest_main herd_warnings)
+target_compile_definitions(maps_tests PRIVATE
+  HERD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  HERD_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/corpus")
+if(TARGET herd)
+  target_compile_definitions(maps_tests PRIVATE HERD_BINARY="$<TARGET_FILE:herd>")
+  add_dependencies(maps_tests herd)
+endif()
+gtest_discover_tests(maps_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# libFuzzer entry points, one per parser (docs/maps.md says how to build and run them).
+if(HERD_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "HERD_BUILD_FUZZ needs clang (CXX=clang++)")
+  endif()
+  foreach(name pgm ros_yaml octomap primitives)
+    add_executable(fuzz_${name} fuzz/${name}_fuzz.cc)
+    target_link_libraries(fuzz_${name} PRIVATE herd::maps)
+    target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  endforeach()
+endif()

@@ -1,0 +1,79 @@
+// `herd map info` on good and bad files: exit codes and one line on stderr.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <string>
+
+#include "tests/maps/test_support.h"
+
+namespace herd::maps {
+namespace {
+
+#ifdef HERD_BINARY
+struct Outcome {
+  int code;
+  std::string out, err;
+};
+
+Outcome run(const std::string& args) {
+  const auto dir = test::temp_dir("cli");
+  const std::string cmd = std::string("'") + HERD_BINARY + "' " + args + " >'" + (dir / "out").string() + "' 2>'" +
+                          (dir / "err").string() + "'";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, test::read_file(dir / "out"), test::read_file(dir / "err")};
+}
+
+const std::string kCorpus = std::string(HERD_CORPUS_DIR) + "/";
+
+TEST(Cli, InfoOnAGoodMapPrintsJson) {
+  const Outcome r = run("map info '" + std::string(HERD_SHARED_DIR) + "/maps/2d/depot.yaml'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["dimension"], 2);
+  EXPECT_EQ(j["width"], 604);
+  EXPECT_EQ(j["height"], 307);
+  EXPECT_DOUBLE_EQ(j["resolution"].get<double>(), 0.05);
+  EXPECT_EQ(j["bounds"]["max"].size(), 2u);
+}
+
+TEST(Cli, InfoOnBadFilesExitsTwoWithOneLine) {
+  for (const char* bad : {"huge_pgm.yaml", "truncated_pgm.yaml", "negative_resolution.yaml", "garbage.bt", "empty.bt",
+                          "wrong_type.ot", "unknown_key.json"}) {
+    const Outcome r = run("map info '" + kCorpus + bad + "'");
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_TRUE(r.out.empty()) << bad;
+    ASSERT_FALSE(r.err.empty()) << bad;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find(bad), std::string::npos) << r.err;
+  }
+  const Outcome dir = run("map info '" + kCorpus + "'");
+  EXPECT_EQ(dir.code, 2);
+}
+
+TEST(Cli, ConvertAndGenerateWriteLoadableFiles) {
+  const auto dir = test::temp_dir("cli_out");
+  const std::string bt = (dir / "room.bt").string(), yaml = (dir / "slice.yaml").string();
+  Outcome r = run("map generate room -o '" + (dir / "room.yaml").string() + "' --seed 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(r.out).contains("start"));
+  r = run("map convert '" + (dir / "room.yaml").string() + "' '" + bt + "' --height 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run("map convert '" + bt + "' '" + yaml + "' --z 1.0");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run("map info '" + yaml + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["width"], 400);
+  r = run("map convert '" + bt + "' '" + (dir / "x.yaml").string() + "'");
+  EXPECT_EQ(r.code, 2);
+  r = run("map generate volcano -o '" + (dir / "v.json").string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir / "v.json"));
+}
+#else
+TEST(Cli, Skipped) { GTEST_SKIP() << "the herd binary is not built"; }
+#endif
+
+}  // namespace
+}  // namespace herd::maps

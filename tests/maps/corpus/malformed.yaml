@@ -1,0 +1,3 @@
+image: good.pgm
+resolution: [0.05
+origin: {

@@ -1,0 +1,86 @@
+// Generators: deterministic, start and goal free, the promised gaps and doors; the shipped maps load.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+#include "maps/generate.h"
+#include "maps/grid_world.h"
+#include "maps/primitives.h"
+#include "maps/world.h"
+
+namespace herd::maps {
+namespace {
+
+TEST(Generate, EveryKindKeepsStartAndGoalFreeAndIsDeterministic) {
+  for (const std::string& kind : generator_kinds()) {
+    GenerateParams p;
+    p.kind = kind;
+    p.seed = 3;
+    if (kind.find("3d") != std::string::npos) p.size = Eigen::Vector3d(30, 30, 20);
+    if (kind == "floors3d") p.keep_out = 2.0;
+    const Generated a = generate(p), b = generate(p);
+    EXPECT_EQ(scene_to_json(a.scene), scene_to_json(b.scene)) << kind;
+    const auto world = make_scene_world(a.scene);
+    const double need = kind == "maze" ? 0.5 * p.gap - 1e-9 : p.keep_out;
+    EXPECT_FALSE(world->collides_exact(a.start, need)) << kind << " start " << a.start.transpose();
+    EXPECT_FALSE(world->collides_exact(a.goal, need)) << kind << " goal " << a.goal.transpose();
+    EXPECT_FALSE(a.scene.boxes.empty() && a.scene.spheres.empty() && a.scene.cylinders.empty()) << kind;
+    p.seed = 4;
+    if (kind == "pillars" || kind == "room" || kind == "maze" || kind == "columns3d") {
+      EXPECT_NE(scene_to_json(generate(p).scene), scene_to_json(a.scene)) << kind;
+    }
+  }
+}
+
+TEST(Generate, RoomKeepsCorridorsWide) {
+  GenerateParams p;
+  p.kind = "room";
+  p.gap = 6.0;
+  const Generated g = generate(p);
+  EXPECT_GE(g.scene.boxes.size(), 3u);
+  for (std::size_t i = 0; i < g.scene.boxes.size(); ++i)
+    for (std::size_t j = i + 1; j < g.scene.boxes.size(); ++j) {
+      const Box& a = g.scene.boxes[i];
+      const Box& b = g.scene.boxes[j];
+      const double dx = std::max(a.min.x() - b.max.x(), b.min.x() - a.max.x());
+      const double dy = std::max(a.min.y() - b.max.y(), b.min.y() - a.max.y());
+      EXPECT_GE(std::max(dx, dy), 6.0);
+    }
+}
+
+TEST(Generate, GateHasOneDoorOfTheGivenWidth) {
+  GenerateParams p;
+  p.kind = "gate";
+  p.door = 4.0;
+  const Generated g = generate(p);
+  const auto world = make_scene_world(g.scene);
+  const Eigen::Vector3d door(0.5 * p.size.x(), 0.5 * p.size.y(), 0.0);
+  EXPECT_FALSE(world->collides_exact(door, 1.99));
+  EXPECT_TRUE(world->collides_exact(door, 2.01));
+  EXPECT_TRUE(world->collides_exact(door + Eigen::Vector3d(0, 5, 0), 0.1));
+}
+
+TEST(Generate, UnknownKindIsAnError) {
+  GenerateParams p;
+  p.kind = "volcano";
+  EXPECT_THROW(generate(p), MapError);
+}
+
+TEST(ShippedMaps, EveryFileInDataMapsLoads) {
+  const std::filesystem::path dir = std::filesystem::path(HERD_DATA_DIR) / "maps";
+  if (!std::filesystem::is_directory(dir)) GTEST_SKIP() << "no data/maps";
+  int loaded = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext != ".yaml" && ext != ".bt" && ext != ".json") continue;
+    const auto world = World::load(entry.path().string());
+    EXPECT_GT(world->info()["dimension"].get<int>(), 1) << entry.path();
+    EXPECT_LT(std::filesystem::file_size(entry.path()), 1000000u) << entry.path();
+    ++loaded;
+  }
+  EXPECT_GT(loaded, 0);
+}
+
+}  // namespace
+}  // namespace herd::maps
