@@ -220,8 +220,13 @@ std::string encode_octomap_bt(const Grid& grid) {
         tree.setNodeValue(key, c == Cell::kOccupied ? occ : free, true);
       }
   tree.updateInnerOccupancy();
+  tree.toMaxLikelihood();
+  tree.prune();
+  // OctoMap's own writeBinary() prints to stderr; the header is written here, the nodes by OctoMap.
   std::ostringstream out;
-  tree.writeBinary(out);
+  out.precision(17);
+  out << kBinaryMagic << "\n# written by herd\nid OcTree\nsize " << tree.size() << "\nres " << res << "\ndata\n";
+  tree.writeBinaryData(out);
   return out.str();
 }
 
