@@ -82,5 +82,27 @@ TEST(ShippedMaps, EveryFileInDataMapsLoads) {
   EXPECT_GT(loaded, 0);
 }
 
+// The start and goal docs/maps.md lists for each shipped map are free for a ring of radius 2 m.
+TEST(ShippedMaps, DocumentedStartAndGoalAreFree) {
+  struct Entry {
+    const char* file;
+    Eigen::Vector3d start, goal;
+  };
+  const Entry entries[] = {
+      {"room.yaml", {4.0, 15.0, 0.0}, {36.0, 15.0, 0.0}},     {"gate.yaml", {4.0, 15.0, 0.0}, {36.0, 15.0, 0.0}},
+      {"forest.yaml", {3.5, 15.0, 0.0}, {36.5, 15.0, 0.0}},   {"maze.yaml", {3.5, 16.5, 0.0}, {36.0, 16.5, 0.0}},
+      {"block3d.bt", {5.0, 15.0, 10.0}, {25.0, 15.0, 10.0}},  {"columns3d.bt", {3.5, 15.0, 10.0}, {26.5, 15.0, 10.0}},
+      {"floors3d.bt", {15.0, 15.0, 3.3}, {15.0, 15.0, 16.7}},
+  };
+  for (const Entry& e : entries) {
+    const auto world = World::load(std::string(HERD_DATA_DIR) + "/maps/" + e.file);
+    for (const Eigen::Vector3d& p : {e.start, e.goal}) {
+      EXPECT_GE(world->clearance(p), 2.0) << e.file << " at " << p.transpose();
+      EXPECT_FALSE(world->collides_exact(p, 2.0)) << e.file << " at " << p.transpose();
+    }
+    EXPECT_TRUE(world->collides_exact(e.start, (e.goal - e.start).norm())) << e.file;
+  }
+}
+
 }  // namespace
 }  // namespace herd::maps
