@@ -1,0 +1,322 @@
+#include "planning/planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <utility>
+
+#include "planning/internal/clearance_grid.h"
+#include "planning/internal/ompl_problem.h"
+#include "planning/internal/route.h"
+
+namespace herd::planning {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+using internal::Clearance;
+
+namespace {
+
+std::mutex& planning_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+std::string format(const char* fmt, ...) {
+  char buf[512];
+  va_list args;
+  va_start(args, fmt);
+  std::vsnprintf(buf, sizeof buf, fmt, args);
+  va_end(args);
+  return buf;
+}
+
+std::string point_str(const Eigen::Vector3d& p, int dim) {
+  return dim == 3 ? format("(%.2f, %.2f, %.2f)", p.x(), p.y(), p.z()) : format("(%.2f, %.2f)", p.x(), p.y());
+}
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+
+bool finite(const Eigen::Vector3d& p) { return p.allFinite(); }
+
+bool inside(const maps::Bounds& b, const Eigen::Vector3d& p, int dim) {
+  for (int a = 0; a < dim; ++a) {
+    if (!(p[a] >= b.min[a] && p[a] <= b.max[a])) return false;
+  }
+  return true;
+}
+
+double auto_margin(const maps::World& world, double footprint) {
+  return world.resolution() > 0.0 ? world.resolution() / 4.0 : footprint / 200.0;
+}
+
+// Cell edge of the analysis grid: the map resolution, or a fortieth of the footprint on exact worlds.
+double analysis_cell(const maps::World& world, double footprint) {
+  return world.resolution() > 0.0 ? world.resolution() : std::max(footprint / 40.0, 1e-3);
+}
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// The maximin analysis: fills max_feasible_footprint and bottleneck.
+internal::Bottleneck analyse(const maps::World& world, const internal::ClearanceGrid& grid, PlanResult& r,
+                             const Eigen::Vector3d& start, const Eigen::Vector3d& goal) {
+  const internal::Bottleneck b = internal::widest_route(grid, start, goal, r.start_clearance, r.goal_clearance);
+  double feasible = 0.0;
+  if (b.connected) {
+    // Round down by what the planner keeps beyond the footprint (its margin) and by a quarter cell for the
+    // segments between cell centres, so that this radius really has a route.
+    feasible = std::max(0.0, b.value - auto_margin(world, b.value) - grid.cell() / 4.0);
+  }
+  r.max_feasible_footprint = feasible;
+  r.bottleneck = b.where;
+  return b;
+}
+
+void fail(PlanResult& r, std::string reason, std::string message) {
+  r.status = PlanStatus::kFailed;
+  r.reason = std::move(reason);
+  r.message = std::move(message);
+  r.waypoints.clear();
+  r.length = 0.0;
+  r.min_clearance = std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
+
+// Shared with benchmark.cc: OMPL's seeding is process-global, so queries run one at a time.
+std::mutex& planning_mutex_for_benchmark() { return planning_mutex(); }
+
+double footprint_radius(const FootprintParams& p) {
+  auto check = [](double v, const char* name) {
+    require(std::isfinite(v) && v >= 0.0, format("footprint: %s = %g must be finite and >= 0", name, v));
+  };
+  check(p.control_radius, "control_radius");
+  check(p.herder_body_radius, "herder_body_radius");
+  check(p.margin, "margin");
+  check(p.offset, "offset");
+  check(p.offset_factor, "offset_factor");
+  return p.control_radius + p.herder_body_radius + p.margin + p.offset_factor * p.offset;
+}
+
+void validate(const PlannerParams& p) {
+  internal::known_planners();
+  bool known = false;
+  for (const auto& n : internal::known_planners()) known = known || n == p.algorithm;
+  if (!known) {
+    std::string allowed;
+    for (const auto& n : internal::known_planners()) allowed += (allowed.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("planner.algorithm: unknown planner \"" + p.algorithm + "\"; allowed: " + allowed);
+  }
+  require(std::isfinite(p.time_limit) && p.time_limit > 0.0,
+          format("planner.time_limit = %g s must be finite and > 0", p.time_limit));
+  require(std::isfinite(p.clearance_weight) && p.clearance_weight >= 0.0,
+          format("planner.clearance_weight = %g must be finite and >= 0", p.clearance_weight));
+  require(std::isfinite(p.waypoint_spacing) && p.waypoint_spacing > 0.0,
+          format("planner.waypoint_spacing = %g m must be finite and > 0", p.waypoint_spacing));
+  require(std::isfinite(p.check_resolution) && p.check_resolution >= 0.0,
+          format("planner.check_resolution = %g m must be finite and >= 0 (0 = auto)", p.check_resolution));
+  if (p.discretization_margin) {
+    require(std::isfinite(*p.discretization_margin) && *p.discretization_margin >= 0.0,
+            format("planner.discretization_margin = %g m must be finite and >= 0", *p.discretization_margin));
+  }
+}
+
+std::string to_string(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kExact: return "exact";
+    case PlanStatus::kApproximate: return "approximate";
+    case PlanStatus::kFailed: return "failed";
+  }
+  return "failed";
+}
+
+std::vector<std::string> planner_names() { return internal::known_planners(); }
+
+PlanResult plan(const maps::World& world, const PlanRequest& request) {
+  const auto t0 = Clock::now();
+  const PlannerParams& params = request.params;
+  validate(params);
+  const double f = request.footprint_radius;
+  require(std::isfinite(f) && f > 0.0, format("footprint_radius = %g m must be finite and > 0", f));
+  require(finite(request.start), "start: position must be finite");
+  require(finite(request.goal), "goal: position must be finite");
+
+  const int dim = world.dimension();
+  Eigen::Vector3d start = request.start, goal = request.goal;
+  if (dim == 2) start.z() = goal.z() = 0.0;
+
+  PlanResult r;
+  r.algorithm = params.algorithm;
+  r.footprint_radius = f;
+  r.min_clearance = std::numeric_limits<double>::quiet_NaN();
+
+  std::lock_guard<std::mutex> lock(planning_mutex());
+  auto finish = [&](PlanResult& res) -> PlanResult {
+    res.planning_time = seconds_since(t0);
+    return std::move(res);
+  };
+
+  const maps::Bounds bounds = world.bounds();
+  if (!inside(bounds, start, dim)) {
+    fail(r, "start_outside_map",
+         "start " + point_str(start, dim) + " lies outside the map bounds " + point_str(bounds.min, dim) + " .. " +
+             point_str(bounds.max, dim));
+    return finish(r);
+  }
+  if (!inside(bounds, goal, dim)) {
+    fail(r, "goal_outside_map",
+         "goal " + point_str(goal, dim) + " lies outside the map bounds " + point_str(bounds.min, dim) + " .. " +
+             point_str(bounds.max, dim));
+    return finish(r);
+  }
+  r.start_clearance = world.clearance(start);
+  r.goal_clearance = world.clearance(goal);
+
+  internal::ClearanceGrid grid(world, analysis_cell(world, f));
+  auto feasible_str = [&] {
+    return *r.max_feasible_footprint > 0.0
+               ? format("the largest footprint with a route is %.2f m", *r.max_feasible_footprint)
+               : std::string("no footprint has a route");
+  };
+  if (r.start_clearance < f || r.goal_clearance < f) {
+    const bool at_start = r.start_clearance < f;
+    const double c = at_start ? r.start_clearance : r.goal_clearance;
+    if (std::min(r.start_clearance, r.goal_clearance) > 0.0) {
+      analyse(world, grid, r, start, goal);
+    } else {
+      r.max_feasible_footprint = 0.0;  // a point inside an obstacle has no route at any footprint
+    }
+    const std::string where = at_start ? "start " + point_str(start, dim) : "goal " + point_str(goal, dim);
+    const std::string how = c < 0.0 ? format("lies %.2f m inside an obstacle", -c)
+                                    : format("has clearance %.2f m", c);
+    fail(r, at_start ? "start_blocked" : "goal_blocked",
+         where + " " + how + " but the footprint needs " + format("%.2f m (short by %.2f m); ", f, f - c) +
+             feasible_str());
+    return finish(r);
+  }
+
+  // The radius the planner keeps: the footprint plus a margin for the field's discretisation, shrunk if the
+  // start or goal themselves have less room than that.
+  double pad = params.discretization_margin.value_or(auto_margin(world, f));
+  pad = std::clamp(pad, 0.0, std::min(r.start_clearance, r.goal_clearance) - f);
+  auto clearance = std::make_shared<Clearance>();
+  clearance->world = &world;
+  clearance->dimension = dim;
+  clearance->radius = f + pad;
+  clearance->step = params.check_resolution > 0.0
+                        ? params.check_resolution
+                        : (world.resolution() > 0.0 ? world.resolution() / 2.0 : f / 20.0);
+  clearance->lipschitz = std::sqrt(static_cast<double>(dim));
+  const double verify_step = world.resolution() > 0.0 ? world.resolution() / 4.0 : clearance->step / 2.0;
+  constexpr std::size_t kMaxExact = 48;
+
+  internal::seed_ompl(params.seed);
+  const double weight = internal::weighs_clearance(params.algorithm) ? params.clearance_weight : 0.0;
+  auto ss = internal::make_setup(clearance, weight, start, goal);
+  const ob::SpaceInformationPtr si = ss->getSpaceInformation();
+  ss->setPlanner(internal::make_planner(params.algorithm, si));
+  ss->setup();
+
+  ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(params.time_limit);
+  if (params.iterations > 0) {
+    auto count = std::make_shared<std::atomic<std::uint64_t>>(0);
+    const std::uint64_t n = params.iterations;
+    ptc = ob::plannerOrTerminationCondition(
+        ptc, ob::PlannerTerminationCondition([count, n] { return count->fetch_add(1) + 1 > n; }));
+  }
+  const auto t_solve = Clock::now();
+  const ob::PlannerStatus status = ss->solve(ptc);
+  r.solve_time = seconds_since(t_solve);
+  r.validity_checks = clearance->checks.load();
+
+  auto accept = [&](std::vector<Eigen::Vector3d> route, PlanStatus st) {
+    route = internal::dedupe(route, 1e-9);
+    if (route.size() < 2) route = {start, goal};
+    const internal::RouteCheck check = internal::verify_route(world, route, f, verify_step, kMaxExact);
+    if (!check.clear) return false;
+    r.status = st;
+    r.waypoints = internal::emit_waypoints(route, params.waypoint_spacing);
+    r.length = internal::polyline_length(route);
+    r.min_clearance = check.min_clearance;
+    return true;
+  };
+
+  const bool exact = status == ob::PlannerStatus::EXACT_SOLUTION && ss->haveExactSolutionPath();
+  bool done = false;
+  std::vector<Eigen::Vector3d> partial;  // OMPL's approximate route, if verified later
+  if (ss->haveSolutionPath()) {
+    og::PathGeometric raw = ss->getSolutionPath();
+    std::vector<Eigen::Vector3d> raw_points = internal::to_points(raw, dim);
+    if (exact) {
+      raw_points.front() = start;
+      raw_points.back() = goal;
+      if (params.simplify) {
+        og::PathGeometric smooth = internal::to_path(si, raw_points);
+        internal::simplify(si, ss->getProblemDefinition(), smooth);
+        std::vector<Eigen::Vector3d> pts = internal::to_points(smooth, dim);
+        pts.front() = start;
+        pts.back() = goal;
+        done = accept(pts, PlanStatus::kExact);
+      }
+      // Smoothing can graze an obstacle between its checks: fall back to the unsmoothed route.
+      if (!done) done = accept(raw_points, PlanStatus::kExact);
+    } else {
+      raw_points.front() = start;
+      partial = std::move(raw_points);
+    }
+  }
+  if (done) {
+    if (params.analyze_on_success) analyse(world, grid, r, start, goal);
+    return finish(r);
+  }
+
+  // No verified exact route from OMPL: ask the distance field whether one exists at all.
+  const internal::Bottleneck b = analyse(world, grid, r, start, goal);
+  if (b.connected && b.value >= clearance->radius && params.grid_fallback) {
+    if (auto route = internal::grid_route(grid, start, goal, clearance->radius)) {
+      og::PathGeometric path = internal::to_path(si, *route);
+      if (params.simplify) internal::simplify(si, ss->getProblemDefinition(), path);
+      std::vector<Eigen::Vector3d> pts = internal::to_points(path, dim);
+      pts.front() = start;
+      pts.back() = goal;
+      if (accept(pts, PlanStatus::kExact) || accept(*route, PlanStatus::kExact)) {
+        r.algorithm = params.algorithm + "+grid";
+        return finish(r);
+      }
+    }
+  }
+
+  if (!b.connected) {
+    fail(r, "no_route",
+         "start " + point_str(start, dim) + " and goal " + point_str(goal, dim) +
+             " are not connected through free space at any footprint");
+  } else if (b.value < f + pad) {
+    fail(r, "narrow_passage",
+         std::string("the narrowest passage between start and goal, at ") + point_str(b.where, dim) +
+             format(", leaves room for a footprint of at most %.2f m but %.2f m is needed: use a smaller ring or "
+                    "fewer herders",
+                    *r.max_feasible_footprint, f));
+  } else {
+    fail(r, "timeout",
+         format("%s found no verified route in %.2f s although the distance field shows one for footprints up "
+                "to %.2f m; raise planner.time_limit",
+                params.algorithm.c_str(), r.solve_time, *r.max_feasible_footprint));
+    if (!partial.empty() && accept(partial, PlanStatus::kApproximate)) {
+      r.message += format("; returning a partial route that ends %.2f m from the goal",
+                          (r.waypoints.back() - goal).norm());
+    }
+  }
+  return finish(r);
+}
+
+}  // namespace herd::planning

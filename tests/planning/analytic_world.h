@@ -1,0 +1,85 @@
+// A World made of exact shapes (discs/balls and boxes inside a box), for planning tests: its clearance is exact,
+// so it doubles as the independent check.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "maps/world.h"
+
+namespace herd::planning::testing {
+
+class AnalyticWorld : public maps::World {
+ public:
+  struct Ball {
+    Eigen::Vector3d center;
+    double radius;
+  };
+  struct Box {
+    Eigen::Vector3d min, max;
+  };
+
+  AnalyticWorld(int dimension, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) : dim_(dimension) {
+    bounds_.min = lo;
+    bounds_.max = hi;
+    if (dim_ == 2) bounds_.min.z() = bounds_.max.z() = 0.0;
+  }
+  AnalyticWorld& ball(const Eigen::Vector3d& c, double r) {
+    balls_.push_back({c, r});
+    return *this;
+  }
+  AnalyticWorld& box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    boxes_.push_back({lo, hi});
+    return *this;
+  }
+
+  int dimension() const override { return dim_; }
+  double resolution() const override { return 0.0; }
+  maps::Bounds bounds() const override { return bounds_; }
+  double clearance(const Eigen::Vector3d& p) const override {
+    // Distance to the outside of the bounds (negative beyond them).
+    double d = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < dim_; ++a) d = std::min({d, p[a] - bounds_.min[a], bounds_.max[a] - p[a]});
+    for (const auto& b : balls_) d = std::min(d, (p - b.center).head(dim_).norm() - b.radius);
+    for (const auto& b : boxes_) d = std::min(d, box_distance(b, p));
+    return d;
+  }
+  double clearance_exact(const Eigen::Vector3d& p) const override { return clearance(p); }
+  bool collides_exact(const Eigen::Vector3d& p, double radius) const override { return clearance(p) < radius; }
+  nlohmann::json info() const override { return {{"dimension", dim_}}; }
+
+ private:
+  double box_distance(const Box& b, const Eigen::Vector3d& p) const {
+    Eigen::Vector3d q = Eigen::Vector3d::Zero();
+    for (int a = 0; a < dim_; ++a) q[a] = std::max(b.min[a] - p[a], p[a] - b.max[a]);
+    const double outside = q.cwiseMax(0.0).head(dim_).norm();
+    const double inside = std::min(0.0, q.head(dim_).maxCoeff());
+    return outside + inside;
+  }
+  int dim_;
+  maps::Bounds bounds_;
+  std::vector<Ball> balls_;
+  std::vector<Box> boxes_;
+};
+
+//! Smallest clearance_exact over the polyline resampled every `step` [m].
+inline double resampled_min_clearance(const maps::World& world, const std::vector<Eigen::Vector3d>& poly,
+                                      double step) {
+  double m = std::numeric_limits<double>::infinity();
+  if (poly.empty()) return m;
+  m = world.clearance_exact(poly.front());
+  for (std::size_t i = 1; i < poly.size(); ++i) {
+    const Eigen::Vector3d a = poly[i - 1], b = poly[i];
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+    for (int k = 1; k <= n; ++k) m = std::min(m, world.clearance_exact(a + (b - a) * (double(k) / n)));
+  }
+  return m;
+}
+
+}  // namespace herd::planning::testing
