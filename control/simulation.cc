@@ -230,10 +230,11 @@ bool finite_state(const State& s) {
 }
 
 double min_separation(const std::vector<Vec3>& d) {
+  // min of squared distances, one sqrt: identical to the min of the norms (sqrt is monotone and exact-rounded).
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t a = 0; a < d.size(); ++a)
-    for (std::size_t b = a + 1; b < d.size(); ++b) best = std::min(best, (d[a] - d[b]).norm());
-  return best;
+    for (std::size_t b = a + 1; b < d.size(); ++b) best = std::min(best, (d[a] - d[b]).squaredNorm());
+  return std::sqrt(best);
 }
 }  // namespace
 
