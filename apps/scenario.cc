@@ -206,6 +206,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   // simulation (first: the seed drives random initial conditions)
   if (auto s = root.optional_object("simulation")) {
     m.sim.dt = s->positive("dt", m.sim.dt);
+    sc.duration_given = s->has("duration");
     m.sim.duration = s->positive("duration", m.sim.duration);
     m.sim.seed = static_cast<std::uint64_t>(s->integer("seed", 1, 0, 9007199254740991LL));
     m.sim.goal_tolerance = s->positive("goal_tolerance", m.sim.goal_tolerance);
@@ -283,11 +284,13 @@ Scenario parse_scenario(const json& j, const std::string& file) {
         noise_distribution(d.string("measurement_noise_distribution", "uniform", kDistributions));
     m.herders.measurement_noise.hold = d.non_negative("measurement_noise_hold", 0.0);
     m.herders.perfect_tracking = d.boolean("perfect_tracking", false);
-    const std::string placement = d.string("placement", "random", {"random", "formation"});
+    // On a map, random placement would land herders in walls: they start on the ring unless told otherwise.
+    const std::string placement = d.string("placement", root.has("map") ? "formation" : "random", {"random", "formation"});
     const double box = d.positive("spread", 10.0);
     const double min_start = d.non_negative("min_start_distance", 0.5);
     if (d.has("positions")) {
       sc.herders = d.points("positions", dim);
+      (void)placement;
       if (static_cast<int>(sc.herders.size()) != count)
         d.fail_msg("herders.positions", "must hold herders.count = " + std::to_string(count) + " positions, got " +
                                             std::to_string(sc.herders.size()));

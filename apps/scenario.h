@@ -25,7 +25,7 @@ struct PlannerSpec {
   std::string algorithm{"RRTConnect"};   //!< OMPL planner name
   double time_limit{1.0};                //!< [s]
   double margin{0.2};                    //!< added to the footprint radius [m]
-  double clearance_weight{0.0};          //!< weight of the clearance objective for optimizing planners
+  double clearance_weight{0.1};          //!< weight of the clearance objective for optimizing planners
   double waypoint_spacing{2.0};          //!< spacing of emitted waypoints [m]
   int max_replans{3};                    //!< closed loop: replans allowed when the herd leaves the corridor
   double corridor_tolerance{0.0};        //!< closed loop: allowed deviation from the route before replanning [m]; 0 = auto
@@ -42,6 +42,7 @@ struct Scenario {
   std::optional<control::Vec3> initial_orientation;  //!< [roll, pitch, yaw] [rad]
   bool radius_from_footprint{false};         //!< controller.radius was chosen by the paper's rule
   bool waypoints_given{false};
+  bool duration_given{false};                //!< simulation.duration was given (else `herd run` sizes it to the route)
   std::optional<MapSpec> map;
   PlannerSpec planner;
   std::vector<std::string> warnings;

@@ -1,0 +1,337 @@
+#include "apps/mission.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "apps/common.h"
+
+namespace herd::app {
+using control::Vec3;
+using nlohmann::json;
+
+namespace {
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(prec);
+  os << v;
+  return os.str();
+}
+
+// Distance from p to the polyline pts [m].
+double polyline_distance(const std::vector<Vec3>& pts, const Vec3& p) {
+  if (pts.empty()) return 0.0;
+  double best = (pts[0] - p).norm();
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    const Vec3 ab = pts[i + 1] - pts[i];
+    const double len2 = ab.squaredNorm();
+    const double u = len2 > 0.0 ? std::clamp((p - pts[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (pts[i] + u * ab - p).norm());
+  }
+  return best;
+}
+
+std::vector<Vec3> route_of(const control::Mission& m) {
+  std::vector<Vec3> pts = m.waypoints;
+  if (pts.empty() || (pts.back() - m.goal).norm() > 1e-9) pts.push_back(m.goal);
+  return pts;
+}
+
+// Body clearance [m]: the distance field, refined by exact geometry within two cells of an obstacle.
+double body_clearance(const maps::World& world, const Vec3& p, double body) {
+  const double band = world.resolution() > 0.0 ? 2.0 * world.resolution() : 0.05;
+  double c = world.clearance(p);
+  if (c - body < band) c = world.clearance_exact(p);
+  return c - body;
+}
+
+class ObstacleMonitor : public control::StepMonitor {
+ public:
+  ObstacleMonitor(const Scenario& sc, const maps::World& world, double footprint, bool may_replan)
+      : sc_(sc), world_(world), footprint_(footprint), may_replan_(may_replan) {
+    const double ring = sc.model.controller.radius + sc.model.herders.body_radius;
+    tolerance_ = sc.planner.corridor_tolerance > 0.0 ? sc.planner.corridor_tolerance : std::max(0.1, footprint - ring);
+  }
+
+  control::RunStatus after_step(const control::Model& model, control::Mission* mission, control::State* st,
+                                std::string* reason) override {
+    const double hb = model.herd.body_radius, db = model.herders.body_radius;
+    double herd_c = std::numeric_limits<double>::infinity(), herder_c = herd_c;
+    int herd_hit = -1, herder_hit = -1;
+    for (std::size_t i = 0; i < st->sheep.size(); ++i) {
+      const double c = body_clearance(world_, st->sheep[i], hb);
+      if (c < herd_c) herd_c = c;
+      if (c < 0.0 && herd_hit < 0) herd_hit = static_cast<int>(i);
+    }
+    for (std::size_t j = 0; j < st->herders.size(); ++j) {
+      const double c = body_clearance(world_, st->herders[j], db);
+      if (c < herder_c) herder_c = c;
+      if (c < 0.0 && herder_hit < 0) herder_hit = static_cast<int>(j);
+    }
+    min_herd_ = std::min(min_herd_, herd_c);
+    min_herder_ = std::min(min_herder_, herder_c);
+    const Vec3 mean = control::herd_mean(st->sheep);
+    const double dev = polyline_distance(route_of(*mission), mean);
+    max_dev_ = std::max(max_dev_, dev);
+    sum_dev_ += dev;
+    ++steps_;
+    t_.push_back(st->t);
+    herd_series_.push_back(herd_c);
+    herder_series_.push_back(herder_c);
+    dev_series_.push_back(dev);
+
+    if (herd_hit >= 0 || herder_hit >= 0) {
+      for (std::size_t i = 0; i < st->sheep.size(); ++i) herd_collisions_ += body_clearance(world_, st->sheep[i], hb) < 0.0;
+      for (std::size_t j = 0; j < st->herders.size(); ++j)
+        herder_collisions_ += body_clearance(world_, st->herders[j], db) < 0.0;
+      std::ostringstream os;
+      if (herd_hit >= 0)
+        os << "sheep " << herd_hit << " touched an obstacle at t = " << fmt(st->t, 2) << " s (clearance " << fmt(herd_c)
+           << " m)";
+      else
+        os << "herder " << herder_hit << " touched an obstacle at t = " << fmt(st->t, 2) << " s (clearance "
+           << fmt(herder_c) << " m)";
+      *reason = os.str();
+      return control::RunStatus::kCollision;
+    }
+
+    // Left the corridor the planner cleared: replan from where the herd is (bounded, at most once per 5 s).
+    if (may_replan_ && dev > tolerance_ && static_cast<int>(replans_.size()) < sc_.planner.max_replans &&
+        st->t - last_replan_ >= 5.0) {
+      last_replan_ = st->t;
+      const double here = world_.clearance(mean);
+      const double ring = model.controller.radius + model.herders.body_radius;
+      const double fp = std::min(footprint_, here - 1e-3);
+      json event = {{"t", round6(st->t)}, {"position", position_json(mean, model.controller.dimension)},
+                    {"deviation", round6(dev)}};
+      if (fp < ring) {
+        event["status"] = "failed";
+        event["reason"] = "the herd is too close to an obstacle to replan for its ring (clearance " + fmt(here) + " m)";
+      } else {
+        planning::PlanRequest req = plan_request(sc_, mean, fp);
+        req.params.seed = sc_.model.sim.seed + 1000003ULL * (replans_.size() + 1);
+        const planning::PlanResult res = planning::plan(world_, req);
+        event["status"] = planning::to_string(res.status);
+        event["footprint_radius"] = round6(fp);
+        if (res.status == planning::PlanStatus::kExact) {
+          mission->waypoints = res.waypoints;
+          if (!mission->waypoints.empty()) mission->waypoints.pop_back();  // the goal is the mission's own
+          st->route_progress = 0.0;
+          st->target = 0;
+          event["length"] = round6(res.length);
+        } else {
+          event["reason"] = res.message;
+        }
+      }
+      replans_.push_back(event);
+    }
+    return control::RunStatus::kRunning;
+  }
+
+  void fill(const control::Outcome& out, const control::Mission& final_mission, ClosedLoopReport* rep,
+            double first_herd, double first_herder, double first_dev) const {
+    rep->collisions.herd_collisions = herd_collisions_;
+    rep->collisions.herder_collisions = herder_collisions_;
+    rep->collisions.herd_clearance = std::min(min_herd_, first_herd);
+    rep->collisions.herder_clearance = std::min(min_herder_, first_herder);
+    json& x = rep->extra;
+    x["route_deviation"] = {{"max", round6(std::max(max_dev_, first_dev))},
+                            {"mean", round6(steps_ ? sum_dev_ / steps_ : first_dev)},
+                            {"corridor_tolerance", round6(tolerance_)}};
+    x["replans"] = replans_;
+    const int dim = sc_.model.controller.dimension;
+    json route = json::array();
+    for (const auto& p : route_of(final_mission)) route.push_back(position_json(p, dim));
+    x["route"] = route;
+    if (sc_.model.sim.record_trajectory) {
+      // Align the per-step series with the sampled trajectory times.
+      json hc = json::array(), dc = json::array(), dv = json::array();
+      const double dt = sc_.model.sim.dt;
+      for (double t : out.trajectory.t) {
+        const long long k = std::llround(t / dt);
+        if (k <= 0 || t_.empty()) {
+          hc.push_back(round6(first_herd));
+          dc.push_back(round6(first_herder));
+          dv.push_back(round6(first_dev));
+          continue;
+        }
+        const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(k - 1), t_.size() - 1);
+        hc.push_back(round6(herd_series_[i]));
+        dc.push_back(round6(herder_series_[i]));
+        dv.push_back(round6(dev_series_[i]));
+      }
+      x["trajectory"] = {{"herd_clearance", hc}, {"herder_clearance", dc}, {"route_deviation", dv}};
+    }
+  }
+
+ private:
+  const Scenario& sc_;
+  const maps::World& world_;
+  double footprint_, tolerance_{0.0};
+  bool may_replan_;
+  double min_herd_{std::numeric_limits<double>::infinity()}, min_herder_{std::numeric_limits<double>::infinity()};
+  int herd_collisions_{0}, herder_collisions_{0};
+  double max_dev_{0.0}, sum_dev_{0.0};
+  std::size_t steps_{0};
+  double last_replan_{-1e9};
+  json replans_ = json::array();
+  std::vector<double> t_, herd_series_, herder_series_, dev_series_;
+};
+
+}  // namespace
+
+std::unique_ptr<maps::World> load_world(const Scenario& sc) {
+  if (!sc.map) return nullptr;
+  maps::LoadOptions opt;
+  opt.unknown = sc.map->unknown_is_free ? maps::UnknownPolicy::kFree : maps::UnknownPolicy::kObstacle;
+  auto world = maps::World::load(sc.map->resolved_path, opt);
+  if (world->dimension() != sc.model.controller.dimension)
+    throw InputError(sc.file + ": key 'map.file': " + sc.map->file + " is a " + std::to_string(world->dimension()) +
+                     "-D map but the scenario has dimension " + std::to_string(sc.model.controller.dimension));
+  return world;
+}
+
+double scenario_footprint(const Scenario& sc) {
+  planning::FootprintParams fp;
+  fp.control_radius = std::max(sc.model.controller.radius, control::herd_spread(sc.sheep) + sc.model.herd.body_radius);
+  fp.herder_body_radius = sc.model.herders.body_radius;
+  fp.margin = sc.planner.margin;
+  fp.offset = sc.model.controller.offset;
+  return planning::footprint_radius(fp);
+}
+
+planning::PlanRequest plan_request(const Scenario& sc, const Vec3& start, double footprint) {
+  planning::PlanRequest req;
+  req.start = start;
+  req.goal = sc.mission.goal;
+  req.footprint_radius = footprint;
+  req.params.algorithm = sc.planner.algorithm;
+  req.params.time_limit = sc.planner.time_limit;
+  req.params.seed = sc.model.sim.seed;
+  req.params.clearance_weight = sc.planner.clearance_weight;
+  req.params.waypoint_spacing = sc.planner.waypoint_spacing;
+  try {
+    planning::validate(req.params);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(sc.file + ": key " + e.what());
+  }
+  return req;
+}
+
+json plan_json(const Scenario& sc, const planning::PlanResult& r) {
+  const int dim = sc.model.controller.dimension;
+  json p;
+  p["status"] = planning::to_string(r.status);
+  p["algorithm"] = r.algorithm;
+  p["planning_time"] = r.planning_time;
+  p["footprint_radius"] = round6(r.footprint_radius);
+  p["start_clearance"] = round6(r.start_clearance);
+  p["goal_clearance"] = round6(r.goal_clearance);
+  if (!r.reason.empty()) p["reason"] = r.reason;
+  if (!r.message.empty()) p["message"] = r.message;
+  if (r.status != planning::PlanStatus::kFailed) {
+    p["length"] = round6(r.length);
+    p["min_clearance"] = std::isfinite(r.min_clearance) ? json(round6(r.min_clearance)) : json(nullptr);
+    json w = json::array();
+    for (const auto& x : r.waypoints) w.push_back(position_json(x, dim));
+    p["waypoints"] = w;
+  }
+  if (r.max_feasible_footprint) p["max_feasible_footprint"] = round6(*r.max_feasible_footprint);
+  if (r.bottleneck) p["bottleneck"] = position_json(*r.bottleneck, dim);
+  return p;
+}
+
+std::string check_start(const Scenario& sc, const maps::World& world) {
+  const control::Model& m = sc.model;
+  for (std::size_t i = 0; i < sc.sheep.size(); ++i) {
+    const double c = body_clearance(world, sc.sheep[i], m.herd.body_radius);
+    if (c < 0.0) return "sheep " + std::to_string(i) + " starts inside an obstacle (clearance " + fmt(c) + " m)";
+  }
+  const control::Controller ctrl(m);
+  const control::State st = control::initial_state(m, ctrl, sc.mission, sc.sheep, sc.herders, sc.initial_orientation);
+  const Vec3 mean = control::herd_mean(sc.sheep);
+  const Vec3 target = sc.mission.waypoints.empty() ? sc.mission.goal : sc.mission.waypoints.front();
+  const control::ControlOutput out = ctrl.compute(st.control, mean, target);
+  std::vector<Vec3> slots;
+  ctrl.desired_positions(out, {mean}, &slots);
+  const double step = world.resolution() > 0.0 ? 0.5 * world.resolution() : 0.02;
+  for (std::size_t j = 0; j < sc.herders.size(); ++j) {
+    const double c = body_clearance(world, sc.herders[j], m.herders.body_radius);
+    if (c < 0.0) return "herder " + std::to_string(j) + " starts inside an obstacle (clearance " + fmt(c) + " m)";
+    // Documented rule: a herder's straight approach to its first slot must be clear (docs/closed_loop.md).
+    const Vec3 a = sc.herders[j], b = slots[j];
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+    for (int k = 0; k <= n; ++k) {
+      const Vec3 p = a + (b - a) * (static_cast<double>(k) / n);
+      const double cp = body_clearance(world, p, m.herders.body_radius);
+      if (cp < 0.0)
+        return "herder " + std::to_string(j) + " cannot approach its formation slot in a straight line: an obstacle at " +
+               position_json(p, m.controller.dimension).dump() + " (start the herders on the ring or move them)";
+    }
+  }
+  return "";
+}
+
+void size_run(Scenario* sc, const std::vector<Vec3>& route, bool planned_route) {
+  control::Model& model = sc->model;
+  double length = 0.0;
+  for (std::size_t i = 0; i + 1 < route.size(); ++i) length += (route[i + 1] - route[i]).norm();
+  if (planned_route && model.sim.lookahead == 0.0) model.sim.lookahead = model.controller.offset + 1.5;
+  if (!sc->duration_given && model.sim.lookahead > 0.0) {
+    // Cruise speed along a route with a carrot L ahead is about k (L - l); allow twice that time plus settling.
+    const double cruise = model.controller.gain * std::max(0.1, model.sim.lookahead - model.controller.offset);
+    model.sim.duration = std::max(model.sim.duration, 150.0 + 2.0 * length / cruise);
+    sc->duration_given = true;
+  }
+}
+
+ClosedLoopReport run_closed_loop(const Scenario& sc, const maps::World* world, const std::vector<Vec3>& route,
+                                 const ClosedLoopOptions& options) {
+  const control::Model& model = sc.model;
+  control::Mission mission;
+  mission.goal = sc.mission.goal;
+  mission.waypoints = route;
+  if (!mission.waypoints.empty() && (mission.waypoints.back() - mission.goal).norm() < 1e-9) mission.waypoints.pop_back();
+  const control::Controller ctrl(model);
+  const control::State st = control::initial_state(model, ctrl, mission, sc.sheep, sc.herders, sc.initial_orientation);
+
+  Progress progress("run", model.sim.duration);
+  control::SimulateOptions opts;
+  if (options.show_progress) opts.progress = [&progress](double t) { progress.update(t); };
+
+  ClosedLoopReport rep;
+  if (!world) {
+    rep.outcome = control::simulate(model, ctrl, mission, st, opts);
+    return rep;
+  }
+  ObstacleMonitor monitor(sc, *world, options.footprint > 0.0 ? options.footprint : scenario_footprint(sc),
+                          options.planned_route);
+  opts.monitor = &monitor;
+  double h0 = std::numeric_limits<double>::infinity(), d0 = h0;
+  for (const auto& s : sc.sheep) h0 = std::min(h0, body_clearance(*world, s, model.herd.body_radius));
+  for (const auto& d : sc.herders) d0 = std::min(d0, body_clearance(*world, d, model.herders.body_radius));
+  const double dev0 = polyline_distance(route_of(mission), control::herd_mean(sc.sheep));
+  // simulate() takes the mission by value; the monitor edits that copy, so rebuild the final route from events.
+  control::Mission final_mission = mission;
+  struct Recorder : control::StepMonitor {
+    control::StepMonitor* inner;
+    control::Mission* last;
+    control::RunStatus after_step(const control::Model& m, control::Mission* mi, control::State* s, std::string* r) override {
+      const auto v = inner->after_step(m, mi, s, r);
+      if (mi->waypoints.size() != last->waypoints.size() || mi->waypoints != last->waypoints) *last = *mi;
+      return v;
+    }
+  } recorder;
+  recorder.inner = &monitor;
+  recorder.last = &final_mission;
+  opts.monitor = &recorder;
+  rep.outcome = control::simulate(model, ctrl, mission, st, opts);
+  progress.finish();
+  monitor.fill(rep.outcome, final_mission, &rep, h0, d0, dev0);
+  return rep;
+}
+
+}  // namespace herd::app
