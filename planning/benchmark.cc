@@ -70,7 +70,7 @@ void benchmark_planners(const maps::World& world, const PlanRequest& request, co
     if (pdef->hasSolution()) {
       auto path = std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
       if (path) {
-        min_clearance = internal::verify_route(world, internal::to_points(*path, dim), f, step, 0).min_fast;
+        min_clearance = internal::verify_route(world, internal::to_points(*path, dim), f, step, 0.0, 0).min_fast;
       }
     }
     run["route min clearance REAL"] = std::to_string(min_clearance);

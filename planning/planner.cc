@@ -218,7 +218,8 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
                         : (world.resolution() > 0.0 ? world.resolution() / 2.0 : f / 20.0);
   clearance->lipschitz = std::sqrt(static_cast<double>(dim));
   const double verify_step = world.resolution() > 0.0 ? world.resolution() / 4.0 : clearance->step / 2.0;
-  constexpr std::size_t kMaxExact = 48;
+  const double band = world.resolution() > 0.0 ? 2.0 * world.resolution() : 0.05 * f;
+  constexpr std::size_t kMaxExact = 2000;
 
   internal::seed_ompl(params.seed);
   const double weight = internal::weighs_clearance(params.algorithm) ? params.clearance_weight : 0.0;
@@ -242,7 +243,7 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
   auto accept = [&](std::vector<Eigen::Vector3d> route, PlanStatus st) {
     route = internal::dedupe(route, 1e-9);
     if (route.size() < 2) route = {start, goal};
-    const internal::RouteCheck check = internal::verify_route(world, route, f, verify_step, kMaxExact);
+    const internal::RouteCheck check = internal::verify_route(world, route, f, verify_step, band, kMaxExact);
     if (!check.clear) return false;
     r.status = st;
     r.waypoints = internal::emit_waypoints(route, params.waypoint_spacing);

@@ -8,49 +8,39 @@
 namespace herd::planning::internal {
 
 RouteCheck verify_route(const maps::World& world, const std::vector<Eigen::Vector3d>& polyline, double footprint,
-                        double step, std::size_t max_exact) {
+                        double step, double band, std::size_t max_exact) {
   RouteCheck out;
   if (polyline.empty()) return out;
   out.min_fast = std::numeric_limits<double>::infinity();
-  // Candidates for the exact spot checks: every vertex and the tightest sample of each segment.
-  std::vector<std::pair<double, Eigen::Vector3d>> spots;
-  auto sample = [&](const Eigen::Vector3d& p) {
+  std::vector<Eigen::Vector3d> tight;  // candidates for the exact checks
+  auto sample = [&](const Eigen::Vector3d& p, bool vertex) {
     const double c = world.clearance(p);
     ++out.samples;
     if (c < out.min_fast) {
       out.min_fast = c;
       out.worst = p;
     }
-    return c;
+    if (vertex || c < footprint + band) tight.push_back(p);
   };
-  spots.emplace_back(sample(polyline.front()), polyline.front());
+  sample(polyline.front(), true);
   for (std::size_t i = 1; i < polyline.size(); ++i) {
     const Eigen::Vector3d a = polyline[i - 1], b = polyline[i];
     const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-    double seg_min = std::numeric_limits<double>::infinity();
-    Eigen::Vector3d seg_worst = b;
-    for (int k = 1; k <= n; ++k) {
-      const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(k) / n);
-      const double c = sample(p);
-      if (c < seg_min) {
-        seg_min = c;
-        seg_worst = p;
-      }
-    }
-    spots.emplace_back(seg_min, seg_worst);
-    spots.emplace_back(world.clearance(b), b);
+    for (int k = 1; k <= n; ++k) sample(a + (b - a) * (static_cast<double>(k) / n), k == n);
   }
-  std::sort(spots.begin(), spots.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-  out.min_exact = std::numeric_limits<double>::infinity();
-  bool exact_ok = true;
-  for (std::size_t i = 0; i < spots.size() && i < max_exact; ++i) {
-    const double e = world.clearance_exact(spots[i].second);
+  out.min_clearance = out.min_fast;
+  out.clear = out.min_fast >= footprint;
+  if (!out.clear || max_exact == 0) return out;
+  const std::size_t stride = (tight.size() + max_exact - 1) / max_exact;
+  for (std::size_t i = 0; i < tight.size(); i += std::max<std::size_t>(1, stride)) {
     ++out.exact_checks;
-    out.min_exact = std::min(out.min_exact, e);
-    if (e < footprint) exact_ok = false;
+    if (world.collides_exact(tight[i], footprint)) {
+      out.clear = false;
+      return out;
+    }
   }
-  out.min_clearance = std::min(out.min_fast, out.min_exact);
-  out.clear = out.min_fast >= footprint && exact_ok;
+  out.min_clearance = std::min(out.min_fast, world.clearance_exact(out.worst));
+  out.clear = out.min_clearance >= footprint;
   return out;
 }
 

@@ -11,19 +11,20 @@
 namespace herd::planning::internal {
 
 struct RouteCheck {
-  bool clear{false};        //!< every sample keeps `footprint` clear (fast field) and every exact spot check agrees
-  double min_fast{0.0};     //!< smallest fast clearance over the samples [m]
-  double min_exact{0.0};    //!< smallest exact clearance over the spot checks [m]
-  double min_clearance{0.0};  //!< min(min_fast, min_exact) [m]
-  Eigen::Vector3d worst{Eigen::Vector3d::Zero()};  //!< sample with the smallest clearance [m]
-  std::size_t samples{0};   //!< fast samples taken
-  std::size_t exact_checks{0};  //!< exact (FCL) queries made
+  bool clear{false};          //!< every sample keeps `footprint` clear (fast field) and the exact checks agree
+  double min_fast{0.0};       //!< smallest fast clearance over the samples [m]
+  double min_clearance{0.0};  //!< min(min_fast, exact clearance at the tightest sample) [m]
+  Eigen::Vector3d worst{Eigen::Vector3d::Zero()};  //!< sample with the smallest fast clearance [m]
+  std::size_t samples{0};       //!< fast samples taken
+  std::size_t exact_checks{0};  //!< exact (FCL) collision queries made
 };
 
-//! Resamples the polyline every `step` [m] (plus every vertex) against world.clearance and spot-checks the
-//! tightest `max_exact` samples (at least every vertex-adjacent minimum) with world.clearance_exact.
+//! Resamples the polyline every `step` [m] against world.clearance. Every sample whose fast clearance is within
+//! `band` [m] of the footprint, and every vertex, is re-checked with world.collides_exact (at most `max_exact`,
+//! evenly thinned beyond that), and the tightest sample gets one world.clearance_exact for min_clearance.
+//! max_exact = 0 skips the exact checks.
 RouteCheck verify_route(const maps::World& world, const std::vector<Eigen::Vector3d>& polyline, double footprint,
-                        double step, std::size_t max_exact);
+                        double step, double band, std::size_t max_exact);
 
 //! The polyline's vertices plus equally spaced points on each segment so that no gap exceeds `spacing` [m].
 std::vector<Eigen::Vector3d> emit_waypoints(const std::vector<Eigen::Vector3d>& polyline, double spacing);
