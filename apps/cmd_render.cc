@@ -1,0 +1,40 @@
+// `herd render RESULT.json|RESULTS.jsonl -o PICTURE.svg`: a picture for review (docs/render.md).
+#include <iostream>
+
+#include "apps/commands.h"
+#include "apps/common.h"
+#include "apps/render_svg.h"
+
+namespace herd::app {
+
+void add_render_command(CLI::App& app, CommandRunner& runner) {
+  auto* cmd = app.add_subcommand("render", "Draw a result JSON (map, route, trajectories, ||p||) or a batch JSONL "
+                                           "(success rate per swept value, ||p||(t)) as a self-contained SVG");
+  auto input = std::make_shared<std::string>();
+  auto output = std::make_shared<std::string>("-");
+  auto options = std::make_shared<RenderOptions>();
+  cmd->add_option("input", *input, "Result JSON (herd run/plan/simulate) or batch results JSONL (herd batch)")
+      ->required();
+  cmd->add_option("-o,--output", *output, "SVG path (default: stdout)");
+  cmd->add_option("--map", options->map_path,
+                  "Map file to draw instead of the result's map.file (which is resolved against scenario_file's "
+                  "folder, then the result's folder, then the working folder)");
+  cmd->add_option("--max-points", options->max_points, "Most points drawn per trajectory or curve")
+      ->check(CLI::Range(static_cast<std::size_t>(2), static_cast<std::size_t>(1000000)))
+      ->capture_default_str();
+  cmd->add_option("--max-curves", options->max_curves, "Most ||p||(t) curves drawn for a batch")
+      ->check(CLI::Range(static_cast<std::size_t>(1), static_cast<std::size_t>(100000)))
+      ->capture_default_str();
+  cmd->add_flag("!--no-map-clearance", options->map_clearance,
+                "Do not compute clearance over time from the map when the result has no per-sample clearance");
+  cmd->callback([&runner, input, output, options] {
+    runner = [input, output, options] {
+      const RenderedSvg pic = render_file_svg(*input, *options);
+      for (const auto& w : pic.warnings) std::cerr << "herd: warning: " << *input << ": " << w << "\n";
+      write_atomic(*output, pic.svg);
+      return kOk;
+    };
+  });
+}
+
+}  // namespace herd::app
