@@ -55,18 +55,36 @@ void lower_envelope_1d(const double* f, int n, std::ptrdiff_t stride, double* ou
   v.resize(n);
   z.resize(n + 1);
   auto value = [&](int q, int x) { return f[q * stride] + cost4(x - q); };
-  // Smallest x in [lo, n) where site q (right of site p) is at least as good as p; n if nowhere.
+  // Smallest x in [lo, n) where site q (right of site p) is at least as good as p; n if nowhere. The test is
+  // monotone in x; start from where the parabolas 4 k^2 would cross, walk a few cells, else bisect.
   auto separation = [&](int p, int q, int lo) {
-    int hi = n;
-    while (lo < hi) {
-      const int mid = lo + (hi - lo) / 2;
-      if (value(q, mid) <= value(p, mid)) {
-        hi = mid;
-      } else {
-        lo = mid + 1;
+    auto ok = [&](int x) { return value(q, x) <= value(p, x); };
+    auto bisect = [&](int a, int b) {  // first ok in [a, b), b if none; ok(b) assumed true or b == n
+      while (a < b) {
+        const int mid = a + (b - a) / 2;
+        if (ok(mid)) {
+          b = mid;
+        } else {
+          a = mid + 1;
+        }
       }
+      return a;
+    };
+    const double fp = f[p * stride], fq = f[q * stride];
+    const double est = ((fq + 4.0 * q * q) - (fp + 4.0 * p * p)) / (8.0 * (q - p)) + 0.5;
+    int x = est <= lo ? lo : est >= n ? n : static_cast<int>(std::ceil(est));
+    if (x < n && ok(x)) {
+      for (int step = 0; x > lo && ok(x - 1); ++step) {
+        if (step == 4) return bisect(lo, x);
+        --x;
+      }
+      return x;
     }
-    return lo;
+    for (int step = 0; x < n && !ok(x); ++step) {
+      if (step == 4) return bisect(x + 1, n);
+      ++x;
+    }
+    return x;
   };
   int k = -1;
   for (int q = 0; q < n; ++q) {
