@@ -9,8 +9,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Squared per-axis distance, in quarter cells, from a cell centre to a cell k cells away (solid square).
-inline double cost4(int k) {
+// Squared per-axis distance, in half cells, from a cell centre to the nearest face of a cell k cells away.
+inline double half_cells2(int k) {
   if (k == 0) return 0.0;
   const double a = 2.0 * std::abs(k) - 1.0;
   return a * a;
@@ -21,22 +21,22 @@ void nearest_along(const double* f, int n, std::ptrdiff_t stride, double* out) {
   int last = -1;
   for (int x = 0; x < n; ++x) {
     if (f[x * stride] == 0.0) last = x;
-    out[x * stride] = last < 0 ? kInf : cost4(x - last);
+    out[x * stride] = last < 0 ? kInf : half_cells2(x - last);
   }
   last = -1;
   for (int x = n - 1; x >= 0; --x) {
     if (f[x * stride] == 0.0) last = x;
-    if (last >= 0) out[x * stride] = std::min(out[x * stride], cost4(last - x));
+    if (last >= 0) out[x * stride] = std::min(out[x * stride], half_cells2(last - x));
   }
 }
 
-// Squared distances (quarter-cell units) from every cell to the nearest site.
-std::vector<double> transform(const std::vector<bool>& site, int nx, int ny, int nz) {
+// Squared distances (in half cells) from every cell centre to the nearest site cell, in `a` or `b` (the one
+// returned); both are scratch buffers of the grid's size.
+const std::vector<double>& transform(const std::vector<bool>& site, int nx, int ny, int nz, std::vector<double>& a,
+                                     std::vector<double>& b) {
   const std::size_t total = site.size();
-  std::vector<double> a(total), b(total);
   for (std::size_t i = 0; i < total; ++i) a[i] = site[i] ? 0.0 : kInf;
   std::vector<int> v, z;
-  std::vector<double> line_in, line_out;
   const std::ptrdiff_t sx = 1, sy = nx, sz = static_cast<std::ptrdiff_t>(nx) * ny;
   for (int k = 0; k < nz; ++k)
     for (int j = 0; j < ny; ++j) nearest_along(&a[j * sy + k * sz], nx, sx, &b[j * sy + k * sz]);
@@ -54,7 +54,7 @@ void lower_envelope_1d(const double* f, int n, std::ptrdiff_t stride, double* ou
                        std::vector<int>& z) {
   v.resize(n);
   z.resize(n + 1);
-  auto value = [&](int q, int x) { return f[q * stride] + cost4(x - q); };
+  auto value = [&](int q, int x) { return f[q * stride] + half_cells2(x - q); };
   // Smallest x in [lo, n) where site q (right of site p) is at least as good as p; n if nowhere. The test is
   // monotone in x; start from where the parabolas 4 k^2 would cross, walk a few cells, else bisect.
   auto separation = [&](int p, int q, int lo) {
@@ -128,16 +128,17 @@ DistanceField::DistanceField(const Grid& grid, const std::vector<bool>& obstacle
       for (int i = 0; i < grid.nx; ++i)
         blocked[(i + 1) + static_cast<std::size_t>(px_) * ((j + 1) + static_cast<std::size_t>(py_) * (k + off_z))] =
             obstacle[grid.index(i, j, k)];
-  std::vector<bool> open(total);
-  for (std::size_t i = 0; i < total; ++i) open[i] = !blocked[i];
-  const std::vector<double> out = transform(blocked, px_, py_, pz_);
-  const std::vector<double> in = transform(open, px_, py_, pz_);
+  std::vector<double> scratch_a(total), scratch_b(total);
   d_.resize(total);
-  for (std::size_t i = 0; i < total; ++i) {
-    // An all-obstacle grid has no free site: inside distances are then unbounded; cap at the padded extent.
-    const double inside = std::isfinite(in[i]) ? std::sqrt(in[i]) : 2.0 * (px_ + py_ + pz_);
-    d_[i] = static_cast<float>(blocked[i] ? -0.5 * res_ * inside : 0.5 * res_ * std::sqrt(out[i]));
-  }
+  const std::vector<double>& out = transform(blocked, px_, py_, pz_, scratch_a, scratch_b);
+  for (std::size_t i = 0; i < total; ++i)
+    if (!blocked[i]) d_[i] = static_cast<float>(0.5 * res_ * std::sqrt(out[i]));
+  blocked.flip();  // now true on free cells, the sites of the inside transform
+  const std::vector<double>& in = transform(blocked, px_, py_, pz_, scratch_a, scratch_b);
+  // An all-obstacle grid has no free site: inside distances are then unbounded; cap them at the padded extent.
+  const double cap = 2.0 * (px_ + py_ + pz_);
+  for (std::size_t i = 0; i < total; ++i)
+    if (!blocked[i]) d_[i] = static_cast<float>(-0.5 * res_ * (std::isfinite(in[i]) ? std::sqrt(in[i]) : cap));
   lo_ = grid.origin - res_ * Eigen::Vector3d(0.5, 0.5, dim_ == 3 ? 0.5 : 0.0);
   const Bounds b = grid.bounds();
   box_min_ = b.min;

@@ -33,8 +33,9 @@ class DistanceField {
   std::vector<float> d_;
 };
 
-//! Squared distances along one line for an arbitrary convex per-step cost: out[x] = min_q f[q] + cost(x - q).
-//! Exposed for tests. `cost4(k)` is (2|k| - 1)^2 for k != 0 and 0 for k = 0 (quarter-cell units).
+//! One pass of the separable transform along a line of n values (stride apart): out[x] = min_q f[q] + c(x - q) with
+//! c(k) = (2|k| - 1)^2 for k != 0 and c(0) = 0, the squared distance in half-cells from a cell centre to a cell k
+//! away. f may hold +infinity (no site). v and z are scratch buffers. Exposed for tests.
 void lower_envelope_1d(const double* f, int n, std::ptrdiff_t stride, double* out, std::vector<int>& v,
                        std::vector<int>& z);
 

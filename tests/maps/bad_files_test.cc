@@ -120,6 +120,11 @@ TEST(BadOctomap, ValidCopiesLoad) {
   EXPECT_EQ(a.nz, b.nz);
   EXPECT_EQ(a.counts().occupied, b.counts().occupied);
   EXPECT_EQ(a.counts().free, b.counts().free);
+  const auto dir = test::temp_dir("ot");
+  test::write_file(dir / "geb079.ot", ot);
+  const auto world = World::load((dir / "geb079.ot").string());
+  EXPECT_EQ(world->dimension(), 3);
+  EXPECT_DOUBLE_EQ(world->resolution(), 0.08);
 }
 
 TEST(BadOctomap, TruncatedAnywhereIsRefused) {
