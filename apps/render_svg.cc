@@ -31,6 +31,7 @@ namespace col = render_colors;
 using nlohmann::json;
 using P = std::array<double, 3>;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // ---------------------------------------------------------------------------------------------------------------
 // Text helpers
@@ -482,6 +483,7 @@ struct MapData {
   int dim{2};
   P bmin{}, bmax{};
   std::vector<Layer> layers;  // one per panel: [map] in 2-D, [top, side] in 3-D
+  std::array<std::array<double, 2>, 2> slabs{};  // 3-D: projected z range (top), y range (side) [m]
 #ifdef HERD_RENDER_MAPS
   std::unique_ptr<maps::World> world;
 #endif
@@ -507,7 +509,8 @@ std::string resolve_map_path(const RunData& r, const std::string& result_file, s
 }
 
 #ifdef HERD_RENDER_MAPS
-Layer project_grid(const maps::Grid& g, int axis_u, int axis_v) {
+//! `slab`: the range [m] of the collapsed axis whose voxels are projected (3-D only).
+Layer project_grid(const maps::Grid& g, int axis_u, int axis_v, const std::array<double, 2>& slab) {
   Layer L;
   L.res = g.resolution;
   const int n[3] = {g.nx, g.ny, g.nz};
@@ -526,12 +529,19 @@ Layer project_grid(const maps::Grid& g, int axis_u, int axis_v) {
   } else {
     // 3-D: occupied if any voxel along the collapsed axis is occupied; unknown if every one is unknown.
     const int axis_w = 3 - axis_u - axis_v;
-    const int nw = n[axis_w];
+    // Layers of the collapsed axis whose centres lie in the slab (at least one).
+    const double w0 = g.origin[axis_w], res = g.resolution;
+    int lo = static_cast<int>(std::ceil((slab[0] - w0) / res - 0.5));
+    int hi = static_cast<int>(std::floor((slab[1] - w0) / res - 0.5));
+    lo = std::clamp(lo, 0, n[axis_w] - 1);
+    hi = std::clamp(hi, lo, n[axis_w] - 1);
+    const int nw = hi - lo + 1;
     std::vector<int> unknown_count(L.cells.size(), 0);
     for (int k = 0; k < g.nz; ++k)
       for (int j = 0; j < g.ny; ++j)
         for (int i = 0; i < g.nx; ++i) {
           const int ijk[3] = {i, j, k};
+          if (ijk[axis_w] < lo || ijk[axis_w] > hi) continue;
           const std::size_t idx =
               static_cast<std::size_t>(ijk[axis_u]) + static_cast<std::size_t>(L.nu) * ijk[axis_v];
           const maps::Cell c = g.at(i, j, k);
@@ -549,7 +559,9 @@ Layer project_grid(const maps::Grid& g, int axis_u, int axis_v) {
 }
 #endif
 
-MapData load_map(const RunData& r, const std::string& result_file, const RenderOptions& opt) {
+//! slabs[0]: z range projected onto the top view, slabs[1]: y range onto the side view [m].
+MapData load_map(const RunData& r, const std::string& result_file, const RenderOptions& opt,
+                 const std::array<std::array<double, 2>, 2>& slabs) {
   MapData m;
   std::string path = opt.map_path;
   const bool explicit_map = !path.empty();
@@ -588,10 +600,11 @@ MapData load_map(const RunData& r, const std::string& result_file, const RenderO
     m.bmax[k] = b.max[k];
   }
   if (r.dim == 2) {
-    m.layers.push_back(project_grid(g, 0, 1));
+    m.layers.push_back(project_grid(g, 0, 1, {}));
   } else {
-    m.layers.push_back(project_grid(g, 0, 1));
-    m.layers.push_back(project_grid(g, 0, 2));
+    m.layers.push_back(project_grid(g, 0, 1, slabs[0]));
+    m.layers.push_back(project_grid(g, 0, 2, slabs[1]));
+    m.slabs = slabs;
   }
   m.loaded = true;
 #else
@@ -808,14 +821,14 @@ void draw_chart(Svg& svg, const ChartBox& B, const std::string& title, const std
            "text-anchor=\"middle\" font-size=\"12\" transform=\"rotate(-90 " + num(B.left - 46) + " " + num(yc) + ")\"");
   if (legend) {
     double yy = B.top + 14;
-    const double lx = B.left + B.width - 190;
+    const double lx = B.left + B.width - 226;
     std::size_t shown = 0;
     for (const auto& s : series)
       if (!s.label.empty()) ++shown;
     for (const auto& h : hlines)
       if (!h.label.empty()) ++shown;
     if (shown == 0) return;
-    svg.rect(lx - 8, B.top + 4, 194, 8 + 16.0 * static_cast<double>(shown),
+    svg.rect(lx - 8, B.top + 4, 232, 8 + 16.0 * static_cast<double>(shown),
              "fill=\"#ffffff\" fill-opacity=\"0.9\" stroke=\"#999999\" stroke-width=\"0.5\"");
     for (const auto& s : series) {
       if (s.label.empty()) continue;
@@ -974,11 +987,11 @@ void draw_panel(Svg& svg, const PanelTransform& T, const PanelContent& C, int pa
   // Starts: herd squares, herder rings.
   for (std::size_t i = 0; i < r.herd0.size() && i < 200; ++i) {
     const auto p = proj(r.herd0[i]);
-    svg.rect(p[0] - 4, p[1] - 4, 8, 8, std::string("fill=\"#ffffff\" ") + stroke(col::kHerd, 1.8));
+    svg.rect(p[0] - 4.5, p[1] - 4.5, 9, 9, std::string("fill=\"none\" ") + stroke(col::kHerd, 1.8));
   }
   for (const auto& h : r.herders0) {
     const auto p = proj(h);
-    svg.circle(p[0], p[1], 4.5, std::string("fill=\"#ffffff\" ") + stroke(col::kHerders, 1.8));
+    svg.circle(p[0], p[1], 5, std::string("fill=\"none\" ") + stroke(col::kHerders, 1.8));
   }
   if (n > 0) {
     // Time marks on the herd centre (labelled) and the herders.
@@ -1025,10 +1038,18 @@ void draw_panel(Svg& svg, const PanelTransform& T, const PanelContent& C, int pa
   svg.raw("</g>\n");
   draw_axes(svg, T, axis_name(T.axis_u) + " [m]", axis_name(T.axis_v) + " [m]");
   draw_scale_bar(svg, T);
-  if (T.name != "map")
-    svg.text(T.left + T.width() - 6, T.top + 16, T.name == "top" ? "top view (x-y)" : "side view (x-z)",
-             "text-anchor=\"end\" font-size=\"12\" font-weight=\"bold\" stroke=\"#ffffff\" stroke-width=\"3\" "
-             "paint-order=\"stroke\"");
+  if (T.name != "map") {
+    std::string title = T.name == "top" ? "top view (x-y)" : "side view (x-z)";
+    if (C.map && C.map->loaded) {
+      const auto& sl = C.map->slabs[T.name == "top" ? 0 : 1];
+      if (std::isfinite(sl[0]) && std::isfinite(sl[1]))
+        title += ", obstacles with " + std::string(T.name == "top" ? "z" : "y") + " in [" + fixed(sl[0], 2) + ", " +
+                 fixed(sl[1], 2) + "] m";
+      else
+        title += ", all obstacles projected";
+    }
+    svg.text(T.left, T.top - 8, title, "font-size=\"12\" font-weight=\"bold\"");
+  }
 }
 
 std::vector<std::size_t> time_marks(const std::vector<double>& t) {
@@ -1064,7 +1085,25 @@ RenderedSvg render_result_svg(const json& result, const std::string& source, con
   RenderedSvg out;
   MapData map;
   try {
-    map = load_map(r, source, opt);
+    // 3-D: project the obstacles of the slab the run occupies (its z range for the top view, its y range for the
+    // side view, widened by the footprint), so that floors and ceilings do not hide the walls.
+    std::array<std::array<double, 2>, 2> slabs{{{-kInf, kInf}, {-kInf, kInf}}};
+    if (r.dim == 3 && !opt.full_projection) {
+      Extent e;
+      for (const auto& p : r.route) e.add(p);
+      for (const auto& p : r.herd0) e.add(p);
+      for (const auto& p : r.herders0) e.add(p);
+      e.add(r.goal);
+      for (std::size_t k = 0; k < r.t.size(); ++k) {
+        for (const auto& p : r.herd[k]) e.add(p);
+        if (!r.herders.empty())
+          for (const auto& p : r.herders[k]) e.add(p);
+      }
+      const double pad = std::max({r.footprint.value_or(0.0), r.control_radius + r.herder_body, 0.1});
+      slabs[0] = {e.lo[2] - pad, e.hi[2] + pad};
+      slabs[1] = {e.lo[1] - pad, e.hi[1] + pad};
+    }
+    map = load_map(r, source, opt, slabs);
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {
@@ -1103,7 +1142,7 @@ RenderedSvg render_result_svg(const json& result, const std::string& source, con
   const double wx = ext.hi[0] - ext.lo[0], wy = ext.hi[1] - ext.lo[1], wz = ext.hi[2] - ext.lo[2];
 
   // Layout.
-  const double left = 80.0, top = 84.0, legend_w = 240.0, gap = 64.0;
+  const double left = 80.0, top = r.dim == 3 ? 100.0 : 84.0, legend_w = 240.0, gap = 84.0;
   std::vector<PanelTransform> panels;
   auto make = [&](const std::string& name, int au, int av, double l, double t, double scale) {
     PanelTransform T;
@@ -1141,9 +1180,10 @@ RenderedSvg render_result_svg(const json& result, const std::string& source, con
   const double legend_x = panels_right + 30.0;
   const bool has_traj = !r.t.empty();
   const double chart_top = panels_bottom + 80.0, chart_h = 210.0;
-  const double chart_w = std::max(560.0, panels_right - left);
-  const double width = std::max(legend_x + legend_w + 20.0, left + chart_w + 30.0);
-  const double height = has_traj ? chart_top + chart_h + 56.0 : std::max(panels_bottom + 56.0, top + 420.0);
+  double chart_w = std::max(560.0, panels_right - left);
+  const double width = std::max({legend_x + legend_w + 20.0, left + chart_w + 30.0, 1040.0});
+  const double height = has_traj ? chart_top + chart_h + 56.0 : std::max(panels_bottom + 64.0, top + 420.0);
+  chart_w = width - left - 40.0;
 
   // Content shared by the panels.
   PanelContent C;
@@ -1182,8 +1222,10 @@ RenderedSvg render_result_svg(const json& result, const std::string& source, con
     line2 += " (" + (r.plan_message.size() > 110 ? r.plan_message.substr(0, 107) + "..." : r.plan_message) + ")";
   else if (!r.plan_reason.empty())
     line2 += " (" + r.plan_reason + ")";
-  line2 += "; map: " + (map.loaded ? map.path : r.map_file.empty() ? std::string("none (free space)") : r.map_file +
-                                                                                                         " (not drawn)");
+  std::string map_name = map.loaded ? map.path : r.map_file;
+  if (map_name.size() > 60) map_name = "..." + map_name.substr(map_name.size() - 57);
+  line2 += "; map: " + (map.loaded ? map_name : r.map_file.empty() ? std::string("none (free space)") : map_name + " (not drawn)");
+  if (line2.size() > 170) line2 = line2.substr(0, 167) + "...";
   svg.text(left, 46, line1, "font-size=\"12\"");
   svg.text(left, 63, line2, "font-size=\"12\"");
 

@@ -1,0 +1,442 @@
+// `herd render`: well-formed, rasterisable SVG; things drawn where they are (pixel checks through the exposed
+// world-to-pixel transform); bounded size on a large map; bad input named by key (exit 2).
+#include <gtest/gtest.h>
+#include <png.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/common.h"
+#include "apps/render_svg.h"
+
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using herd::app::PanelTransform;
+using herd::app::RenderColor;
+namespace col = herd::app::render_colors;
+
+std::string test_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path d = fs::temp_directory_path() /
+                     ("herd_render_" + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name());
+  fs::create_directories(d);
+  return d.string();
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write(const std::string& path, const std::string& content) { std::ofstream(path, std::ios::binary) << content; }
+
+struct Proc {
+  int code{-1};
+  std::string err;
+};
+
+//! Runs a shell command; the code is the exit status, or 128 + signal.
+Proc sh(const std::string& cmd, const std::string& dir) {
+  const std::string err = dir + "/stderr.txt";
+  const int status = std::system((cmd + " 2>'" + err + "' </dev/null").c_str());
+  Proc r;
+  if (WIFEXITED(status)) r.code = WEXITSTATUS(status);
+  else if (WIFSIGNALED(status)) r.code = 128 + WTERMSIG(status);
+  r.err = slurp(err);
+  return r;
+}
+
+Proc herd(const std::string& args, const std::string& dir) { return sh(std::string("'") + HERD_EXE + "' " + args + " >/dev/null", dir); }
+
+//! RGBA raster decoded with libpng.
+struct Image {
+  int width{0}, height{0};
+  std::vector<unsigned char> rgba;
+  std::array<int, 3> at(double x, double y) const {
+    const int i = static_cast<int>(std::floor(x)), j = static_cast<int>(std::floor(y));
+    if (i < 0 || j < 0 || i >= width || j >= height) return {-1, -1, -1};
+    const unsigned char* p = &rgba[4 * (static_cast<std::size_t>(j) * width + i)];
+    return {p[0], p[1], p[2]};
+  }
+};
+
+Image read_png(const std::string& path) {
+  png_image img{};
+  img.version = PNG_IMAGE_VERSION;
+  Image out;
+  if (!png_image_begin_read_from_file(&img, path.c_str())) return out;
+  img.format = PNG_FORMAT_RGBA;
+  out.width = static_cast<int>(img.width);
+  out.height = static_cast<int>(img.height);
+  out.rgba.resize(PNG_IMAGE_SIZE(img));
+  if (!png_image_finish_read(&img, nullptr, out.rgba.data(), 0, nullptr)) out = Image{};
+  return out;
+}
+
+::testing::AssertionResult is_color(const Image& im, std::array<double, 2> px, const RenderColor& c, int tol = 6) {
+  const auto v = im.at(px[0], px[1]);
+  if (std::abs(v[0] - c.r) <= tol && std::abs(v[1] - c.g) <= tol && std::abs(v[2] - c.b) <= tol)
+    return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "pixel (" << px[0] << ", " << px[1] << ") is rgb(" << v[0] << ", " << v[1]
+                                       << ", " << v[2] << "), expected " << c.hex;
+}
+
+//! xmllint must accept the file and rsvg-convert must turn it into a PNG of the SVG's size.
+void check_svg_file(const std::string& svg, const std::string& png, const std::string& dir) {
+  const Proc x = sh(std::string("'") + HERD_XMLLINT + "' --noout '" + svg + "'", dir);
+  EXPECT_EQ(x.code, 0) << x.err;
+  const Proc r = sh(std::string("'") + HERD_RSVG_CONVERT + "' -o '" + png + "' '" + svg + "'", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+}
+
+// A 10 m x 5 m map (0.25 m cells): a 2.5 m square obstacle with its centre at (7.5, 2.5), an unknown patch over
+// x in [0, 1), y in [4, 5), free elsewhere. Written as ASCII rows, top row first (PGM order).
+std::string write_test_map(const std::string& dir) {
+  const int w = 40, h = 20;
+  std::string pgm = "P5\n" + std::to_string(w) + " " + std::to_string(h) + "\n255\n";
+  for (int row = 0; row < h; ++row) {
+    const int j = h - 1 - row;  // cell row, 0 at the bottom
+    for (int i = 0; i < w; ++i) {
+      unsigned char v = 254;                              // free
+      if (i >= 25 && i < 35 && j >= 5 && j < 15) v = 0;   // occupied: x in [6.25, 8.75), y in [1.25, 3.75)
+      if (i < 4 && j >= 16) v = 128;                      // unknown: x in [0, 1), y in [4, 5)
+      pgm.push_back(static_cast<char>(v));
+    }
+  }
+  write(dir + "/box.pgm", pgm);
+  write(dir + "/box.yaml",
+        "image: box.pgm\nresolution: 0.25\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\n"
+        "free_thresh: 0.25\nmode: trinary\n");
+  return dir + "/box.yaml";
+}
+
+//! A hand-written 2-D result: route (1,1) (3,1.5) (5,4) (9,4.5), a short trajectory near the start.
+json test_result(const std::string& scenario_file, const std::string& map_file) {
+  json r;
+  r["schema"] = "herd.result/1";
+  r["scenario_file"] = scenario_file;
+  r["scenario"] = {{"name", "render-fixture"},
+                   {"dimension", 2},
+                   {"goal", {{"position", {9.0, 4.5}}, {"tolerance", 0.1}}},
+                   {"herd", {{"positions", {{1.0, 1.0}}}, {"body_radius", 0.0}}},
+                   {"herders", {{"count", 2}, {"positions", {{0.5, 0.5}, {1.5, 0.5}}}, {"body_radius", 0.1}}},
+                   {"controller", {{"radius", 0.5}, {"offset", 0.3}}},
+                   {"map", {{"file", map_file}, {"unknown", "obstacle"}}}};
+  r["plan"] = {{"status", "exact"},       {"footprint_radius", 0.5}, {"length", 10.3}, {"min_clearance", 0.6},
+               {"waypoints", {{1.0, 1.0}, {3.0, 1.5}, {5.0, 4.0}, {9.0, 4.5}}}};
+  json t = json::array(), herd = json::array(), herders = json::array(), op = json::array(), od = json::array();
+  for (int k = 0; k <= 20; ++k) {
+    const double s = 0.05 * k;
+    t.push_back(0.1 * k);
+    herd.push_back({{1.0 + s, 1.0 + 0.2 * s}});
+    herders.push_back({{0.6 + s, 0.6 + 0.2 * s}, {1.4 + s, 0.6 + 0.2 * s}});
+    op.push_back({1.3 + s, 1.1 + 0.2 * s});
+    od.push_back(8.0 - s);
+  }
+  r["simulation"] = {{"status", "timeout"},
+                     {"time_to_goal", nullptr},
+                     {"final_goal_distance", 7.5},
+                     {"collisions", {{"herd", 0}, {"herders", 0}}},
+                     {"min_clearance", {{"herd", 0.8}, {"herders", 0.4}}},
+                     {"trajectory",
+                      {{"sample_interval", 0.1},
+                       {"t", t},
+                       {"herd", herd},
+                       {"herders", herders},
+                       {"offset_point", op},
+                       {"offset_distance", od}}}};
+  r["warnings"] = json::array();
+  return r;
+}
+
+const PanelTransform& panel(const herd::app::RenderedSvg& pic, const std::string& name) {
+  for (const auto& p : pic.panels)
+    if (p.name == name) return p;
+  throw std::runtime_error("no panel " + name);
+}
+
+TEST(RenderSvg, MapRouteAndObstacleAreDrawnWhereTheyAre) {
+  const std::string dir = test_dir();
+  write_test_map(dir);
+  write(dir + "/scenario.json", "{}");
+  // map.file relative to the scenario's folder, as the result records it.
+  const json result = test_result(dir + "/scenario.json", "box.yaml");
+  write(dir + "/r.json", result.dump());
+  const Proc run = herd("render '" + dir + "/r.json' -o '" + dir + "/r.svg'", dir);
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_EQ(run.err.find("warning"), std::string::npos) << run.err;
+  check_svg_file(dir + "/r.svg", dir + "/r.png", dir);
+  const Image im = read_png(dir + "/r.png");
+  ASSERT_GT(im.width, 0);
+
+  // The same picture through the library gives the transform of its map panel.
+  const auto pic = herd::app::render_result_svg(result, dir + "/r.json");
+  EXPECT_EQ(pic.svg, slurp(dir + "/r.svg"));
+  EXPECT_EQ(im.width, static_cast<int>(std::lround(pic.width)));
+  EXPECT_EQ(im.height, static_cast<int>(std::lround(pic.height)));
+  const PanelTransform& T = panel(pic, "map");
+  EXPECT_TRUE(is_color(im, T.to_pixel(5.0, 4.0), col::kRoute));      // a waypoint
+  EXPECT_TRUE(is_color(im, T.to_pixel(3.0, 1.5), col::kRoute));      // another
+  EXPECT_TRUE(is_color(im, T.to_pixel(7.5, 2.5), col::kOccupied));   // inside the obstacle
+  EXPECT_TRUE(is_color(im, T.to_pixel(6.5, 1.5), col::kOccupied));   // near its corner
+  EXPECT_TRUE(is_color(im, T.to_pixel(0.5, 4.6), col::kUnknown));    // unknown patch
+  EXPECT_TRUE(is_color(im, T.to_pixel(9.5, 0.5), col::kBackground)); // free, nothing drawn
+  EXPECT_TRUE(is_color(im, T.to_pixel(9.0, 4.5), col::kGoal, 60));   // goal ball over the route's end
+  EXPECT_TRUE(is_color(im, T.to_pixel(1.0, 1.0), col::kRoute));      // the first waypoint, on the herd start
+}
+
+TEST(RenderSvg, MapOptionOverridesAndMissingMapOnlyWarns) {
+  const std::string dir = test_dir();
+  const std::string map = write_test_map(dir);
+  json result = test_result("/nonexistent/scenario.json", "no/such/map.yaml");
+  write(dir + "/r.json", result.dump());
+  // Missing map: a picture without obstacles and a warning naming the map.
+  Proc run = herd("render '" + dir + "/r.json' -o '" + dir + "/plain.svg'", dir);
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.err.find("no/such/map.yaml"), std::string::npos) << run.err;
+  check_svg_file(dir + "/plain.svg", dir + "/plain.png", dir);
+  {
+    herd::app::RenderOptions o;
+    const auto pic = herd::app::render_result_svg(result, dir + "/r.json", o);
+    const Image im = read_png(dir + "/plain.png");
+    EXPECT_TRUE(is_color(im, panel(pic, "map").to_pixel(7.5, 2.5), col::kBackground));
+  }
+  // --map draws the given file.
+  run = herd("render '" + dir + "/r.json' --map '" + map + "' -o '" + dir + "/m.svg'", dir);
+  ASSERT_EQ(run.code, 0) << run.err;
+  check_svg_file(dir + "/m.svg", dir + "/m.png", dir);
+  herd::app::RenderOptions o;
+  o.map_path = map;
+  const auto pic = herd::app::render_result_svg(result, dir + "/r.json", o);
+  const Image im = read_png(dir + "/m.png");
+  EXPECT_TRUE(is_color(im, panel(pic, "map").to_pixel(7.5, 2.5), col::kOccupied));
+  // An unloadable --map is bad input.
+  run = herd("render '" + dir + "/r.json' --map '" + dir + "/absent.yaml' -o '" + dir + "/x.svg'", dir);
+  EXPECT_EQ(run.code, 2) << run.err;
+  EXPECT_NE(run.err.find("absent.yaml"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(dir + "/x.svg"));
+}
+
+TEST(RenderSvg, ThreeDimensionalResultHasTopAndSideViews) {
+  const std::string dir = test_dir();
+  json r;
+  r["schema"] = "herd.result/1";
+  r["scenario"] = {{"dimension", 3},
+                   {"goal", {{"position", {8.0, 0.0, 2.0}}, {"tolerance", 0.1}}},
+                   {"herd", {{"positions", {{0.0, 0.0, 0.0}}}}},
+                   {"controller", {{"radius", 1.0}, {"offset", 1.0}}}};
+  r["plan"] = {{"status", "skipped"}, {"waypoints", {{4.0, 3.0, -2.0}, {8.0, 0.0, 2.0}}}};
+  json t = json::array(), herd_tr = json::array(), herders = json::array();
+  for (int k = 0; k < 5000; ++k) {  // long: drawn downsampled
+    const double s = k / 5000.0;
+    t.push_back(0.1 * k);
+    herd_tr.push_back({{-1.0 * s, -2.0 * s, 1.0 * s}});
+    herders.push_back({{-1.0 * s - 1.0, -2.0 * s, 1.0 * s}, {-1.0 * s + 1.0, -2.0 * s, 1.0 * s}});
+  }
+  r["simulation"] = {{"status", "reached_goal"},
+                     {"trajectory", {{"t", t}, {"herd", herd_tr}, {"herders", herders}}}};
+  write(dir + "/r3.json", r.dump());
+  const Proc run = herd("render '" + dir + "/r3.json' -o '" + dir + "/r3.svg'", dir);
+  ASSERT_EQ(run.code, 0) << run.err;
+  check_svg_file(dir + "/r3.svg", dir + "/r3.png", dir);
+  const auto pic = herd::app::render_result_svg(r, dir + "/r3.json");
+  ASSERT_EQ(pic.panels.size(), 2u);
+  const Image im = read_png(dir + "/r3.png");
+  const PanelTransform& top = panel(pic, "top");
+  const PanelTransform& side = panel(pic, "side");
+  EXPECT_EQ(top.axis_v, 1);
+  EXPECT_EQ(side.axis_v, 2);
+  EXPECT_TRUE(is_color(im, top.project({4.0, 3.0, -2.0}), col::kRoute));
+  EXPECT_TRUE(is_color(im, side.project({4.0, 3.0, -2.0}), col::kRoute));
+  // 5000 samples of 3 bodies are drawn with a bounded number of points.
+  EXPECT_LT(pic.svg.size(), 400000u);
+}
+
+TEST(RenderSvg, WarehouseMapStaysSmall) {
+  const std::string dir = test_dir();
+  const std::string map = std::string(HERD_SHARED_DIR) + "/maps/2d/warehouse.yaml";
+  ASSERT_TRUE(fs::exists(map)) << map;
+  json result = test_result(dir + "/scenario.json", map);  // absolute map path
+  result["scenario"]["goal"]["position"] = {3.0, 2.5};
+  result["plan"]["waypoints"] = {{-5.5, -18.0}, {-5.0, -5.0}, {-4.0, 0.0}, {3.0, 2.5}};
+  // A long trajectory along the aisle: 20000 samples of 1 sheep and 4 herders.
+  json t = json::array(), herd_tr = json::array(), herders = json::array();
+  for (int k = 0; k < 20000; ++k) {
+    const double s = k / 20000.0, x = -5.5 + 0.5 * s, y = -18.0 + 8.0 * s;
+    t.push_back(0.1 * k);
+    herd_tr.push_back({{x, y}});
+    herders.push_back({{x - 0.6, y}, {x + 0.6, y}, {x, y - 0.6}, {x, y + 0.6}});
+  }
+  result["simulation"]["trajectory"] = {{"t", t}, {"herd", herd_tr}, {"herders", herders}};
+  write(dir + "/wh.json", result.dump());
+  const Proc run = herd("render '" + dir + "/wh.json' -o '" + dir + "/wh.svg'", dir);
+  ASSERT_EQ(run.code, 0) << run.err;
+  const auto size = fs::file_size(dir + "/wh.svg");
+  EXPECT_LT(size, 3u * 1024u * 1024u);
+  RecordProperty("warehouse_svg_bytes", std::to_string(size));
+  check_svg_file(dir + "/wh.svg", dir + "/wh.png", dir);
+  const auto pic = herd::app::render_result_svg(result, dir + "/wh.json");
+  const Image im = read_png(dir + "/wh.png");
+  EXPECT_TRUE(is_color(im, panel(pic, "map").to_pixel(-5.0, -5.0), col::kRoute));
+  // The picture is bounded by the map, not by the 0.03 m cells: fewer elements than cells by far.
+  EXPECT_EQ(pic.svg.find("<image"), std::string::npos);
+}
+
+TEST(RenderSvg, BadResultsGiveExitTwoNamingTheKey) {
+  const std::string dir = test_dir();
+  const json good = test_result(dir + "/scenario.json", "box.yaml");
+  struct Case {
+    std::string name;
+    json doc;
+    std::string key;
+  };
+  std::vector<Case> cases;
+  {
+    json j = good;
+    j["simulation"]["trajectory"]["herd"][3] = 5;
+    cases.push_back({"herd3", j, "'simulation.trajectory.herd[3]': expected an array of positions"});
+  }
+  {
+    json j = good;
+    j.erase("schema");
+    cases.push_back({"schema", j, "'schema'"});
+  }
+  {
+    json j = good;
+    j["scenario"].erase("dimension");
+    cases.push_back({"dimension", j, "'scenario.dimension'"});
+  }
+  {
+    json j = good;
+    j["scenario"]["goal"]["position"] = {1.0};
+    cases.push_back({"goal", j, "'scenario.goal.position'"});
+  }
+  {
+    json j = good;
+    j["plan"]["waypoints"][1] = {1.0, "a"};
+    cases.push_back({"waypoint", j, "'plan.waypoints[1]'"});
+  }
+  {
+    json j = good;
+    j["simulation"]["trajectory"]["offset_distance"].erase(0);
+    cases.push_back({"od", j, "'simulation.trajectory.offset_distance'"});
+  }
+  {
+    json j = good;
+    j["simulation"]["trajectory"]["t"][2] = "x";
+    cases.push_back({"t", j, "'simulation.trajectory.t[2]'"});
+  }
+  {
+    json j = good;
+    j["simulation"]["trajectory"]["herders"][4] = {{1.0, 2.0}};
+    cases.push_back({"herders", j, "'simulation.trajectory.herders[4]'"});
+  }
+  {
+    json j = good;
+    j["plan"]["footprint_radius"] = "wide";
+    cases.push_back({"footprint", j, "'plan.footprint_radius'"});
+  }
+  for (const auto& c : cases) {
+    const std::string in = dir + "/" + c.name + ".json", out = dir + "/" + c.name + ".svg";
+    write(in, c.doc.dump());
+    const Proc run = herd("render '" + in + "' -o '" + out + "'", dir);
+    EXPECT_EQ(run.code, 2) << c.name << ": " << run.err;
+    EXPECT_NE(run.err.find(in + ": key " + c.key), std::string::npos) << c.name << ": " << run.err;
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+    EXPECT_FALSE(fs::exists(out)) << c.name;
+  }
+  // Not JSON at all, and a missing file.
+  write(dir + "/junk.json", "{\"schema\": ");
+  Proc run = herd("render '" + dir + "/junk.json' -o '" + dir + "/junk.svg'", dir);
+  EXPECT_EQ(run.code, 2) << run.err;
+  EXPECT_NE(run.err.find("junk.json"), std::string::npos);
+  run = herd("render '" + dir + "/none.json' -o '" + dir + "/none.svg'", dir);
+  EXPECT_EQ(run.code, 2) << run.err;
+  EXPECT_NE(run.err.find("none.json"), std::string::npos);
+}
+
+TEST(RenderSvg, BatchSuccessRateAndCurves) {
+  const std::string dir = test_dir();
+  std::string lines = "{\"schema\": \"herd.batch/1\", \"sweeps\": {\"herd.noise.motion\": [0.0, 0.5, 1.0]}}\n";
+  for (int level = 0; level < 3; ++level)
+    for (int trial = 0; trial < 10; ++trial) {
+      json l = {{"trial", trial},
+                {"seed", 100 + trial},
+                {"parameters", {{"herd.noise.motion", 0.5 * level}}},
+                {"status", trial < 10 - 3 * level ? "reached_goal" : "timeout"},
+                {"time_to_goal", 40.0 + trial}};
+      if (trial < 3) {
+        json t = json::array(), od = json::array();
+        for (int k = 0; k < 100; ++k) {
+          t.push_back(0.5 * k);
+          od.push_back(5.0 * std::exp(-0.05 * k) + 0.2 * level);
+        }
+        l["trajectory"] = {{"t", t}, {"offset_distance", od}};
+      }
+      lines += l.dump() + "\n";
+    }
+  write(dir + "/b.jsonl", lines);
+  Proc run = herd("render '" + dir + "/b.jsonl' -o '" + dir + "/b.svg'", dir);
+  ASSERT_EQ(run.code, 0) << run.err;
+  check_svg_file(dir + "/b.svg", dir + "/b.png", dir);
+  const std::string svg = slurp(dir + "/b.svg");
+  EXPECT_NE(svg.find("10/10"), std::string::npos);
+  EXPECT_NE(svg.find("4/10"), std::string::npos);
+  // Detected by content under another name, with two swept keys.
+  std::string two;
+  for (int trial = 0; trial < 4; ++trial)
+    two += json({{"trial", trial}, {"parameters", {{"herders.count", 3 + trial % 2}, {"controller.radius", 1.0}}},
+                 {"status", trial % 3 ? "reached_goal" : "collision"}})
+               .dump() +
+           "\n";
+  write(dir + "/two.json", two);
+  run = herd("render '" + dir + "/two.json' -o '" + dir + "/two.svg'", dir);
+  ASSERT_EQ(run.code, 0) << run.err;
+  check_svg_file(dir + "/two.svg", dir + "/two.png", dir);
+  // A batch line without a status is bad input naming the line and the key.
+  write(dir + "/bad.jsonl", "{\"trial\": 0, \"status\": \"reached_goal\"}\n{\"trial\": 1}\n");
+  run = herd("render '" + dir + "/bad.jsonl' -o '" + dir + "/bad.svg'", dir);
+  EXPECT_EQ(run.code, 2);
+  EXPECT_NE(run.err.find("bad.jsonl: line 2: key 'status'"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(dir + "/bad.svg"));
+}
+
+TEST(RenderSvg, WilsonInterval) {
+  const auto ci = herd::app::success_interval(7, 10);
+  EXPECT_NEAR(ci[0], 0.3968, 1e-3);
+  EXPECT_NEAR(ci[1], 0.8922, 1e-3);
+  const auto all = herd::app::success_interval(70, 70);
+  EXPECT_NEAR(all[0], 0.9480, 1e-3);
+  EXPECT_DOUBLE_EQ(all[1], 1.0);
+  const auto none = herd::app::success_interval(0, 0);
+  EXPECT_DOUBLE_EQ(none[0], 0.0);
+  EXPECT_DOUBLE_EQ(none[1], 1.0);
+}
+
+TEST(RenderSvg, RunsOfTheShippedScenariosRender) {
+  const std::string dir = test_dir();
+  for (const char* name : {"fig5", "fig7"}) {
+    const std::string res = dir + "/" + name + ".json", svg = dir + "/" + name + ".svg";
+    Proc run = herd(std::string("simulate '") + HERD_DATA_DIR + "/scenarios/" + name + ".json' -o '" + res + "'", dir);
+    ASSERT_LE(run.code, 1) << run.err;
+    run = herd("render '" + res + "' -o '" + svg + "'", dir);
+    ASSERT_EQ(run.code, 0) << run.err;
+    check_svg_file(svg, dir + "/" + name + ".png", dir);
+  }
+}
+
+}  // namespace
