@@ -1,6 +1,8 @@
 #include "control/simulation.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <string>
 #include <cmath>
 #include <limits>
 
@@ -67,23 +69,39 @@ Vec3 lookahead_target(const Mission& mission, const Vec3& h, double lookahead, S
     return s;
   }();
   state->route_progress = std::max(state->route_progress, best_s);
-  const double s_target = state->route_progress + lookahead;
-  if (s_target >= total) {
-    state->target = mission.waypoints.size();
-    return pts.back();
-  }
-  acc = 0.0;
-  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-    const double len = (pts[i + 1] - pts[i]).norm();
-    if (acc + len >= s_target) {
-      state->target = std::min(i, mission.waypoints.size());
-      const double u = len > 0.0 ? (s_target - acc) / len : 0.0;
-      return pts[i] + u * (pts[i + 1] - pts[i]);
+  // Pure-pursuit guard: walk on from progress + L until the carrot is at least 0.8 L from the herd, so that a
+  // hairpin in the route (carrot folded back next to the herd) cannot stall it.
+  double s_target = state->route_progress + lookahead;
+  const double step = std::max(0.05, 0.05 * lookahead), limit = s_target + 10.0 * lookahead;
+  Vec3 carrot = pts.back();
+  std::size_t seg = 0;
+  for (;;) {
+    if (s_target >= total) {
+      state->target = mission.waypoints.size();
+      return pts.back();
     }
-    acc += len;
+    acc = 0.0;
+    for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+      const double len = (pts[i + 1] - pts[i]).norm();
+      if (acc + len >= s_target) {
+        seg = i;
+        const double u = len > 0.0 ? (s_target - acc) / len : 0.0;
+        carrot = pts[i] + u * (pts[i + 1] - pts[i]);
+        break;
+      }
+      acc += len;
+    }
+    if ((carrot - h).norm() >= 0.8 * lookahead || s_target >= limit) break;
+    s_target += step;
   }
-  state->target = mission.waypoints.size();
-  return pts.back();
+  state->target = std::min(seg, mission.waypoints.size());
+  return carrot;
+}
+
+std::string seconds(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", t);
+  return buf;
 }
 
 }  // namespace
@@ -279,7 +297,7 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
     ++out.steps;
     if (!finite_state(st)) {
       status = RunStatus::kDiverged;
-      reason = "the state became non-finite at t = " + std::to_string(st.t) + " s";
+      reason = "the state became non-finite at t = " + seconds(st.t) + " s";
       break;
     }
     for (std::size_t j = 0; j < st.herders.size(); ++j) out.herder_distance[j] += (st.herders[j] - prev_herders[j]).norm();
@@ -296,7 +314,7 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
     if (status == RunStatus::kRunning && at_goal && sp.stop_at_goal) status = RunStatus::kReachedGoal;
     if (status == RunStatus::kRunning && (herd_mean(st.sheep) - mission.goal).norm() > diverge_at) {
       status = RunStatus::kDiverged;
-      reason = "the herd went farther than " + std::to_string(diverge_at) + " m from the goal";
+      reason = "the herd went farther than " + seconds(diverge_at) + " m from the goal";
     }
     if ((k + 1) % stride == 0 && status == RunStatus::kRunning) sample(st);
     if (options.progress && (k & 1023) == 0) options.progress(st.t);
@@ -304,7 +322,7 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
   if (status == RunStatus::kRunning) {
     const bool held = st.target >= mission.waypoints.size() && offset_distance(st) <= sp.goal_tolerance;
     status = held ? RunStatus::kReachedGoal : RunStatus::kTimeout;
-    if (!held) reason = "the goal was not reached within " + std::to_string(sp.duration) + " s";
+    if (!held) reason = "the goal was not reached within " + seconds(sp.duration) + " s";
   }
   if (sp.record_trajectory && (out.trajectory.t.empty() || out.trajectory.t.back() < st.t)) sample(st);
   out.status = status;

@@ -1,0 +1,155 @@
+// `herd run` end to end on the project's maps and on the real maps in ../shared/maps: the herd reaches the goal
+// and, checked independently of the run's own monitor, no sampled sheep or herder body overlaps an occupied cell.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "maps/grid.h"
+#include "maps/world.h"
+#include "tests/apps/cli_support.h"
+
+namespace herd::test {
+namespace {
+using nlohmann::json;
+const std::string kScenarios = std::string(HERD_DATA_DIR) + "/scenarios/";
+
+// Smallest distance from p to an obstacle cell of the raw grid, searched in a window of `reach` metres
+// (brute force over the cells, independent of the distance field and of FCL); +inf if none within reach.
+double grid_clearance(const maps::Grid& g, bool unknown_is_obstacle, const Eigen::Vector3d& p, double reach) {
+  const int dim = g.dimension;
+  const Eigen::Vector3i c = g.cell_of(p);
+  const int w = static_cast<int>(std::ceil(reach / g.resolution)) + 1;
+  double best = std::numeric_limits<double>::infinity();
+  const int kz0 = dim == 3 ? c.z() - w : 0, kz1 = dim == 3 ? c.z() + w : 0;
+  for (int k = kz0; k <= kz1; ++k)
+    for (int j = c.y() - w; j <= c.y() + w; ++j)
+      for (int i = c.x() - w; i <= c.x() + w; ++i) {
+        bool blocked;
+        if (!g.inside(i, j, k)) {
+          blocked = true;  // outside the map is an obstacle
+        } else {
+          const maps::Cell cell = g.at(i, j, k);
+          blocked = cell == maps::Cell::kOccupied || (unknown_is_obstacle && cell == maps::Cell::kUnknown);
+        }
+        if (!blocked) continue;
+        // Distance from p to the cell's box.
+        const Eigen::Vector3d lo = g.origin + Eigen::Vector3d(i, j, k) * g.resolution;
+        double d2 = 0.0;
+        for (int a = 0; a < dim; ++a) {
+          const double e = std::max({lo[a] - p[a], 0.0, p[a] - (lo[a] + g.resolution)});
+          d2 += e * e;
+        }
+        best = std::min(best, std::sqrt(d2));
+      }
+  return best;
+}
+
+Eigen::Vector3d vec(const json& a) {
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < a.size(); ++k) v[k] = a[k].get<double>();
+  return v;
+}
+
+struct Expect {
+  std::string scenario;
+  bool expect_replan{false};
+};
+
+void run_and_verify(const Expect& e) {
+  SCOPED_TRACE(e.scenario);
+  const std::string out = temp_dir("run") + "/" + e.scenario + ".json";
+  const CliResult r = run_herd("run --no-timing '" + kScenarios + e.scenario + ".json' -o '" + out + "'", e.scenario);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json res = json::parse(slurp(out));
+  const json& sim = res["simulation"];
+  EXPECT_EQ(sim["status"], "reached_goal");
+  EXPECT_EQ(sim["collisions"]["herd"], 0);
+  EXPECT_EQ(sim["collisions"]["herders"], 0);
+  EXPECT_GE(sim["min_clearance"]["herd"].get<double>(), 0.0);
+  EXPECT_GE(sim["min_clearance"]["herders"].get<double>(), 0.0);
+  if (e.expect_replan) EXPECT_GE(sim["replans"].size(), 1u);
+  if (res["plan"]["status"] != "skipped") {
+    EXPECT_EQ(res["plan"]["status"], "exact");
+    EXPECT_GE(res["plan"]["min_clearance"].get<double>(), res["plan"]["footprint_radius"].get<double>());
+  }
+
+  // Independent check of every sampled body against the raw occupancy grid of the map.
+  const json& sc = res["scenario"];
+  const std::string map_file = kScenarios + sc["map"]["file"].get<std::string>();
+  const bool unknown_obstacle = sc["map"]["unknown"] == "obstacle";
+  const auto world = maps::World::load(map_file, {unknown_obstacle ? maps::UnknownPolicy::kObstacle
+                                                                   : maps::UnknownPolicy::kFree});
+  const maps::Grid grid = world->to_grid(0.0);
+  const double herd_body = sc["herd"]["body_radius"], herder_body = sc["herders"]["body_radius"];
+  const json& tr = sim["trajectory"];
+  ASSERT_GT(tr["t"].size(), 10u);
+  double worst_herd = 1e9, worst_herder = 1e9;
+  for (std::size_t k = 0; k < tr["t"].size(); ++k) {
+    for (const auto& s : tr["herd"][k]) worst_herd = std::min(worst_herd, grid_clearance(grid, unknown_obstacle, vec(s), 1.0) - herd_body);
+    for (const auto& d : tr["herders"][k])
+      worst_herder = std::min(worst_herder, grid_clearance(grid, unknown_obstacle, vec(d), 1.0) - herder_body);
+  }
+  EXPECT_GT(worst_herd, 0.0) << "a sampled sheep overlaps an obstacle cell";
+  EXPECT_GT(worst_herder, 0.0) << "a sampled herder overlaps an obstacle cell";
+  // The goal: the offset point within the tolerance, the herd about l from the goal.
+  EXPECT_LE(sim["final_offset_distance"].get<double>(), sc["goal"]["tolerance"].get<double>() + 1e-9);
+}
+
+TEST(ClosedLoop, Fig6bRoomWithObstacles) { run_and_verify({"fig6b"}); }
+TEST(ClosedLoop, ForestOfPillarsWithThreeSheep) { run_and_verify({"forest"}); }
+TEST(ClosedLoop, Fig9ThreeDObstacleBetweenHerdAndGoal) { run_and_verify({"fig9"}); }
+TEST(ClosedLoop, ThreeDColumns) { run_and_verify({"columns3d"}); }
+TEST(ClosedLoop, RealDepotBetweenShelvingBlocks) { run_and_verify({"depot-crossing"}); }
+TEST(ClosedLoop, RealWarehouseAisleToAisle) { run_and_verify({"warehouse-aisles"}); }
+TEST(ClosedLoop, RealSmoothersWorld) { run_and_verify({"smoothers-crossing"}); }
+TEST(ClosedLoop, RealGeb079CorridorIn3D) { run_and_verify({"geb079-corridor"}); }
+TEST(ClosedLoop, MotionNoiseWithinTableIRangeReplansAndArrives) { run_and_verify({"room-noisy", true}); }
+
+TEST(ClosedLoop, DoorNarrowerThanTheFootprintFailsInPlanning) {
+  const std::string out = temp_dir("gate") + "/gate.json";
+  const CliResult r = run_herd("run --no-timing '" + kScenarios + "gate-too-narrow.json' -o '" + out + "'");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("use a smaller ring or fewer herders"), std::string::npos) << r.err;
+  const json res = json::parse(slurp(out));
+  EXPECT_EQ(res["plan"]["status"], "failed");
+  EXPECT_EQ(res["plan"]["reason"], "narrow_passage");
+  EXPECT_FALSE(res.contains("simulation"));
+  // The door is 4 m wide: at most a 2 m footprint fits through it.
+  const double fits = res["plan"]["max_feasible_footprint"];
+  EXPECT_LT(fits, res["plan"]["footprint_radius"].get<double>());
+  EXPECT_GT(fits, 1.7);
+  EXPECT_LE(fits, 2.0);
+}
+
+TEST(ClosedLoop, SameScenarioSameResultBytes) {
+  const std::string dir = temp_dir("det_run");
+  const std::string cmd = "run --no-timing '" + kScenarios + "fig6b.json' -o '" + dir;
+  ASSERT_EQ(run_herd(cmd + "/a.json'").code, 0);
+  ASSERT_EQ(run_herd(cmd + "/b.json'").code, 0);
+  EXPECT_EQ(slurp(dir + "/a.json"), slurp(dir + "/b.json"));
+}
+
+TEST(ClosedLoop, StartInsideAnObstacleIsAMissionFailure) {
+  json sc = json::parse(slurp(kScenarios + "fig6b.json"));
+  sc["map"]["file"] = kScenarios + "../maps/room.yaml";
+  sc["herd"] = {{"positions", {{0.05, 0.05}}}};  // in the outer wall
+  const std::string f = write_file("inwall.json", sc.dump());
+  const std::string out = temp_dir("inwall") + "/o.json";
+  const CliResult r = run_herd("run '" + f + "' -o '" + out + "'");
+  EXPECT_EQ(r.code, 1) << r.err;
+  const json res = json::parse(slurp(out));
+  EXPECT_EQ(res["plan"]["status"], "failed");
+  EXPECT_EQ(res["plan"]["reason"], "start_blocked");
+}
+
+TEST(ClosedLoop, MapOfTheWrongDimensionIsBadInput) {
+  json sc = json::parse(slurp(kScenarios + "fig9.json"));
+  sc["map"]["file"] = kScenarios + "../maps/room.yaml";
+  const CliResult r = run_herd("run '" + write_file("dim.json", sc.dump()) + "' -o -");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("map.file"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace herd::test
