@@ -1,5 +1,6 @@
 // `herd run SCENARIO.json [-o RESULT.json]`: plan (unless waypoints are given), then the closed loop along the
 // route with collision monitoring and replanning. The product's main job.
+#include <chrono>
 #include <iostream>
 
 #include "apps/commands.h"
@@ -8,10 +9,23 @@
 
 namespace herd::app {
 
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
 int run_mission(const std::string& scenario_file, const std::string& output, bool timing) {
+  auto t0 = std::chrono::steady_clock::now();
   Scenario sc = load_scenario(scenario_file);
   for (const auto& w : sc.warnings) std::cerr << "herd: warning: " << w << "\n";
   const auto world = load_world(sc);
+  nlohmann::json times = {{"load", seconds_since(t0)}};
+  auto finish = [&](nlohmann::json result) {
+    if (timing) result["timing"] = times;
+    write_atomic(output, dump_result(result));
+  };
+  t0 = std::chrono::steady_clock::now();
   const control::Vec3 start = control::herd_mean(sc.sheep);
   nlohmann::json plan;
   std::vector<control::Vec3> route;
@@ -25,8 +39,9 @@ int run_mission(const std::string& scenario_file, const std::string& output, boo
     const planning::PlanResult res = planning::plan(*world, plan_request(sc, start, footprint));
     plan = plan_json(sc, res);
     if (!timing) plan.erase("planning_time");
+    times["plan"] = seconds_since(t0);
     if (res.status != planning::PlanStatus::kExact) {
-      write_atomic(output, dump_result(result_json(sc, plan, std::nullopt)));
+      finish(result_json(sc, plan, std::nullopt));
       std::cerr << "herd: no route: " << res.message << "\n";
       return kMissionFailed;
     }
@@ -38,7 +53,7 @@ int run_mission(const std::string& scenario_file, const std::string& output, boo
     if (!why.empty()) {
       plan["start_check"] = why;
       nlohmann::json sim = {{"status", "collision"}, {"reason", why}};
-      write_atomic(output, dump_result(result_json(sc, plan, sim)));
+      finish(result_json(sc, plan, sim));
       std::cerr << "herd: " << why << "\n";
       return kMissionFailed;
     }
@@ -47,13 +62,15 @@ int run_mission(const std::string& scenario_file, const std::string& output, boo
   ClosedLoopOptions opt;
   opt.planned_route = planned;
   opt.footprint = footprint;
+  t0 = std::chrono::steady_clock::now();
   const ClosedLoopReport rep = run_closed_loop(sc, world.get(), route, opt);
+  times["simulate"] = seconds_since(t0);
   nlohmann::json sim = simulation_json(sc, rep.outcome, rep.collisions);
   for (auto it = rep.extra.begin(); it != rep.extra.end(); ++it) {
     if (it.key() == "trajectory" && sim.contains("trajectory")) sim["trajectory"].update(it.value());
     else sim[it.key()] = it.value();
   }
-  write_atomic(output, dump_result(result_json(sc, plan, sim)));
+  finish(result_json(sc, plan, sim));
   const bool ok = rep.outcome.status == control::RunStatus::kReachedGoal && rep.collisions.herd_collisions == 0 &&
                   rep.collisions.herder_collisions == 0;
   return ok ? kOk : kMissionFailed;
