@@ -46,7 +46,11 @@ class AnalyticWorld : public maps::World {
     // Distance to the outside of the bounds (negative beyond them).
     double d = std::numeric_limits<double>::infinity();
     for (int a = 0; a < dim_; ++a) d = std::min({d, p[a] - bounds_.min[a], bounds_.max[a] - p[a]});
-    for (const auto& b : balls_) d = std::min(d, (p - b.center).head(dim_).norm() - b.radius);
+    for (const auto& b : balls_) {
+      double r2 = 0.0;
+      for (int a = 0; a < dim_; ++a) r2 += (p[a] - b.center[a]) * (p[a] - b.center[a]);
+      d = std::min(d, std::sqrt(r2) - b.radius);
+    }
     for (const auto& b : boxes_) d = std::min(d, box_distance(b, p));
     return d;
   }
@@ -56,11 +60,13 @@ class AnalyticWorld : public maps::World {
 
  private:
   double box_distance(const Box& b, const Eigen::Vector3d& p) const {
-    Eigen::Vector3d q = Eigen::Vector3d::Zero();
-    for (int a = 0; a < dim_; ++a) q[a] = std::max(b.min[a] - p[a], p[a] - b.max[a]);
-    const double outside = q.cwiseMax(0.0).head(dim_).norm();
-    const double inside = std::min(0.0, q.head(dim_).maxCoeff());
-    return outside + inside;
+    double outside2 = 0.0, inside = -std::numeric_limits<double>::infinity();
+    for (int a = 0; a < dim_; ++a) {
+      const double q = std::max(b.min[a] - p[a], p[a] - b.max[a]);
+      if (q > 0.0) outside2 += q * q;
+      inside = std::max(inside, q);
+    }
+    return outside2 > 0.0 ? std::sqrt(outside2) : std::min(0.0, inside);
   }
   int dim_;
   maps::Bounds bounds_;

@@ -89,7 +89,12 @@ TEST_P(MapRoutes, RouteKeepsTheFootprintClear) {
   expect_clear_route(w, req, r);
 }
 
-INSTANTIATE_TEST_SUITE_P(Shared, MapRoutes, ::testing::ValuesIn(kCases));
+INSTANTIATE_TEST_SUITE_P(Shared, MapRoutes, ::testing::ValuesIn(kCases),
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                           std::string name = info.param.map;
+                           name = name.substr(3, name.find('.') - 3);  // "2d/depot.yaml" -> "depot"
+                           return name + "_" + std::to_string(info.index);
+                         });
 
 TEST(MapFailures, StartInsideAShelf) {
   const maps::World& w = world("2d/warehouse.yaml");
