@@ -27,6 +27,8 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
       ->capture_default_str();
   cmd->add_flag("!--no-map-clearance", options->map_clearance,
                 "Do not compute clearance over time from the map when the result has no per-sample clearance");
+  cmd->add_flag("--crop", options->crop_to_run,
+                "Frame the route, the trajectories and the goal only (default: the whole map)");
   cmd->add_flag("--full-projection", options->full_projection,
                 "3-D: project the obstacles of the whole map (default: only the slab of heights (top view) and of "
                 "y (side view) that the route and the trajectories occupy, widened by the footprint)");

@@ -74,6 +74,22 @@ std::string xml_escape(const std::string& s) {
   return o;
 }
 
+//! At most n bytes of s (never cutting a UTF-8 sequence), with "..." when shortened.
+std::string shorten(const std::string& s, std::size_t n) {
+  if (s.size() <= n) return s;
+  std::size_t cut = n > 3 ? n - 3 : 0;
+  while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;
+  return s.substr(0, cut) + "...";
+}
+
+//! The last n bytes of s (never cutting a UTF-8 sequence), with "..." in front when shortened.
+std::string shorten_front(const std::string& s, std::size_t n) {
+  if (s.size() <= n) return s;
+  std::size_t from = s.size() - (n > 3 ? n - 3 : 0);
+  while (from < s.size() && (static_cast<unsigned char>(s[from]) & 0xC0) == 0x80) ++from;
+  return "..." + s.substr(from);
+}
+
 //! A "nice" step (1, 2 or 5 times a power of ten) near range / target_count.
 double nice_step(double range, double target_count) {
   if (!(range > 0.0) || !std::isfinite(range)) return 1.0;
@@ -1122,10 +1138,11 @@ RenderedSvg render_result_svg(const json& result, const std::string& source, con
       for (const auto& p : r.herders[k]) ext.add(p);
     if (!r.offset_point.empty()) ext.add(r.offset_point[k]);
   }
-  if (map.loaded) {
+  if (map.loaded && !opt.crop_to_run) {
     ext.add(map.bmin);
     ext.add(map.bmax);
   }
+  if (!ext.valid()) ext.add({0.0, 0.0, 0.0}, 1.0);
   if (r.dim == 2) {
     ext.lo[2] = 0.0;
     ext.hi[2] = 0.0;
@@ -1193,7 +1210,7 @@ RenderedSvg render_result_svg(const json& result, const std::string& source, con
   C.mark_idx = time_marks(r.t);
 
   Svg svg;
-  std::string title = r.name.empty() ? fs::path(source).filename().string() : r.name;
+  const std::string title = shorten(r.name.empty() ? fs::path(source).filename().string() : r.name, 80);
   svg.raw(svg_header(width, height, "herd render: " + title));
   svg.text(left, 26, title + " (" + std::to_string(r.dim) + "-D, " +
                          std::to_string(r.herd.empty() ? r.herd0.size() : r.herd[0].size()) + " sheep, " +
@@ -1219,13 +1236,14 @@ RenderedSvg render_result_svg(const json& result, const std::string& source, con
   if (r.footprint) line2 += ", footprint radius " + fixed(*r.footprint, 2) + " m";
   if (r.plan_clearance) line2 += ", min clearance " + fixed(*r.plan_clearance, 3) + " m";
   if (!r.plan_message.empty())
-    line2 += " (" + (r.plan_message.size() > 110 ? r.plan_message.substr(0, 107) + "..." : r.plan_message) + ")";
+    line2 += " (" + shorten(r.plan_message, 110) + ")";
   else if (!r.plan_reason.empty())
     line2 += " (" + r.plan_reason + ")";
   std::string map_name = map.loaded ? map.path : r.map_file;
-  if (map_name.size() > 60) map_name = "..." + map_name.substr(map_name.size() - 57);
+  map_name = shorten_front(map_name, 60);
   line2 += "; map: " + (map.loaded ? map_name : r.map_file.empty() ? std::string("none (free space)") : map_name + " (not drawn)");
-  if (line2.size() > 170) line2 = line2.substr(0, 167) + "...";
+  line2 = shorten(line2, 170);
+  line1 = shorten(line1, 170);
   svg.text(left, 46, line1, "font-size=\"12\"");
   svg.text(left, 63, line2, "font-size=\"12\"");
 
@@ -1265,7 +1283,7 @@ RenderedSvg render_result_svg(const json& result, const std::string& source, con
     svg.text(legend_x, ly, std::to_string(r.t.size()) + " samples drawn as " + std::to_string(C.idx.size()),
              "font-size=\"10\" fill=\"#555555\""), ly += 14;
   for (const auto& w : out.warnings) {
-    svg.text(legend_x, ly, "warning: " + w.substr(0, 60), "font-size=\"10\" fill=\"#b00000\"");
+    svg.text(legend_x, ly, "warning: " + shorten(w, 60), "font-size=\"10\" fill=\"#b00000\"");
     ly += 14;
   }
 
@@ -1456,13 +1474,35 @@ RenderedSvg render_batch_svg(const std::vector<json>& lines, const std::string& 
   });
   std::vector<std::size_t> rank(groups.size());
   for (std::size_t i = 0; i < order.size(); ++i) rank[order[i]] = i;
-  // Numeric x axis when exactly one key is swept and every value is a number.
-  bool numeric = keys.size() == 1 && groups.size() > 1;
-  for (const auto& g : groups)
-    if (numeric && !(g.params.contains(keys[0]) && g.params[keys[0]].is_number())) numeric = false;
+  // x axis: the first swept key (numeric when all its values are numbers); one series per setting of the others.
+  const std::string xkey = keys.empty() ? std::string() : keys[0];
+  auto param = [](const Group& g, const std::string& k) { return g.params.contains(k) ? g.params[k] : json(); };
+  std::vector<json> xvals;
+  for (auto g : order) {
+    const json v = param(groups[g], xkey);
+    if (std::none_of(xvals.begin(), xvals.end(), [&](const json& x) { return x == v; })) xvals.push_back(v);
+  }
+  std::sort(xvals.begin(), xvals.end(), value_less);
+  bool numeric = !xkey.empty() && xvals.size() > 1;
+  for (const auto& v : xvals)
+    if (!v.is_number()) numeric = false;
+  std::vector<std::string> series_of(groups.size());
+  std::vector<std::string> series_labels;
+  for (auto g : order) {
+    std::string lab;
+    for (std::size_t i = 1; i < keys.size(); ++i)
+      lab += (lab.empty() ? "" : ", ") + keys[i] + "=" + (groups[g].params.contains(keys[i]) ? value_text(groups[g].params[keys[i]]) : "-");
+    series_of[g] = lab;
+    if (std::find(series_labels.begin(), series_labels.end(), lab) == series_labels.end()) series_labels.push_back(lab);
+  }
+  auto series_index = [&](std::size_t g) {
+    return static_cast<std::size_t>(std::find(series_labels.begin(), series_labels.end(), series_of[g]) -
+                                    series_labels.begin());
+  };
+  auto series_color = [&](std::size_t si) { return series_labels.size() == 1 ? col::kSuccess : kGroupPalette[si % 10]; };
 
   const bool any_curves = std::any_of(trials.begin(), trials.end(), [](const Trial& t) { return !t.t.empty(); });
-  const double left = 90.0, top = 84.0, cw = 600.0, ch = 320.0;
+  const double left = 90.0, top = 104.0, cw = 600.0, ch = 320.0;
   const double table_rows = static_cast<double>(std::min<std::size_t>(groups.size(), 24));
   const double curves_top = top + ch + 90.0;
   const double table_top = any_curves ? curves_top + ch + 70.0 : top + ch + 70.0;
@@ -1489,19 +1529,20 @@ RenderedSvg render_batch_svg(const std::vector<json>& lines, const std::string& 
   // Success-rate chart.
   double x0 = 0.0, x1 = 1.0;
   if (numeric) {
-    x0 = std::numeric_limits<double>::infinity();
-    x1 = -x0;
-    for (const auto& g : groups) {
-      x0 = std::min(x0, g.params[keys[0]].get<double>());
-      x1 = std::max(x1, g.params[keys[0]].get<double>());
-    }
-    const double padx = x1 > x0 ? 0.06 * (x1 - x0) : 1.0;
+    x0 = xvals.front().get<double>();
+    x1 = xvals.back().get<double>();
+    const double padx = 0.06 * (x1 - x0);
     x0 -= padx;
     x1 += padx;
   }
+  const double ns = static_cast<double>(series_labels.size());
   auto gx = [&](std::size_t g) {
-    if (numeric) return left + (groups[g].params[keys[0]].get<double>() - x0) / (x1 - x0) * cw;
-    return left + (static_cast<double>(rank[g]) + 0.5) / static_cast<double>(groups.size()) * cw;
+    const json v = param(groups[g], xkey);
+    // Series side by side, so that their bars do not hide each other.
+    const double dodge = (static_cast<double>(series_index(g)) - (ns - 1.0) / 2.0) * std::min(10.0, 60.0 / ns);
+    if (numeric) return left + (v.get<double>() - x0) / (x1 - x0) * cw + dodge;
+    const auto i = static_cast<double>(std::find(xvals.begin(), xvals.end(), v) - xvals.begin());
+    return left + (i + 0.5) / static_cast<double>(xvals.size()) * cw + dodge;
   };
   auto gy = [&](double rate) { return top + ch - rate * ch; };
   svg.text(left, top - 8, "Success rate", "font-size=\"13\" font-weight=\"bold\"");
@@ -1517,13 +1558,11 @@ RenderedSvg render_batch_svg(const std::vector<json>& lines, const std::string& 
       svg.text(px, top + ch + 18, fixed(std::abs(x) < xs * 1e-6 ? 0.0 : x, decimals_for(xs)),
                "text-anchor=\"middle\" font-size=\"11\"");
     }
-    svg.text(left + cw / 2, top + ch + 36, keys[0], "text-anchor=\"middle\" font-size=\"12\"");
   } else {
-    const bool rotate = groups.size() > 6;
-    for (std::size_t g = 0; g < groups.size(); ++g) {
-      const double px = gx(g);
-      std::string label = groups[g].label;
-      if (label.size() > 28) label = label.substr(0, 27) + "…";
+    const bool rotate = xvals.size() > 6;
+    for (std::size_t i = 0; i < xvals.size(); ++i) {
+      const double px = left + (static_cast<double>(i) + 0.5) / static_cast<double>(xvals.size()) * cw;
+      const std::string label = xkey.empty() ? std::string("all trials") : shorten(value_text(xvals[i]), 24);
       if (rotate)
         svg.text(px, top + ch + 14, label,
                  "text-anchor=\"end\" font-size=\"10\" transform=\"rotate(-30 " + num(px) + " " + num(top + ch + 14) + ")\"");
@@ -1531,24 +1570,37 @@ RenderedSvg render_batch_svg(const std::vector<json>& lines, const std::string& 
         svg.text(px, top + ch + 18, label, "text-anchor=\"middle\" font-size=\"11\"");
     }
   }
+  if (!xkey.empty())
+    svg.text(left + cw / 2, top + ch + (!numeric && xvals.size() > 6 ? 60 : 36), xkey,
+             "text-anchor=\"middle\" font-size=\"12\"");
   const double yc = top + ch / 2;
   svg.text(left - 50, yc, "success rate [%]",
            "text-anchor=\"middle\" font-size=\"12\" transform=\"rotate(-90 " + num(left - 50) + " " + num(yc) + ")\"");
-  {
+  for (std::size_t si = 0; si < series_labels.size(); ++si) {
     std::vector<std::array<double, 2>> pts;
-    for (auto g : order) pts.push_back({gx(g), gy(static_cast<double>(groups[g].ok) / static_cast<double>(groups[g].n))});
-    svg.polyline(pts, stroke(col::kSuccess, 1.5, "stroke-opacity=\"0.6\""));
+    for (auto g : order)
+      if (series_index(g) == si)
+        pts.push_back({gx(g), gy(static_cast<double>(groups[g].ok) / static_cast<double>(groups[g].n))});
+    svg.polyline(pts, stroke(series_color(si), 1.5, "stroke-opacity=\"0.6\""));
   }
   for (std::size_t g = 0; g < groups.size(); ++g) {
     const auto ci = success_interval(groups[g].ok, groups[g].n);
     const double px = gx(g);
     const double rate = static_cast<double>(groups[g].ok) / static_cast<double>(groups[g].n);
     svg.line(px, gy(ci[0]), px, gy(ci[1]), stroke(col::kInk, 1.5));
-    svg.line(px - 5, gy(ci[0]), px + 5, gy(ci[0]), stroke(col::kInk, 1.5));
-    svg.line(px - 5, gy(ci[1]), px + 5, gy(ci[1]), stroke(col::kInk, 1.5));
-    svg.circle(px, gy(rate), 5, fill(col::kSuccess, stroke(col::kInk, 0.8)));
-    svg.text(px + 8, gy(rate) - 6, std::to_string(groups[g].ok) + "/" + std::to_string(groups[g].n),
-             "font-size=\"10\" stroke=\"#ffffff\" stroke-width=\"2.5\" paint-order=\"stroke\"");
+    svg.line(px - 4, gy(ci[0]), px + 4, gy(ci[0]), stroke(col::kInk, 1.5));
+    svg.line(px - 4, gy(ci[1]), px + 4, gy(ci[1]), stroke(col::kInk, 1.5));
+    svg.circle(px, gy(rate), 5, fill(series_color(series_index(g)), stroke(col::kInk, 0.8)));
+    if (series_labels.size() == 1)
+      svg.text(px + 7, rate > 0.9 ? gy(rate) + 16 : gy(rate) - 6,
+               std::to_string(groups[g].ok) + "/" + std::to_string(groups[g].n),
+               "font-size=\"10\" stroke=\"#ffffff\" stroke-width=\"2.5\" paint-order=\"stroke\"");
+  }
+  if (series_labels.size() > 1) {
+    std::vector<LegendEntry> legend;
+    for (std::size_t si = 0; si < series_labels.size() && si < 16; ++si)
+      legend.push_back({LegendEntry::kDot, series_color(si), shorten(series_labels[si], 30)});
+    draw_legend(svg, left + cw + 30, top, "Series", legend);
   }
   svg.rect(left, top, cw, ch, std::string("fill=\"none\" ") + stroke(col::kInk, 1));
 
@@ -1583,7 +1635,7 @@ RenderedSvg render_batch_svg(const std::vector<json>& lines, const std::string& 
     for (std::size_t i = 0; i < order.size() && i < 20; ++i) {
       const std::size_t g = order[i];
       legend.push_back({LegendEntry::kLine, groups.size() == 1 ? col::kOffset : kGroupPalette[i % 10],
-                        groups[g].label.substr(0, 30)});
+                        shorten(groups[g].label, 30)});
     }
     draw_legend(svg, left + cw + 30, curves_top, "Curves by setting", legend);
   }
@@ -1606,7 +1658,7 @@ RenderedSvg render_batch_svg(const std::vector<json>& lines, const std::string& 
       med = fixed(g.ttg.size() % 2 ? g.ttg[h] : 0.5 * (g.ttg[h - 1] + g.ttg[h]), 2) + " s";
     }
     std::string label = g.label;
-    if (label.size() > 48) label = label.substr(0, 47) + "…";
+    label = shorten(label, 48);
     svg.text(left, ty, label, "font-size=\"11\"");
     svg.text(left + 330, ty, std::to_string(g.n), "font-size=\"11\" text-anchor=\"end\"");
     svg.text(left + 420, ty, fixed(100.0 * static_cast<double>(g.ok) / static_cast<double>(g.n), 1) + " %",

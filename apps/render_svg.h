@@ -61,6 +61,7 @@ struct RenderOptions {
   std::size_t max_points{1200};        //!< bound on the points of any drawn trajectory or curve
   std::size_t max_curves{200};         //!< bound on the ||p||(t) curves of a batch picture
   bool map_clearance{true};            //!< compute clearance over time from the map when the result has none
+  bool crop_to_run{false};             //!< frame the route and trajectories only, not the whole map
   bool full_projection{false};         //!< 3-D: project every voxel, not only the slab the run occupies
 };
 
