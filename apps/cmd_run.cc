@@ -65,12 +65,7 @@ int run_mission(const std::string& scenario_file, const std::string& output, boo
   t0 = std::chrono::steady_clock::now();
   const ClosedLoopReport rep = run_closed_loop(sc, world.get(), route, opt);
   times["simulate"] = seconds_since(t0);
-  nlohmann::json sim = simulation_json(sc, rep.outcome, rep.collisions);
-  for (auto it = rep.extra.begin(); it != rep.extra.end(); ++it) {
-    if (it.key() == "trajectory" && sim.contains("trajectory")) sim["trajectory"].update(it.value());
-    else sim[it.key()] = it.value();
-  }
-  finish(result_json(sc, plan, sim));
+  finish(result_json(sc, plan, closed_loop_json(sc, rep)));
   const bool ok = rep.outcome.status == control::RunStatus::kReachedGoal && rep.collisions.herd_collisions == 0 &&
                   rep.collisions.herder_collisions == 0;
   return ok ? kOk : kMissionFailed;

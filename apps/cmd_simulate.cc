@@ -5,6 +5,9 @@
 #include "apps/common.h"
 #include "apps/result.h"
 #include "apps/scenario.h"
+#ifdef HERD_HAVE_PLANNING
+#include "apps/mission.h"
+#endif
 
 namespace herd::app {
 
@@ -16,8 +19,28 @@ void add_simulate_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("-o,--output", *output, "Result JSON path (default: stdout)");
   cmd->callback([&runner, scenario, output] {
     runner = [scenario, output] {
-      const Scenario sc = load_scenario(*scenario);
+      Scenario sc = load_scenario(*scenario);
       for (const auto& w : sc.warnings) std::cerr << "herd: warning: " << w << "\n";
+#ifdef HERD_HAVE_PLANNING
+      if (sc.map) {
+        // On a map: no planning, but the same collision monitoring as `herd run`.
+        const auto world = load_world(sc);
+        std::vector<control::Vec3> route = sc.mission.waypoints;
+        route.push_back(sc.mission.goal);
+        nlohmann::json plan = skipped_plan_json(sc, sc.waypoints_given ? "waypoints given" : "simulate does not plan");
+        const std::string why = check_start(sc, *world);
+        if (!why.empty()) {
+          write_atomic(*output, dump_result(result_json(sc, plan, nlohmann::json{{"status", "collision"}, {"reason", why}})));
+          std::cerr << "herd: " << why << "\n";
+          return kMissionFailed;
+        }
+        const ClosedLoopReport rep = run_closed_loop(sc, world.get(), route, ClosedLoopOptions{});
+        write_atomic(*output, dump_result(result_json(sc, plan, closed_loop_json(sc, rep))));
+        return rep.outcome.status == control::RunStatus::kReachedGoal ? kOk : kMissionFailed;
+      }
+#else
+      if (sc.map) throw InputError(*scenario + ": key 'map': this build has no maps/planning library");
+#endif
       const control::Controller controller(sc.model);
       const control::State st = control::initial_state(sc.model, controller, sc.mission, sc.sheep, sc.herders,
                                                         sc.initial_orientation);

@@ -244,6 +244,15 @@ json plan_json(const Scenario& sc, const planning::PlanResult& r) {
   return p;
 }
 
+json closed_loop_json(const Scenario& sc, const ClosedLoopReport& rep) {
+  json sim = simulation_json(sc, rep.outcome, rep.collisions);
+  for (auto it = rep.extra.begin(); it != rep.extra.end(); ++it) {
+    if (it.key() == "trajectory" && sim.contains("trajectory")) sim["trajectory"].update(it.value());
+    else sim[it.key()] = it.value();
+  }
+  return sim;
+}
+
 std::string check_start(const Scenario& sc, const maps::World& world) {
   const control::Model& m = sc.model;
   for (std::size_t i = 0; i < sc.sheep.size(); ++i) {

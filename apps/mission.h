@@ -55,6 +55,9 @@ void size_run(Scenario* scenario, const std::vector<control::Vec3>& route, bool 
 ClosedLoopReport run_closed_loop(const Scenario& scenario, const maps::World* world, const std::vector<control::Vec3>& route,
                                  const ClosedLoopOptions& options);
 
+//! The result's "simulation" object of a closed-loop run (simulation_json plus the map metrics).
+nlohmann::json closed_loop_json(const Scenario& scenario, const ClosedLoopReport& report);
+
 //! Checks the start of a mission on a map: sheep and herder bodies free, and each herder's straight approach to
 //! its first formation slot clear. Returns an empty string when fine, otherwise a reason.
 std::string check_start(const Scenario& scenario, const maps::World& world);

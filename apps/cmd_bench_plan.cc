@@ -1,0 +1,53 @@
+// `herd bench-plan SCENARIO.json`: OMPL's benchmark tooling over several planners on the scenario's query,
+// written in OMPL's .log format (ompl_benchmark_statistics.py, Planner Arena).
+#include <iostream>
+#include <sstream>
+
+#include "apps/commands.h"
+#include "apps/common.h"
+#include "apps/mission.h"
+
+namespace herd::app {
+
+void add_bench_plan_command(CLI::App& app, CommandRunner& runner) {
+  struct Args {
+    std::string scenario, log{"herd-bench.log"}, planners;
+    int runs{10};
+    double time_limit{1.0};
+  };
+  auto a = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand("bench-plan", "Benchmark OMPL planners on a scenario's route query (OMPL .log format)");
+  cmd->add_option("scenario", a->scenario, "Scenario JSON with a map")->required();
+  cmd->add_option("-o,--log", a->log, "OMPL benchmark log to write (default herd-bench.log)");
+  cmd->add_option("--planners", a->planners, "Comma-separated planner names (default: all)");
+  cmd->add_option("--runs", a->runs, "Runs per planner (default 10)")->check(CLI::Range(1, 100000));
+  cmd->add_option("--time", a->time_limit, "Time limit per run [s] (default 1)")->check(CLI::PositiveNumber);
+  cmd->callback([&runner, a] {
+    runner = [a] {
+      Scenario sc = load_scenario(a->scenario);
+      if (!sc.map) throw InputError(a->scenario + ": key 'map': bench-plan needs a map");
+      const auto world = load_world(sc);
+      std::vector<std::string> planners;
+      if (a->planners.empty()) {
+        planners = planning::planner_names();
+      } else {
+        std::stringstream ss(a->planners);
+        std::string p;
+        while (std::getline(ss, p, ',')) planners.push_back(p);
+      }
+      const auto req = plan_request(sc, control::herd_mean(sc.sheep), scenario_footprint(sc));
+      try {
+        planning::benchmark_planners(*world, req, planners, a->runs, a->time_limit, a->log);
+      } catch (const std::invalid_argument& e) {
+        throw InputError(std::string("--planners: ") + e.what());
+      } catch (const std::runtime_error& e) {
+        throw InputError(a->log + ": " + e.what());
+      }
+      std::cerr << "herd: wrote " << a->log << " (" << planners.size() << " planners x " << a->runs
+                << " runs); summarise with ompl_benchmark_statistics.py " << a->log << "\n";
+      return kOk;
+    };
+  });
+}
+
+}  // namespace herd::app
