@@ -100,6 +100,17 @@ double nice_step(double range, double target_count) {
   return m * p;
 }
 
+//! Multiples of step in [lo, hi] (at most 200, none for degenerate input), computed without accumulating error.
+std::vector<double> ticks(double lo, double hi, double step, double slack = 1e-9) {
+  std::vector<double> out;
+  if (!(step > 0.0) || !std::isfinite(lo) || !std::isfinite(hi) || !(hi >= lo)) return out;
+  const double first = std::ceil(lo / step);
+  const double count = std::floor((hi + slack * step) / step) - first + 1.0;
+  if (!std::isfinite(first) || !(count >= 1.0) || count > 200.0) return out;
+  for (int i = 0; i < static_cast<int>(count); ++i) out.push_back((first + i) * step);
+  return out;
+}
+
 int decimals_for(double step) {
   if (step >= 1.0) return 0;
   return std::min(6, static_cast<int>(std::ceil(-std::log10(step) - 1e-9)));
@@ -696,12 +707,12 @@ void draw_axes(Svg& svg, const PanelTransform& T, const std::string& u_label, co
   const double range = std::max(T.u_max - T.u_min, T.v_max - T.v_min);
   const double step = nice_step(range, std::max(T.width(), T.height()) / 90.0);
   const int dec = decimals_for(step);
-  for (double u = std::ceil(T.u_min / step) * step; u <= T.u_max + 1e-9; u += step) {
+  for (double u : ticks(T.u_min, T.u_max, step)) {
     const auto p = T.to_pixel(u, T.v_min);
     svg.line(p[0], p[1], p[0], p[1] + 5, stroke(col::kInk, 1));
     svg.text(p[0], p[1] + 17, fixed(std::abs(u) < step * 1e-6 ? 0.0 : u, dec), "text-anchor=\"middle\" font-size=\"11\"");
   }
-  for (double v = std::ceil(T.v_min / step) * step; v <= T.v_max + 1e-9; v += step) {
+  for (double v : ticks(T.v_min, T.v_max, step)) {
     const auto p = T.to_pixel(T.u_min, v);
     svg.line(p[0] - 5, p[1], p[0], p[1], stroke(col::kInk, 1));
     svg.text(p[0] - 7, p[1] + 4, fixed(std::abs(v) < step * 1e-6 ? 0.0 : v, dec), "text-anchor=\"end\" font-size=\"11\"");
@@ -796,11 +807,11 @@ void draw_chart(Svg& svg, const ChartBox& B, const std::string& title, const std
   svg.text(B.left, B.top - 8, title, "font-size=\"13\" font-weight=\"bold\"");
   svg.rect(B.left, B.top, B.width, B.height, "fill=\"#ffffff\" stroke=\"none\"");
   const double xs = nice_step(x1 - x0, B.width / 80.0), ys = nice_step(y1 - y0, B.height / 40.0);
-  for (double x = std::ceil(x0 / xs) * xs; x <= x1 + 1e-9; x += xs) {
+  for (double x : ticks(x0, x1, xs)) {
     svg.line(px(x), B.top, px(x), B.top + B.height, stroke(col::kGrid, 1));
     svg.text(px(x), B.top + B.height + 16, fixed(x, decimals_for(xs)), "text-anchor=\"middle\" font-size=\"11\"");
   }
-  for (double y = std::ceil(y0 / ys) * ys; y <= y1 + 1e-9; y += ys) {
+  for (double y : ticks(y0, y1, ys)) {
     svg.line(B.left, py(y), B.left + B.width, py(y), stroke(col::kGrid, 1));
     svg.text(B.left - 6, py(y) + 4, fixed(std::abs(y) < ys * 1e-6 ? 0.0 : y, decimals_for(ys)),
              "text-anchor=\"end\" font-size=\"11\"");
@@ -1041,8 +1052,8 @@ void draw_panel(Svg& svg, const PanelTransform& T, const PanelContent& C, int pa
         const auto p = proj(h);
         svg.line(cp[0], cp[1], p[0], p[1], "stroke=\"#555555\" stroke-width=\"0.8\"");
       }
-    for (const auto& s : r.herd[last]) {
-      const auto p = proj(s);
+    for (std::size_t i = 0; i < r.herd[last].size() && i < 500; ++i) {
+      const auto p = proj(r.herd[last][i]);
       svg.circle(p[0], p[1], 4.0, fill(col::kHerd, stroke(col::kInk, 0.8)));
     }
     if (!r.herders.empty())
@@ -1073,7 +1084,7 @@ std::vector<std::size_t> time_marks(const std::vector<double>& t) {
   if (t.size() < 2) return out;
   const double t0 = t.front(), t1 = t.back();
   const double step = nice_step(t1 - t0, 6.0);
-  for (double m = std::ceil((t0 + 1e-9) / step) * step; m < t1 - 0.25 * step; m += step) {
+  for (double m : ticks(t0 + 1e-9 * step, t1 - 0.25 * step, step, 0.0)) {
     const auto it = std::lower_bound(t.begin(), t.end(), m);
     if (it == t.end()) break;
     out.push_back(static_cast<std::size_t>(it - t.begin()));
@@ -1255,12 +1266,21 @@ RenderedSvg render_result_svg(const json& result, const std::string& source, con
   // Legend.
   std::vector<LegendEntry> legend;
   if (map.loaded) {
-    legend.push_back({LegendEntry::kBox, col::kOccupied, r.dim == 3 ? "occupied (projected)" : "occupied"});
-    legend.push_back({LegendEntry::kBox, col::kUnknown, "unknown"});
+    std::size_t occupied = 0, unknown = 0;
+    for (const auto& L : map.layers) {
+      occupied += L.occupied;
+      unknown += L.unknown;
+    }
+    if (occupied > 0)
+      legend.push_back({LegendEntry::kBox, col::kOccupied, r.dim == 3 ? "occupied (projected)" : "occupied"});
+    if (unknown > 0) legend.push_back({LegendEntry::kBox, col::kUnknown, "unknown"});
     legend.push_back({LegendEntry::kBox, col::kOutside, "outside the map"});
   }
   if (!r.route.empty()) {
-    legend.push_back({LegendEntry::kLine, col::kRoute, "route and waypoints"});
+    if (r.plan_status == "skipped" && r.route.size() == 1)
+      legend.push_back({LegendEntry::kDashed, col::kRoute, "straight to the goal (no route)"});
+    else
+      legend.push_back({LegendEntry::kLine, col::kRoute, "route and waypoints"});
     if (!r.final_route.empty()) legend.push_back({LegendEntry::kDashed, col::kRoute, "route after replanning"});
     if (!r.replans.empty()) legend.push_back({LegendEntry::kCross, col::kRoute, "replanned here"});
     if (r.footprint) legend.push_back({LegendEntry::kBand, col::kCorridor, "corridor (footprint " + fixed(*r.footprint, 2) + " m)"});
@@ -1272,6 +1292,8 @@ RenderedSvg render_result_svg(const json& result, const std::string& source, con
   if (!r.herders0.empty()) legend.push_back({LegendEntry::kRing, col::kHerders, "herder start"});
   if (has_traj) {
     legend.push_back({LegendEntry::kLine, col::kHerd, "herd centre path"});
+    if (r.herd[0].size() > 1 && r.herd[0].size() <= 50)
+      legend.push_back({LegendEntry::kLine, RenderColor{"#8fbbda", 143, 187, 218}, "each sheep's path"});
     if (!r.herders.empty()) legend.push_back({LegendEntry::kLine, col::kHerders, "herder paths"});
     if (!r.offset_point.empty()) legend.push_back({LegendEntry::kDashed, col::kOffset, "offset point path"});
     legend.push_back({LegendEntry::kDot, col::kInk, "time marks (every " + num(nice_step(r.t.back() - r.t.front(), 6.0), 2) + " s)"});
@@ -1552,7 +1574,7 @@ RenderedSvg render_batch_svg(const std::vector<json>& lines, const std::string& 
   }
   if (numeric) {
     const double xs = nice_step(x1 - x0, cw / 90.0);
-    for (double x = std::ceil(x0 / xs) * xs; x <= x1 + 1e-12; x += xs) {
+    for (double x : ticks(x0, x1, xs)) {
       const double px = left + (x - x0) / (x1 - x0) * cw;
       svg.line(px, top + ch, px, top + ch + 5, stroke(col::kInk, 1));
       svg.text(px, top + ch + 18, fixed(std::abs(x) < xs * 1e-6 ? 0.0 : x, decimals_for(xs)),
