@@ -4,7 +4,6 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
-#include <sstream>
 
 #include "apps/commands.h"
 #include "apps/common.h"
@@ -51,12 +50,14 @@ nlohmann::json point(const Eigen::Vector3d& p, int dim) {
 void write_grid(const Grid& grid, const std::string& out) {
   const std::string ext = extension(out);
   if (ext == ".yaml" || ext == ".yml") {
-    if (grid.dimension != 2) throw InputError(out + ": a 3-D map needs --z to be written as a 2-D grid");
+    if (grid.dimension != 2)
+      throw InputError(out + ": a 3-D map cannot be written as a 2-D grid (write .bt, or convert with --z)");
     const fs::path image = fs::path(out).replace_extension(".pgm");
     write_atomic(image.string(), maps::encode_pgm(maps::image_from_grid(grid)));
     write_atomic(out, maps::encode_ros_map_yaml(grid, image.filename().string()));
   } else if (ext == ".bt") {
-    if (grid.dimension != 3) throw InputError(out + ": a 2-D map needs --height to be written as .bt");
+    if (grid.dimension != 3)
+      throw InputError(out + ": a 2-D map cannot be written as .bt (write .yaml, or convert with --height)");
     const Eigen::Vector3d snapped = (grid.origin / grid.resolution).array().round().matrix() * grid.resolution;
     if ((snapped - grid.origin).norm() > 1e-9 * grid.resolution)
       std::cerr << "herd: note: " << out << ": origin moved by (" << snapped.x() - grid.origin.x() << ", "

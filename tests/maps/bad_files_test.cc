@@ -3,6 +3,7 @@
 #include <octomap/OcTree.h>
 
 #include <sstream>
+#include <ostream>
 #include <string>
 
 #include "maps/file_bytes.h"
@@ -21,6 +22,8 @@ struct Bad {
   std::string file;
   std::string message;  // a fragment the error must contain
 };
+
+void PrintTo(const Bad& b, std::ostream* os) { *os << b.file; }
 
 class BadFile : public ::testing::TestWithParam<Bad> {};
 

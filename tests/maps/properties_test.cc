@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <functional>
+#include <ostream>
 #include <random>
 
 #include "maps/grid.h"
@@ -33,6 +34,8 @@ struct Case {
   Corridor corridor{};
   bool unknown_blocks{true};
 };
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
 // A 24 x 16 map at 0.25 m: a room with a block, an unknown strip on top, and a corridor 6 cells (1.5 m) wide.
 Grid corridor_grid() {

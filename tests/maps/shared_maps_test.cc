@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <ostream>
 #include <string>
 
 #include "maps/grid.h"
@@ -18,6 +19,8 @@ struct Expect {
   double resolution;
   double ox, oy;
 };
+
+void PrintTo(const Expect& e, std::ostream* os) { *os << e.file; }
 
 class SharedMap : public ::testing::TestWithParam<Expect> {};
 
@@ -64,6 +67,8 @@ struct KnownCells {
   int wall_col, wall_row;         // a pixel inside a black (occupied) 3 x 3 block
   int free_col, free_row;         // a pixel in the middle of a free 21 x 21 block
 };
+
+void PrintTo(const KnownCells& k, std::ostream* os) { *os << k.file; }
 
 class SharedMapCells : public ::testing::TestWithParam<KnownCells> {};
 
