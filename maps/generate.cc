@@ -89,8 +89,9 @@ Generated room(const GenerateParams& p) {
 // A perfect maze (depth-first spanning tree) of square cells `gap` wide with walls `wall` thick.
 Generated maze(const GenerateParams& p) {
   const double pitch = p.gap + p.wall;
-  const int cx = static_cast<int>(std::floor((p.size.x() - p.wall) / pitch));
-  const int cy = static_cast<int>(std::floor((p.size.y() - p.wall) / pitch));
+  const double fx = std::floor((p.size.x() - p.wall) / pitch), fy = std::floor((p.size.y() - p.wall) / pitch);
+  if (fx * fy > 1e6) fail("maze: more than 10^6 maze cells; use a wider gap");
+  const int cx = static_cast<int>(fx), cy = static_cast<int>(fy);
   if (cx < 2 || cy < 1) fail("maze: size too small for corridors of width gap + wall");
   GenerateParams q = p;
   q.size.x() = cx * pitch + p.wall;

@@ -63,7 +63,14 @@ Grid extrude(const Grid& grid2d, double height) {
     msg << "extrude: height must be > 0, got " << height;
     throw MapError(msg.str());
   }
-  const int nz = std::max(1, static_cast<int>(std::ceil(height / grid2d.resolution - 1e-9)));
+  const double layers = std::ceil(height / grid2d.resolution - 1e-9);
+  if (layers * static_cast<double>(grid2d.cells.size()) > static_cast<double>(kMaxGridCells3d)) {
+    std::ostringstream msg;
+    msg << "extrude: " << layers << " layers of " << grid2d.cells.size() << " cells exceed the limit of "
+        << kMaxGridCells3d << " voxels";
+    throw MapError(msg.str());
+  }
+  const int nz = std::max(1, static_cast<int>(layers));
   Grid g = Grid::filled(3, grid2d.nx, grid2d.ny, nz, grid2d.resolution, grid2d.origin, Cell::kFree);
   const std::size_t layer = grid2d.cells.size();
   for (int k = 0; k < nz; ++k) std::copy(grid2d.cells.begin(), grid2d.cells.end(), g.cells.begin() + layer * k);

@@ -11,6 +11,10 @@
 
 namespace herd::maps {
 
+//! Largest grids built by rasterising, extruding or generating (file readers have their own limits).
+constexpr std::size_t kMaxGridCells2d = std::size_t{1} << 28;
+constexpr std::size_t kMaxGridCells3d = std::size_t{1} << 25;
+
 //! State of one cell/voxel as the map file states it; the unknown policy is applied later, by the World.
 enum class Cell : std::uint8_t { kFree = 0, kOccupied = 1, kUnknown = 2 };
 

@@ -148,10 +148,6 @@ Scene parse_scene(const json& j, const std::string& name) {
       s.cylinders.push_back(c);
     }
   }
-  const Eigen::Vector3d extent = s.bounds.max - s.bounds.min;
-  double cells = 1.0;
-  for (int a = 0; a < s.dimension; ++a) cells *= std::ceil(extent[a] / s.resolution);
-  if (cells > 1e9) r.fail("resolution", "too fine for the bounds: the raster would have more than 1e9 cells");
   return s;
 }
 
@@ -205,10 +201,13 @@ double signed_distance(const Scene& s, const Eigen::Vector3d& p) {
 Grid rasterize(const Scene& s, double resolution) {
   const double res = resolution > 0.0 ? resolution : s.resolution;
   const Eigen::Vector3d extent = s.bounds.max - s.bounds.min;
-  const int nx = std::max(1, static_cast<int>(std::ceil(extent.x() / res - 1e-9)));
-  const int ny = std::max(1, static_cast<int>(std::ceil(extent.y() / res - 1e-9)));
-  const int nz = s.dimension == 3 ? std::max(1, static_cast<int>(std::ceil(extent.z() / res - 1e-9))) : 1;
-  if (static_cast<double>(nx) * ny * nz > 1e9) throw MapError("rasterize: more than 1e9 cells");
+  auto cells_along = [&](int a) { return std::max(1.0, std::ceil(extent[a] / res - 1e-9)); };
+  const double fx = cells_along(0), fy = cells_along(1), fz = s.dimension == 3 ? cells_along(2) : 1.0;
+  const double limit = static_cast<double>(s.dimension == 2 ? kMaxGridCells2d : kMaxGridCells3d);
+  if (fx * fy * fz > limit)
+    throw MapError("rasterize: a raster at " + std::to_string(res) + " m would exceed " +
+                   std::to_string(static_cast<std::size_t>(limit)) + " cells; use a coarser resolution");
+  const int nx = static_cast<int>(fx), ny = static_cast<int>(fy), nz = static_cast<int>(fz);
   Grid g = Grid::filled(s.dimension, nx, ny, nz, res, s.bounds.min, Cell::kFree);
   // Only the solids decide (cells beyond the bounds' edge, when it is not a multiple of res, stay free).
   Scene solids = s;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "maps/grid.h"
 #include "maps/grid_world.h"
@@ -21,10 +22,13 @@ Grid World::to_grid(double resolution) const {
   const Bounds b = bounds();
   const int d = dimension();
   const Eigen::Vector3d extent = b.max - b.min;
-  const int nx = std::max(1, static_cast<int>(std::ceil(extent.x() / res - 1e-9)));
-  const int ny = std::max(1, static_cast<int>(std::ceil(extent.y() / res - 1e-9)));
-  const int nz = d == 3 ? std::max(1, static_cast<int>(std::ceil(extent.z() / res - 1e-9))) : 1;
-  if (static_cast<double>(nx) * ny * nz > 1e9) throw MapError("to_grid: more than 1e9 cells");
+  auto cells_along = [&](int a) { return std::max(1.0, std::ceil(extent[a] / res - 1e-9)); };
+  const double fx = cells_along(0), fy = cells_along(1), fz = d == 3 ? cells_along(2) : 1.0;
+  const double limit = static_cast<double>(d == 2 ? kMaxGridCells2d : kMaxGridCells3d);
+  if (fx * fy * fz > limit)
+    throw MapError("to_grid: a raster at " + std::to_string(res) + " m would exceed " +
+                   std::to_string(static_cast<std::size_t>(limit)) + " cells; use a coarser resolution");
+  const int nx = static_cast<int>(fx), ny = static_cast<int>(fy), nz = static_cast<int>(fz);
   Grid g = Grid::filled(d, nx, ny, nz, res, b.min, Cell::kFree);
   for (int k = 0; k < nz; ++k)
     for (int j = 0; j < ny; ++j)
