@@ -72,6 +72,7 @@ int run_mission(const std::string& scenario_file, const std::string& output, boo
 }
 
 void add_run_command(CLI::App& app, CommandRunner& runner) {
+  set_map_trial_runner(run_map_trial);  // `herd batch` of map scenarios runs the same closed loop
   auto* cmd = app.add_subcommand("run", "Plan a route through the map, then simulate the herders driving the herd along it");
   auto scenario = std::make_shared<std::string>();
   auto output = std::make_shared<std::string>("-");

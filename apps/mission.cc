@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <sstream>
 
 #include "apps/common.h"
@@ -242,6 +244,50 @@ json plan_json(const Scenario& sc, const planning::PlanResult& r) {
   if (r.max_feasible_footprint) p["max_feasible_footprint"] = round6(*r.max_feasible_footprint);
   if (r.bottleneck) p["bottleneck"] = position_json(*r.bottleneck, dim);
   return p;
+}
+
+MapTrialResult run_map_trial(const Scenario& scenario) {
+  static std::mutex mutex;
+  static std::map<std::pair<std::string, bool>, std::shared_ptr<const maps::World>> cache;
+  std::shared_ptr<const maps::World> world;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    auto& slot = cache[{scenario.map->resolved_path, scenario.map->unknown_is_free}];
+    if (!slot) slot = load_world(scenario);
+    world = slot;
+  }
+  Scenario sc = scenario;
+  MapTrialResult out;
+  std::vector<Vec3> route = sc.mission.waypoints;
+  route.push_back(sc.mission.goal);
+  const double footprint = scenario_footprint(sc);
+  bool planned = false;
+  if (!sc.waypoints_given) {
+    const planning::PlanResult res = planning::plan(*world, plan_request(sc, control::herd_mean(sc.sheep), footprint));
+    if (res.status != planning::PlanStatus::kExact) {
+      out.outcome.status = control::RunStatus::kTimeout;
+      out.outcome.reason = "no route: " + res.message;
+      out.outcome.final_goal_distance = (control::herd_mean(sc.sheep) - sc.mission.goal).norm();
+      return out;
+    }
+    route = res.waypoints;
+    planned = true;
+  }
+  const std::string why = check_start(sc, *world);
+  if (!why.empty()) {
+    out.outcome.status = control::RunStatus::kCollision;
+    out.outcome.reason = why;
+    return out;
+  }
+  size_run(&sc, route, planned);
+  ClosedLoopOptions opt;
+  opt.planned_route = planned;
+  opt.footprint = footprint;
+  opt.show_progress = false;
+  ClosedLoopReport rep = run_closed_loop(sc, world.get(), route, opt);
+  out.outcome = std::move(rep.outcome);
+  out.collisions = rep.collisions;
+  return out;
 }
 
 json closed_loop_json(const Scenario& sc, const ClosedLoopReport& rep) {

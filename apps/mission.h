@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/batch_runner.h"
 #include "apps/result.h"
 #include "apps/scenario.h"
 #include "maps/world.h"
@@ -54,6 +55,10 @@ void size_run(Scenario* scenario, const std::vector<control::Vec3>& route, bool 
 //! the herd's deviation from the route and replans from the herd's position when it leaves the corridor.
 ClosedLoopReport run_closed_loop(const Scenario& scenario, const maps::World* world, const std::vector<control::Vec3>& route,
                                  const ClosedLoopOptions& options);
+
+//! One batch trial of a map scenario (plan unless waypoints are given, then the monitored closed loop); worlds
+//! are loaded once per map file and shared between trials. Registered with set_map_trial_runner (batch_runner.h).
+MapTrialResult run_map_trial(const Scenario& scenario);
 
 //! The result's "simulation" object of a closed-loop run (simulation_json plus the map metrics).
 nlohmann::json closed_loop_json(const Scenario& scenario, const ClosedLoopReport& report);

@@ -68,7 +68,9 @@ void run_and_verify(const Expect& e) {
   EXPECT_EQ(sim["collisions"]["herders"], 0);
   EXPECT_GE(sim["min_clearance"]["herd"].get<double>(), 0.0);
   EXPECT_GE(sim["min_clearance"]["herders"].get<double>(), 0.0);
-  if (e.expect_replan) EXPECT_GE(sim["replans"].size(), 1u);
+  if (e.expect_replan) {
+    EXPECT_GE(sim["replans"].size(), 1u);
+  }
   if (res["plan"]["status"] != "skipped") {
     EXPECT_EQ(res["plan"]["status"], "exact");
     EXPECT_GE(res["plan"]["min_clearance"].get<double>(), res["plan"]["footprint_radius"].get<double>());
