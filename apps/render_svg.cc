@@ -558,11 +558,14 @@ Layer project_grid(const maps::Grid& g, int axis_u, int axis_v, const std::array
     const int axis_w = 3 - axis_u - axis_v;
     // Layers of the collapsed axis whose centres lie in the slab (at least one).
     const double w0 = g.origin[axis_w], res = g.resolution;
-    int lo = static_cast<int>(std::ceil((slab[0] - w0) / res - 0.5));
-    int hi = static_cast<int>(std::floor((slab[1] - w0) / res - 0.5));
-    lo = std::clamp(lo, 0, n[axis_w] - 1);
-    hi = std::clamp(hi, lo, n[axis_w] - 1);
+    const double last = static_cast<double>(n[axis_w] - 1);
+    const double lo_d = std::ceil((slab[0] - w0) / res - 0.5), hi_d = std::floor((slab[1] - w0) / res - 0.5);
+    // Clamped as doubles: an unbounded slab (+-inf) must not reach the integer conversion.
+    const int lo = static_cast<int>(std::isnan(lo_d) ? 0.0 : std::clamp(lo_d, 0.0, last));
+    const int hi = static_cast<int>(std::isnan(hi_d) ? last : std::clamp(hi_d, static_cast<double>(lo), last));
     const int nw = hi - lo + 1;
+    // A slab beside the map projects nothing.
+    if (slab[1] < w0 || slab[0] > w0 + res * n[axis_w]) return L;
     std::vector<int> unknown_count(L.cells.size(), 0);
     for (int k = 0; k < g.nz; ++k)
       for (int j = 0; j < g.ny; ++j)
@@ -635,6 +638,7 @@ MapData load_map(const RunData& r, const std::string& result_file, const RenderO
   }
   m.loaded = true;
 #else
+  (void)slabs;
   if (explicit_map) throw InputError(path + ": this herd was built without map support (herd::maps)");
   throw std::runtime_error("built without map support; map " + path + " not drawn");
 #endif

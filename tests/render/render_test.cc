@@ -266,6 +266,47 @@ TEST(RenderSvg, ThreeDimensionalResultHasTopAndSideViews) {
   EXPECT_LT(pic.svg.size(), 400000u);
 }
 
+TEST(RenderSvg, ThreeDimensionalObstaclesAreProjectedFromTheSlabTheRunUses) {
+  const std::string dir = test_dir();
+  // A 20 x 10 x 6 m room: floor, ceiling, and a block in the middle; the run flies at z = 3 around the block.
+  write(dir + "/room3d.json", R"({"dimension": 3, "resolution": 0.25,
+    "bounds": {"min": [0, 0, 0], "max": [20, 10, 6]},
+    "boxes": [{"min": [0, 0, 0], "max": [20, 10, 0.5]}, {"min": [0, 0, 5.5], "max": [20, 10, 6]},
+              {"min": [8, 3, 1], "max": [12, 7, 5]}]})");
+  json r;
+  r["schema"] = "herd.result/1";
+  r["scenario"] = {{"dimension", 3},
+                   {"goal", {{"position", {18.0, 5.0, 3.0}}, {"tolerance", 0.1}}},
+                   {"herd", {{"positions", {{2.0, 5.0, 3.0}}}}},
+                   {"controller", {{"radius", 0.4}, {"offset", 0.3}}},
+                   {"map", {{"file", "room3d.json"}}}};
+  r["scenario_file"] = dir + "/scenario.json";
+  r["plan"] = {{"status", "exact"},
+               {"footprint_radius", 0.5},
+               {"waypoints", {{2.0, 5.0, 3.0}, {6.0, 8.5, 3.0}, {14.0, 8.5, 3.0}, {18.0, 5.0, 3.0}}}};
+  write(dir + "/r.json", r.dump());
+  for (const bool full : {false, true}) {
+    const std::string svg = dir + (full ? "/full.svg" : "/slab.svg"), png = dir + (full ? "/full.png" : "/slab.png");
+    const Proc run = herd("render '" + dir + "/r.json'" + (full ? " --full-projection" : "") + " -o '" + svg + "'", dir);
+    ASSERT_EQ(run.code, 0) << run.err;
+    check_svg_file(svg, png, dir);
+    herd::app::RenderOptions o;
+    o.full_projection = full;
+    const auto pic = herd::app::render_result_svg(r, dir + "/r.json", o);
+    const Image im = read_png(png);
+    const PanelTransform& top = panel(pic, "top");
+    const PanelTransform& side = panel(pic, "side");
+    EXPECT_TRUE(is_color(im, top.project({10.0, 5.0, 3.0}), col::kOccupied)) << full;   // the block from above
+    EXPECT_TRUE(is_color(im, side.project({10.0, 5.0, 1.8}), col::kOccupied)) << full;  // and from the side
+    EXPECT_TRUE(is_color(im, side.project({4.0, 5.0, 0.25}), col::kOccupied)) << full;  // the floor, from the side
+    EXPECT_TRUE(is_color(im, side.project({4.0, 5.0, 2.0}), col::kBackground)) << full; // free between
+    EXPECT_TRUE(is_color(im, top.project({14.0, 8.5, 3.0}), col::kRoute)) << full;      // a waypoint
+    EXPECT_TRUE(is_color(im, side.project({14.0, 8.5, 3.0}), col::kRoute)) << full;
+    // From above, the floor hides everything when every voxel is projected, and nothing when only the slab is.
+    EXPECT_TRUE(is_color(im, top.project({4.0, 2.0, 3.0}), full ? col::kOccupied : col::kBackground)) << full;
+  }
+}
+
 TEST(RenderSvg, WarehouseMapStaysSmall) {
   const std::string dir = test_dir();
   const std::string map = std::string(HERD_SHARED_DIR) + "/maps/2d/warehouse.yaml";
