@@ -1166,13 +1166,51 @@ RenderedSvg render_result_svg(const json& result, const std::string& source, con
   for (int k = 0; k < r.dim; ++k) span = std::max(span, ext.hi[k] - ext.lo[k]);
   const double pad = std::max(0.5, 0.04 * span);
   for (int k = 0; k < r.dim; ++k) {
-    const bool inside_map = map.loaded && ext.lo[k] >= map.bmin[k] - 1e-9 && ext.hi[k] <= map.bmax[k] + 1e-9;
+    const bool inside_map = map.loaded && !opt.crop_to_run && ext.lo[k] >= map.bmin[k] - 1e-9 && ext.hi[k] <= map.bmax[k] + 1e-9;
     const double pk = inside_map ? std::max(0.02 * span, 0.1) : pad;
     ext.lo[k] -= pk;
     ext.hi[k] += pk;
   }
   const double wx = ext.hi[0] - ext.lo[0], wy = ext.hi[1] - ext.lo[1], wz = ext.hi[2] - ext.lo[2];
 
+  // Legend (before the layout, which makes room for it).
+  const bool has_traj = !r.t.empty();
+  std::vector<LegendEntry> legend;
+  if (map.loaded) {
+    std::size_t occupied = 0, unknown = 0;
+    for (const auto& L : map.layers) {
+      occupied += L.occupied;
+      unknown += L.unknown;
+    }
+    if (occupied > 0)
+      legend.push_back({LegendEntry::kBox, col::kOccupied, r.dim == 3 ? "occupied (projected)" : "occupied"});
+    if (unknown > 0) legend.push_back({LegendEntry::kBox, col::kUnknown, "unknown"});
+    legend.push_back({LegendEntry::kBox, col::kOutside, "outside the map"});
+  }
+  if (!r.route.empty()) {
+    if (r.plan_status == "skipped" && r.route.size() == 1)
+      legend.push_back({LegendEntry::kDashed, col::kRoute, "straight to the goal (no route)"});
+    else
+      legend.push_back({LegendEntry::kLine, col::kRoute, "route and waypoints"});
+    if (!r.final_route.empty()) legend.push_back({LegendEntry::kDashed, col::kRoute, "route after replanning"});
+    if (!r.replans.empty()) legend.push_back({LegendEntry::kCross, col::kRoute, "replanned here"});
+    if (r.footprint) legend.push_back({LegendEntry::kBand, col::kCorridor, "corridor (footprint " + fixed(*r.footprint, 2) + " m)"});
+  }
+  if (r.bottleneck) legend.push_back({LegendEntry::kCross, col::kRoute, "bottleneck of the failed plan"});
+  legend.push_back({LegendEntry::kDot, col::kGoal, "goal (tolerance " + num(r.tolerance, 3) + " m)"});
+  if (r.offset > 0.0) legend.push_back({LegendEntry::kDashed, col::kGoal, "goal + offset " + num(r.offset, 3) + " m"});
+  legend.push_back({LegendEntry::kSquare, col::kHerd, "herd start"});
+  if (!r.herders0.empty()) legend.push_back({LegendEntry::kRing, col::kHerders, "herder start"});
+  if (has_traj) {
+    legend.push_back({LegendEntry::kLine, col::kHerd, "herd centre path"});
+    if (r.herd[0].size() > 1 && r.herd[0].size() <= 50)
+      legend.push_back({LegendEntry::kLine, RenderColor{"#8fbbda", 143, 187, 218}, "each sheep's path"});
+    if (!r.herders.empty()) legend.push_back({LegendEntry::kLine, col::kHerders, "herder paths"});
+    if (!r.offset_point.empty()) legend.push_back({LegendEntry::kDashed, col::kOffset, "offset point path"});
+    legend.push_back({LegendEntry::kDot, col::kInk, "time marks (every " + num(nice_step(r.t.back() - r.t.front(), 6.0), 2) + " s)"});
+    legend.push_back({LegendEntry::kDot, col::kHerd, "final herd"});
+    if (!r.herders.empty()) legend.push_back({LegendEntry::kDot, col::kHerders, "final herders"});
+  }
   // Layout.
   const double left = 80.0, top = r.dim == 3 ? 100.0 : 84.0, legend_w = 240.0, gap = 84.0;
   std::vector<PanelTransform> panels;
@@ -1210,11 +1248,12 @@ RenderedSvg render_result_svg(const json& result, const std::string& source, con
     panels_bottom = std::max(panels_bottom, T.top + T.height());
   }
   const double legend_x = panels_right + 30.0;
-  const bool has_traj = !r.t.empty();
-  const double chart_top = panels_bottom + 80.0, chart_h = 210.0;
+  const double legend_h = 26.0 + 18.0 * static_cast<double>(legend.size()) + 14.0 * (1.0 + out.warnings.size());
+  const double chart_top = std::max(panels_bottom, top + legend_h) + 80.0, chart_h = 210.0;
   double chart_w = std::max(560.0, panels_right - left);
   const double width = std::max({legend_x + legend_w + 20.0, left + chart_w + 30.0, 1040.0});
-  const double height = has_traj ? chart_top + chart_h + 56.0 : std::max(panels_bottom + 64.0, top + 420.0);
+  const double height =
+      has_traj ? chart_top + chart_h + 56.0 : std::max({panels_bottom + 64.0, top + legend_h + 20.0, top + 420.0});
   chart_w = width - left - 40.0;
 
   // Content shared by the panels.
@@ -1267,43 +1306,6 @@ RenderedSvg render_result_svg(const json& result, const std::string& source, con
     draw_panel(svg, panels[i], C, static_cast<int>(i));
   }
 
-  // Legend.
-  std::vector<LegendEntry> legend;
-  if (map.loaded) {
-    std::size_t occupied = 0, unknown = 0;
-    for (const auto& L : map.layers) {
-      occupied += L.occupied;
-      unknown += L.unknown;
-    }
-    if (occupied > 0)
-      legend.push_back({LegendEntry::kBox, col::kOccupied, r.dim == 3 ? "occupied (projected)" : "occupied"});
-    if (unknown > 0) legend.push_back({LegendEntry::kBox, col::kUnknown, "unknown"});
-    legend.push_back({LegendEntry::kBox, col::kOutside, "outside the map"});
-  }
-  if (!r.route.empty()) {
-    if (r.plan_status == "skipped" && r.route.size() == 1)
-      legend.push_back({LegendEntry::kDashed, col::kRoute, "straight to the goal (no route)"});
-    else
-      legend.push_back({LegendEntry::kLine, col::kRoute, "route and waypoints"});
-    if (!r.final_route.empty()) legend.push_back({LegendEntry::kDashed, col::kRoute, "route after replanning"});
-    if (!r.replans.empty()) legend.push_back({LegendEntry::kCross, col::kRoute, "replanned here"});
-    if (r.footprint) legend.push_back({LegendEntry::kBand, col::kCorridor, "corridor (footprint " + fixed(*r.footprint, 2) + " m)"});
-  }
-  if (r.bottleneck) legend.push_back({LegendEntry::kCross, col::kRoute, "bottleneck of the failed plan"});
-  legend.push_back({LegendEntry::kDot, col::kGoal, "goal (tolerance " + num(r.tolerance, 3) + " m)"});
-  if (r.offset > 0.0) legend.push_back({LegendEntry::kDashed, col::kGoal, "goal + offset " + num(r.offset, 3) + " m"});
-  legend.push_back({LegendEntry::kSquare, col::kHerd, "herd start"});
-  if (!r.herders0.empty()) legend.push_back({LegendEntry::kRing, col::kHerders, "herder start"});
-  if (has_traj) {
-    legend.push_back({LegendEntry::kLine, col::kHerd, "herd centre path"});
-    if (r.herd[0].size() > 1 && r.herd[0].size() <= 50)
-      legend.push_back({LegendEntry::kLine, RenderColor{"#8fbbda", 143, 187, 218}, "each sheep's path"});
-    if (!r.herders.empty()) legend.push_back({LegendEntry::kLine, col::kHerders, "herder paths"});
-    if (!r.offset_point.empty()) legend.push_back({LegendEntry::kDashed, col::kOffset, "offset point path"});
-    legend.push_back({LegendEntry::kDot, col::kInk, "time marks (every " + num(nice_step(r.t.back() - r.t.front(), 6.0), 2) + " s)"});
-    legend.push_back({LegendEntry::kDot, col::kHerd, "final herd"});
-    if (!r.herders.empty()) legend.push_back({LegendEntry::kDot, col::kHerders, "final herders"});
-  }
   double ly = top + draw_legend(svg, legend_x, top, "Legend", legend) + 16;
   if (C.idx.size() < r.t.size())
     svg.text(legend_x, ly, std::to_string(r.t.size()) + " samples drawn as " + std::to_string(C.idx.size()),
