@@ -743,7 +743,7 @@ void draw_scale_bar(Svg& svg, const PanelTransform& T) {
 }
 
 struct LegendEntry {
-  enum Kind { kLine, kDashed, kBand, kDot, kRing, kBox, kSquare, kCross } kind;
+  enum Kind { kLine, kDashed, kBand, kDot, kRing, kBox, kSquare, kCross, kDiamond } kind;
   RenderColor color;
   std::string label;
 };
@@ -766,6 +766,10 @@ double draw_legend(Svg& svg, double x, double y, const std::string& title, const
       case LegendEntry::kCross:
         svg.line(sx + sw / 2 - 5, yy - 5, sx + sw / 2 + 5, yy + 5, stroke(e.color, 2.5));
         svg.line(sx + sw / 2 - 5, yy + 5, sx + sw / 2 + 5, yy - 5, stroke(e.color, 2.5));
+        break;
+      case LegendEntry::kDiamond:
+        svg.raw("<path d=\"M" + num(sx + sw / 2) + " " + num(yy - 6) + "l6 6l-6 6l-6 -6z\" " +
+                fill(col::kBackground, stroke(e.color, 2)) + "/>\n");
         break;
       case LegendEntry::kSquare:
         svg.rect(sx + sw / 2 - 4, yy - 4, 8, 8, std::string("fill=\"none\" ") + stroke(e.color, 1.5));
@@ -1193,7 +1197,7 @@ RenderedSvg render_result_svg(const json& result, const std::string& source, con
     else
       legend.push_back({LegendEntry::kLine, col::kRoute, "route and waypoints"});
     if (!r.final_route.empty()) legend.push_back({LegendEntry::kDashed, col::kRoute, "route after replanning"});
-    if (!r.replans.empty()) legend.push_back({LegendEntry::kCross, col::kRoute, "replanned here"});
+    if (!r.replans.empty()) legend.push_back({LegendEntry::kDiamond, col::kRoute, "replanned here"});
     if (r.footprint) legend.push_back({LegendEntry::kBand, col::kCorridor, "corridor (footprint " + fixed(*r.footprint, 2) + " m)"});
   }
   if (r.bottleneck) legend.push_back({LegendEntry::kCross, col::kRoute, "bottleneck of the failed plan"});
