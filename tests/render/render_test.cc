@@ -26,13 +26,25 @@ using herd::app::PanelTransform;
 using herd::app::RenderColor;
 namespace col = herd::app::render_colors;
 
-std::string test_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path d = fs::temp_directory_path() /
-                     ("herd_render_" + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name());
-  fs::create_directories(d);
-  return d.string();
-}
+//! Each test works in its own temporary folder, removed when the test passes (kept for inspection when it fails).
+class RenderSvg : public ::testing::Test {
+ protected:
+  void TearDown() override {
+    std::error_code ec;
+    if (!dir_.empty() && !HasFailure()) fs::remove_all(dir_, ec);
+  }
+  std::string test_dir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const fs::path d = fs::temp_directory_path() /
+                       ("herd_render_" + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name());
+    fs::create_directories(d);
+    dir_ = d.string();
+    return dir_;
+  }
+
+ private:
+  std::string dir_;
+};
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -169,7 +181,7 @@ const PanelTransform& panel(const herd::app::RenderedSvg& pic, const std::string
   throw std::runtime_error("no panel " + name);
 }
 
-TEST(RenderSvg, MapRouteAndObstacleAreDrawnWhereTheyAre) {
+TEST_F(RenderSvg, MapRouteAndObstacleAreDrawnWhereTheyAre) {
   const std::string dir = test_dir();
   write_test_map(dir);
   write(dir + "/scenario.json", "{}");
@@ -199,7 +211,7 @@ TEST(RenderSvg, MapRouteAndObstacleAreDrawnWhereTheyAre) {
   EXPECT_TRUE(is_color(im, T.to_pixel(1.0, 1.0), col::kRoute));      // the first waypoint, on the herd start
 }
 
-TEST(RenderSvg, MapOptionOverridesAndMissingMapOnlyWarns) {
+TEST_F(RenderSvg, MapOptionOverridesAndMissingMapOnlyWarns) {
   const std::string dir = test_dir();
   const std::string map = write_test_map(dir);
   json result = test_result("/nonexistent/scenario.json", "no/such/map.yaml");
@@ -231,7 +243,7 @@ TEST(RenderSvg, MapOptionOverridesAndMissingMapOnlyWarns) {
   EXPECT_FALSE(fs::exists(dir + "/x.svg"));
 }
 
-TEST(RenderSvg, ThreeDimensionalResultHasTopAndSideViews) {
+TEST_F(RenderSvg, ThreeDimensionalResultHasTopAndSideViews) {
   const std::string dir = test_dir();
   json r;
   r["schema"] = "herd.result/1";
@@ -266,7 +278,7 @@ TEST(RenderSvg, ThreeDimensionalResultHasTopAndSideViews) {
   EXPECT_LT(pic.svg.size(), 400000u);
 }
 
-TEST(RenderSvg, ThreeDimensionalObstaclesAreProjectedFromTheSlabTheRunUses) {
+TEST_F(RenderSvg, ThreeDimensionalObstaclesAreProjectedFromTheSlabTheRunUses) {
   const std::string dir = test_dir();
   // A 20 x 10 x 6 m room: floor, ceiling, and a block in the middle; the run flies at z = 3 around the block.
   write(dir + "/room3d.json", R"({"dimension": 3, "resolution": 0.25,
@@ -307,7 +319,7 @@ TEST(RenderSvg, ThreeDimensionalObstaclesAreProjectedFromTheSlabTheRunUses) {
   }
 }
 
-TEST(RenderSvg, WarehouseMapStaysSmall) {
+TEST_F(RenderSvg, WarehouseMapStaysSmall) {
   const std::string dir = test_dir();
   const std::string map = std::string(HERD_SHARED_DIR) + "/maps/2d/warehouse.yaml";
   ASSERT_TRUE(fs::exists(map)) << map;
@@ -337,7 +349,7 @@ TEST(RenderSvg, WarehouseMapStaysSmall) {
   EXPECT_EQ(pic.svg.find("<image"), std::string::npos);
 }
 
-TEST(RenderSvg, BadResultsGiveExitTwoNamingTheKey) {
+TEST_F(RenderSvg, BadResultsGiveExitTwoNamingTheKey) {
   const std::string dir = test_dir();
   const json good = test_result(dir + "/scenario.json", "box.yaml");
   struct Case {
@@ -410,7 +422,7 @@ TEST(RenderSvg, BadResultsGiveExitTwoNamingTheKey) {
   EXPECT_NE(run.err.find("none.json"), std::string::npos);
 }
 
-TEST(RenderSvg, BatchSuccessRateAndCurves) {
+TEST_F(RenderSvg, BatchSuccessRateAndCurves) {
   const std::string dir = test_dir();
   std::string lines = "{\"schema\": \"herd.batch/1\", \"sweeps\": {\"herd.noise.motion\": [0.0, 0.5, 1.0]}}\n";
   for (int level = 0; level < 3; ++level)
@@ -456,7 +468,7 @@ TEST(RenderSvg, BatchSuccessRateAndCurves) {
   EXPECT_FALSE(fs::exists(dir + "/bad.svg"));
 }
 
-TEST(RenderSvg, WilsonInterval) {
+TEST(RenderSvgMath, WilsonInterval) {
   const auto ci = herd::app::success_interval(7, 10);
   EXPECT_NEAR(ci[0], 0.3968, 1e-3);
   EXPECT_NEAR(ci[1], 0.8922, 1e-3);
@@ -468,7 +480,7 @@ TEST(RenderSvg, WilsonInterval) {
   EXPECT_DOUBLE_EQ(none[1], 1.0);
 }
 
-TEST(RenderSvg, RunsOfTheShippedScenariosRender) {
+TEST_F(RenderSvg, RunsOfTheShippedScenariosRender) {
   const std::string dir = test_dir();
   for (const char* name : {"fig5", "fig7"}) {
     const std::string res = dir + "/" + name + ".json", svg = dir + "/" + name + ".svg";
