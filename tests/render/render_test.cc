@@ -492,4 +492,27 @@ TEST_F(RenderSvg, RunsOfTheShippedScenariosRender) {
   }
 }
 
+TEST_F(RenderSvg, PlannedRunOnAShippedMapDrawsItsMap) {
+  const std::string dir = test_dir();
+  const std::string res = dir + "/depot.json", svg = dir + "/depot.svg";
+  // scenario_file is recorded as given (absolute here), so the map is found from any working folder.
+  Proc run = herd(std::string("run '") + HERD_DATA_DIR + "/scenarios/depot-crossing.json' -o '" + res + "'", dir);
+  if (run.code == 2 && run.err.find("run") != std::string::npos && !fs::exists(res))
+    GTEST_SKIP() << "herd run is not built: " << run.err;
+  ASSERT_LE(run.code, 1) << run.err;
+  run = sh("cd / && '" + std::string(HERD_EXE) + "' render '" + res + "' -o '" + svg + "' >/dev/null", dir);
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_EQ(run.err.find("warning"), std::string::npos) << run.err;
+  check_svg_file(svg, dir + "/depot.png", dir);
+  const std::string text = slurp(svg);
+  EXPECT_NE(text.find("id=\"map-occupied-map\""), std::string::npos);
+  const json r = json::parse(slurp(res));
+  const auto pic = herd::app::render_result_svg(r, res);
+  const Image im = read_png(dir + "/depot.png");
+  // The first waypoint is the herd's start: a route-coloured disc inside the hollow start square.
+  ASSERT_TRUE(r["plan"].contains("waypoints") && !r["plan"]["waypoints"].empty()) << r["plan"].dump();
+  const auto& w0 = r["plan"]["waypoints"][0];
+  EXPECT_TRUE(is_color(im, panel(pic, "map").to_pixel(w0[0].get<double>(), w0[1].get<double>()), col::kRoute));
+}
+
 }  // namespace
