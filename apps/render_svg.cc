@@ -300,6 +300,7 @@ struct RunData {
     double t;
     P position;
     std::string status;
+    std::optional<double> footprint;
   };
   std::vector<Replan> replans;
   std::vector<std::string> warnings;
@@ -418,6 +419,7 @@ RunData parse_result(const json& root, const std::string& file) {
         ev.t = opt_number(src, e, "t", path + ".t").value_or(kNaN);
         ev.position = as_position(src, need(src, e, "position", path + ".position"), path + ".position", r.dim);
         ev.status = opt_string(src, e, "status", path + ".status");
+        ev.footprint = opt_number(src, e, "footprint_radius", path + ".footprint_radius");
         r.replans.push_back(ev);
       }
     }
@@ -949,6 +951,20 @@ void draw_panel(Svg& svg, const PanelTransform& T, const PanelContent& C, int pa
     if (corridor.size() == 1) corridor.push_back(corridor[0]);
     svg.polyline(corridor, stroke(col::kCorridor, 2.0 * *r.footprint * T.scale,
                                   "stroke-opacity=\"0.35\" stroke-linecap=\"round\" stroke-linejoin=\"round\""));
+  }
+  // After replanning: the corridor of the route followed in the end, from where the last successful replan began.
+  if (!r.final_route.empty()) {
+    std::optional<double> fp = r.footprint;
+    std::vector<std::array<double, 2>> corridor;
+    for (const auto& e : r.replans)
+      if (e.status == "exact") {
+        if (e.footprint) fp = e.footprint;
+        corridor = {proj(e.position)};
+      }
+    for (const auto& w : r.final_route) corridor.push_back(proj(w));
+    if (fp && *fp > 0.0 && corridor.size() >= 2)
+      svg.polyline(corridor, stroke(col::kCorridor, 2.0 * *fp * T.scale,
+                                    "stroke-opacity=\"0.35\" stroke-linecap=\"round\" stroke-linejoin=\"round\""));
   }
   // Route line (under the trajectories, so that the herd's path shows where it follows the route).
   {
