@@ -625,7 +625,13 @@ MapData load_map(const RunData& r, const std::string& result_file, const RenderO
     throw std::runtime_error(msg + "; drawn without obstacles");
   }
   m.dim = m.world->dimension();
-  const maps::Grid g = m.world->to_grid(0.0);
+  maps::Grid g;
+  try {
+    g = m.world->to_grid(0.0);
+  } catch (const std::exception& e) {
+    if (explicit_map) throw InputError(path + ": cannot rasterise map for --map: " + e.what());
+    throw std::runtime_error("map " + path + " not rasterised (" + e.what() + "); drawn without obstacles");
+  }
   const maps::Bounds b = g.bounds();
   for (int k = 0; k < 3; ++k) {
     m.bmin[k] = b.min[k];
