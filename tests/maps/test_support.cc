@@ -51,12 +51,25 @@ double brute_force_clearance(const Grid& g, const Eigen::Vector3d& p, bool unkno
   return blocked ? -std::sqrt(best2) : std::sqrt(best2);
 }
 
+namespace {
+// Folders made by temp_dir, removed when the test program ends.
+struct TempDirs {
+  std::vector<std::filesystem::path> made;
+  ~TempDirs() {
+    std::error_code ec;
+    for (const auto& d : made) std::filesystem::remove_all(d, ec);
+  }
+};
+}  // namespace
+
 std::filesystem::path temp_dir(const std::string& tag) {
+  static TempDirs dirs;
   static int counter = 0;
   const auto dir = std::filesystem::temp_directory_path() /
                    ("herd_maps_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  dirs.made.push_back(dir);
   return dir;
 }
 

@@ -18,7 +18,7 @@ Grid ascii_grid(const std::vector<std::string>& rows, double resolution, const E
 //! the grid, by looping over every cell; negative (minus the distance to the nearest open cell) when p is blocked.
 double brute_force_clearance(const Grid& grid, const Eigen::Vector3d& p, bool unknown_blocks = true);
 
-//! A fresh empty folder under the system's temporary directory.
+//! A fresh empty folder under the system's temporary directory, removed when the test program ends.
 std::filesystem::path temp_dir(const std::string& tag);
 
 //! Writes bytes to a file.
