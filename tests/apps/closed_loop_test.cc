@@ -155,3 +155,78 @@ TEST(ClosedLoop, MapOfTheWrongDimensionIsBadInput) {
 
 }  // namespace
 }  // namespace herd::test
+
+namespace herd::test {
+namespace {
+
+TEST(PlanCommand, RouteKeysAndDeterminism) {
+  const std::string dir = temp_dir("plan");
+  const std::string cmd = "plan --no-timing '" + kScenarios + "fig6b.json' -o '" + dir;
+  ASSERT_EQ(run_herd(cmd + "/a.json'").code, 0);
+  ASSERT_EQ(run_herd(cmd + "/b.json'").code, 0);
+  EXPECT_EQ(slurp(dir + "/a.json"), slurp(dir + "/b.json"));
+  const json res = json::parse(slurp(dir + "/a.json"));
+  EXPECT_FALSE(res.contains("simulation"));
+  const json& p = res["plan"];
+  EXPECT_EQ(p["status"], "exact");
+  for (const char* k : {"algorithm", "footprint_radius", "length", "min_clearance", "waypoints"}) EXPECT_TRUE(p.contains(k)) << k;
+  EXPECT_GE(p["min_clearance"].get<double>(), p["footprint_radius"].get<double>());
+  // Footprint: control radius + herder body + margin + the point-offset allowance (docs/planning.md).
+  EXPECT_GE(p["footprint_radius"].get<double>(), 1.5 + 0.1 + 0.2);
+  const json& w = p["waypoints"];
+  EXPECT_LT((vec(w.front()) - vec(res["scenario"]["herd"]["positions"][0])).norm(), 1.0);  // starts at the herd
+  EXPECT_LT((vec(w.back()) - Eigen::Vector3d(36, 15, 0)).norm(), 1e-6);                   // ends at the goal
+  double length = 0.0;
+  for (std::size_t i = 0; i + 1 < w.size(); ++i) length += (vec(w[i + 1]) - vec(w[i])).norm();
+  EXPECT_NEAR(length, p["length"].get<double>(), 1e-3);
+}
+
+TEST(PlanCommand, GoalOutsideTheMapIsAMissionFailure) {
+  json sc = json::parse(slurp(kScenarios + "fig6b.json"));
+  sc["map"]["file"] = kScenarios + "../maps/room.yaml";
+  sc["goal"]["position"] = {60.0, 15.0};
+  const std::string out = temp_dir("plan_out") + "/o.json";
+  const CliResult r = run_herd("plan '" + write_file("outside.json", sc.dump()) + "' -o '" + out + "'");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(json::parse(slurp(out))["plan"]["reason"], "goal_outside_map");
+}
+
+TEST(PlanCommand, NeedsAMapAndAKnownPlanner) {
+  EXPECT_EQ(run_herd("plan '" + kScenarios + "fig5.json' -o -").code, 2);
+  json sc = json::parse(slurp(kScenarios + "fig6b.json"));
+  sc["map"]["file"] = kScenarios + "../maps/room.yaml";
+  sc["planner"]["algorithm"] = "RRTSlow";
+  const CliResult r = run_herd("plan '" + write_file("badplanner.json", sc.dump()) + "' -o -");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("RRTConnect"), std::string::npos) << "the message lists the planners: " << r.err;
+}
+
+TEST(BenchPlanCommand, WritesOmplBenchmarkLog) {
+  const std::string log = temp_dir("bench") + "/b.log";
+  const CliResult r = run_herd("bench-plan '" + kScenarios + "depot-crossing.json' --planners RRTConnect,RRTstar --runs 2 "
+                               "--time 0.2 -o '" + log + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string text = slurp(log);
+  // The fields ompl_benchmark_statistics.py reads.
+  for (const char* k : {"Experiment", "planners", "RRTConnect", "RRTstar", "runs", "time REAL", "solved BOOLEAN"})
+    EXPECT_NE(text.find(k), std::string::npos) << k;
+  EXPECT_EQ(run_herd("bench-plan '" + kScenarios + "depot-crossing.json' --planners Nope -o '" + log + "'").code, 2);
+}
+
+TEST(BatchCommand, MapScenarioTrialsRunTheClosedLoop) {
+  const std::string out = temp_dir("mapbatch") + "/b.jsonl";
+  const CliResult r = run_herd("batch '" + kScenarios + "smoothers-crossing.json' --trials 2 --jobs 2 -o '" + out + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  int trials = 0;
+  std::istringstream in(slurp(out));
+  for (std::string line; std::getline(in, line);) {
+    const json j = json::parse(line);
+    if (!j.contains("trial")) continue;
+    ++trials;
+    EXPECT_EQ(j["status"], "reached_goal") << line;
+  }
+  EXPECT_EQ(trials, 2);
+}
+
+}  // namespace
+}  // namespace herd::test
