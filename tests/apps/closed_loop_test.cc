@@ -211,6 +211,13 @@ TEST(BenchPlanCommand, WritesOmplBenchmarkLog) {
   for (const char* k : {"Experiment", "planners", "RRTConnect", "RRTstar", "runs", "time REAL", "solved BOOLEAN"})
     EXPECT_NE(text.find(k), std::string::npos) << k;
   EXPECT_EQ(run_herd("bench-plan '" + kScenarios + "depot-crossing.json' --planners Nope -o '" + log + "'").code, 2);
+  // OMPL's own reader (Debian ompl-demos, optional: not installed by scripts/deps.sh) turns it into a database.
+  if (!std::filesystem::exists("/usr/bin/ompl_benchmark_statistics")) GTEST_SKIP() << "ompl-demos not installed";
+  const std::string db = log + ".db", outp = log + ".stats";
+  const std::string cmd = "/usr/bin/python3 /usr/bin/ompl_benchmark_statistics '" + log + "' -d '" + db + "' > '" + outp + "' 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << slurp(outp);
+  EXPECT_NE(slurp(outp).find("Parsing data for geometric_RRTConnect"), std::string::npos) << slurp(outp);
+  EXPECT_TRUE(std::filesystem::exists(db));
 }
 
 TEST(BatchCommand, MapScenarioTrialsRunTheClosedLoop) {
