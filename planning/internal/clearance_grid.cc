@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <queue>
+#include <tuple>
 #include <utility>
 
 namespace herd::planning::internal {
@@ -60,24 +61,31 @@ Bottleneck widest_route(const ClearanceGrid& grid, const Eigen::Vector3d& start,
   if (!s || !g) return out;
   std::vector<float> best(grid.size(), -std::numeric_limits<float>::infinity());
   std::vector<std::uint32_t> parent(grid.size(), std::numeric_limits<std::uint32_t>::max());
-  using Item = std::pair<float, std::uint32_t>;
-  std::priority_queue<Item> open;  // largest bottleneck first
+  // Largest bottleneck first; among equal bottlenecks the cell nearest the goal, so that the chain heads for the
+  // goal once past the narrowest passage and the reported bottleneck is that passage, not a detour's.
+  const Eigen::Vector3d goal_center = grid.center(*g);
+  using Item = std::tuple<float, float, std::uint32_t>;
+  std::priority_queue<Item> open;
+  auto push = [&](float v, std::uint32_t i) {
+    open.push({v, -static_cast<float>((grid.center(i) - goal_center).norm()), i});
+  };
   const float v0 = static_cast<float>(std::min(start_clearance, grid.clearance(*s)));
   if (!(v0 > 0.0f)) return out;
   best[*s] = v0;
   parent[*s] = *s;
-  open.push({v0, *s});
+  push(v0, *s);
   while (!open.empty()) {
-    const auto [v, i] = open.top();
+    const auto [v, unused, i] = open.top();
+    (void)unused;
     open.pop();
     if (v < best[i]) continue;
     if (i == *g) break;
-    grid.for_each_neighbour(i, [&](std::uint32_t n, double) {
+    grid.for_each_neighbour(i, [&, v = v, i = i](std::uint32_t n, double) {
       const float nv = std::min(v, static_cast<float>(grid.clearance(n)));
       if (nv > 0.0f && nv > best[n]) {
         best[n] = nv;
         parent[n] = i;
-        open.push({nv, n});
+        push(nv, n);
       }
     });
   }

@@ -122,6 +122,10 @@ TEST(ClosedLoop, DoorNarrowerThanTheFootprintFailsInPlanning) {
   EXPECT_LT(fits, res["plan"]["footprint_radius"].get<double>());
   EXPECT_GT(fits, 1.7);
   EXPECT_LE(fits, 2.0);
+  // ... and the reported bottleneck is the door itself (x = 20, y 13..17).
+  const Eigen::Vector3d at = vec(res["plan"]["bottleneck"]);
+  EXPECT_NEAR(at.x(), 20.0, 0.5);
+  EXPECT_NEAR(at.y(), 15.0, 2.0);
 }
 
 TEST(ClosedLoop, SameScenarioSameResultBytes) {
