@@ -238,7 +238,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
       if (h.has("count") || h.has("center") || h.has("spread") || h.has("box"))
         h.fail_msg("herd.positions", "give either positions or a generator (count with center/spread or box), not both");
     } else {
-      const auto count = h.integer("count", 1, 100000);
+      const auto count = h.integer("count", 1, 10000);  // flocking is O(n^2) per step
       if (h.has("box")) {
         Obj b = h.object("box");
         const Vec3 lo = b.point("min", dim), hi = b.point("max", dim);

@@ -53,6 +53,11 @@ std::vector<std::string> validate(const Model& model) {
   positive("simulation.waypoint_tolerance", s.waypoint_tolerance);
   non_negative("simulation.lookahead", s.lookahead);
   positive("simulation.sample_interval", s.sample_interval);
+  if (s.record_trajectory)
+    require(s.duration / std::max(s.sample_interval, s.dt) <= 1e6, "simulation.sample_interval",
+            "must keep the trajectory at most 1e6 samples (duration / sample_interval), or set "
+            "simulation.record_trajectory false",
+            s.sample_interval);
   non_negative("simulation.divergence_distance", s.divergence_distance);
 
   // The speed map decides whether m is usable (m < 2 in 2-D, m < 4 in 3-D are rejected there).
