@@ -48,6 +48,7 @@ int run_mission(const std::string& scenario_file, const std::string& output, boo
     route = res.waypoints;
     planned = true;
   }
+  ClosedLoopOptions opt;
   if (world) {
     const std::string why = check_start(sc, *world);
     if (!why.empty()) {
@@ -57,9 +58,16 @@ int run_mission(const std::string& scenario_file, const std::string& output, boo
       std::cerr << "herd: " << why << "\n";
       return kMissionFailed;
     }
+    nlohmann::json approach;
+    const std::string no_way = plan_approach(sc, *world, &opt.approach, &approach);
+    if (!no_way.empty()) {
+      plan["approach_failure"] = no_way;
+      finish(result_json(sc, plan, std::nullopt));
+      std::cerr << "herd: " << no_way << "\n";
+      return kMissionFailed;
+    }
   }
   size_run(&sc, route, planned);
-  ClosedLoopOptions opt;
   opt.planned_route = planned;
   opt.footprint = footprint;
   t0 = std::chrono::steady_clock::now();

@@ -34,7 +34,16 @@ void add_simulate_command(CLI::App& app, CommandRunner& runner) {
           std::cerr << "herd: " << why << "\n";
           return kMissionFailed;
         }
-        const ClosedLoopReport rep = run_closed_loop(sc, world.get(), route, ClosedLoopOptions{});
+        ClosedLoopOptions opt;
+        nlohmann::json approach;
+        const std::string no_way = plan_approach(sc, *world, &opt.approach, &approach);
+        if (!no_way.empty()) {
+          plan["approach_failure"] = no_way;
+          write_atomic(*output, dump_result(result_json(sc, plan, std::nullopt)));
+          std::cerr << "herd: " << no_way << "\n";
+          return kMissionFailed;
+        }
+        const ClosedLoopReport rep = run_closed_loop(sc, world.get(), route, opt);
         write_atomic(*output, dump_result(result_json(sc, plan, closed_loop_json(sc, rep))));
         return rep.outcome.status == control::RunStatus::kReachedGoal ? kOk : kMissionFailed;
       }

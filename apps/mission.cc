@@ -50,6 +50,18 @@ double body_clearance(const maps::World& world, const Vec3& p, double body) {
   return c - body;
 }
 
+// Distance at which a herder following an approach route moves on to the route's next vertex [m].
+constexpr double kApproachSwitch = 0.2;
+
+// True if the body of radius `body` sweeping the segment a-b stays clear (sampled at half a cell).
+bool segment_clear(const maps::World& world, const Vec3& a, const Vec3& b, double body) {
+  const double step = world.resolution() > 0.0 ? 0.5 * world.resolution() : 0.02;
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+  for (int k = 0; k <= n; ++k)
+    if (body_clearance(world, a + (b - a) * (static_cast<double>(k) / n), body) < 0.0) return false;
+  return true;
+}
+
 class ObstacleMonitor : public control::StepMonitor {
  public:
   ObstacleMonitor(const Scenario& sc, const maps::World& world, double footprint, bool may_replan)
@@ -58,9 +70,26 @@ class ObstacleMonitor : public control::StepMonitor {
     tolerance_ = sc.planner.corridor_tolerance > 0.0 ? sc.planner.corridor_tolerance : std::max(0.1, footprint - ring);
   }
 
+  //! Starts routing the herders whose straight approach is blocked along their planned routes.
+  void start_approach(control::State* st, const std::vector<std::vector<Vec3>>& routes) {
+    routes_ = routes;
+    routes_.resize(st->herders.size());
+    next_.assign(routes_.size(), 1);
+    mode_.assign(routes_.size(), kFree);
+    attempts_.assign(routes_.size(), 0);
+    st->herder_override.assign(st->herders.size(), std::nullopt);
+    for (std::size_t j = 0; j < routes_.size(); ++j) {
+      if (routes_[j].size() < 2) continue;
+      mode_[j] = kRouting;
+      st->herder_override[j] = routes_[j][1];
+      approach_.push_back({{"herder", j}, {"t", 0.0}, {"status", "exact"}, {"length", round6(length(routes_[j]))}});
+    }
+  }
+
   control::RunStatus after_step(const control::Model& model, control::Mission* mission, control::State* st,
                                 std::string* reason) override {
     const double hb = model.herd.body_radius, db = model.herders.body_radius;
+    route_herders(model, st);
     double herd_c = std::numeric_limits<double>::infinity(), herder_c = herd_c;
     int herd_hit = -1, herder_hit = -1;
     for (std::size_t i = 0; i < st->sheep.size(); ++i) {
@@ -133,6 +162,43 @@ class ObstacleMonitor : public control::StepMonitor {
     return control::RunStatus::kRunning;
   }
 
+  // Herders on approach routes track the route's vertices (moving on within kApproachSwitch); at the end they
+  // return to their slot, after checking that the straight remainder is clear (else a new route, up to 3 times).
+  void route_herders(const control::Model& model, control::State* st) {
+    for (std::size_t j = 0; j < mode_.size(); ++j) {
+      if (mode_[j] == kRouting) {
+        const auto& r = routes_[j];
+        while (next_[j] + 1 < r.size() && (st->herders[j] - r[next_[j]]).norm() < kApproachSwitch) ++next_[j];
+        if (next_[j] + 1 >= r.size() && (st->herders[j] - r.back()).norm() < kApproachSwitch) {
+          st->herder_override[j].reset();
+          mode_[j] = kVerify;
+        } else {
+          st->herder_override[j] = r[next_[j]];
+        }
+      } else if (mode_[j] == kVerify) {
+        // st->desired[j] is the slot again (computed without the override in this step).
+        mode_[j] = kFree;
+        if (segment_clear(world_, st->herders[j], st->desired[j], model.herders.body_radius) || attempts_[j] >= 3) continue;
+        ++attempts_[j];
+        planning::PlanRequest req = plan_request(sc_, st->herders[j], st->desired[j],
+                                                 model.herders.body_radius + kApproachSwitch + 0.05);
+        req.params.seed = sc_.model.sim.seed + 7919ULL * (j + 1) + 104729ULL * attempts_[j];
+        const planning::PlanResult res = planning::plan(world_, req);
+        json event = {{"herder", j}, {"t", round6(st->t)}, {"status", planning::to_string(res.status)}};
+        if (res.status == planning::PlanStatus::kExact && res.waypoints.size() >= 2) {
+          routes_[j] = res.waypoints;
+          next_[j] = 1;
+          mode_[j] = kRouting;
+          st->herder_override[j] = routes_[j][1];
+          event["length"] = round6(res.length);
+        } else {
+          event["reason"] = res.message;
+        }
+        approach_.push_back(event);
+      }
+    }
+  }
+
   void fill(const control::Outcome& out, const control::Mission& final_mission, ClosedLoopReport* rep,
             double first_herd, double first_herder, double first_dev) const {
     rep->collisions.herd_collisions = herd_collisions_;
@@ -144,6 +210,7 @@ class ObstacleMonitor : public control::StepMonitor {
                             {"mean", round6(steps_ ? sum_dev_ / steps_ : first_dev)},
                             {"corridor_tolerance", round6(tolerance_)}};
     x["replans"] = replans_;
+    x["approach"] = approach_;
     const int dim = sc_.model.controller.dimension;
     json route = json::array();
     for (const auto& p : route_of(final_mission)) route.push_back(position_json(p, dim));
@@ -180,6 +247,17 @@ class ObstacleMonitor : public control::StepMonitor {
   std::size_t steps_{0};
   double last_replan_{-1e9};
   json replans_ = json::array();
+  enum Mode { kFree, kRouting, kVerify };
+  std::vector<std::vector<Vec3>> routes_;
+  std::vector<std::size_t> next_;
+  std::vector<Mode> mode_;
+  std::vector<int> attempts_;
+  json approach_ = json::array();
+  static double length(const std::vector<Vec3>& r) {
+    double l = 0.0;
+    for (std::size_t i = 0; i + 1 < r.size(); ++i) l += (r[i + 1] - r[i]).norm();
+    return l;
+  }
   std::vector<double> t_, herd_series_, herder_series_, dev_series_;
 };
 
@@ -206,9 +284,13 @@ double scenario_footprint(const Scenario& sc) {
 }
 
 planning::PlanRequest plan_request(const Scenario& sc, const Vec3& start, double footprint) {
+  return plan_request(sc, start, sc.mission.goal, footprint);
+}
+
+planning::PlanRequest plan_request(const Scenario& sc, const Vec3& start, const Vec3& goal, double footprint) {
   planning::PlanRequest req;
   req.start = start;
-  req.goal = sc.mission.goal;
+  req.goal = goal;
   req.footprint_radius = footprint;
   req.params.algorithm = sc.planner.algorithm;
   req.params.time_limit = sc.planner.time_limit;
@@ -279,8 +361,15 @@ MapTrialResult run_map_trial(const Scenario& scenario) {
     out.outcome.reason = why;
     return out;
   }
-  size_run(&sc, route, planned);
   ClosedLoopOptions opt;
+  json approach;
+  const std::string no_way = plan_approach(sc, *world, &opt.approach, &approach);
+  if (!no_way.empty()) {
+    out.outcome.status = control::RunStatus::kCollision;
+    out.outcome.reason = no_way;
+    return out;
+  }
+  size_run(&sc, route, planned);
   opt.planned_route = planned;
   opt.footprint = footprint;
   opt.show_progress = false;
@@ -305,27 +394,36 @@ std::string check_start(const Scenario& sc, const maps::World& world) {
     const double c = body_clearance(world, sc.sheep[i], m.herd.body_radius);
     if (c < 0.0) return "sheep " + std::to_string(i) + " starts inside an obstacle (clearance " + fmt(c) + " m)";
   }
+  for (std::size_t j = 0; j < sc.herders.size(); ++j) {
+    const double c = body_clearance(world, sc.herders[j], m.herders.body_radius);
+    if (c < 0.0) return "herder " + std::to_string(j) + " starts inside an obstacle (clearance " + fmt(c) + " m)";
+  }
+  return "";
+}
+
+std::string plan_approach(const Scenario& sc, const maps::World& world, std::vector<std::vector<Vec3>>* routes,
+                          json* report) {
+  const control::Model& m = sc.model;
   const control::Controller ctrl(m);
   const control::State st = control::initial_state(m, ctrl, sc.mission, sc.sheep, sc.herders, sc.initial_orientation);
   const Vec3 mean = control::herd_mean(sc.sheep);
   const Vec3 target = sc.mission.waypoints.empty() ? sc.mission.goal : sc.mission.waypoints.front();
-  const control::ControlOutput out = ctrl.compute(st.control, mean, target);
   std::vector<Vec3> slots;
-  ctrl.desired_positions(out, {mean}, &slots);
-  const double step = world.resolution() > 0.0 ? 0.5 * world.resolution() : 0.02;
+  ctrl.desired_positions(ctrl.compute(st.control, mean, target), {mean}, &slots);
+  routes->assign(sc.herders.size(), {});
+  *report = json::array();
   for (std::size_t j = 0; j < sc.herders.size(); ++j) {
-    const double c = body_clearance(world, sc.herders[j], m.herders.body_radius);
-    if (c < 0.0) return "herder " + std::to_string(j) + " starts inside an obstacle (clearance " + fmt(c) + " m)";
-    // Documented rule: a herder's straight approach to its first slot must be clear (docs/closed_loop.md).
-    const Vec3 a = sc.herders[j], b = slots[j];
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-    for (int k = 0; k <= n; ++k) {
-      const Vec3 p = a + (b - a) * (static_cast<double>(k) / n);
-      const double cp = body_clearance(world, p, m.herders.body_radius);
-      if (cp < 0.0)
-        return "herder " + std::to_string(j) + " cannot approach its formation slot in a straight line: an obstacle at " +
-               position_json(p, m.controller.dimension).dump() + " (start the herders on the ring or move them)";
-    }
+    if (segment_clear(world, sc.herders[j], slots[j], m.herders.body_radius)) continue;
+    // Blocked: plan for the herder's body plus the switching distance of route following (see ApproachRouter).
+    planning::PlanRequest req = plan_request(sc, sc.herders[j], slots[j], m.herders.body_radius + kApproachSwitch + 0.05);
+    req.params.seed = sc.model.sim.seed + 7919ULL * (j + 1);
+    const planning::PlanResult res = planning::plan(world, req);
+    const int dim = m.controller.dimension;
+    if (res.status != planning::PlanStatus::kExact)
+      return "herder " + std::to_string(j) + " cannot reach its formation slot " + position_json(slots[j], dim).dump() +
+             ": " + res.message;
+    (*routes)[j] = res.waypoints;
+    report->push_back({{"herder", j}, {"length", round6(res.length)}, {"waypoints", res.waypoints.size()}});
   }
   return "";
 }
@@ -351,7 +449,7 @@ ClosedLoopReport run_closed_loop(const Scenario& sc, const maps::World* world, c
   mission.waypoints = route;
   if (!mission.waypoints.empty() && (mission.waypoints.back() - mission.goal).norm() < 1e-9) mission.waypoints.pop_back();
   const control::Controller ctrl(model);
-  const control::State st = control::initial_state(model, ctrl, mission, sc.sheep, sc.herders, sc.initial_orientation);
+  control::State st = control::initial_state(model, ctrl, mission, sc.sheep, sc.herders, sc.initial_orientation);
 
   Progress progress("run", model.sim.duration);
   control::SimulateOptions opts;
@@ -365,6 +463,7 @@ ClosedLoopReport run_closed_loop(const Scenario& sc, const maps::World* world, c
   ObstacleMonitor monitor(sc, *world, options.footprint > 0.0 ? options.footprint : scenario_footprint(sc),
                           options.planned_route);
   opts.monitor = &monitor;
+  monitor.start_approach(&st, options.approach);
   double h0 = std::numeric_limits<double>::infinity(), d0 = h0;
   for (const auto& s : sc.sheep) h0 = std::min(h0, body_clearance(*world, s, model.herd.body_radius));
   for (const auto& d : sc.herders) d0 = std::min(d0, body_clearance(*world, d, model.herders.body_radius));

@@ -26,6 +26,9 @@ double scenario_footprint(const Scenario& scenario);
 
 //! The planning request from `start` to the goal with the scenario's planner settings and seed.
 planning::PlanRequest plan_request(const Scenario& scenario, const control::Vec3& start, double footprint);
+//! The same between any two points (herder approach routes).
+planning::PlanRequest plan_request(const Scenario& scenario, const control::Vec3& start, const control::Vec3& goal,
+                                   double footprint);
 
 //! The result's "plan" object for a planning result.
 nlohmann::json plan_json(const Scenario& scenario, const planning::PlanResult& result);
@@ -35,6 +38,8 @@ struct ClosedLoopOptions {
   bool planned_route{false};         //!< the route came from the planner (follow it with a lookahead carrot)
   double footprint{0.0};             //!< footprint radius the route was planned for [m]
   bool show_progress{true};          //!< progress bar on stderr (only in a terminal)
+  //! Per-herder approach routes to the ring (plan_approach); an empty route = straight to the slot.
+  std::vector<std::vector<control::Vec3>> approach;
 };
 
 //! What the closed loop measured beyond control::Outcome.
@@ -63,8 +68,14 @@ MapTrialResult run_map_trial(const Scenario& scenario);
 //! The result's "simulation" object of a closed-loop run (simulation_json plus the map metrics).
 nlohmann::json closed_loop_json(const Scenario& scenario, const ClosedLoopReport& report);
 
-//! Checks the start of a mission on a map: sheep and herder bodies free, and each herder's straight approach to
-//! its first formation slot clear. Returns an empty string when fine, otherwise a reason.
+//! Checks the start of a mission on a map: every sheep and herder body free. Returns an empty string when fine,
+//! otherwise a reason.
 std::string check_start(const Scenario& scenario, const maps::World& world);
+
+//! Routes each herder to its first formation slot: straight when that segment is clear for its body, otherwise a
+//! route planned for the herder's body (docs/closed_loop.md). Fills `routes` (empty = straight) and `report`
+//! (one entry per planned approach); returns an empty string, or the reason a herder cannot reach the ring.
+std::string plan_approach(const Scenario& scenario, const maps::World& world,
+                          std::vector<std::vector<control::Vec3>>* routes, nlohmann::json* report);
 
 }  // namespace herd::app

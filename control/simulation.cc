@@ -181,6 +181,8 @@ void step(const Model& model, const Controller& controller, const Mission& missi
 
   const ControlOutput out = controller.compute(st->control, h, target);
   controller.desired_positions(out, estimates, &st->desired);
+  for (std::size_t j = 0; j < st->herder_override.size() && j < m; ++j)
+    if (st->herder_override[j]) st->desired[j] = *st->herder_override[j];
 
   // Herder motion: corrected tracking law d_dot = K_d (d* - d) (eqs. 13/25, ERRATA row 5), speed-limited.
   thread_local std::vector<Vec3> herder_vel;

@@ -34,6 +34,9 @@ struct State {
   std::vector<Vec3> measurement_x;     //!< held measurement-noise draws X_j per herder
   double motion_redraw_at{0.0};        //!< next redraw time of motion noise [s]
   double measurement_redraw_at{0.0};   //!< next redraw time of measurement noise [s]
+  //! Optional per-herder guidance: when herder_override[j] is set, herder j tracks that point instead of its
+  //! formation slot (a StepMonitor uses this to route a herder around obstacles on its way to the ring).
+  std::vector<std::optional<Vec3>> herder_override;
   // Diagnostics of the last step.
   Vec3 current_target{Vec3::Zero()};   //!< point the offset point was driven to [m]
   ControlOutput last_control;          //!< controller output of the last step

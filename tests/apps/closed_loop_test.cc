@@ -108,6 +108,27 @@ TEST(ClosedLoop, RealSmoothersWorld) { run_and_verify({"smoothers-crossing"}); }
 TEST(ClosedLoop, RealGeb079CorridorIn3D) { run_and_verify({"geb079-corridor"}); }
 TEST(ClosedLoop, MotionNoiseWithinTableIRangeReplansAndArrives) { run_and_verify({"room-noisy", true}); }
 
+TEST(ClosedLoop, HerderBehindAWallIsRoutedThroughTheDoor) {
+  run_and_verify({"gate-approach"});
+  const std::string out = temp_dir("approach") + "/a.json";
+  ASSERT_EQ(run_herd("run --no-timing '" + kScenarios + "gate-approach.json' -o '" + out + "'").code, 0);
+  const json sim = json::parse(slurp(out))["simulation"];
+  ASSERT_GE(sim["approach"].size(), 1u);
+  EXPECT_EQ(sim["approach"][0]["herder"], 3);  // the one that starts east of the wall
+  // Its sampled path crosses the wall (x = 19.75..20.25) only through the door (y 13..17).
+  bool crossed = false;
+  const json& tr = sim["trajectory"]["herders"];
+  for (std::size_t k = 1; k < tr.size(); ++k) {
+    const double x0 = tr[k - 1][3][0], x1 = tr[k][3][0], y = tr[k][3][1];
+    if ((x0 - 20.0) * (x1 - 20.0) <= 0.0) {
+      crossed = true;
+      EXPECT_GT(y, 13.0);
+      EXPECT_LT(y, 17.0);
+    }
+  }
+  EXPECT_TRUE(crossed);
+}
+
 TEST(ClosedLoop, DoorNarrowerThanTheFootprintFailsInPlanning) {
   const std::string out = temp_dir("gate") + "/gate.json";
   const CliResult r = run_herd("run --no-timing '" + kScenarios + "gate-too-narrow.json' -o '" + out + "'");
