@@ -1,6 +1,8 @@
 // `herd render`: results and batches as self-contained SVG. Layout, colours and projections: docs/render.md.
 #include "apps/render_svg.h"
 
+#include "apps/batch_runner.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -1126,17 +1128,6 @@ std::vector<std::size_t> time_marks(const std::vector<double>& t) {
 
 // ---------------------------------------------------------------------------------------------------------------
 
-std::array<double, 2> success_interval(std::size_t successes, std::size_t trials, double z) {
-  if (trials == 0) return {0.0, 1.0};
-  const double n = static_cast<double>(trials);
-  const double p = static_cast<double>(successes) / n;
-  const double z2 = z * z;
-  const double denom = 1.0 + z2 / n;
-  const double centre = (p + z2 / (2.0 * n)) / denom;
-  const double half = z * std::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n)) / denom;
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
-}
-
 RenderedSvg render_result_svg(const json& result, const std::string& source, const RenderOptions& opt) {
   RunData r = parse_result(result, source);
   RenderedSvg out;
@@ -1638,7 +1629,8 @@ RenderedSvg render_batch_svg(const std::vector<json>& lines, const std::string& 
     svg.polyline(pts, stroke(series_color(si), 1.5, "stroke-opacity=\"0.6\""));
   }
   for (std::size_t g = 0; g < groups.size(); ++g) {
-    const auto ci = success_interval(groups[g].ok, groups[g].n);
+    const Interval wi = wilson_interval(groups[g].ok, groups[g].n);
+    const std::array<double, 2> ci{wi.lo, wi.hi};
     const double px = gx(g);
     const double rate = static_cast<double>(groups[g].ok) / static_cast<double>(groups[g].n);
     svg.line(px, gy(ci[0]), px, gy(ci[1]), stroke(col::kInk, 1.5));
@@ -1704,7 +1696,8 @@ RenderedSvg render_batch_svg(const std::vector<json>& lines, const std::string& 
   ty += 18;
   for (std::size_t i = 0; i < order.size() && i < 24; ++i) {
     Group& g = groups[order[i]];
-    const auto ci = success_interval(g.ok, g.n);
+    const Interval wi = wilson_interval(g.ok, g.n);
+    const std::array<double, 2> ci{wi.lo, wi.hi};
     std::string med = "-";
     if (!g.ttg.empty()) {
       std::sort(g.ttg.begin(), g.ttg.end());

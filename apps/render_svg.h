@@ -85,7 +85,4 @@ RenderedSvg render_batch_svg(const std::vector<nlohmann::json>& lines, const std
 //! Reads RESULT.json or RESULTS.jsonl (told apart by extension, else by content) and renders it.
 RenderedSvg render_file_svg(const std::string& path, const RenderOptions& options = {});
 
-//! Wilson score interval of `successes` out of `trials` at z (1.96 = 95 %); {0, 1} when trials is 0.
-std::array<double, 2> success_interval(std::size_t successes, std::size_t trials, double z = 1.96);
-
 }  // namespace herd::app

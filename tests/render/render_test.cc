@@ -468,18 +468,6 @@ TEST_F(RenderSvg, BatchSuccessRateAndCurves) {
   EXPECT_FALSE(fs::exists(dir + "/bad.svg"));
 }
 
-TEST(RenderSvgMath, WilsonInterval) {
-  const auto ci = herd::app::success_interval(7, 10);
-  EXPECT_NEAR(ci[0], 0.3968, 1e-3);
-  EXPECT_NEAR(ci[1], 0.8922, 1e-3);
-  const auto all = herd::app::success_interval(70, 70);
-  EXPECT_NEAR(all[0], 0.9480, 1e-3);
-  EXPECT_DOUBLE_EQ(all[1], 1.0);
-  const auto none = herd::app::success_interval(0, 0);
-  EXPECT_DOUBLE_EQ(none[0], 0.0);
-  EXPECT_DOUBLE_EQ(none[1], 1.0);
-}
-
 TEST_F(RenderSvg, RunsOfTheShippedScenariosRender) {
   const std::string dir = test_dir();
   for (const char* name : {"fig5", "fig7"}) {
