@@ -14,9 +14,16 @@ add_library(herd_maps
   scene_world.cc
   world.cc)
 add_library(herd::maps ALIAS herd_maps)
+set_target_properties(herd_maps PROPERTIES EXPORT_NAME maps OUTPUT_NAME herd_maps)
 target_compile_features(herd_maps PUBLIC cxx_std_17)
-target_include_directories(herd_maps PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_include_directories(herd_maps PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/herd>)
 target_include_directories(herd_maps SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(herd_maps
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE fcl ${OCTOMAP_LIBRARIES} yaml-cpp herd_warnings)
+  PRIVATE fcl ${OCTOMAP_LIBRARIES} yaml-cpp $<BUILD_INTERFACE:herd_warnings>)
+install(TARGETS herd_maps EXPORT herdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# Public headers only (distance_field.h, exact_geometry.h and file_bytes.h are internal).
+install(FILES world.h grid.h grid_world.h primitives.h map_file.h ros_map.h pgm.h octomap_file.h generate.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/herd/maps)

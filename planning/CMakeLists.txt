@@ -5,7 +5,9 @@ add_library(herd_planning STATIC
 add_library(herd::planning ALIAS herd_planning)
 set_target_properties(herd_planning PROPERTIES EXPORT_NAME planning OUTPUT_NAME herd_planning)
 target_compile_features(herd_planning PUBLIC cxx_std_17)
-target_include_directories(herd_planning PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_include_directories(herd_planning PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/herd>)
 # OMPL 1.5.2 has no CMake target; SYSTEM keeps its headers' warnings out of ours.
 target_include_directories(herd_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(herd_planning
@@ -14,4 +16,6 @@ target_link_libraries(herd_planning
 # planning only needs the World interface (maps/world.h); link the library once it exists.
 if(TARGET herd_maps)
   target_link_libraries(herd_planning PUBLIC herd::maps)
+  install(TARGETS herd_planning EXPORT herdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(FILES planner.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/herd/planning)
 endif()
