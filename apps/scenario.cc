@@ -381,7 +381,11 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   try {
     sc.warnings = control::validate(m);
   } catch (const control::ConfigError& e) {
-    throw InputError(file + ": key " + e.what());
+    // control names the key first ("herders.count: rule, got X"); quote it like every other scenario error.
+    const std::string what = e.what();
+    const auto colon = what.find(':');
+    throw InputError(colon == std::string::npos ? file + ": " + what
+                                                : file + ": key '" + what.substr(0, colon) + "'" + what.substr(colon));
   }
   if (sc.herders.empty()) {
     // placement "formation": start on the formation at rest (largest spread = lowest speed... v* = 0 spread).
