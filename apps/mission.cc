@@ -70,6 +70,9 @@ class ObstacleMonitor : public control::StepMonitor {
     tolerance_ = sc.planner.corridor_tolerance > 0.0 ? sc.planner.corridor_tolerance : std::max(0.1, footprint - ring);
   }
 
+  //! The route the run starts with.
+  void set_route(const control::Mission& mission) { route_ = route_of(mission); }
+
   //! Starts routing the herders whose straight approach is blocked along their planned routes.
   void start_approach(control::State* st, const std::vector<std::vector<Vec3>>& routes) {
     routes_ = routes;
@@ -150,6 +153,7 @@ class ObstacleMonitor : public control::StepMonitor {
         if (res.status == planning::PlanStatus::kExact) {
           mission->waypoints = res.waypoints;
           if (!mission->waypoints.empty()) mission->waypoints.pop_back();  // the goal is the mission's own
+          route_ = route_of(*mission);
           st->route_progress = 0.0;
           st->target = 0;
           event["length"] = round6(res.length);
@@ -199,7 +203,7 @@ class ObstacleMonitor : public control::StepMonitor {
     }
   }
 
-  void fill(const control::Outcome& out, const control::Mission& final_mission, ClosedLoopReport* rep,
+  void fill(const control::Outcome& out, ClosedLoopReport* rep,
             double first_herd, double first_herder, double first_dev) const {
     rep->collisions.herd_collisions = herd_collisions_;
     rep->collisions.herder_collisions = herder_collisions_;
@@ -213,7 +217,7 @@ class ObstacleMonitor : public control::StepMonitor {
     x["approach"] = approach_;
     const int dim = sc_.model.controller.dimension;
     json route = json::array();
-    for (const auto& p : route_of(final_mission)) route.push_back(position_json(p, dim));
+    for (const auto& p : route_) route.push_back(position_json(p, dim));
     x["route"] = route;
     if (sc_.model.sim.record_trajectory) {
       // Align the per-step series with the sampled trajectory times.
@@ -247,6 +251,7 @@ class ObstacleMonitor : public control::StepMonitor {
   std::size_t steps_{0};
   double last_replan_{-1e9};
   json replans_ = json::array();
+  std::vector<Vec3> route_;  // the route followed now (simulate() owns the mission copy the monitor edits)
   enum Mode { kFree, kRouting, kVerify };
   std::vector<std::vector<Vec3>> routes_;
   std::vector<std::size_t> next_;
@@ -463,28 +468,15 @@ ClosedLoopReport run_closed_loop(const Scenario& sc, const maps::World* world, c
   ObstacleMonitor monitor(sc, *world, options.footprint > 0.0 ? options.footprint : scenario_footprint(sc),
                           options.planned_route);
   opts.monitor = &monitor;
+  monitor.set_route(mission);
   monitor.start_approach(&st, options.approach);
   double h0 = std::numeric_limits<double>::infinity(), d0 = h0;
   for (const auto& s : sc.sheep) h0 = std::min(h0, body_clearance(*world, s, model.herd.body_radius));
   for (const auto& d : sc.herders) d0 = std::min(d0, body_clearance(*world, d, model.herders.body_radius));
   const double dev0 = polyline_distance(route_of(mission), control::herd_mean(sc.sheep));
-  // simulate() takes the mission by value; the monitor edits that copy, so rebuild the final route from events.
-  control::Mission final_mission = mission;
-  struct Recorder : control::StepMonitor {
-    control::StepMonitor* inner;
-    control::Mission* last;
-    control::RunStatus after_step(const control::Model& m, control::Mission* mi, control::State* s, std::string* r) override {
-      const auto v = inner->after_step(m, mi, s, r);
-      if (mi->waypoints.size() != last->waypoints.size() || mi->waypoints != last->waypoints) *last = *mi;
-      return v;
-    }
-  } recorder;
-  recorder.inner = &monitor;
-  recorder.last = &final_mission;
-  opts.monitor = &recorder;
   rep.outcome = control::simulate(model, ctrl, mission, st, opts);
   progress.finish();
-  monitor.fill(rep.outcome, final_mission, &rep, h0, d0, dev0);
+  monitor.fill(rep.outcome, &rep, h0, d0, dev0);
   return rep;
 }
 
