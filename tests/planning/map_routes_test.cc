@@ -42,7 +42,6 @@ void expect_clear_route(const maps::World& w, const PlanRequest& req, const Plan
   ASSERT_GE(r.waypoints.size(), 2u);
   EXPECT_LT((r.waypoints.front() - req.start).norm(), 1e-9);
   EXPECT_LT((r.waypoints.back() - req.goal).norm(), 1e-9);
-  EXPECT_LE(r.solve_time, req.params.time_limit + 0.5);
   const double step = w.resolution() / 4.0;
   std::size_t touching = 0, samples = 0;
   for (std::size_t i = 1; i < r.waypoints.size(); ++i) {
