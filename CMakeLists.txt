@@ -22,7 +22,6 @@ find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(fcl REQUIRED)
 find_package(octomap REQUIRED)
-find_package(dynamicEDT3D REQUIRED)
 find_package(ompl REQUIRED)  # no CMake target in 1.5.2: OMPL_INCLUDE_DIRS / OMPL_LIBRARIES
 find_package(Threads REQUIRED)
 

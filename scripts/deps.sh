@@ -2,7 +2,7 @@
 # Installs the Debian packages herd needs, only those missing. Sourced by scripts/demo and scripts/test.
 set -euo pipefail
 HERD_DEBS=(build-essential cmake pkg-config libeigen3-dev libompl-dev libfcl-dev liboctomap-dev
-  libdynamicedt3d-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
+  nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libboost-program-options-dev
   libxml2-utils librsvg2-bin libpng-dev)
 herd_install_deps() {
