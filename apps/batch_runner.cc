@@ -311,13 +311,7 @@ json run_trial(const json& scenario, const std::string& file, const json& parame
 }
 
 ResultsFile read_results(const std::string& path) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory, expected a results file (.jsonl)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open results file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  const std::string text = read_text_file(path, "a results file (.jsonl)");
   ResultsFile rf;
   std::size_t pos = 0, line_no = 0;
   while (pos < text.size()) {

@@ -20,6 +20,10 @@ enum ExitCode : int { kOk = 0, kMissionFailed = 1, kBadInput = 2, kInternal = 3 
 //! Writes content to path atomically (temporary file in the same folder, then rename); "-" or "" = stdout.
 void write_atomic(const std::string& path, const std::string& content);
 
+//! Reads a whole file; throws InputError naming it when it is a directory (`expected` says what was wanted) or
+//! cannot be opened.
+std::string read_text_file(const std::string& path, const std::string& expected);
+
 //! Reads a JSON file; throws InputError naming the file (and line/column) when unreadable or malformed.
 nlohmann::json read_json_file(const std::string& path);
 

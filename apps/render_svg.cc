@@ -1725,13 +1725,7 @@ RenderedSvg render_batch_svg(const std::vector<json>& lines, const std::string& 
 }
 
 RenderedSvg render_file_svg(const std::string& path, const RenderOptions& opt) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory, expected a result JSON or batch JSONL");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  const std::string text = read_text_file(path, "a result JSON or batch JSONL");
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   std::size_t partial = 0;
