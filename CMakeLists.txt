@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(herd VERSION 0.1.0 DESCRIPTION "Robotic herding with planned routes" LANGUAGES CXX)
+project(herd VERSION 0.2.0 DESCRIPTION "Robotic herding with planned routes" LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -25,12 +25,18 @@ find_package(octomap REQUIRED)
 find_package(ompl REQUIRED)  # no CMake target in 1.5.2: OMPL_INCLUDE_DIRS / OMPL_LIBRARIES
 find_package(Threads REQUIRED)
 
+# Public headers are included as <herd/control/...>, <herd/maps/...>, <herd/mission/...>: in the build tree through
+# build/include/herd -> the source root, once installed from include/herd/.
+set(HERD_BUILD_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${HERD_BUILD_INCLUDE_DIR})
+file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${HERD_BUILD_INCLUDE_DIR}/herd SYMBOLIC)
+
 # Warnings travel through an INTERFACE target (not exported).
 add_library(herd_warnings INTERFACE)
 target_compile_options(herd_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
-# One direction of dependency: apps -> planning -> maps, apps -> control.
-foreach(dir control maps planning apps)
+# One direction of dependency: apps -> render -> mission -> planning -> maps; mission -> control.
+foreach(dir control maps planning mission render apps)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST HERD_SKIP_DIRS)
     add_subdirectory(${dir})
   endif()
@@ -44,7 +50,7 @@ if(HERD_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-# Installed package: find_package(herd) gives herd::control.
+# Installed package: find_package(herd) gives herd::control, herd::maps, herd::planning, herd::mission, herd::render.
 include(CMakePackageConfigHelpers)
 install(EXPORT herdTargets NAMESPACE herd:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/herd)
 configure_package_config_file(cmake/herdConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/herdConfig.cmake

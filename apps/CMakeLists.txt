@@ -1,46 +1,14 @@
-# Thin application layer: scenario/result JSON, commands, and the `herd` executable.
-# Optional pieces: a command file apps/cmd_NAME.cc is compiled in when it exists (and its library, if any).
-set(HERD_APP_SOURCES common.cc scenario.cc result.cc)
-foreach(extra batch_runner render_svg)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${extra}.cc)
-    list(APPEND HERD_APP_SOURCES ${extra}.cc)
-  endif()
-endforeach()
-add_library(herd_app STATIC ${HERD_APP_SOURCES})
-target_include_directories(herd_app PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(herd_app PUBLIC herd::control nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
-  PRIVATE herd_warnings)
-if(TARGET herd_maps)
-  target_link_libraries(herd_app PUBLIC herd::maps)
-  target_compile_definitions(herd_app PUBLIC HERD_HAVE_MAPS)
+# The `herd` command line only: option parsing, progress, output writing, exit codes. Every stage of the mission
+# lives in a library (mission/, render/); apps/ calls them.
+add_executable(herd
+  main.cc common.cc mission_cli.cc
+  cmd_simulate.cc cmd_formation.cc cmd_summary.cc cmd_map.cc cmd_plan.cc cmd_run.cc cmd_bench_plan.cc
+  cmd_batch.cc cmd_summarize.cc)
+target_link_libraries(herd PRIVATE herd::mission CLI11::CLI11 herd_warnings)
+target_compile_definitions(herd PRIVATE HERD_VERSION="${PROJECT_VERSION}")
+if(TARGET herd_render)
+  target_sources(herd PRIVATE cmd_render.cc)
+  target_link_libraries(herd PRIVATE herd::render)
+  target_compile_definitions(herd PRIVATE HERD_HAVE_RENDER_COMMAND)
 endif()
-if(TARGET herd_planning)
-  target_sources(herd_app PRIVATE mission.cc)
-  target_link_libraries(herd_app PUBLIC herd::planning)
-  target_compile_definitions(herd_app PUBLIC HERD_HAVE_PLANNING)
-endif()
-
-set(HERD_COMMAND_SOURCES main.cc cmd_simulate.cc cmd_formation.cc cmd_summary.cc)
-set(HERD_COMMAND_DEFS "")
-macro(herd_optional_command name define)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_${name}.cc)
-    list(APPEND HERD_COMMAND_SOURCES cmd_${name}.cc)
-    list(APPEND HERD_COMMAND_DEFS ${define})
-  endif()
-endmacro()
-if(TARGET herd_maps)
-  herd_optional_command(map HERD_HAVE_MAP_COMMAND)
-endif()
-if(TARGET herd_planning)
-  herd_optional_command(plan HERD_HAVE_PLAN_COMMAND)
-  herd_optional_command(run HERD_HAVE_RUN_COMMAND)
-  herd_optional_command(bench_plan HERD_HAVE_BENCH_PLAN_COMMAND)
-endif()
-herd_optional_command(batch HERD_HAVE_BATCH_COMMAND)
-herd_optional_command(summarize HERD_HAVE_SUMMARIZE_COMMAND)
-herd_optional_command(render HERD_HAVE_RENDER_COMMAND)
-
-add_executable(herd ${HERD_COMMAND_SOURCES})
-target_compile_definitions(herd PRIVATE ${HERD_COMMAND_DEFS})
-target_link_libraries(herd PRIVATE herd_app herd_warnings)
 install(TARGETS herd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

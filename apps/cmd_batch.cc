@@ -1,14 +1,31 @@
 // `herd batch SCENARIO.json --trials N [--sweep KEY=V1,V2,...]... [--jobs J] [--shard I/N] -o RESULTS.jsonl`:
 // Monte-Carlo runs, one JSON line per trial, resumable; `herd batch --merge -o ALL.jsonl SHARD.jsonl...` merges.
 // Formats and recipes: docs/batch.md.
+#include <algorithm>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
-#include "apps/batch_runner.h"
-#include "apps/commands.h"
-#include "apps/common.h"
+#include "herd/mission/batch.h"
+#include "herd/mission/results_file.h"
+#include "herd/apps/commands.h"
+#include "herd/apps/common.h"
 
 namespace herd::app {
+
+namespace {
+// Usage checks of -o before anything runs: a results file in an existing folder.
+void check_output_path(const std::string& output) {
+  namespace fs = std::filesystem;
+  if (output.empty() || output == "-")
+    throw InputError("", "-o", "a results file is required (batches append to it and resume from it; stdout cannot)");
+  std::error_code ec;
+  if (fs::is_directory(output, ec)) throw InputError(output, "", "output path is a directory");
+  const fs::path out(output);
+  const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir, ec)) throw InputError(output, "", "output folder " + dir.string() + " does not exist");
+}
+}  // namespace
 
 namespace {
 struct BatchArgs {
@@ -58,23 +75,38 @@ void add_batch_command(CLI::App& app, CommandRunner& runner) {
         throw InputError("batch: expected one scenario file, got " + std::to_string(a->inputs.size()) +
                          " (use --merge to merge results files)");
       if (a->trials < 1) throw InputError("--trials: required, must be >= 1, got " + std::to_string(a->trials));
-      BatchOptions opt;
-      opt.scenario_file = a->inputs.front();
-      opt.trials = a->trials;
-      for (const auto& s : a->sweeps) opt.sweeps.push_back(parse_sweep(s));
-      opt.jobs = a->jobs;
-      opt.shard = parse_shard(a->shard);
-      opt.output = a->output;
-      opt.trajectory = a->trajectory;
-      opt.timing = a->timing;
-      opt.progress = !a->quiet;
-      const BatchReport r = run_batch(opt);
+      BatchSpec spec;
+      spec.scenario_file = a->inputs.front();
+      spec.scenario = read_json_file(spec.scenario_file);
+      spec.trials = a->trials;
+      for (const auto& s : a->sweeps) spec.sweeps.push_back(parse_sweep(s));
+      spec.shard = parse_shard(a->shard);
+      spec.trajectory = a->trajectory;
+      spec.timing = a->timing;
+      check_output_path(a->output);
+      JsonlFileSink sink(a->output);
+      WorldCache worlds;
+      Progress progress("batch", 1.0);
+      BatchControl control;
+      control.jobs = a->jobs;
+      if (!a->quiet)
+        control.progress = [&progress](std::size_t done, std::size_t total) {
+          progress.update(static_cast<double>(done) / static_cast<double>(std::max<std::size_t>(1, total)));
+        };
+      install_interrupt_handler();
+      control.cancel = interrupt_flag();
+      const BatchReport r = run_batch(spec, sink, worlds, control);
+      progress.finish();
       for (const auto& w : r.warnings) std::cerr << "herd: warning: " << w << "\n";
       if (!a->quiet) {
         std::cerr << "herd: batch: " << r.tasks << " tasks, " << r.in_shard << " in shard " << a->shard << ", "
                   << r.skipped << " already done, " << r.ran << " run -> " << a->output;
-        if (r.repaired) std::cerr << " (discarded a partial last line of " << r.repaired << " bytes)";
+        if (sink.repaired()) std::cerr << " (discarded a partial last line of " << sink.repaired() << " bytes)";
         std::cerr << "\n";
+      }
+      if (r.cancelled) {
+        std::cerr << "herd: batch interrupted: " << r.ran << " trials written; run the same command to resume\n";
+        return kInterrupted;
       }
       return kOk;
     };

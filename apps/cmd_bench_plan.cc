@@ -3,9 +3,9 @@
 #include <iostream>
 #include <sstream>
 
-#include "apps/commands.h"
-#include "apps/common.h"
-#include "apps/mission.h"
+#include "herd/apps/commands.h"
+#include "herd/apps/common.h"
+#include "herd/mission/run.h"
 
 namespace herd::app {
 
@@ -25,7 +25,7 @@ void add_bench_plan_command(CLI::App& app, CommandRunner& runner) {
   cmd->callback([&runner, a] {
     runner = [a] {
       Scenario sc = load_scenario(a->scenario);
-      if (!sc.map) throw InputError(a->scenario + ": key 'map': bench-plan needs a map");
+      if (!sc.map) throw InputError(a->scenario, "map", "bench-plan needs a map");
       const auto world = load_world(sc);
       std::vector<std::string> planners;
       if (a->planners.empty()) {
@@ -35,13 +35,15 @@ void add_bench_plan_command(CLI::App& app, CommandRunner& runner) {
         std::string p;
         while (std::getline(ss, p, ',')) planners.push_back(p);
       }
-      const auto req = plan_request(sc, control::herd_mean(sc.sheep), scenario_footprint(sc));
+      const auto req = herd_plan_request(sc);
       try {
         planning::benchmark_planners(*world, req, planners, a->runs, a->time_limit, a->log);
       } catch (const std::invalid_argument& e) {
         throw InputError(std::string("--planners: ") + e.what());
+      } catch (const herd::Error&) {
+        throw;
       } catch (const std::runtime_error& e) {
-        throw InputError(a->log + ": " + e.what());
+        throw EnvironmentError(a->log, e.what());
       }
       std::cerr << "herd: wrote " << a->log << " (" << planners.size() << " planners x " << a->runs
                 << " runs); summarise with ompl_benchmark_statistics.py " << a->log << "\n";

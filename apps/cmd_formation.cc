@@ -3,11 +3,11 @@
 #include <iostream>
 #include <sstream>
 
-#include "apps/commands.h"
-#include "apps/common.h"
-#include "apps/result.h"
-#include "control/formation.h"
-#include "control/speed_map.h"
+#include "herd/apps/commands.h"
+#include "herd/apps/common.h"
+#include "herd/mission/result.h"
+#include "herd/control/formation.h"
+#include "herd/control/speed_map.h"
 
 namespace herd::app {
 

@@ -5,16 +5,16 @@
 #include <filesystem>
 #include <iostream>
 
-#include "apps/commands.h"
-#include "apps/common.h"
-#include "maps/generate.h"
-#include "maps/grid.h"
-#include "maps/grid_world.h"
-#include "maps/map_file.h"
-#include "maps/octomap_file.h"
-#include "maps/primitives.h"
-#include "maps/ros_map.h"
-#include "maps/world.h"
+#include "herd/apps/commands.h"
+#include "herd/apps/common.h"
+#include "herd/maps/generate.h"
+#include "herd/maps/grid.h"
+#include "herd/maps/grid_world.h"
+#include "herd/maps/map_file.h"
+#include "herd/maps/octomap_file.h"
+#include "herd/maps/primitives.h"
+#include "herd/maps/ros_map.h"
+#include "herd/maps/world.h"
 
 namespace herd::app {
 namespace {

@@ -1,9 +1,6 @@
 // `herd plan SCENARIO.json [-o PLAN.json]`: a route for the herd footprint, no simulation.
-#include <iostream>
-
-#include "apps/commands.h"
-#include "apps/common.h"
-#include "apps/mission.h"
+#include "herd/apps/commands.h"
+#include "herd/apps/mission_cli.h"
 
 namespace herd::app {
 
@@ -17,16 +14,10 @@ void add_plan_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_flag("--no-timing", *no_timing, "Leave wall-clock figures out, so that reruns give byte-identical JSON");
   cmd->callback([&runner, scenario, output, no_timing] {
     runner = [scenario, output, no_timing] {
-      Scenario sc = load_scenario(*scenario);
-      for (const auto& w : sc.warnings) std::cerr << "herd: warning: " << w << "\n";
-      if (!sc.map) throw InputError(*scenario + ": key 'map': herd plan needs a map (free space needs no route)");
-      const auto world = load_world(sc);
-      const double footprint = scenario_footprint(sc);
-      const planning::PlanResult res = planning::plan(*world, plan_request(sc, control::herd_mean(sc.sheep), footprint));
-      nlohmann::json plan = plan_json(sc, res);
-      if (*no_timing) plan.erase("planning_time");
-      write_atomic(*output, dump_result(result_json(sc, plan, std::nullopt)));
-      return res.status == planning::PlanStatus::kExact ? kOk : kMissionFailed;
+      RunOptions opt;
+      opt.plan_only = true;
+      opt.timing = !*no_timing;
+      return run_mission_command(*scenario, *output, opt, "plan");
     };
   });
 }

@@ -4,9 +4,10 @@
 #include <map>
 #include <memory>
 
-#include "apps/batch_runner.h"
-#include "apps/commands.h"
-#include "apps/common.h"
+#include "herd/mission/results_file.h"
+#include "herd/mission/statistics.h"
+#include "herd/apps/commands.h"
+#include "herd/apps/common.h"
 
 namespace herd::app {
 

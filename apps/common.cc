@@ -1,5 +1,6 @@
-#include "apps/common.h"
+#include "herd/apps/common.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -19,53 +20,19 @@ double now_seconds() {
 }
 }  // namespace
 
-void write_atomic(const std::string& path, const std::string& content) {
-  if (path.empty() || path == "-") {
-    std::cout << content;
-    std::cout.flush();
-    return;
-  }
-  const fs::path target(path);
-  if (fs::is_directory(target)) throw InputError(path + ": output path is a directory");
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  if (!fs::is_directory(dir)) throw InputError(path + ": output folder " + dir.string() + " does not exist");
-  const fs::path tmp = dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path + ": cannot write in folder " + dir.string());
-    out << content;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw InputError(path + ": write failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(path + ": cannot replace file: " + ec.message());
-  }
-}
+namespace {
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_interrupt(int) { g_interrupted.store(true); }
+}  // namespace
 
-std::string read_text_file(const std::string& path, const std::string& expected) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory, expected " + expected);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+const std::atomic<bool>* interrupt_flag() { return &g_interrupted; }
 
-nlohmann::json read_json_file(const std::string& path) {
-  const std::string text = read_text_file(path, "a JSON file");
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": malformed JSON (" + std::string(e.what()) + ")");
-  }
+void install_interrupt_handler() {
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
 }
 
 bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) == 1; }

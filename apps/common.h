@@ -3,29 +3,26 @@
 
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <stdexcept>
 #include <string>
 
+#include "herd/control/error.h"
+#include "herd/mission/io.h"
+
 namespace herd::app {
 
-//! Bad input or usage (exit code 2). The message names the file, the key and the rule.
-class InputError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
+// The command line speaks the mission library's language: scenarios, results, errors, file I/O.
+using namespace herd::mission;  // NOLINT: apps/ is the library's thin caller
+using herd::EnvironmentError;
+using herd::InputError;
 
-//! Exit codes of every command (INTERFACE.md).
-enum ExitCode : int { kOk = 0, kMissionFailed = 1, kBadInput = 2, kInternal = 3 };
+//! Exit codes of every command (docs/cli.md).
+enum ExitCode : int { kOk = 0, kMissionFailed = 1, kBadInput = 2, kEnvironment = 3, kInternal = 4, kInterrupted = 130 };
 
-//! Writes content to path atomically (temporary file in the same folder, then rename); "-" or "" = stdout.
-void write_atomic(const std::string& path, const std::string& content);
-
-//! Reads a whole file; throws InputError naming it when it is a directory (`expected` says what was wanted) or
-//! cannot be opened.
-std::string read_text_file(const std::string& path, const std::string& expected);
-
-//! Reads a JSON file; throws InputError naming the file (and line/column) when unreadable or malformed.
-nlohmann::json read_json_file(const std::string& path);
+//! Set by SIGINT/SIGTERM once install_interrupt_handler() ran: long work stops cleanly and keeps what it did.
+const std::atomic<bool>* interrupt_flag();
+void install_interrupt_handler();
 
 //! True when stderr is a terminal (progress is shown only then).
 bool stderr_is_terminal();

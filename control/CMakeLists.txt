@@ -5,9 +5,9 @@ add_library(herd::control ALIAS herd_control)
 set_target_properties(herd_control PROPERTIES EXPORT_NAME control OUTPUT_NAME herd_control)
 target_compile_features(herd_control PUBLIC cxx_std_17)
 target_include_directories(herd_control PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/herd>)
+  $<BUILD_INTERFACE:${HERD_BUILD_INCLUDE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(herd_control PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:herd_warnings>)
 install(TARGETS herd_control EXPORT herdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(FILES params.h random.h speed_map.h formation.h controller.h simulation.h
+install(FILES error.h params.h random.h speed_map.h formation.h controller.h simulation.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/herd/control)

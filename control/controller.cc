@@ -1,4 +1,4 @@
-#include "control/controller.h"
+#include "herd/control/controller.h"
 
 #include <cmath>
 

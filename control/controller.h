@@ -5,9 +5,9 @@
 
 #include <vector>
 
-#include "control/formation.h"
-#include "control/params.h"
-#include "control/speed_map.h"
+#include "herd/control/formation.h"
+#include "herd/control/params.h"
+#include "herd/control/speed_map.h"
 
 namespace herd::control {
 

@@ -1,8 +1,8 @@
-#include "control/formation.h"
+#include "herd/control/formation.h"
 
 #include <cmath>
 
-#include "control/speed_map.h"
+#include "herd/control/speed_map.h"
 
 namespace herd::control {
 

@@ -1,9 +1,9 @@
-#include "control/params.h"
+#include "herd/control/params.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "control/speed_map.h"
+#include "herd/control/speed_map.h"
 
 namespace herd::control {
 namespace {
@@ -16,7 +16,7 @@ std::string fmt(double v) {
 }
 
 void require(bool ok, const std::string& key, const std::string& rule, double value) {
-  if (!ok) throw ConfigError(key + ": " + rule + ", got " + fmt(value));
+  if (!ok) throw ConfigError(key, rule + ", got " + fmt(value));
 }
 void positive(const std::string& key, double v) { require(std::isfinite(v) && v > 0.0, key, "must be a finite number > 0", v); }
 void non_negative(const std::string& key, double v) {
@@ -81,8 +81,8 @@ std::vector<std::string> validate(const Model& model) {
 }
 
 double control_radius_for_footprint(double rs, int m) {
-  if (!(std::isfinite(rs) && rs >= 0.0)) throw ConfigError("herd footprint radius must be finite and >= 0, got " + fmt(rs));
-  if (m < 2) throw ConfigError("herders.count: must be >= 2, got " + std::to_string(m));
+  if (!(std::isfinite(rs) && rs >= 0.0)) throw ConfigError("herd.positions", "the herd footprint radius must be finite and >= 0, got " + fmt(rs));
+  if (m < 2) throw ConfigError("herders.count", "must be >= 2, got " + std::to_string(m));
   if (rs <= 0.0) return 1.0;  // a point herd: the paper's single-sheep radius (ERRATA parameters)
   const double kPi = 3.14159265358979323846;
   // r (cos(pi/m) - sin(pi/(m-1))) < r_s bounds r from above when the bracket is positive.

@@ -8,12 +8,15 @@
 #include <string>
 #include <vector>
 
+#include "herd/control/error.h"
+
 namespace herd::control {
 
 //! Invalid parameters: the message names the scenario key, the value and the rule.
-class ConfigError : public std::invalid_argument {
+class ConfigError : public herd::Error {
  public:
-  using std::invalid_argument::invalid_argument;
+  //! `key` is the scenario key (e.g. "herders.count"), `rule` the rule with the value ("must be >= 2, got 1").
+  ConfigError(std::string key, std::string rule) : herd::Error(Kind::kInput, "", std::move(key), std::move(rule)) {}
 };
 
 //! Distribution of the unit noise X in K_n X (Section V-C, eq. 26; ERRATA row 15).

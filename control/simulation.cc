@@ -1,4 +1,4 @@
-#include "control/simulation.h"
+#include "herd/control/simulation.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -236,6 +236,7 @@ const char* to_string(RunStatus s) {
     case RunStatus::kTimeout: return "timeout";
     case RunStatus::kCollision: return "collision";
     case RunStatus::kDiverged: return "diverged";
+    case RunStatus::kCancelled: return "cancelled";
   }
   return "unknown";
 }
@@ -320,6 +321,10 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
     }
     if ((k + 1) % stride == 0 && status == RunStatus::kRunning) sample(st);
     if (options.progress && (k & 1023) == 0) options.progress(st.t);
+    if (options.cancel && (k & 255) == 0 && status == RunStatus::kRunning && options.cancel->load()) {
+      status = RunStatus::kCancelled;
+      reason = "cancelled at t = " + seconds(st.t) + " s";
+    }
   }
   if (status == RunStatus::kRunning) {
     const bool held = st.target >= mission.waypoints.size() && offset_distance(st) <= sp.goal_tolerance;

@@ -3,15 +3,16 @@
 // driven by a StepMonitor (collision checks, replanning) from libraries that know about maps.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "control/controller.h"
-#include "control/params.h"
-#include "control/random.h"
+#include "herd/control/controller.h"
+#include "herd/control/params.h"
+#include "herd/control/random.h"
 
 namespace herd::control {
 
@@ -56,7 +57,8 @@ State initial_state(const Model& model, const Controller& controller, const Miss
 //! One explicit-Euler step of length model.sim.dt.
 void step(const Model& model, const Controller& controller, const Mission& mission, State* state);
 
-enum class RunStatus { kRunning, kReachedGoal, kTimeout, kCollision, kDiverged };
+//! How a run ends; to_string gives the result's simulation.status ("cancelled" when SimulateOptions::cancel).
+enum class RunStatus { kRunning, kReachedGoal, kTimeout, kCollision, kDiverged, kCancelled };
 const char* to_string(RunStatus status);
 
 //! Sampled trajectory (every sim.sample_interval, plus the first and last instant).
@@ -97,6 +99,8 @@ class StepMonitor {
 struct SimulateOptions {
   StepMonitor* monitor{nullptr};
   std::function<void(double t)> progress;   //!< called now and then with the simulated time
+  //! When set and true, the run stops within 256 steps with status kCancelled (what was simulated is kept).
+  const std::atomic<bool>* cancel{nullptr};
 };
 
 //! Runs until the goal (sim.stop_at_goal), the duration, divergence or the monitor stops it.

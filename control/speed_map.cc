@@ -1,4 +1,4 @@
-#include "control/speed_map.h"
+#include "herd/control/speed_map.h"
 
 #include <algorithm>
 #include <cmath>
@@ -17,27 +17,27 @@ SpeedMap::SpeedMap(int dimension, int herders, double radius, double repulsion_g
     : dim_(dimension), m_(herders), r_(radius), gain_(repulsion_gain), beta_(dimension == 3 ? spread_beta : 0.0) {
   std::ostringstream err;
   if (dim_ != 2 && dim_ != 3) {
-    err << "dimension: must be 2 or 3, got " << dim_;
-    throw ConfigError(err.str());
+    err << "must be 2 or 3, got " << dim_;
+    throw ConfigError("dimension", err.str());
   }
   if (!(std::isfinite(r_) && r_ > 0.0)) {
-    err << "controller.radius: must be a finite number > 0, got " << r_;
-    throw ConfigError(err.str());
+    err << "must be a finite number > 0, got " << r_;
+    throw ConfigError("controller.radius", err.str());
   }
   if (!(std::isfinite(gain_) && gain_ > 0.0)) {
-    err << "herd.repulsion_gain: must be a finite number > 0, got " << gain_;
-    throw ConfigError(err.str());
+    err << "must be a finite number > 0, got " << gain_;
+    throw ConfigError("herd.repulsion_gain", err.str());
   }
   const int m_min = dim_ == 2 ? 2 : 4;
   if (m_ < m_min || m_ > 1000) {
-    err << "herders.count: must be in [" << m_min << ", 1000] in " << dim_ << "-D, got " << m_;
+    err << "must be in [" << m_min << ", 1000] in " << dim_ << "-D, got " << m_;
     if (dim_ == 3 && m_ == 3)
       err << " (with Delta_beta = pi the m = 3 speed map is constant, ERRATA row 12)";
-    throw ConfigError(err.str());
+    throw ConfigError("herders.count", err.str());
   }
   if (dim_ == 3 && !(std::isfinite(beta_) && beta_ > 0.0 && beta_ <= 2.0 * kPi)) {
-    err << "controller.spread_beta: must be in (0, 2 pi], got " << beta_;
-    throw ConfigError(err.str());
+    err << "must be in (0, 2 pi], got " << beta_;
+    throw ConfigError("controller.spread_beta", err.str());
   }
   scale_ = gain_ / (r_ * r_);
   weight_.resize(m_);
@@ -79,10 +79,10 @@ SpeedMap::SpeedMap(int dimension, int herders, double radius, double repulsion_g
   v_max_ = speed(0.0);
   v_min_ = end_ > 0.0 ? speed(end_) : v_max_;
   if (!(end_ > 1e-3) || !(v_max_ - v_min_ > 1e-9 * std::abs(v_max_))) {
-    err << "herders.count: the speed map for m = " << m_ << " in " << dim_ << "-D with Delta_beta = " << beta_
+    err << "the speed map for m = " << m_ << " in " << dim_ << "-D with Delta_beta = " << beta_
         << " is not strictly monotone (no usable spread)";
     if (dim_ == 3 && m_ == 3) err << "; m = 3 gives a constant speed (ERRATA row 12), use m >= 4";
-    throw ConfigError(err.str());
+    throw ConfigError("herders.count", err.str());
   }
   h_ = end_ / kTableIntervals;
   tab_v_.resize(kTableIntervals + 1);

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "control/params.h"
+#include "herd/control/params.h"
 
 namespace herd::control {
 

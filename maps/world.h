@@ -10,14 +10,18 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "herd/control/error.h"
+
 namespace herd::maps {
 
 struct Grid;
 
 //! A map file that cannot be used: the message names the file, the key or offset, and the rule broken.
-class MapError : public std::invalid_argument {
+class MapError : public herd::Error {
  public:
-  using std::invalid_argument::invalid_argument;
+  using herd::Error::Error;
+  //! A bad map file: `file`, then the rule it breaks (with the offset or key inside the file, if any).
+  MapError(std::string file, std::string rule) : herd::Error(Kind::kInput, std::move(file), "", std::move(rule)) {}
 };
 
 //! How cells/voxels that were never observed count. Space outside the bounds is always an obstacle.

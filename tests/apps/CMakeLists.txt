@@ -3,10 +3,9 @@ if(TARGET herd_planning)
   list(APPEND HERD_APP_TESTS closed_loop_test.cc)
 endif()
 add_executable(app_tests ${HERD_APP_TESTS})
-target_link_libraries(app_tests PRIVATE herd_app GTest::gtest_main herd_warnings)
+target_link_libraries(app_tests PRIVATE herd::mission GTest::gtest_main herd_warnings)
 target_compile_definitions(app_tests PRIVATE
   HERD_BIN="$<TARGET_FILE:herd>"
-  HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-  HERD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_dependencies(app_tests herd)
 gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "control/params.h"
-#include "control/simulation.h"
+#include "herd/control/params.h"
+#include "herd/control/simulation.h"
 
-namespace herd::app {
+namespace herd::mission {
 
 //! The map section: a file (relative to the scenario's folder) and how unknown space counts.
 struct MapSpec {
@@ -59,4 +59,4 @@ nlohmann::json to_json(const Scenario& s);
 //! object path. Used by `herd batch --sweep`.
 void set_dotted(nlohmann::json* j, const std::string& dotted_key, const nlohmann::json& value);
 
-}  // namespace herd::app
+}  // namespace herd::mission

@@ -1,4 +1,4 @@
-#include "apps/scenario.h"
+#include "herd/mission/scenario.h"
 
 #include <cmath>
 #include <filesystem>
@@ -6,10 +6,10 @@
 #include <set>
 #include <sstream>
 
-#include "apps/common.h"
-#include "control/random.h"
+#include "herd/mission/io.h"
+#include "herd/control/random.h"
 
-namespace herd::app {
+namespace herd::mission {
 namespace fs = std::filesystem;
 using control::Vec3;
 using nlohmann::json;
@@ -30,10 +30,10 @@ class Obj {
   }
 
   [[noreturn]] void fail(const std::string& key, const std::string& rule, const json& got) const {
-    throw InputError(file_ + ": key '" + key + "': " + rule + ", got " + brief(got));
+    throw InputError(file_, key, rule + ", got " + brief(got));
   }
   [[noreturn]] void fail_msg(const std::string& key, const std::string& msg) const {
-    throw InputError(file_ + ": key '" + key + "': " + msg);
+    throw InputError(file_, key, msg);
   }
   std::string key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
   bool has(const std::string& k) const { return j_.contains(k) && !j_.at(k).is_null(); }
@@ -191,19 +191,9 @@ json points_json(const std::vector<Vec3>& ps, int dim) {
   return a;
 }
 
-}  // namespace
-
-Scenario parse_scenario(const json& j, const std::string& file) {
-  Scenario sc;
-  sc.file = file;
-  Obj root(j, "", file);
-  sc.name = root.string("name", fs::path(file).stem().string());
-  root.string("schema", "herd.scenario/1", {"herd.scenario/1"});
-  const int dim = static_cast<int>(root.integer("dimension", 2, 3));
+// simulation (first: the seed drives random initial conditions).
+void read_simulation(Obj& root, Scenario& sc) {
   control::Model& m = sc.model;
-  m.controller.dimension = dim;
-
-  // simulation (first: the seed drives random initial conditions)
   if (auto s = root.optional_object("simulation")) {
     m.sim.dt = s->positive("dt", m.sim.dt);
     sc.duration_given = s->has("duration");
@@ -218,136 +208,140 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     m.sim.divergence_distance = s->non_negative("divergence_distance", m.sim.divergence_distance);
     s->done();
   }
-  control::Rng herd_rng = control::Rng::substream(m.sim.seed, 1);
-  control::Rng herder_rng = control::Rng::substream(m.sim.seed, 2);
+}
 
-  // goal
-  {
-    Obj g = root.object("goal");
-    sc.mission.goal = g.point("position", dim);
-    if (g.has("tolerance")) m.sim.goal_tolerance = g.positive("tolerance", m.sim.goal_tolerance);
-    else g.number("tolerance", 0.0);
-    g.done();
-  }
+// goal.
+void read_goal(Obj& root, Scenario& sc, int dim) {
+  control::Model& m = sc.model;
+  Obj g = root.object("goal");
+  sc.mission.goal = g.point("position", dim);
+  if (g.has("tolerance")) m.sim.goal_tolerance = g.positive("tolerance", m.sim.goal_tolerance);
+  else g.number("tolerance", 0.0);
+  g.done();
+}
 
-  // herd
-  {
-    Obj h = root.object("herd");
-    if (h.has("positions")) {
-      sc.sheep = h.points("positions", dim, 1);
-      if (h.has("count") || h.has("center") || h.has("spread") || h.has("box"))
-        h.fail_msg("herd.positions", "give either positions or a generator (count with center/spread or box), not both");
+// herd: positions or a generator, repulsion, flocking, motion noise.
+void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
+  control::Model& m = sc.model;
+  Obj h = root.object("herd");
+  if (h.has("positions")) {
+    sc.sheep = h.points("positions", dim, 1);
+    if (h.has("count") || h.has("center") || h.has("spread") || h.has("box"))
+      h.fail_msg("herd.positions", "give either positions or a generator (count with center/spread or box), not both");
+  } else {
+    const auto count = h.integer("count", 1, 10000);  // flocking is O(n^2) per step
+    if (h.has("box")) {
+      Obj b = h.object("box");
+      const Vec3 lo = b.point("min", dim), hi = b.point("max", dim);
+      b.done();
+      for (int k = 0; k < dim; ++k)
+        if (!(hi[k] > lo[k])) h.fail_msg("herd.box", "max must exceed min in every coordinate");
+      for (long long i = 0; i < count; ++i) sc.sheep.push_back(uniform_in_box(herd_rng, lo, hi, dim));
     } else {
-      const auto count = h.integer("count", 1, 10000);  // flocking is O(n^2) per step
-      if (h.has("box")) {
-        Obj b = h.object("box");
-        const Vec3 lo = b.point("min", dim), hi = b.point("max", dim);
-        b.done();
-        for (int k = 0; k < dim; ++k)
-          if (!(hi[k] > lo[k])) h.fail_msg("herd.box", "max must exceed min in every coordinate");
-        for (long long i = 0; i < count; ++i) sc.sheep.push_back(uniform_in_box(herd_rng, lo, hi, dim));
-      } else {
-        if (!h.has("center")) h.fail_msg("herd.positions", "is required (or a generator: count with center and spread, or count with box)");
-        const Vec3 c = h.point("center", dim);
-        const double spread = h.non_negative("spread", 0.0);
-        for (long long i = 0; i < count; ++i) sc.sheep.push_back(uniform_in_ball(herd_rng, c, spread, dim));
-      }
+      if (!h.has("center")) h.fail_msg("herd.positions", "is required (or a generator: count with center and spread, or count with box)");
+      const Vec3 c = h.point("center", dim);
+      const double spread = h.non_negative("spread", 0.0);
+      for (long long i = 0; i < count; ++i) sc.sheep.push_back(uniform_in_ball(herd_rng, c, spread, dim));
     }
-    m.herd.repulsion_gain = h.positive("repulsion_gain", m.herd.repulsion_gain);
-    m.herd.min_distance = h.positive("min_distance", m.herd.min_distance);
-    m.herd.body_radius = h.non_negative("body_radius", m.herd.body_radius);
-    if (auto f = h.optional_object("flocking")) {
-      m.herd.flocking = f->boolean("enabled", m.herd.flocking);
-      m.herd.flock_repulsion = f->non_negative("repulsion", m.herd.flock_repulsion);
-      m.herd.flock_attraction = f->non_negative("attraction", m.herd.flock_attraction);
-      f->done();
-    }
-    if (auto nz = h.optional_object("noise")) {
-      m.herd.motion_noise.magnitude = nz->non_negative("motion", 0.0);
-      m.herd.motion_noise.distribution = noise_distribution(nz->string("distribution", "uniform", kDistributions));
-      m.herd.motion_noise.hold = nz->non_negative("hold", 0.0);
-      nz->done();
-    }
-    h.done();
   }
-
-  // herders
-  {
-    Obj d = root.object("herders");
-    const int count = static_cast<int>(d.integer("count", 1, 1000));
-    m.herders.count = count;
-    m.herders.tracking_gain = d.positive("tracking_gain", m.herders.tracking_gain);
-    m.herders.body_radius = d.non_negative("body_radius", m.herders.body_radius);
-    m.herders.max_speed = d.has("max_speed") ? d.positive("max_speed", 1.0) : (d.number("max_speed", 0.0), std::numeric_limits<double>::infinity());
-    m.herders.measurement_noise.magnitude = d.non_negative("measurement_noise", 0.0);
-    m.herders.measurement_noise.distribution =
-        noise_distribution(d.string("measurement_noise_distribution", "uniform", kDistributions));
-    m.herders.measurement_noise.hold = d.non_negative("measurement_noise_hold", 0.0);
-    m.herders.perfect_tracking = d.boolean("perfect_tracking", false);
-    // On a map, random placement would land herders in walls: they start on the ring unless told otherwise.
-    const std::string placement = d.string("placement", root.has("map") ? "formation" : "random", {"random", "formation"});
-    const double box = d.positive("spread", 10.0);
-    const double min_start = d.non_negative("min_start_distance", 0.5);
-    if (d.has("positions")) {
-      sc.herders = d.points("positions", dim);
-      (void)placement;
-      if (static_cast<int>(sc.herders.size()) != count)
-        d.fail_msg("herders.positions", "must hold herders.count = " + std::to_string(count) + " positions, got " +
-                                            std::to_string(sc.herders.size()));
-    } else if (placement == "random") {
-      // Uniform in the box of half-width `spread` around the herd mean, at least min_start_distance from sheep.
-      const Vec3 c = control::herd_mean(sc.sheep);
-      const Vec3 half = Vec3::Constant(box);
-      for (int j = 0; j < count; ++j) {
-        Vec3 p;
-        int tries = 0;
-        bool ok = false;
-        do {
-          p = uniform_in_box(herder_rng, c - half, c + half, dim);
-          ok = true;
-          for (const Vec3& s : sc.sheep) ok = ok && (p - s).norm() >= min_start;
-        } while (!ok && ++tries < 10000);
-        if (!ok) d.fail_msg("herders.spread", "no start position at least herders.min_start_distance from every sheep");
-        sc.herders.push_back(p);
-      }
-    }
-    d.done();
-    // Placement "formation" (herders.positions absent) is resolved once the controller is known (below).
+  m.herd.repulsion_gain = h.positive("repulsion_gain", m.herd.repulsion_gain);
+  m.herd.min_distance = h.positive("min_distance", m.herd.min_distance);
+  m.herd.body_radius = h.non_negative("body_radius", m.herd.body_radius);
+  if (auto f = h.optional_object("flocking")) {
+    m.herd.flocking = f->boolean("enabled", m.herd.flocking);
+    m.herd.flock_repulsion = f->non_negative("repulsion", m.herd.flock_repulsion);
+    m.herd.flock_attraction = f->non_negative("attraction", m.herd.flock_attraction);
+    f->done();
   }
-
-  // controller
-  {
-    auto c = root.optional_object("controller");
-    json empty = json::object();
-    Obj cc = c ? *c : Obj(empty, "controller", file);
-    m.controller.gain = cc.positive("gain", m.controller.gain);
-    m.controller.offset = cc.positive("offset", m.controller.offset);
-    if (cc.has("radius")) {
-      m.controller.radius = cc.positive("radius", 1.0);
-    } else {
-      cc.number("radius", 0.0);
-      const double rs = control::herd_spread(sc.sheep) + m.herd.body_radius;
-      m.controller.radius = control::control_radius_for_footprint(rs, std::max(2, m.herders.count));
-      sc.radius_from_footprint = true;
-    }
-    const std::string branch = cc.string("branch", "full", {"full", "paper"});
-    m.controller.branch = branch == "paper" ? control::SpeedBranch::kPaper : control::SpeedBranch::kFullMonotone;
-    m.controller.spread_beta = cc.positive("spread_beta", m.controller.spread_beta);
-    if (cc.has("initial_orientation")) {
-      const Vec3 e = cc.point("initial_orientation", 3);
-      sc.initial_orientation = e;
-    } else {
-      cc.number("initial_orientation", 0.0);
-    }
-    if (cc.has("initial_heading")) {
-      sc.initial_orientation = Vec3(0.0, 0.0, cc.number("initial_heading"));
-    } else {
-      cc.number("initial_heading", 0.0);
-    }
-    cc.done();
+  if (auto nz = h.optional_object("noise")) {
+    m.herd.motion_noise.magnitude = nz->non_negative("motion", 0.0);
+    m.herd.motion_noise.distribution = noise_distribution(nz->string("distribution", "uniform", kDistributions));
+    m.herd.motion_noise.hold = nz->non_negative("hold", 0.0);
+    nz->done();
   }
+  h.done();
+}
 
-  // map and planner
+// herders: count, tracking, noise, placement (formation placement is resolved in place_on_formation).
+void read_herders(Obj& root, Scenario& sc, int dim, control::Rng& herder_rng) {
+  control::Model& m = sc.model;
+  Obj d = root.object("herders");
+  const int count = static_cast<int>(d.integer("count", 1, 1000));
+  m.herders.count = count;
+  m.herders.tracking_gain = d.positive("tracking_gain", m.herders.tracking_gain);
+  m.herders.body_radius = d.non_negative("body_radius", m.herders.body_radius);
+  m.herders.max_speed = d.has("max_speed") ? d.positive("max_speed", 1.0) : (d.number("max_speed", 0.0), std::numeric_limits<double>::infinity());
+  m.herders.measurement_noise.magnitude = d.non_negative("measurement_noise", 0.0);
+  m.herders.measurement_noise.distribution =
+      noise_distribution(d.string("measurement_noise_distribution", "uniform", kDistributions));
+  m.herders.measurement_noise.hold = d.non_negative("measurement_noise_hold", 0.0);
+  m.herders.perfect_tracking = d.boolean("perfect_tracking", false);
+  // On a map, random placement would land herders in walls: they start on the ring unless told otherwise.
+  const std::string placement = d.string("placement", root.has("map") ? "formation" : "random", {"random", "formation"});
+  const double box = d.positive("spread", 10.0);
+  const double min_start = d.non_negative("min_start_distance", 0.5);
+  if (d.has("positions")) {
+    sc.herders = d.points("positions", dim);
+    (void)placement;
+    if (static_cast<int>(sc.herders.size()) != count)
+      d.fail_msg("herders.positions", "must hold herders.count = " + std::to_string(count) + " positions, got " +
+                                          std::to_string(sc.herders.size()));
+  } else if (placement == "random") {
+    // Uniform in the box of half-width `spread` around the herd mean, at least min_start_distance from sheep.
+    const Vec3 c = control::herd_mean(sc.sheep);
+    const Vec3 half = Vec3::Constant(box);
+    for (int j = 0; j < count; ++j) {
+      Vec3 p;
+      int tries = 0;
+      bool ok = false;
+      do {
+        p = uniform_in_box(herder_rng, c - half, c + half, dim);
+        ok = true;
+        for (const Vec3& s : sc.sheep) ok = ok && (p - s).norm() >= min_start;
+      } while (!ok && ++tries < 10000);
+      if (!ok) d.fail_msg("herders.spread", "no start position at least herders.min_start_distance from every sheep");
+      sc.herders.push_back(p);
+    }
+  }
+  d.done();
+  // Placement "formation" (herders.positions absent) is resolved once the controller is known (below).
+}
+
+// controller: gains, radius (the paper's rule when absent), branch, initial orientation.
+void read_controller(Obj& root, Scenario& sc, const std::string& file) {
+  control::Model& m = sc.model;
+  auto c = root.optional_object("controller");
+  json empty = json::object();
+  Obj cc = c ? *c : Obj(empty, "controller", file);
+  m.controller.gain = cc.positive("gain", m.controller.gain);
+  m.controller.offset = cc.positive("offset", m.controller.offset);
+  if (cc.has("radius")) {
+    m.controller.radius = cc.positive("radius", 1.0);
+  } else {
+    cc.number("radius", 0.0);
+    const double rs = control::herd_spread(sc.sheep) + m.herd.body_radius;
+    m.controller.radius = control::control_radius_for_footprint(rs, std::max(2, m.herders.count));
+    sc.radius_from_footprint = true;
+  }
+  const std::string branch = cc.string("branch", "full", {"full", "paper"});
+  m.controller.branch = branch == "paper" ? control::SpeedBranch::kPaper : control::SpeedBranch::kFullMonotone;
+  m.controller.spread_beta = cc.positive("spread_beta", m.controller.spread_beta);
+  if (cc.has("initial_orientation")) {
+    const Vec3 e = cc.point("initial_orientation", 3);
+    sc.initial_orientation = e;
+  } else {
+    cc.number("initial_orientation", 0.0);
+  }
+  if (cc.has("initial_heading")) {
+    sc.initial_orientation = Vec3(0.0, 0.0, cc.number("initial_heading"));
+  } else {
+    cc.number("initial_heading", 0.0);
+  }
+  cc.done();
+}
+
+// map and planner.
+void read_map_and_planner(Obj& root, Scenario& sc, const std::string& file) {
   if (auto mp = root.optional_object("map")) {
     MapSpec spec;
     spec.file = mp->string("file", "");
@@ -369,6 +363,41 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     ps.corridor_tolerance = pl->non_negative("corridor_tolerance", ps.corridor_tolerance);
     pl->done();
   }
+}
+
+// placement "formation": start on the formation at rest (the spread of v* = 0).
+void place_on_formation(Scenario& sc, int dim) {
+  const control::Model& m = sc.model;
+  const control::Controller ctrl(m);
+  const control::State st = control::initial_state(m, ctrl, sc.mission, sc.sheep,
+                                                    std::vector<Vec3>(m.herders.count, Vec3::Zero()),
+                                                    sc.initial_orientation);
+  control::ControlOutput out;
+  out.R = ctrl.rotation(st.control);
+  out.spread = ctrl.speed_map().spread(0.0);
+  ctrl.desired_positions(out, {control::herd_mean(sc.sheep)}, &sc.herders);
+  if (dim == 2)
+    for (auto& p : sc.herders) p.z() = 0.0;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const json& j, const std::string& file) {
+  Scenario sc;
+  sc.file = file;
+  Obj root(j, "", file);
+  sc.name = root.string("name", fs::path(file).stem().string());
+  root.string("schema", "herd.scenario/1", {"herd.scenario/1"});
+  const int dim = static_cast<int>(root.integer("dimension", 2, 3));
+  sc.model.controller.dimension = dim;
+  read_simulation(root, sc);
+  control::Rng herd_rng = control::Rng::substream(sc.model.sim.seed, 1);
+  control::Rng herder_rng = control::Rng::substream(sc.model.sim.seed, 2);
+  read_goal(root, sc, dim);
+  read_herd(root, sc, dim, herd_rng);
+  read_herders(root, sc, dim, herder_rng);
+  read_controller(root, sc, file);
+  read_map_and_planner(root, sc, file);
   if (root.has("waypoints")) {
     sc.mission.waypoints = root.points("waypoints", dim);
     sc.waypoints_given = true;
@@ -379,27 +408,11 @@ Scenario parse_scenario(const json& j, const std::string& file) {
 
   // Model rules (herder counts, radii, gains, step sizes); errors name the key.
   try {
-    sc.warnings = control::validate(m);
+    sc.warnings = control::validate(sc.model);
   } catch (const control::ConfigError& e) {
-    // control names the key first ("herders.count: rule, got X"); quote it like every other scenario error.
-    const std::string what = e.what();
-    const auto colon = what.find(':');
-    throw InputError(colon == std::string::npos ? file + ": " + what
-                                                : file + ": key '" + what.substr(0, colon) + "'" + what.substr(colon));
+    throw InputError(file, e.key(), e.rule());
   }
-  if (sc.herders.empty()) {
-    // placement "formation": start on the formation at rest (largest spread = lowest speed... v* = 0 spread).
-    const control::Controller ctrl(m);
-    const control::State st = control::initial_state(m, ctrl, sc.mission, sc.sheep,
-                                                      std::vector<Vec3>(m.herders.count, Vec3::Zero()),
-                                                      sc.initial_orientation);
-    control::ControlOutput out;
-    out.R = ctrl.rotation(st.control);
-    out.spread = ctrl.speed_map().spread(0.0);
-    ctrl.desired_positions(out, {control::herd_mean(sc.sheep)}, &sc.herders);
-    if (dim == 2)
-      for (auto& p : sc.herders) p.z() = 0.0;
-  }
+  if (sc.herders.empty()) place_on_formation(sc, dim);
   return sc;
 }
 
@@ -462,15 +475,15 @@ void set_dotted(json* j, const std::string& dotted, const json& value) {
   std::string part;
   std::vector<std::string> parts;
   while (std::getline(ss, part, '.')) parts.push_back(part);
-  if (parts.empty() || dotted.empty()) throw InputError("sweep key '" + dotted + "': must be a dotted path such as herd.noise.motion");
+  if (parts.empty() || dotted.empty()) throw InputError("", dotted, "must be a dotted path such as herd.noise.motion");
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-    if (parts[i].empty()) throw InputError("sweep key '" + dotted + "': empty path component");
+    if (parts[i].empty()) throw InputError("", dotted, "empty path component");
     if (!cur->contains(parts[i])) (*cur)[parts[i]] = json::object();
     cur = &(*cur)[parts[i]];
-    if (!cur->is_object()) throw InputError("sweep key '" + dotted + "': '" + parts[i] + "' is not an object in the scenario");
+    if (!cur->is_object()) throw InputError("", dotted, "'" + parts[i] + "' is not an object in the scenario");
   }
-  if (parts.back().empty()) throw InputError("sweep key '" + dotted + "': empty path component");
+  if (parts.back().empty()) throw InputError("", dotted, "empty path component");
   (*cur)[parts.back()] = value;
 }
 
-}  // namespace herd::app
+}  // namespace herd::mission

@@ -1,0 +1,31 @@
+#include "herd/apps/mission_cli.h"
+
+#include <iostream>
+
+namespace herd::app {
+
+int run_mission_command(const std::string& scenario_file, const std::string& output, RunOptions options,
+                        const char* label) {
+  const Scenario sc = load_scenario(scenario_file);
+  for (const auto& w : sc.warnings) std::cerr << "herd: warning: " << w << "\n";
+  if (options.plan_only && !sc.map)
+    throw InputError(scenario_file, "map", "herd plan needs a map (free space needs no route)");
+  WorldCache worlds;
+  Progress progress(label, 100.0);  // percent of the time limit (run_mission sizes it to the route)
+  options.progress = [&progress](double t, double duration) { progress.update(100.0 * t / duration); };
+  install_interrupt_handler();
+  options.cancel = interrupt_flag();
+  const Result result = run_mission(sc, worlds, options);
+  progress.finish();
+  write_atomic(output, dump_result(to_json(result)));
+  if (result.simulation && result.simulation->outcome.status == control::RunStatus::kCancelled) {
+    std::cerr << "herd: interrupted: " << result.simulation->outcome.reason << " (partial result written)\n";
+    return kInterrupted;
+  }
+  const Stage stage = result.failure.stage;
+  if (stage == Stage::kNone) return kOk;
+  if (stage != Stage::kSimulation) std::cerr << "herd: " << to_string(stage) << ": " << result.failure.message << "\n";
+  return kMissionFailed;
+}
+
+}  // namespace herd::app

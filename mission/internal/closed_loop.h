@@ -1,0 +1,47 @@
+// Internal: the monitored closed loop on a map (collision checks, route deviation, replanning, herder approach
+// routes). Not installed; mission/run.cc is its only caller.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "herd/maps/world.h"
+#include "herd/mission/result.h"
+#include "herd/mission/scenario.h"
+#include "herd/planning/planner.h"
+
+namespace herd::mission::internal {
+
+//! Distance at which a herder following an approach route moves on to the route's next vertex [m].
+constexpr double kApproachSwitch = 0.2;
+
+//! Body clearance [m]: the distance field, refined by exact geometry within two cells of an obstacle.
+double body_clearance(const maps::World& world, const control::Vec3& p, double body);
+
+//! The planning request between two points with the scenario's planner settings and seed. Throws InputError
+//! naming the scenario's planner key when the settings are invalid.
+planning::PlanRequest plan_request(const Scenario& scenario, const control::Vec3& start, const control::Vec3& goal,
+                                   double footprint);
+
+//! Routes each herder to its first formation slot: straight when that segment is clear for its body, otherwise a
+//! route planned for the herder's body. Fills `routes` (empty = straight); returns "" or why a herder cannot
+//! reach the ring.
+std::string plan_approach(const Scenario& scenario, const maps::World& world,
+                          std::vector<std::vector<control::Vec3>>* routes);
+
+//! Settings of one closed loop.
+struct LoopOptions {
+  bool planned_route{false};  //!< the route came from the planner: replan when the herd leaves its corridor
+  double footprint{0.0};      //!< footprint radius the route was planned for [m]
+  std::vector<std::vector<control::Vec3>> approach;  //!< per-herder approach routes (empty = straight)
+  std::function<void(double t)> progress;            //!< simulated time [s]
+  const std::atomic<bool>* cancel{nullptr};
+};
+
+//! Runs the closed loop along `route` (herd-centre waypoints, the goal last) on `world` (nullptr = free space):
+//! every sheep and herder body is checked at every step, the run stops at the first collision, and the herd
+//! replans from where it is when it leaves the corridor (docs/closed_loop.md).
+SimulationReport run_closed_loop(const Scenario& scenario, const maps::World* world,
+                                 const std::vector<control::Vec3>& route, const LoopOptions& options);
+
+}  // namespace herd::mission::internal

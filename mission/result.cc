@@ -1,0 +1,177 @@
+#include "herd/mission/result.h"
+
+#include <cmath>
+
+namespace herd::mission {
+using nlohmann::json;
+
+double round6(double v) {
+  const double r = std::round(v * 1e6) / 1e6;
+  return r == 0.0 ? 0.0 : r;  // no "-0.0"
+}
+
+json position_json(const control::Vec3& p, int dim) {
+  json a = json::array();
+  for (int k = 0; k < dim; ++k) a.push_back(round6(p[k]));
+  return a;
+}
+
+const char* to_string(Stage stage) {
+  switch (stage) {
+    case Stage::kNone: return "";
+    case Stage::kPlan: return "plan";
+    case Stage::kStart: return "start";
+    case Stage::kApproach: return "approach";
+    case Stage::kSimulation: return "simulation";
+  }
+  return "";
+}
+
+const char* to_string(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kExact: return "exact";
+    case PlanStatus::kApproximate: return "approximate";
+    case PlanStatus::kFailed: return "failed";
+    case PlanStatus::kSkipped: return "skipped";
+  }
+  return "";
+}
+
+namespace {
+
+json opt(const std::optional<double>& v) { return v ? json(round6(*v)) : json(nullptr); }
+
+json positions_json(const std::vector<control::Vec3>& ps, int dim) {
+  json a = json::array();
+  for (const auto& p : ps) a.push_back(position_json(p, dim));
+  return a;
+}
+
+json rounded(const std::vector<double>& v) {
+  json a = json::array();
+  for (double x : v) a.push_back(round6(x));
+  return a;
+}
+
+// The sampled trajectory of the closed loop (every sample of every sheep and herder).
+json trajectory_json(const control::Trajectory& tr, double sample_interval, int dim) {
+  json t = json::array(), herd = json::array(), herders = json::array(), target = json::array();
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    t.push_back(round6(tr.t[k]));
+    herd.push_back(positions_json(tr.herd[k], dim));
+    herders.push_back(positions_json(tr.herders[k], dim));
+    target.push_back(tr.target[k]);
+  }
+  return {{"sample_interval", sample_interval}, {"t", t}, {"herd", herd}, {"herders", herders},
+          {"offset_point", positions_json(tr.offset_point, dim)}, {"offset_distance", rounded(tr.offset_distance)},
+          {"spread", rounded(tr.spread)}, {"target", target}};
+}
+
+json replan_json(const ReplanEvent& e, int dim) {
+  json j = {{"t", round6(e.t)}, {"position", position_json(e.position, dim)}, {"deviation", round6(e.deviation)},
+            {"status", e.status}};
+  if (e.footprint_radius) j["footprint_radius"] = round6(*e.footprint_radius);
+  if (e.length) j["length"] = round6(*e.length);
+  if (!e.reason.empty()) j["reason"] = e.reason;
+  return j;
+}
+
+json approach_json(const ApproachEvent& e) {
+  json j = {{"herder", e.herder}, {"t", round6(e.t)}, {"status", e.status}};
+  if (e.length) j["length"] = round6(*e.length);
+  if (!e.reason.empty()) j["reason"] = e.reason;
+  return j;
+}
+
+// The map metrics of a monitored run, merged into "simulation".
+void add_monitor_json(const SimulationReport& s, const Scenario& sc, json* out) {
+  const int dim = sc.model.controller.dimension;
+  json& x = *out;
+  x["route_deviation"] = {{"max", round6(s.route_deviation.max)},
+                          {"mean", round6(s.route_deviation.mean)},
+                          {"corridor_tolerance", round6(s.route_deviation.corridor_tolerance)}};
+  x["replans"] = json::array();
+  for (const auto& e : s.replans) x["replans"].push_back(replan_json(e, dim));
+  x["approach"] = json::array();
+  for (const auto& e : s.approach) x["approach"].push_back(approach_json(e));
+  x["route"] = positions_json(s.route, dim);
+  if (x.contains("trajectory")) {
+    x["trajectory"]["herd_clearance"] = rounded(s.series.herd_clearance);
+    x["trajectory"]["herder_clearance"] = rounded(s.series.herder_clearance);
+    x["trajectory"]["route_deviation"] = rounded(s.series.route_deviation);
+  }
+}
+
+}  // namespace
+
+json to_json(const PlanReport& p, int dim) {
+  json j;
+  j["status"] = to_string(p.status);
+  if (!p.reason.empty()) j["reason"] = p.reason;
+  if (p.status == PlanStatus::kSkipped) {
+    j["waypoints"] = positions_json(p.waypoints, dim);
+  } else {
+    j["algorithm"] = p.algorithm;
+    if (p.planning_time) j["planning_time"] = *p.planning_time;
+    j["footprint_radius"] = opt(p.footprint_radius);
+    j["start_clearance"] = opt(p.start_clearance);
+    j["goal_clearance"] = opt(p.goal_clearance);
+    if (!p.message.empty()) j["message"] = p.message;
+    if (p.status != PlanStatus::kFailed) {
+      j["length"] = opt(p.length);
+      j["min_clearance"] = p.min_clearance && std::isfinite(*p.min_clearance) ? json(round6(*p.min_clearance)) : json(nullptr);
+      j["waypoints"] = positions_json(p.waypoints, dim);
+    }
+  }
+  if (p.max_feasible_footprint) j["max_feasible_footprint"] = round6(*p.max_feasible_footprint);
+  if (p.bottleneck) j["bottleneck"] = position_json(*p.bottleneck, dim);
+  if (!p.start_check.empty()) j["start_check"] = p.start_check;
+  if (!p.approach_failure.empty()) j["approach_failure"] = p.approach_failure;
+  return j;
+}
+
+json to_json(const SimulationReport& s, const Scenario& sc) {
+  const control::Outcome& o = s.outcome;
+  json j;
+  j["status"] = control::to_string(o.status);
+  if (!o.reason.empty()) j["reason"] = o.reason;
+  if (!s.started) return j;  // the start check failed: the loop never ran
+  j["time_to_goal"] = opt(o.time_to_goal);
+  j["final_goal_distance"] = round6(o.final_goal_distance);
+  j["final_offset_distance"] = round6(o.final_offset_distance);
+  j["min_offset_distance"] = round6(o.min_offset_distance);
+  j["simulated_time"] = round6(o.time);
+  j["steps"] = o.steps;
+  j["collisions"] = {{"herd", s.collisions.herd_collisions}, {"herders", s.collisions.herder_collisions}};
+  j["min_clearance"] = {{"herd", opt(s.collisions.herd_clearance)}, {"herders", opt(s.collisions.herder_clearance)}};
+  j["min_herder_separation"] = round6(o.min_herder_separation);
+  j["herder_distance"] = rounded(o.herder_distance);
+  j["max_spread"] = round6(o.max_spread);
+  if (sc.model.sim.record_trajectory)
+    j["trajectory"] = trajectory_json(o.trajectory, sc.model.sim.sample_interval, sc.model.controller.dimension);
+  if (s.monitored) add_monitor_json(s, sc, &j);
+  return j;
+}
+
+json to_json(const Result& r) {
+  json j;
+  j["schema"] = "herd.result/1";
+  j["scenario"] = to_json(r.scenario);
+  j["scenario_file"] = r.scenario.file;  // map.file is relative to this file's folder
+  j["plan"] = to_json(r.plan, r.scenario.model.controller.dimension);
+  if (r.simulation) j["simulation"] = to_json(*r.simulation, r.scenario);
+  if (r.failure.stage != Stage::kNone)
+    j["failure"] = {{"stage", to_string(r.failure.stage)}, {"reason", r.failure.reason}, {"message", r.failure.message}};
+  j["warnings"] = r.scenario.warnings;
+  if (r.timing) {
+    json t = {{"load", r.timing->load}};
+    if (r.timing->plan) t["plan"] = *r.timing->plan;
+    if (r.timing->simulate) t["simulate"] = *r.timing->simulate;
+    j["timing"] = t;
+  }
+  return j;
+}
+
+std::string dump_result(const json& result) { return result.dump(1) + "\n"; }
+
+}  // namespace herd::mission

@@ -1,0 +1,204 @@
+#include "herd/mission/results_file.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <optional>
+
+#include "herd/control/error.h"
+#include "herd/mission/io.h"
+
+namespace herd::mission {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kBatchSchema = "herd.batch/1";
+
+std::string trim(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t\r\n");
+  if (a == std::string::npos) return "";
+  const auto b = s.find_last_not_of(" \t\r\n");
+  return s.substr(a, b - a + 1);
+}
+
+// Writes all of `s` with as few write() calls as the kernel allows (one for any line of ordinary size).
+// Writes all of `s` with as few write() calls as the kernel allows (one for any line of ordinary size).
+void write_all(int fd, const std::string& s, const std::string& path) {
+  std::size_t done = 0;
+  while (done < s.size()) {
+    const ssize_t w = ::write(fd, s.data() + done, s.size() - done);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      throw EnvironmentError(path, std::string("write failed: ") + std::strerror(errno));
+    }
+    done += static_cast<std::size_t>(w);
+  }
+}
+
+
+std::vector<std::string> header_sweep_keys(const json& h) {
+  std::vector<std::string> keys;
+  if (h.contains("sweep_keys") && h["sweep_keys"].is_array())
+    for (const auto& k : h["sweep_keys"])
+      if (k.is_string()) keys.push_back(k.get<std::string>());
+  return keys;
+}
+
+std::string join(const std::vector<std::string>& v, const std::string& sep = ", ") {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : sep) + x;
+  return s.empty() ? "(none)" : s;
+}
+
+// Every header must describe the same scenario and the same swept keys.
+void check_headers(const std::vector<json>& headers, const std::string& path, const std::string& fingerprint,
+                   const std::vector<std::string>& sweep_keys, const std::string& what) {
+  for (const auto& h : headers) {
+    const std::string fp = h.value("fingerprint", "");
+    if (fp != fingerprint)
+      throw InputError(path + ": holds results of a different scenario (fingerprint " + fp + ", " + what + " " +
+                       fingerprint + "); use another results file");
+    const auto keys = header_sweep_keys(h);
+    if (keys != sweep_keys)
+      throw InputError(path + ": was written with sweep keys {" + join(keys) + "}, " + what + " sweeps {" +
+                       join(sweep_keys) + "}; use another results file");
+  }
+}
+
+}  // namespace
+
+ResultsFile read_results(const std::string& path) {
+  const std::string text = read_text_file(path, "a results file (.jsonl)");
+  ResultsFile rf;
+  std::size_t pos = 0, line_no = 0;
+  while (pos < text.size()) {
+    ++line_no;
+    const auto nl = text.find('\n', pos);
+    const bool complete = nl != std::string::npos;
+    const std::string line = text.substr(pos, complete ? nl - pos : std::string::npos);
+    const std::size_t end = complete ? nl + 1 : text.size();
+    if (trim(line).empty()) {
+      pos = end;
+      if (complete) rf.valid_bytes = end;
+      continue;
+    }
+    json j = json::parse(line, nullptr, false);
+    const bool ok = !j.is_discarded() && j.is_object() &&
+                    ((j.contains("schema") && j["schema"] == kBatchSchema) ||
+                     (j.contains("trial") && j["trial"].is_number_integer()));
+    if (!ok) {
+      if (!complete) {  // a line cut short by a killed run
+        rf.partial_last_line = true;
+        break;
+      }
+      throw InputError(path + ":" + std::to_string(line_no) + ": not a herd batch results line (" +
+                       (j.is_discarded() ? std::string("malformed JSON") : std::string("no 'trial' or 'schema'")) + ")");
+    }
+    if (j.contains("schema")) rf.headers.push_back(std::move(j));
+    else rf.trials.push_back(std::move(j));
+    if (!complete) rf.missing_final_newline = true;
+    rf.valid_bytes = end;
+    pos = end;
+  }
+  return rf;
+}
+
+JsonlFileSink::JsonlFileSink(std::string path) : path_(std::move(path)) {}
+
+JsonlFileSink::~JsonlFileSink() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::set<std::string> JsonlFileSink::open(const json& header) {
+  const std::string fingerprint = header.value("fingerprint", "");
+  const std::vector<std::string> sweep_keys = header_sweep_keys(header);
+  auto inspect = [&](ResultsFile* rf) {
+    std::error_code ec;
+    if (!fs::exists(path_, ec)) return;
+    *rf = read_results(path_);
+    check_headers(rf->headers, path_, fingerprint, sweep_keys, "this batch");
+    if (rf->headers.empty() && !rf->trials.empty())
+      throw InputError(path_ + ": has trial lines but no herd.batch/1 header; use another results file");
+  };
+  ResultsFile existing;
+  inspect(&existing);
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw EnvironmentError(path_, std::string("cannot open for appending: ") + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0)
+    throw InputError(path_ + ": another herd batch is writing this file (give each shard its own file)");
+  existing = ResultsFile{};
+  inspect(&existing);  // again, now that we hold the lock
+  struct stat st {};
+  if (::fstat(fd_, &st) == 0 && static_cast<std::size_t>(st.st_size) > existing.valid_bytes) {
+    repaired_ = static_cast<std::size_t>(st.st_size) - existing.valid_bytes;
+    if (::ftruncate(fd_, static_cast<off_t>(existing.valid_bytes)) != 0)
+      throw EnvironmentError(path_, std::string("cannot discard the partial last line: ") + std::strerror(errno));
+  }
+  if (existing.missing_final_newline) write_all(fd_, "\n", path_);
+  if (existing.headers.empty()) write_all(fd_, header.dump() + "\n", path_);
+  std::set<std::string> done;
+  for (const auto& t : existing.trials) done.insert(trial_key(t));
+  return done;
+}
+
+void JsonlFileSink::write(const json& line) { write_all(fd_, line.dump() + "\n", path_); }
+
+void JsonlFileSink::close() {
+  if (fd_ < 0) return;
+  const int synced = ::fsync(fd_);
+  const int err = errno;
+  ::close(fd_);
+  fd_ = -1;
+  if (synced != 0 && err != EINVAL) throw EnvironmentError(path_, std::string("sync failed: ") + std::strerror(err));
+}
+
+std::size_t merge_results(const std::vector<std::string>& inputs, const std::string& output) {
+  if (inputs.empty()) throw InputError("--merge: give the results files to merge");
+  std::optional<json> header;
+  std::map<std::string, json> lines;  // sorted by key
+  std::size_t conflicts = 0;
+  for (const auto& path : inputs) {
+    const ResultsFile rf = read_results(path);
+    if (rf.partial_last_line) std::cerr << "herd: warning: " << path << ": discarding a partial last line\n";
+    if (rf.headers.empty() && !rf.trials.empty()) throw InputError(path + ": has trial lines but no herd.batch/1 header");
+    for (const auto& h : rf.headers) {
+      if (!header) {
+        header = h;
+        continue;
+      }
+      check_headers({h}, path, header->value("fingerprint", ""), header_sweep_keys(*header), "the first file has");
+    }
+    for (const auto& t : rf.trials) {
+      const auto [it, inserted] = lines.emplace(trial_key(t), t);
+      if (!inserted && it->second != t) ++conflicts;
+    }
+  }
+  if (conflicts)
+    std::cerr << "herd: warning: " << conflicts << " trial(s) appear with different contents (kept the first; "
+              << "different herd versions or --timing?)\n";
+  if (!header) throw InputError(inputs.front() + ": no herd.batch/1 results in the given files");
+  // Stable order: parameters (as JSON values), then trial index.
+  std::vector<const json*> order;
+  for (const auto& kv : lines) order.push_back(&kv.second);
+  std::sort(order.begin(), order.end(), [](const json* a, const json* b) {
+    const json pa = a->value("parameters", json::object()), pb = b->value("parameters", json::object());
+    if (pa != pb) return pa < pb;
+    return a->value("trial", 0LL) < b->value("trial", 0LL);
+  });
+  std::string text = header->dump() + "\n";
+  for (const json* l : order) text += l->dump() + "\n";
+  write_atomic(output, text);
+  return order.size();
+}
+
+}  // namespace herd::mission

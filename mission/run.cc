@@ -1,0 +1,219 @@
+#include "herd/mission/run.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "herd/mission/internal/closed_loop.h"
+#include "herd/planning/planner.h"
+
+namespace herd::mission {
+using control::Vec3;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double route_length(const std::vector<Vec3>& route) {
+  double length = 0.0;
+  for (std::size_t i = 0; i + 1 < route.size(); ++i) length += (route[i + 1] - route[i]).norm();
+  return length;
+}
+
+// The scenario's waypoints, then the goal.
+std::vector<Vec3> given_route(const Scenario& sc) {
+  std::vector<Vec3> route = sc.mission.waypoints;
+  route.push_back(sc.mission.goal);
+  return route;
+}
+
+PlanReport skipped_plan(const Scenario& sc, const std::string& reason) {
+  PlanReport p;
+  p.status = PlanStatus::kSkipped;
+  p.reason = reason;
+  p.waypoints = given_route(sc);
+  return p;
+}
+
+PlanReport plan_report(const planning::PlanResult& r, bool timing) {
+  PlanReport p;
+  p.status = r.status == planning::PlanStatus::kExact         ? PlanStatus::kExact
+             : r.status == planning::PlanStatus::kApproximate ? PlanStatus::kApproximate
+                                                              : PlanStatus::kFailed;
+  p.reason = r.reason;
+  p.message = r.message;
+  p.algorithm = r.algorithm;
+  if (timing) p.planning_time = r.planning_time;
+  p.footprint_radius = r.footprint_radius;
+  p.start_clearance = r.start_clearance;
+  p.goal_clearance = r.goal_clearance;
+  if (r.status != planning::PlanStatus::kFailed) {
+    p.length = r.length;
+    p.min_clearance = r.min_clearance;
+    p.waypoints = r.waypoints;
+  }
+  p.max_feasible_footprint = r.max_feasible_footprint;
+  p.bottleneck = r.bottleneck;
+  return p;
+}
+
+// Sizes the run to the route before it starts (so that the echoed scenario shows what ran): a planned route is
+// followed with a lookahead carrot (simulation.lookahead = l + 1.5 m unless given); without a given
+// simulation.duration the time limit becomes max(duration, 150 s + 2 x length / (k (L - l))).
+void size_run(Scenario* sc, const std::vector<Vec3>& route, bool planned_route) {
+  control::Model& model = sc->model;
+  if (planned_route && model.sim.lookahead == 0.0) model.sim.lookahead = model.controller.offset + 1.5;
+  if (!sc->duration_given && model.sim.lookahead > 0.0) {
+    // Cruise speed along a route with a carrot L ahead is about k (L - l); allow twice that time plus settling.
+    const double cruise = model.controller.gain * std::max(0.1, model.sim.lookahead - model.controller.offset);
+    model.sim.duration = std::max(model.sim.duration, 150.0 + 2.0 * route_length(route) / cruise);
+    sc->duration_given = true;
+  }
+}
+
+// Plans the herd's route; false (and result->failure set) when there is none.
+bool plan_route(const maps::World& world, const RunOptions& opt, Result* result, std::vector<Vec3>* route) {
+  const Scenario& sc = result->scenario;
+  const auto t0 = std::chrono::steady_clock::now();
+  const planning::PlanResult res = planning::plan(world, herd_plan_request(sc));
+  result->plan = plan_report(res, opt.timing);
+  if (result->timing) result->timing->plan = seconds_since(t0);
+  if (res.status != planning::PlanStatus::kExact) {
+    result->failure = {Stage::kPlan, res.reason.empty() ? "approximate" : res.reason, "no route: " + res.message};
+    return false;
+  }
+  *route = res.waypoints;
+  return true;
+}
+
+// The start check and the herders' approach routes; false (and result->failure set) when either fails.
+bool prepare_start(const maps::World& world, Result* result, std::vector<std::vector<Vec3>>* approach) {
+  const Scenario& sc = result->scenario;
+  const std::string why = check_start(sc, world);
+  if (!why.empty()) {
+    result->plan.start_check = why;
+    SimulationReport sim;
+    sim.started = false;
+    sim.outcome.status = control::RunStatus::kCollision;
+    sim.outcome.reason = why;
+    result->simulation = std::move(sim);
+    result->failure = {Stage::kStart, "start_blocked", why};
+    return false;
+  }
+  const std::string no_way = internal::plan_approach(sc, world, approach);
+  if (!no_way.empty()) {
+    result->plan.approach_failure = no_way;
+    result->failure = {Stage::kApproach, "approach_blocked", no_way};
+    return false;
+  }
+  return true;
+}
+
+// The failure of a closed loop that ran (kNone when the herd reached the goal with no collision).
+Failure loop_failure(const SimulationReport& sim) {
+  const control::Outcome& o = sim.outcome;
+  const bool hit = sim.collisions.herd_collisions > 0 || sim.collisions.herder_collisions > 0;
+  if (o.status == control::RunStatus::kReachedGoal && !hit) return {};
+  return {Stage::kSimulation, control::to_string(o.status), o.reason};
+}
+
+}  // namespace
+
+std::unique_ptr<maps::World> load_world(const Scenario& sc) {
+  if (!sc.map) return nullptr;
+  maps::LoadOptions opt;
+  opt.unknown = sc.map->unknown_is_free ? maps::UnknownPolicy::kFree : maps::UnknownPolicy::kObstacle;
+  auto world = maps::World::load(sc.map->resolved_path, opt);
+  if (world->dimension() != sc.model.controller.dimension)
+    throw InputError(sc.file, "map.file",
+                     sc.map->file + " is a " + std::to_string(world->dimension()) +
+                         "-D map but the scenario has dimension " + std::to_string(sc.model.controller.dimension));
+  return world;
+}
+
+std::shared_ptr<const maps::World> WorldCache::get(const Scenario& sc) {
+  if (!sc.map) return nullptr;
+  const std::lock_guard<std::mutex> lock(mutex_);
+  auto& slot = worlds_[{sc.map->resolved_path, sc.map->unknown_is_free}];
+  if (!slot) slot = load_world(sc);
+  if (slot->dimension() != sc.model.controller.dimension) return load_world(sc);  // throws the dimension error
+  return slot;
+}
+
+std::size_t WorldCache::size() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return worlds_.size();
+}
+
+double scenario_footprint(const Scenario& sc) {
+  planning::FootprintParams fp;
+  fp.control_radius = std::max(sc.model.controller.radius, control::herd_spread(sc.sheep) + sc.model.herd.body_radius);
+  fp.herder_body_radius = sc.model.herders.body_radius;
+  fp.margin = sc.planner.margin;
+  fp.offset = sc.model.controller.offset;
+  return planning::footprint_radius(fp);
+}
+
+planning::PlanRequest herd_plan_request(const Scenario& sc) {
+  return internal::plan_request(sc, control::herd_mean(sc.sheep), sc.mission.goal, scenario_footprint(sc));
+}
+
+std::string check_start(const Scenario& sc, const maps::World& world) {
+  const control::Model& m = sc.model;
+  auto blocked = [&](const char* what, const std::vector<Vec3>& bodies, double radius) -> std::string {
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      const double c = internal::body_clearance(world, bodies[i], radius);
+      if (c < 0.0) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.3f", c);
+        return std::string(what) + " " + std::to_string(i) + " starts inside an obstacle (clearance " + buf + " m)";
+      }
+    }
+    return "";
+  };
+  const std::string sheep = blocked("sheep", sc.sheep, m.herd.body_radius);
+  return sheep.empty() ? blocked("herder", sc.herders, m.herders.body_radius) : sheep;
+}
+
+Result run_mission(const Scenario& scenario, const maps::World* world, const RunOptions& opt) {
+  if (scenario.map && !world)
+    throw InputError(scenario.file, "map.file", "run_mission needs the scenario's world (load it with a WorldCache)");
+  Result result;
+  result.scenario = scenario;
+  if (opt.timing) result.timing = Timing{};
+  const Scenario& sc = result.scenario;
+  std::vector<Vec3> route = given_route(sc);
+  const bool planned = world && (opt.plan_only || (opt.plan && !sc.waypoints_given));
+  if (planned) {
+    if (!plan_route(*world, opt, &result, &route)) return result;
+  } else {
+    result.plan = skipped_plan(sc, sc.waypoints_given ? "waypoints given"
+                                   : !world           ? "no map: straight to the goal"
+                                                      : "simulate does not plan");
+  }
+  if (opt.plan_only) return result;
+  internal::LoopOptions loop;
+  if (world && !prepare_start(*world, &result, &loop.approach)) return result;
+  size_run(&result.scenario, route, planned);
+  loop.planned_route = planned;
+  loop.footprint = scenario_footprint(sc);
+  loop.cancel = opt.cancel;
+  const double duration = sc.model.sim.duration;
+  if (opt.progress) loop.progress = [&opt, duration](double t) { opt.progress(t, duration); };
+  const auto t0 = std::chrono::steady_clock::now();
+  result.simulation = internal::run_closed_loop(sc, world, route, loop);
+  if (result.timing) result.timing->simulate = seconds_since(t0);
+  result.failure = loop_failure(*result.simulation);
+  return result;
+}
+
+Result run_mission(const Scenario& scenario, WorldCache& cache, const RunOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto world = cache.get(scenario);
+  Result r = run_mission(scenario, world.get(), options);
+  if (r.timing) r.timing->load = seconds_since(t0);
+  return r;
+}
+
+}  // namespace herd::mission

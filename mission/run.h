@@ -1,0 +1,77 @@
+// The product's main job as one library call: load the world, plan the route (unless waypoints are given),
+// check the start, route the herders' approach to the ring, run the closed loop along the route with collision
+// monitoring and replanning, and report a typed Result. `herd run`, `herd simulate`, `herd plan`, batches and
+// the Python module all call run_mission.
+//
+// Planning uses OMPL, whose random seed is process-global: herd serialises plan() calls behind one lock so that
+// the same scenario and seed give the same route, whichever thread asks (docs/planning.md).
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <utility>
+
+#include "herd/maps/world.h"
+#include "herd/mission/result.h"
+#include "herd/mission/scenario.h"
+#include "herd/planning/planner.h"
+
+namespace herd::mission {
+
+//! Worlds loaded once per (map file, unknown policy) and shared between missions; owned by the caller.
+//! Thread-safe. Worlds are immutable and thread-safe for queries (maps/world.h).
+class WorldCache {
+ public:
+  //! The scenario's world (nullptr in free space): loaded on first use. Throws InputError/MapError on bad files
+  //! or when the map's dimension is not the scenario's.
+  std::shared_ptr<const maps::World> get(const Scenario& scenario);
+  //! Number of worlds held.
+  std::size_t size() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::pair<std::string, bool>, std::shared_ptr<const maps::World>> worlds_;
+};
+
+//! Loads the scenario's map without caching (nullptr when the scenario has none). Throws like WorldCache::get.
+std::unique_ptr<maps::World> load_world(const Scenario& scenario);
+
+//! What a mission does and reports.
+struct RunOptions {
+  //! Plan a route on the map when the scenario gives no waypoints (false: `herd simulate`, straight to the goal
+  //! or along the waypoints, plan.status = skipped).
+  bool plan{true};
+  //! Stop after planning (`herd plan`): the result has no simulation.
+  bool plan_only{false};
+  bool timing{false};  //!< record wall-clock figures (plan.planning_time, timing); reruns then differ
+  //! Called now and then with the simulated time [s] and the time limit [s] (from the simulating thread).
+  std::function<void(double t, double duration)> progress;
+  //! When it becomes true the closed loop stops at the next step; the result says so (status timeout, reason
+  //! "cancelled") with what was simulated so far.
+  const std::atomic<bool>* cancel{nullptr};
+};
+
+//! Runs one mission. `world` is the scenario's map (nullptr = free space; required when the scenario has a
+//! map). Expected failures (no route, blocked start, unreachable ring, timeout, collision) are values in the
+//! Result (failure.stage); bad input throws InputError.
+Result run_mission(const Scenario& scenario, const maps::World* world, const RunOptions& options = {});
+
+//! The same, loading the world through `cache`.
+Result run_mission(const Scenario& scenario, WorldCache& cache, const RunOptions& options = {});
+
+//! Footprint radius of the scenario [m]: planning::footprint_radius of controller.radius (or the herd's own
+//! spread plus body when larger), herders.body_radius, planner.margin and controller.offset.
+double scenario_footprint(const Scenario& scenario);
+
+//! The planning request of the herd's route: from the herd's mean to the goal, for scenario_footprint, with the
+//! scenario's planner settings and seed. Throws InputError naming the planner key when the settings are invalid.
+planning::PlanRequest herd_plan_request(const Scenario& scenario);
+
+//! Why the start is blocked ("" when every sheep and herder body is clear of obstacles).
+std::string check_start(const Scenario& scenario, const maps::World& world);
+
+}  // namespace herd::mission
