@@ -40,12 +40,12 @@ void add_formation_command(CLI::App& app, CommandRunner& runner) {
         map = std::make_unique<control::SpeedMap>(a->dim, a->herders, a->radius, a->gain, branch, a->spread_beta);
       } catch (const control::ConfigError& e) {
         // Name the command-line option rather than the scenario key.
-        std::string msg = e.what();
+        std::string option = e.key();
         for (auto [from, to] : {std::pair<std::string, std::string>{"herders.count", "--herders"},
                                 {"controller.radius", "--radius"}, {"herd.repulsion_gain", "--gain"},
                                 {"dimension", "--dim"}, {"controller.spread_beta", "--spread-beta"}})
-          if (msg.rfind(from, 0) == 0) msg = to + msg.substr(from.size());
-        throw InputError(msg);
+          if (option == from) option = to;
+        throw InputError(option + ": " + e.rule());
       }
       double v = map->max_speed();
       if (!std::isnan(a->speed)) {

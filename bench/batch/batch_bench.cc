@@ -8,12 +8,13 @@
 #include <filesystem>
 #include <string>
 
-#include "apps/batch_runner.h"
-#include "apps/common.h"
+#include "herd/mission/batch.h"
+#include "herd/mission/io.h"
+#include "herd/mission/results_file.h"
 
 namespace {
 
-using herd::app::BatchOptions;
+namespace hm = herd::mission;
 using nlohmann::json;
 
 const std::string kTable1 = std::string(HERD_DATA_DIR) + "/experiments/table1.json";
@@ -21,9 +22,12 @@ const std::string kTable1 = std::string(HERD_DATA_DIR) + "/experiments/table1.js
 const json kParams = {{"herd.noise.distribution", "uniform01"}, {"herd.noise.hold", 0}, {"herd.noise.motion", 3.732051}};
 
 void BM_TableITrial(benchmark::State& state) {
-  const json scenario = herd::app::read_json_file(kTable1);
+  hm::BatchSpec spec;
+  spec.scenario = hm::read_json_file(kTable1);
+  spec.scenario_file = kTable1;
+  hm::WorldCache worlds;
   int trial = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(herd::app::run_trial(scenario, kTable1, kParams, trial++, false, false));
+  for (auto _ : state) benchmark::DoNotOptimize(hm::run_trial(spec, kParams, trial++, worlds));
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_TableITrial)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -35,15 +39,16 @@ void BM_TableIBatch(benchmark::State& state) {
                            ("herd_batch_bench_" + std::to_string(::getpid()) + ".jsonl")).string();
   for (auto _ : state) {
     std::filesystem::remove(out);
-    BatchOptions opt;
-    opt.scenario_file = kTable1;
-    opt.trials = trials;
-    opt.sweeps = {herd::app::parse_sweep("herd.noise.motion=3.732051"),
-                  herd::app::parse_sweep("herd.noise.distribution=uniform01")};
-    opt.jobs = jobs;
-    opt.output = out;
-    opt.progress = false;
-    benchmark::DoNotOptimize(herd::app::run_batch(opt));
+    hm::BatchSpec spec;
+    spec.scenario = hm::read_json_file(kTable1);
+    spec.scenario_file = kTable1;
+    spec.trials = trials;
+    spec.sweeps = {hm::parse_sweep("herd.noise.motion=3.732051"), hm::parse_sweep("herd.noise.distribution=uniform01")};
+    hm::JsonlFileSink sink(out);
+    hm::WorldCache worlds;
+    hm::BatchControl control;
+    control.jobs = jobs;
+    benchmark::DoNotOptimize(hm::run_batch(spec, sink, worlds, control));
   }
   std::filesystem::remove(out);
   state.SetItemsProcessed(state.iterations() * trials);

@@ -3,11 +3,11 @@
 
 #include <cmath>
 
-#include "apps/common.h"
-#include "apps/scenario.h"
-#include "control/formation.h"
+#include "herd/mission/io.h"
+#include "herd/mission/scenario.h"
+#include "herd/control/formation.h"
 
-namespace herd::app {
+namespace herd::mission {
 namespace {
 using nlohmann::json;
 constexpr double kPi = 3.14159265358979323846;
@@ -91,4 +91,4 @@ TEST(Scenario, MapPathIsRelativeToTheScenarioFolder) {
 }
 
 }  // namespace
-}  // namespace herd::app
+}  // namespace herd::mission

@@ -1,16 +1,58 @@
-// Library-level tests of apps/batch_runner.h: seeds, parsing of sweeps and shards, statistics, resumption.
-#include "apps/batch_runner.h"
+// Library-level tests of mission/batch.h: seeds, parsing of sweeps and shards, statistics, resumption, failing stages.
+#include "herd/mission/batch.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <set>
 
-#include "apps/common.h"
+#include "herd/mission/io.h"
+#include "herd/mission/results_file.h"
+#include "herd/mission/statistics.h"
 #include "tests/batch/test_support.h"
 
-namespace herd::app {
+namespace herd::mission {
 namespace {
+
+namespace test = ::herd::app::test;
+
+// A batch from a scenario file into a results file, as `herd batch` runs it.
+struct FileBatch {
+  std::string scenario_file;
+  int trials{1};
+  std::vector<SweepAxis> sweeps;
+  int jobs{0};
+  Shard shard;
+  std::string output;
+  bool trajectory{false};
+};
+BatchReport run_file_batch(const FileBatch& b, std::size_t* repaired = nullptr) {
+  BatchSpec spec;
+  spec.scenario_file = b.scenario_file;
+  spec.scenario = read_json_file(b.scenario_file);
+  spec.trials = b.trials;
+  spec.sweeps = b.sweeps;
+  spec.shard = b.shard;
+  spec.trajectory = b.trajectory;
+  JsonlFileSink sink(b.output);
+  WorldCache worlds;
+  BatchControl control;
+  control.jobs = b.jobs;
+  const BatchReport report = run_batch(spec, sink, worlds, control);
+  if (repaired) *repaired = sink.repaired();
+  return report;
+}
+nlohmann::json trial_line(const nlohmann::json& scenario, const std::string& file, const nlohmann::json& params,
+                          int trial, bool trajectory, bool timing) {
+  BatchSpec spec;
+  spec.scenario = scenario;
+  spec.scenario_file = file;
+  spec.trajectory = trajectory;
+  spec.timing = timing;
+  WorldCache worlds;
+  return run_trial(spec, params, trial, worlds);
+}
 
 using nlohmann::json;
 using test::TempDir;
@@ -90,15 +132,14 @@ TEST(Batch, BadSweepKeysAndValuesNameTheKeyAndWriteNothing) {
   TempDir dir("badsweep");
   const std::string sc = dir.file("s.json"), out = dir.file("r.jsonl");
   test::write_file(sc, test::small_scenario(5.0));
-  BatchOptions opt;
+  FileBatch opt;
   opt.scenario_file = sc;
   opt.trials = 2;
   opt.output = out;
-  opt.progress = false;
   auto message = [&](const std::string& sweep) -> std::string {
     opt.sweeps = {parse_sweep(sweep)};
     try {
-      run_batch(opt);
+      run_file_batch(opt);
     } catch (const InputError& e) {
       return e.what();
     }
@@ -113,40 +154,74 @@ TEST(Batch, BadSweepKeysAndValuesNameTheKeyAndWriteNothing) {
   EXPECT_FALSE(test::fs::exists(out));
 }
 
-TEST(Batch, MapScenariosNeedTheClosedLoopHook) {
-  TempDir dir("map");
-  const std::string sc = dir.file("s.json");
-  json j = json::parse(test::small_scenario(5.0));
-  j["map"] = {{"file", "depot.yaml"}};
-  test::write_file(sc, j.dump());
-  BatchOptions opt;
-  opt.scenario_file = sc;
-  opt.trials = 1;
+// A map scenario in a temporary folder: the shipped gate map (a wall with a 1.9 m gap at x = 20) and a herd
+// west of it; `edit` changes the scenario before it is written.
+std::string gate_scenario(const TempDir& dir, const std::function<void(json&)>& edit) {
+  json j = read_json_file(std::string(HERD_DATA_DIR) + "/scenarios/gate-too-narrow.json");
+  j["map"]["file"] = std::string(HERD_DATA_DIR) + "/maps/gate.yaml";
+  j["planner"]["time_limit"] = 0.5;
+  j["simulation"]["duration"] = 5.0;
+  edit(j);
+  const std::string path = dir.file("gate.json");
+  test::write_file(path, j.dump());
+  return path;
+}
+
+// What a batch line says about a mission that stopped before its closed loop, next to what run_mission says.
+void expect_line_matches_mission(const std::string& scenario_file, const std::string& status, Stage stage) {
+  TempDir dir("stage");
+  FileBatch opt;
+  opt.scenario_file = scenario_file;
+  opt.trials = 2;
+  opt.jobs = 1;
   opt.output = dir.file("r.jsonl");
-  opt.progress = false;
-  try {
-    run_batch(opt);
-    ADD_FAILURE() << "expected an InputError";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("herd run"), std::string::npos) << e.what();
-  }
-  // With a runner registered, the batch calls it.
-  int calls = 0;
-  set_map_trial_runner([&calls](const Scenario& s) {
-    ++calls;
-    MapTrialResult r;
-    r.outcome.status = control::RunStatus::kTimeout;
-    r.outcome.time = s.model.sim.duration;
-    return r;
-  });
-  const BatchReport rep = run_batch(opt);
-  set_map_trial_runner(nullptr);
-  EXPECT_EQ(rep.ran, 1u);
-  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(run_file_batch(opt).ran, 2u);
   const ResultsFile rf = read_results(opt.output);
-  ASSERT_EQ(rf.trials.size(), 1u);
-  EXPECT_EQ(rf.trials[0]["status"], "timeout");
-  EXPECT_TRUE(rf.trials[0].contains("collisions"));
+  ASSERT_EQ(rf.trials.size(), 2u);
+  const json& line = rf.trials[0];
+  EXPECT_EQ(line["status"], status) << line.dump();
+  ASSERT_TRUE(line.contains("failure")) << line.dump();
+  EXPECT_EQ(line["failure"]["stage"], to_string(stage));
+  EXPECT_FALSE(line.contains("steps")) << "the closed loop did not run";
+  // The same scenario and seed through run_mission (what `herd run` calls) stops at the same stage.
+  json j = read_json_file(scenario_file);
+  j["simulation"]["seed"] = line["seed"];
+  WorldCache worlds;
+  const Result r = run_mission(parse_scenario(j, scenario_file), worlds);
+  EXPECT_EQ(r.failure.stage, stage);
+  EXPECT_EQ(json(r.failure.reason), line["failure"]["reason"]);
+  EXPECT_EQ(json(r.failure.message), line["failure"]["message"]);
+}
+
+TEST(Batch, MapBatchWithoutARouteReportsThePlanStage) {
+  TempDir dir("noroute");
+  // Ring radius 2.5 m with 8 herders: the footprint (3.6 m) cannot pass the 1.9 m gap.
+  expect_line_matches_mission(gate_scenario(dir, [](json&) {}), "plan_failed", Stage::kPlan);
+}
+
+TEST(Batch, MapBatchWithABlockedStartReportsTheStartStage) {
+  TempDir dir("blocked");
+  // Herder 0 inside the wall (x = 20 m, well away from the gap at y = 15 m).
+  const std::string sc = gate_scenario(dir, [](json& j) {
+    j["waypoints"] = json::array({{36.0, 15.0}});
+    j["herders"]["positions"] = {{20.0, 5.0}, {3.0, 12.0}, {3.0, 18.0}, {5.0, 12.0},
+                                 {5.0, 18.0}, {2.0, 15.0}, {6.0, 12.5}, {6.0, 17.5}};
+  });
+  expect_line_matches_mission(sc, "start_blocked", Stage::kStart);
+}
+
+TEST(Batch, MapBatchWhoseHerderCannotReachTheRingReportsTheApproachStage) {
+  TempDir dir("approach");
+  // Herder 0 starts east of the wall, the herd west of it. Its approach route is planned for its body plus the
+  // routing margin, 2.25 m: the gap leaves room for 1.9 m at most, so no route to its slot exists.
+  const std::string sc = gate_scenario(dir, [](json& j) {
+    j["waypoints"] = json::array({{10.0, 15.0}});
+    j["goal"]["position"] = {10.0, 15.0};
+    j["herders"]["body_radius"] = 2.0;
+    j["herders"]["positions"] = {{30.0, 5.0}, {3.0, 12.0}, {3.0, 18.0}, {5.0, 12.0},
+                                 {5.0, 18.0}, {3.5, 15.0}, {6.0, 12.5}, {6.0, 17.5}};
+  });
+  expect_line_matches_mission(sc, "approach_failed", Stage::kApproach);
 }
 
 TEST(Batch, ResultsDependOnlyOnScenarioParametersAndTrial) {
@@ -155,15 +230,15 @@ TEST(Batch, ResultsDependOnlyOnScenarioParametersAndTrial) {
   test::write_file(sc, test::small_scenario(10.0));
   const json scenario = read_json_file(sc);
   const json p = {{"herd.noise.motion", 0.5}};
-  const json a = run_trial(scenario, sc, p, 3, false, false);
-  const json b = run_trial(scenario, sc, p, 3, false, false);
+  const json a = trial_line(scenario, sc, p, 3, false, false);
+  const json b = trial_line(scenario, sc, p, 3, false, false);
   EXPECT_EQ(a.dump(), b.dump());
   EXPECT_EQ(a["seed"].get<std::uint64_t>(), trial_seed(3, 3));
   EXPECT_EQ(a["parameters"], p);
-  EXPECT_NE(a["seed"], run_trial(scenario, sc, p, 4, false, false)["seed"]);
+  EXPECT_NE(a["seed"], trial_line(scenario, sc, p, 4, false, false)["seed"]);
   EXPECT_FALSE(a.contains("wall_time"));
   EXPECT_FALSE(a.contains("trajectory"));
-  const json t = run_trial(scenario, sc, p, 3, true, true);
+  const json t = trial_line(scenario, sc, p, 3, true, true);
   ASSERT_TRUE(t.contains("trajectory"));
   EXPECT_EQ(t["trajectory"]["t"].size(), t["trajectory"]["offset_distance"].size());
   EXPECT_GT(t["trajectory"]["t"].size(), 10u);
@@ -191,14 +266,13 @@ TEST(Batch, TruncatedRunResumesWithEveryTrialExactlyOnce) {
   TempDir dir("resume");
   const std::string sc = dir.file("s.json"), full = dir.file("full.jsonl"), cut = dir.file("cut.jsonl");
   test::write_file(sc, test::small_scenario(10.0));
-  BatchOptions opt;
+  FileBatch opt;
   opt.scenario_file = sc;
   opt.trials = 5;
   opt.sweeps = {parse_sweep("herd.noise.motion=0,2")};
   opt.jobs = 2;
-  opt.progress = false;
   opt.output = full;
-  EXPECT_EQ(run_batch(opt).ran, 10u);
+  EXPECT_EQ(run_file_batch(opt).ran, 10u);
   // A run killed after 4 trials, half-way through writing the 5th line.
   const auto lines = test::lines_of(full);
   ASSERT_EQ(lines.size(), 11u);
@@ -208,13 +282,14 @@ TEST(Batch, TruncatedRunResumesWithEveryTrialExactlyOnce) {
   test::write_file(cut, text);
   opt.output = cut;
   opt.jobs = 1;
-  const BatchReport rep = run_batch(opt);
+  std::size_t repaired = 0;
+  const BatchReport rep = run_file_batch(opt, &repaired);
   EXPECT_EQ(rep.skipped, 4u);
   EXPECT_EQ(rep.ran, 6u);
-  EXPECT_GT(rep.repaired, 0u);
+  EXPECT_GT(repaired, 0u);
   EXPECT_EQ(test::sorted_trial_lines(cut), test::sorted_trial_lines(full));
   // A third run has nothing to do.
-  EXPECT_EQ(run_batch(opt).ran, 0u);
+  EXPECT_EQ(run_file_batch(opt).ran, 0u);
   EXPECT_EQ(test::lines_of(cut).size(), 11u);
 }
 
@@ -223,18 +298,17 @@ TEST(Batch, RefusesResultsOfAnotherScenarioOrOtherSweepKeys) {
   const std::string a = dir.file("a.json"), b = dir.file("b.json"), out = dir.file("r.jsonl");
   test::write_file(a, test::small_scenario(5.0, 3));
   test::write_file(b, test::small_scenario(5.0, 4));
-  BatchOptions opt;
+  FileBatch opt;
   opt.scenario_file = a;
   opt.trials = 2;
   opt.output = out;
-  opt.progress = false;
-  run_batch(opt);
+  run_file_batch(opt);
   const std::string before = test::read_file(out);
   opt.scenario_file = b;
-  EXPECT_THROW(run_batch(opt), InputError);
+  EXPECT_THROW(run_file_batch(opt), InputError);
   opt.scenario_file = a;
   opt.sweeps = {parse_sweep("controller.gain=0.1,0.2")};
-  EXPECT_THROW(run_batch(opt), InputError);
+  EXPECT_THROW(run_file_batch(opt), InputError);
   EXPECT_EQ(test::read_file(out), before);
 }
 
@@ -243,13 +317,12 @@ TEST(Batch, SuccessFallsAsMotionNoiseGrows) {
   TempDir dir("noise");
   const std::string sc = dir.file("s.json"), out = dir.file("r.jsonl");
   test::write_file(sc, test::small_scenario(80.0, 11));
-  BatchOptions opt;
+  FileBatch opt;
   opt.scenario_file = sc;
   opt.trials = 10;
   opt.sweeps = {parse_sweep("herd.noise.motion=0,3,6")};
   opt.output = out;
-  opt.progress = false;
-  run_batch(opt);
+  run_file_batch(opt);
   SummaryOptions so;
   so.success = parse_success_rule("held");
   const json s = summarize(read_results(out).trials, so);
@@ -290,4 +363,4 @@ TEST(Summary, GroupsByKeyAndRejectsUnknownKeys) {
 }
 
 }  // namespace
-}  // namespace herd::app
+}  // namespace herd::mission
