@@ -1,9 +1,12 @@
-// `herd render RESULT.json|RESULTS.jsonl -o PICTURE.svg`: a picture for review (docs/render.md).
+// `herd render RESULT.json|RESULTS.jsonl -o PICTURE.svg`: a picture for review (docs/render.md). Thin caller of
+// herd::render.
 #include <iostream>
+#include <memory>
+#include <string>
 
-#include "apps/commands.h"
-#include "apps/common.h"
-#include "apps/render_svg.h"
+#include "herd/apps/commands.h"
+#include "herd/apps/common.h"
+#include "herd/render/render.h"
 
 namespace herd::app {
 
@@ -12,7 +15,7 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
                                            "(success rate per swept value, ||p||(t)) as a self-contained SVG");
   auto input = std::make_shared<std::string>();
   auto output = std::make_shared<std::string>("-");
-  auto options = std::make_shared<RenderOptions>();
+  auto options = std::make_shared<render::RenderOptions>();
   cmd->add_option("input", *input, "Result JSON (herd run/plan/simulate) or batch results JSONL (herd batch)")
       ->required();
   cmd->add_option("-o,--output", *output, "SVG path (default: stdout)");
@@ -34,7 +37,7 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
                 "y (side view) that the route and the trajectories occupy, widened by the footprint)");
   cmd->callback([&runner, input, output, options] {
     runner = [input, output, options] {
-      const RenderedSvg pic = render_file_svg(*input, *options);
+      const render::RenderedSvg pic = render::render_file_svg(*input, *options);
       for (const auto& w : pic.warnings) std::cerr << "herd: warning: " << *input << ": " << w << "\n";
       write_atomic(*output, pic.svg);
       return kOk;

@@ -149,7 +149,8 @@ Scenario read_scenario(const json& root, const std::string& source) {
   if (const json* w = top.array(root, "warnings", "warnings", "strings")) {
     s.warnings.clear();
     for (std::size_t i = 0; i < w->size(); ++i) {
-      if (!(*w)[i].is_string()) top.fail(idx("warnings", i), std::string("expected a string, got ") + (*w)[i].type_name());
+      if (!(*w)[i].is_string())
+        top.fail(idx("warnings", i), std::string("expected a string, got ") + (*w)[i].type_name());
       s.warnings.push_back((*w)[i].get<std::string>());
     }
   }
@@ -199,16 +200,19 @@ control::RunStatus run_status(const Reader& rd, const json& sim) {
   for (RunStatus v : {RunStatus::kRunning, RunStatus::kReachedGoal, RunStatus::kTimeout, RunStatus::kCollision,
                       RunStatus::kDiverged})
     if (s == control::to_string(v)) return v;
-  rd.fail("simulation.status", "expected one of reached_goal, timeout, collision, diverged, running, got \"" + s + "\"");
+  rd.fail("simulation.status",
+          "expected one of reached_goal, timeout, collision, diverged, running, got \"" + s + "\"");
 }
 
 //! A per-sample array of the trajectory: absent = empty; else exactly n entries.
 const json* sampled(const Reader& rd, const json& tr, const char* key, const std::string& path, std::size_t n) {
   const json* c = Reader::present(tr, key);
   if (!c) return nullptr;
-  if (!c->is_array()) rd.fail(path, std::string("expected an array (one entry per sample of 't'), got ") + c->type_name());
+  if (!c->is_array())
+    rd.fail(path, std::string("expected an array (one entry per sample of 't'), got ") + c->type_name());
   if (c->size() != n)
-    rd.fail(path, "expected " + std::to_string(n) + " entries (one per sample of 't'), got " + std::to_string(c->size()));
+    rd.fail(path,
+            "expected " + std::to_string(n) + " entries (one per sample of 't'), got " + std::to_string(c->size()));
   return c;
 }
 
@@ -245,7 +249,8 @@ void read_trajectory(const Reader& rd, const json& tr, SimulationReport* s) {
     out.offset_point = rd.positions(*op, base + ".offset_point");
   if (const json* od = sampled(rd, tr, "offset_distance", base + ".offset_distance", n))
     out.offset_distance = rd.numbers(*od, base + ".offset_distance", true);
-  if (const json* sp = sampled(rd, tr, "spread", base + ".spread", n)) out.spread = rd.numbers(*sp, base + ".spread", true);
+  if (const json* sp = sampled(rd, tr, "spread", base + ".spread", n))
+    out.spread = rd.numbers(*sp, base + ".spread", true);
   if (const json* tg = sampled(rd, tr, "target", base + ".target", n))
     for (std::size_t k = 0; k < n; ++k)
       out.target.push_back(static_cast<std::size_t>(rd.integer((*tg)[k], idx(base + ".target", k), 0)));
@@ -292,7 +297,8 @@ void read_monitor(const Reader& rd, const json& sim, SimulationReport* s) {
         rd.opt_number(*rd_obj, "corridor_tolerance", "simulation.route_deviation.corridor_tolerance").value_or(0.0);
   }
   if (const json* rp = rd.array(sim, "replans", "simulation.replans", "events"))
-    for (std::size_t i = 0; i < rp->size(); ++i) s->replans.push_back(read_replan(rd, (*rp)[i], idx("simulation.replans", i)));
+    for (std::size_t i = 0; i < rp->size(); ++i)
+      s->replans.push_back(read_replan(rd, (*rp)[i], idx("simulation.replans", i)));
   if (const json* ap = rd.array(sim, "approach", "simulation.approach", "events"))
     for (std::size_t i = 0; i < ap->size(); ++i)
       s->approach.push_back(read_approach(rd, (*ap)[i], idx("simulation.approach", i)));

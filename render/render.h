@@ -1,4 +1,5 @@
-// Pictures for review (`herd render`): a result JSON or a batch JSONL as one self-contained SVG (docs/render.md).
+// herd::render: pictures for review. A typed mission result, or the lines of a batch, as one self-contained SVG
+// (docs/render.md: layout, colours, projections, where the map comes from).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -8,30 +9,10 @@
 #include <string>
 #include <vector>
 
-namespace herd::app {
+#include "herd/mission/result.h"
+#include "herd/render/palette.h"
 
-//! One fixed colour of the pictures; tests compare rasterised pixels against r, g, b.
-struct RenderColor {
-  const char* hex;  //!< SVG colour, "#rrggbb"
-  unsigned char r, g, b;
-};
-
-//! The palette of every picture (docs/render.md). Changing one breaks the pixel tests on purpose.
-namespace render_colors {
-inline constexpr RenderColor kBackground{"#ffffff", 255, 255, 255};   //!< canvas and free space
-inline constexpr RenderColor kOutside{"#f0f0f0", 240, 240, 240};      //!< panel area outside the map's bounds
-inline constexpr RenderColor kOccupied{"#3c3c3c", 60, 60, 60};        //!< occupied cells / projected voxels
-inline constexpr RenderColor kUnknown{"#c8c8c8", 200, 200, 200};      //!< unknown (never observed) cells
-inline constexpr RenderColor kRoute{"#d62728", 214, 39, 40};          //!< planned route and waypoints
-inline constexpr RenderColor kCorridor{"#ff9896", 255, 152, 150};     //!< footprint corridor (drawn at 35 % opacity)
-inline constexpr RenderColor kHerd{"#1f77b4", 31, 119, 180};          //!< herd (sheep) trajectories and bodies
-inline constexpr RenderColor kHerders{"#2ca02c", 44, 160, 44};        //!< herder trajectories and bodies
-inline constexpr RenderColor kOffset{"#9467bd", 148, 103, 189};       //!< offset point and ||p||
-inline constexpr RenderColor kGoal{"#ff7f0e", 255, 127, 14};          //!< goal ball
-inline constexpr RenderColor kInk{"#000000", 0, 0, 0};                //!< text, axes, time marks, error bars
-inline constexpr RenderColor kGrid{"#dddddd", 221, 221, 221};         //!< chart grid lines
-inline constexpr RenderColor kSuccess{"#1f77b4", 31, 119, 180};       //!< batch success-rate markers
-}  // namespace render_colors
+namespace herd::render {
 
 //! World-to-pixel transform of one map panel. SVG user units are pixels (the root's width/height are in px, so
 //! rsvg-convert at its default 96 dpi maps one unit to one raster pixel). World axis `axis_u` runs right,
@@ -57,7 +38,7 @@ struct PanelTransform {
 
 //! Options of `herd render`.
 struct RenderOptions {
-  std::string map_path;                //!< map file overriding the result's map.file ("" = from the result)
+  std::string map_path;                //!< map file overriding the scenario's map.file ("" = from the result)
   std::size_t max_points{1200};        //!< bound on the points of any drawn trajectory or curve
   std::size_t max_curves{200};         //!< bound on the ||p||(t) curves of a batch picture
   bool map_clearance{true};            //!< compute clearance over time from the map when the result has none
@@ -73,16 +54,21 @@ struct RenderedSvg {
   std::vector<std::string> warnings;    //!< e.g. a map that could not be found
 };
 
-//! Renders a result JSON (herd.result/1). `source` names the file in messages and anchors relative map paths.
-//! Throws InputError naming `source` and the key for missing or malformed fields, or an unloadable --map.
-RenderedSvg render_result_svg(const nlohmann::json& result, const std::string& source,
+//! Renders a mission result. `source` is the result's file ("" if none): it names the picture when the scenario
+//! has no name and is one of the folders the map is searched in (after the scenario's folder, before the working
+//! folder). Throws InputError for an unloadable --map; a map that cannot be found or loaded is a warning.
+RenderedSvg render_result_svg(const mission::Result& result, const std::string& source,
                               const RenderOptions& options = {});
+//! The same without a result file: the map is searched next to the scenario file and in the working folder.
+RenderedSvg render_result_svg(const mission::Result& result, const RenderOptions& options = {});
 
-//! Renders batch lines (one JSON object per trial). Throws InputError naming `source`, the line and the key.
+//! Renders batch lines (one JSON object per trial, herd.batch/1 header lines skipped). Throws InputError naming
+//! `source`, the line and the key.
 RenderedSvg render_batch_svg(const std::vector<nlohmann::json>& lines, const std::string& source,
                              const RenderOptions& options = {});
 
-//! Reads RESULT.json or RESULTS.jsonl (told apart by extension, else by content) and renders it.
+//! Reads RESULT.json (with mission::result_from_json) or RESULTS.jsonl (told apart by extension, else by content)
+//! and renders it. Throws InputError naming the file (and the key) for unreadable or malformed input.
 RenderedSvg render_file_svg(const std::string& path, const RenderOptions& options = {});
 
-}  // namespace herd::app
+}  // namespace herd::render

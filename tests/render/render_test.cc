@@ -16,15 +16,25 @@
 
 #include <nlohmann/json.hpp>
 
-#include "apps/common.h"
-#include "apps/render_svg.h"
+#include "herd/control/error.h"
+#include "herd/mission/result.h"
+#include "herd/mission/run.h"
+#include "herd/mission/scenario.h"
+#include "herd/render/render.h"
 
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
-using herd::app::PanelTransform;
-using herd::app::RenderColor;
-namespace col = herd::app::render_colors;
+using herd::render::PanelTransform;
+using herd::render::RenderColor;
+using herd::render::RenderedSvg;
+using herd::render::RenderOptions;
+namespace col = herd::render::render_colors;
+
+//! The library's picture of a result JSON, read as herd render reads it.
+RenderedSvg render_json(const json& result, const std::string& source, const RenderOptions& options = {}) {
+  return herd::render::render_result_svg(herd::mission::result_from_json(result, source), source, options);
+}
 
 //! Each test works in its own temporary folder, removed when the test passes (kept for inspection when it fails).
 class RenderSvg : public ::testing::Test {
@@ -54,6 +64,10 @@ std::string slurp(const std::string& path) {
 }
 
 void write(const std::string& path, const std::string& content) { std::ofstream(path, std::ios::binary) << content; }
+std::string write_svg(const std::string& path, const std::string& svg) {
+  write(path, svg);
+  return path;
+}
 
 struct Proc {
   int code{-1};
@@ -136,7 +150,8 @@ std::string write_test_map(const std::string& dir) {
   return dir + "/box.yaml";
 }
 
-//! A hand-written 2-D result: route (1,1) (3,1.5) (5,4) (9,4.5), a short trajectory near the start.
+//! A hand-written 2-D result: route (1,1) (3,1.5) (5,4) (9,4.5), a short trajectory near the start. Its scenario
+//! is a valid one (parse_scenario reads it back): two herders in 2-D, with their positions.
 json test_result(const std::string& scenario_file, const std::string& map_file) {
   json r;
   r["schema"] = "herd.result/1";
@@ -175,7 +190,7 @@ json test_result(const std::string& scenario_file, const std::string& map_file) 
   return r;
 }
 
-const PanelTransform& panel(const herd::app::RenderedSvg& pic, const std::string& name) {
+const PanelTransform& panel(const RenderedSvg& pic, const std::string& name) {
   for (const auto& p : pic.panels)
     if (p.name == name) return p;
   throw std::runtime_error("no panel " + name);
@@ -196,7 +211,7 @@ TEST_F(RenderSvg, MapRouteAndObstacleAreDrawnWhereTheyAre) {
   ASSERT_GT(im.width, 0);
 
   // The same picture through the library gives the transform of its map panel.
-  const auto pic = herd::app::render_result_svg(result, dir + "/r.json");
+  const auto pic = render_json(result, dir + "/r.json");
   EXPECT_EQ(pic.svg, slurp(dir + "/r.svg"));
   EXPECT_EQ(im.width, static_cast<int>(std::lround(pic.width)));
   EXPECT_EQ(im.height, static_cast<int>(std::lround(pic.height)));
@@ -222,8 +237,8 @@ TEST_F(RenderSvg, MapOptionOverridesAndMissingMapOnlyWarns) {
   EXPECT_NE(run.err.find("no/such/map.yaml"), std::string::npos) << run.err;
   check_svg_file(dir + "/plain.svg", dir + "/plain.png", dir);
   {
-    herd::app::RenderOptions o;
-    const auto pic = herd::app::render_result_svg(result, dir + "/r.json", o);
+    RenderOptions o;
+    const auto pic = render_json(result, dir + "/r.json", o);
     const Image im = read_png(dir + "/plain.png");
     EXPECT_TRUE(is_color(im, panel(pic, "map").to_pixel(7.5, 2.5), col::kBackground));
   }
@@ -231,9 +246,9 @@ TEST_F(RenderSvg, MapOptionOverridesAndMissingMapOnlyWarns) {
   run = herd("render '" + dir + "/r.json' --map '" + map + "' -o '" + dir + "/m.svg'", dir);
   ASSERT_EQ(run.code, 0) << run.err;
   check_svg_file(dir + "/m.svg", dir + "/m.png", dir);
-  herd::app::RenderOptions o;
+  RenderOptions o;
   o.map_path = map;
-  const auto pic = herd::app::render_result_svg(result, dir + "/r.json", o);
+  const auto pic = render_json(result, dir + "/r.json", o);
   const Image im = read_png(dir + "/m.png");
   EXPECT_TRUE(is_color(im, panel(pic, "map").to_pixel(7.5, 2.5), col::kOccupied));
   // An unloadable --map is bad input.
@@ -247,17 +262,20 @@ TEST_F(RenderSvg, ThreeDimensionalResultHasTopAndSideViews) {
   const std::string dir = test_dir();
   json r;
   r["schema"] = "herd.result/1";
+  // 3-D needs at least four herders.
   r["scenario"] = {{"dimension", 3},
                    {"goal", {{"position", {8.0, 0.0, 2.0}}, {"tolerance", 0.1}}},
                    {"herd", {{"positions", {{0.0, 0.0, 0.0}}}}},
+                   {"herders", {{"count", 4}, {"positions", {{-1.0, 0.0, 0.0}, {1.0, 0.0, 0.0}, {0.0, -1.0, 0.0},
+                                                             {0.0, 1.0, 0.0}}}}},
                    {"controller", {{"radius", 1.0}, {"offset", 1.0}}}};
   r["plan"] = {{"status", "skipped"}, {"waypoints", {{4.0, 3.0, -2.0}, {8.0, 0.0, 2.0}}}};
   json t = json::array(), herd_tr = json::array(), herders = json::array();
   for (int k = 0; k < 5000; ++k) {  // long: drawn downsampled
-    const double s = k / 5000.0;
+    const double s = k / 5000.0, x = -1.0 * s, y = -2.0 * s, z = 1.0 * s;
     t.push_back(0.1 * k);
-    herd_tr.push_back({{-1.0 * s, -2.0 * s, 1.0 * s}});
-    herders.push_back({{-1.0 * s - 1.0, -2.0 * s, 1.0 * s}, {-1.0 * s + 1.0, -2.0 * s, 1.0 * s}});
+    herd_tr.push_back({{x, y, z}});
+    herders.push_back({{x - 1.0, y, z}, {x + 1.0, y, z}, {x, y - 1.0, z}, {x, y + 1.0, z}});
   }
   r["simulation"] = {{"status", "reached_goal"},
                      {"trajectory", {{"t", t}, {"herd", herd_tr}, {"herders", herders}}}};
@@ -265,7 +283,7 @@ TEST_F(RenderSvg, ThreeDimensionalResultHasTopAndSideViews) {
   const Proc run = herd("render '" + dir + "/r3.json' -o '" + dir + "/r3.svg'", dir);
   ASSERT_EQ(run.code, 0) << run.err;
   check_svg_file(dir + "/r3.svg", dir + "/r3.png", dir);
-  const auto pic = herd::app::render_result_svg(r, dir + "/r3.json");
+  const auto pic = render_json(r, dir + "/r3.json");
   ASSERT_EQ(pic.panels.size(), 2u);
   const Image im = read_png(dir + "/r3.png");
   const PanelTransform& top = panel(pic, "top");
@@ -274,7 +292,7 @@ TEST_F(RenderSvg, ThreeDimensionalResultHasTopAndSideViews) {
   EXPECT_EQ(side.axis_v, 2);
   EXPECT_TRUE(is_color(im, top.project({4.0, 3.0, -2.0}), col::kRoute));
   EXPECT_TRUE(is_color(im, side.project({4.0, 3.0, -2.0}), col::kRoute));
-  // 5000 samples of 3 bodies are drawn with a bounded number of points.
+  // 5000 samples of 5 bodies are drawn with a bounded number of points.
   EXPECT_LT(pic.svg.size(), 400000u);
 }
 
@@ -290,6 +308,8 @@ TEST_F(RenderSvg, ThreeDimensionalObstaclesAreProjectedFromTheSlabTheRunUses) {
   r["scenario"] = {{"dimension", 3},
                    {"goal", {{"position", {18.0, 5.0, 3.0}}, {"tolerance", 0.1}}},
                    {"herd", {{"positions", {{2.0, 5.0, 3.0}}}}},
+                   {"herders", {{"count", 4}, {"positions", {{1.6, 5.0, 3.0}, {2.4, 5.0, 3.0}, {2.0, 4.6, 3.0},
+                                                             {2.0, 5.4, 3.0}}}}},
                    {"controller", {{"radius", 0.4}, {"offset", 0.3}}},
                    {"map", {{"file", "room3d.json"}}}};
   r["scenario_file"] = dir + "/scenario.json";
@@ -302,9 +322,9 @@ TEST_F(RenderSvg, ThreeDimensionalObstaclesAreProjectedFromTheSlabTheRunUses) {
     const Proc run = herd("render '" + dir + "/r.json'" + (full ? " --full-projection" : "") + " -o '" + svg + "'", dir);
     ASSERT_EQ(run.code, 0) << run.err;
     check_svg_file(svg, png, dir);
-    herd::app::RenderOptions o;
+    RenderOptions o;
     o.full_projection = full;
-    const auto pic = herd::app::render_result_svg(r, dir + "/r.json", o);
+    const auto pic = render_json(r, dir + "/r.json", o);
     const Image im = read_png(png);
     const PanelTransform& top = panel(pic, "top");
     const PanelTransform& side = panel(pic, "side");
@@ -321,10 +341,13 @@ TEST_F(RenderSvg, ThreeDimensionalObstaclesAreProjectedFromTheSlabTheRunUses) {
 
 TEST_F(RenderSvg, WarehouseMapStaysSmall) {
   const std::string dir = test_dir();
-  const std::string map = std::string(HERD_SHARED_DIR) + "/maps/2d/warehouse.yaml";
+  const std::string map = std::string(HERD_DATA_DIR) + "/maps/warehouse.yaml";
   ASSERT_TRUE(fs::exists(map)) << map;
   json result = test_result(dir + "/scenario.json", map);  // absolute map path
   result["scenario"]["goal"]["position"] = {3.0, 2.5};
+  result["scenario"]["herd"]["positions"] = {{-5.5, -18.0}};
+  result["scenario"]["herders"] = {
+      {"count", 4}, {"positions", {{-6.1, -18.0}, {-4.9, -18.0}, {-5.5, -18.6}, {-5.5, -17.4}}}, {"body_radius", 0.1}};
   result["plan"]["waypoints"] = {{-5.5, -18.0}, {-5.0, -5.0}, {-4.0, 0.0}, {3.0, 2.5}};
   // A long trajectory along the aisle: 20000 samples of 1 sheep and 4 herders.
   json t = json::array(), herd_tr = json::array(), herders = json::array();
@@ -342,7 +365,7 @@ TEST_F(RenderSvg, WarehouseMapStaysSmall) {
   EXPECT_LT(size, 3u * 1024u * 1024u);
   RecordProperty("warehouse_svg_bytes", std::to_string(size));
   check_svg_file(dir + "/wh.svg", dir + "/wh.png", dir);
-  const auto pic = herd::app::render_result_svg(result, dir + "/wh.json");
+  const auto pic = render_json(result, dir + "/wh.json");
   const Image im = read_png(dir + "/wh.png");
   EXPECT_TRUE(is_color(im, panel(pic, "map").to_pixel(-5.0, -5.0), col::kRoute));
   // The picture is bounded by the map, not by the 0.03 m cells: fewer elements than cells by far.
@@ -402,6 +425,21 @@ TEST_F(RenderSvg, BadResultsGiveExitTwoNamingTheKey) {
     json j = good;
     j["plan"]["footprint_radius"] = "wide";
     cases.push_back({"footprint", j, "'plan.footprint_radius'"});
+  }
+  {
+    json j = good;
+    j["simulation"]["status"] = "flying";
+    cases.push_back({"status", j, "'simulation.status'"});
+  }
+  {
+    json j = good;
+    j["scenario"]["herders"]["count"] = 1;  // the scenario's own rules hold inside a result
+    cases.push_back({"herders_count", j, "'scenario.herders."});
+  }
+  {
+    json j = good;
+    j["simulation"]["replans"] = {{{"t", 1.0}, {"status", "exact"}}};
+    cases.push_back({"replan", j, "'simulation.replans[0].position': is required"});
   }
   for (const auto& c : cases) {
     const std::string in = dir + "/" + c.name + ".json", out = dir + "/" + c.name + ".svg";
@@ -495,12 +533,195 @@ TEST_F(RenderSvg, PlannedRunOnAShippedMapDrawsItsMap) {
   const std::string text = slurp(svg);
   EXPECT_NE(text.find("id=\"map-occupied-map\""), std::string::npos);
   const json r = json::parse(slurp(res));
-  const auto pic = herd::app::render_result_svg(r, res);
+  // The typed result reads back what herd run wrote, key for key.
+  EXPECT_EQ(herd::mission::to_json(herd::mission::result_from_json(r, res)), r);
+  const auto pic = render_json(r, res);
   const Image im = read_png(dir + "/depot.png");
   // The first waypoint is the herd's start: a route-coloured disc inside the hollow start square.
   ASSERT_TRUE(r["plan"].contains("waypoints") && !r["plan"]["waypoints"].empty()) << r["plan"].dump();
   const auto& w0 = r["plan"]["waypoints"][0];
   EXPECT_TRUE(is_color(im, panel(pic, "map").to_pixel(w0[0].get<double>(), w0[1].get<double>()), col::kRoute));
+}
+
+TEST_F(RenderSvg, MapNextToTheResultWithoutScenarioFile) {
+  const std::string dir = test_dir();
+  write_test_map(dir);
+  json result = test_result("", "box.yaml");
+  result.erase("scenario_file");  // map.file is then looked up in the result's folder
+  write(dir + "/r.json", result.dump());
+  const auto pic = herd::render::render_file_svg(dir + "/r.json");
+  EXPECT_TRUE(pic.warnings.empty()) << pic.warnings.front();
+  EXPECT_NE(pic.svg.find("id=\"map-occupied-map\""), std::string::npos);
+}
+
+TEST_F(RenderSvg, TypedResultOfARunGivesTheSamePictureAsItsJson) {
+  const std::string dir = test_dir();
+  const std::string scenario = std::string(HERD_DATA_DIR) + "/scenarios/fig5.json";
+  herd::mission::RunOptions ro;
+  ro.plan = false;  // as herd simulate
+  const herd::mission::Result typed = herd::mission::run_mission(herd::mission::load_scenario(scenario), nullptr, ro);
+  ASSERT_TRUE(typed.simulation.has_value());
+  const RenderedSvg direct = herd::render::render_result_svg(typed, dir + "/fig5.json");
+  // Through the JSON of the result (rounded to 1e-6) the picture is the same up to that rounding: same canvas,
+  // same panels, same elements.
+  const RenderedSvg via_json = render_json(herd::mission::to_json(typed), dir + "/fig5.json");
+  EXPECT_NEAR(direct.width, via_json.width, 1e-3);
+  EXPECT_NEAR(direct.height, via_json.height, 1e-3);
+  ASSERT_EQ(direct.panels.size(), 1u);
+  ASSERT_EQ(via_json.panels.size(), 1u);
+  EXPECT_NEAR(direct.panels[0].scale, via_json.panels[0].scale, 1e-6 * direct.panels[0].scale);
+  EXPECT_NEAR(direct.panels[0].u_min, via_json.panels[0].u_min, 1e-5);
+  auto count = [](const std::string& svg, const std::string& what) {
+    std::size_t n = 0;
+    for (auto p = svg.find(what); p != std::string::npos; p = svg.find(what, p + 1)) ++n;
+    return n;
+  };
+  for (const char* element : {"<path", "<circle", "<text", "<line", "<rect"})
+    EXPECT_EQ(count(direct.svg, element), count(via_json.svg, element)) << element;
+  check_svg_file(write_svg(dir + "/fig5.svg", direct.svg), dir + "/fig5.png", dir);
+}
+
+//! A typed result with every section and optional key set.
+herd::mission::Result full_result() {
+  namespace m = herd::mission;
+  using herd::control::Vec3;
+  m::Result r;
+  r.scenario = m::parse_scenario(test_result("/data/scenario.json", "box.yaml")["scenario"], "/data/scenario.json");
+  r.plan.status = m::PlanStatus::kExact;
+  r.plan.message = "route found";
+  r.plan.algorithm = "RRTConnect";
+  r.plan.planning_time = 0.25;
+  r.plan.footprint_radius = 0.5;
+  r.plan.start_clearance = 1.25;
+  r.plan.goal_clearance = 2.5;
+  r.plan.length = 10.3;
+  r.plan.min_clearance = 0.6;
+  r.plan.waypoints = {Vec3(1, 1, 0), Vec3(3, 1.5, 0), Vec3(9, 4.5, 0)};
+  r.plan.max_feasible_footprint = 0.75;
+  r.plan.bottleneck = Vec3(5, 4, 0);
+  m::SimulationReport s;
+  herd::control::Outcome& o = s.outcome;
+  o.status = herd::control::RunStatus::kTimeout;
+  o.reason = "time out";
+  o.time = 2.0;
+  o.steps = 200;
+  o.time_to_goal = 1.5;
+  o.final_goal_distance = 7.5;
+  o.final_offset_distance = 7.25;
+  o.min_offset_distance = 7.0;
+  o.max_spread = 0.125;
+  o.min_herder_separation = 0.8;
+  o.herder_distance = {1.5, 1.75};
+  for (int k = 0; k < 3; ++k) {
+    o.trajectory.t.push_back(0.1 * k);
+    o.trajectory.herd.push_back({Vec3(1 + 0.1 * k, 1, 0)});
+    o.trajectory.herders.push_back({Vec3(0.5, 0.5 + k, 0), Vec3(1.5, 0.5, 0)});
+    o.trajectory.offset_point.push_back(Vec3(1.3, 1.1, 0));
+    o.trajectory.offset_distance.push_back(8.0 - k);
+    o.trajectory.spread.push_back(0.0);
+    o.trajectory.target.push_back(static_cast<std::size_t>(k));
+    s.series.herd_clearance.push_back(0.5 + k);
+    s.series.herder_clearance.push_back(0.25 + k);
+    s.series.route_deviation.push_back(0.125 * k);
+  }
+  s.monitored = true;
+  s.collisions = {1, 2, 0.375, -0.125};
+  s.route_deviation = {0.5, 0.25, 0.75};
+  m::ReplanEvent exact;
+  exact.t = 1.0;
+  exact.position = Vec3(2, 1, 0);
+  exact.deviation = 0.8;
+  exact.status = "exact";
+  exact.footprint_radius = 0.45;
+  exact.length = 8.5;
+  m::ReplanEvent failed = exact;
+  failed.status = "failed";
+  failed.footprint_radius.reset();
+  failed.length.reset();
+  failed.reason = "too close";
+  s.replans = {exact, failed};
+  m::ApproachEvent a;
+  a.herder = 1;
+  a.t = 0.5;
+  a.status = "exact";
+  a.length = 2.0;
+  s.approach = {a};
+  s.route = {Vec3(2, 1, 0), Vec3(9, 4.5, 0)};
+  r.simulation = s;
+  r.failure = {m::Stage::kSimulation, "timeout", "the herd did not reach the goal"};
+  r.timing = m::Timing{0.5, 0.25, 1.0};
+  return r;
+}
+
+TEST(RenderResultRead, ReadsBackEveryKeyToJsonWrites) {
+  namespace m = herd::mission;
+  const m::Result r = full_result();
+  const json j = m::to_json(r);
+  const m::Result back = m::result_from_json(j, "mem.json");
+  EXPECT_EQ(m::to_json(back), j);
+  ASSERT_TRUE(back.simulation.has_value());
+  const m::SimulationReport& s = *back.simulation;
+  EXPECT_TRUE(s.monitored);
+  EXPECT_TRUE(s.started);
+  EXPECT_EQ(s.replans.size(), 2u);
+  EXPECT_EQ(s.replans[1].reason, "too close");
+  EXPECT_FALSE(s.replans[1].footprint_radius.has_value());
+  EXPECT_EQ(s.approach.at(0).herder, 1);
+  EXPECT_EQ(s.series.route_deviation, r.simulation->series.route_deviation);
+  EXPECT_EQ(s.outcome.trajectory.target, r.simulation->outcome.trajectory.target);
+  EXPECT_EQ(back.failure.stage, m::Stage::kSimulation);
+  ASSERT_TRUE(back.timing.has_value());
+  EXPECT_EQ(back.timing->simulate, 1.0);
+  EXPECT_EQ(back.plan.bottleneck, r.plan.bottleneck);
+  EXPECT_EQ(back.scenario.file, "/data/scenario.json");  // from scenario_file
+}
+
+TEST(RenderResultRead, MissingOptionalKeysAreDefaults) {
+  namespace m = herd::mission;
+  json j = m::to_json(full_result());
+  j.erase("failure");
+  j.erase("timing");
+  j.erase("plan");
+  for (const char* k : {"route_deviation", "replans", "approach", "route", "collisions", "min_clearance", "steps"})
+    j["simulation"].erase(k);
+  for (const char* k : {"herders", "offset_point", "spread", "target", "herd_clearance", "route_deviation"})
+    j["simulation"]["trajectory"].erase(k);
+  const m::Result back = m::result_from_json(j, "mem.json");
+  EXPECT_EQ(back.plan.status, m::PlanStatus::kSkipped);
+  EXPECT_TRUE(back.plan.waypoints.empty());
+  ASSERT_TRUE(back.simulation.has_value());
+  EXPECT_FALSE(back.simulation->monitored);
+  EXPECT_EQ(back.simulation->collisions.herd_collisions, 0);
+  EXPECT_TRUE(back.simulation->outcome.trajectory.herders.empty());
+  EXPECT_EQ(back.simulation->series.herder_clearance.size(), 3u);
+  EXPECT_EQ(back.failure.stage, m::Stage::kNone);
+  EXPECT_FALSE(back.timing.has_value());
+  // A start check that failed leaves only status and reason.
+  json start = m::to_json(full_result());
+  start["simulation"] = {{"status", "collision"}, {"reason", "sheep 0 starts inside an obstacle"}};
+  EXPECT_FALSE(m::result_from_json(start, "mem.json").simulation->started);
+}
+
+TEST(RenderResultRead, ErrorsNameTheResultFileAndTheKey) {
+  namespace m = herd::mission;
+  json j = m::to_json(full_result());
+  j["scenario"]["goal"]["tolerance"] = -1.0;
+  try {
+    m::result_from_json(j, "res.json");
+    FAIL() << "accepted a negative goal tolerance";
+  } catch (const herd::InputError& e) {
+    EXPECT_EQ(e.file(), "res.json");
+    EXPECT_EQ(e.key(), "scenario.goal.tolerance");
+  }
+  j = m::to_json(full_result());
+  j["simulation"]["trajectory"]["route_deviation"] = {0.0};
+  try {
+    m::result_from_json(j, "res.json");
+    FAIL() << "accepted a short series";
+  } catch (const herd::InputError& e) {
+    EXPECT_EQ(e.key(), "simulation.trajectory.route_deviation");
+    EXPECT_NE(e.rule().find("one per sample"), std::string::npos) << e.rule();
+  }
 }
 
 }  // namespace
