@@ -211,8 +211,9 @@ Result run_mission(const Scenario& scenario, const maps::World* world, const Run
 Result run_mission(const Scenario& scenario, WorldCache& cache, const RunOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto world = cache.get(scenario);
+  const double load = seconds_since(t0);
   Result r = run_mission(scenario, world.get(), options);
-  if (r.timing) r.timing->load = seconds_since(t0);
+  if (r.timing) r.timing->load = load;
   return r;
 }
 

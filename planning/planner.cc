@@ -1,4 +1,4 @@
-#include "planning/planner.h"
+#include "herd/planning/planner.h"
 
 #include <algorithm>
 #include <chrono>
@@ -10,9 +10,9 @@
 #include <stdexcept>
 #include <utility>
 
-#include "planning/internal/clearance_grid.h"
-#include "planning/internal/ompl_problem.h"
-#include "planning/internal/route.h"
+#include "herd/planning/internal/clearance_grid.h"
+#include "herd/planning/internal/ompl_problem.h"
+#include "herd/planning/internal/route.h"
 
 namespace herd::planning {
 
@@ -142,6 +142,9 @@ std::string to_string(PlanStatus status) {
 
 std::vector<std::string> planner_names() { return internal::known_planners(); }
 
+// One pipeline over shared state (the OMPL setup, the clearance grid, the route verifier and the result being
+// filled): endpoint checks, the OMPL solve with smoothing and verification, the grid fallback, the failure
+// diagnosis. Its stages are marked by comments; as separate functions they would pass a dozen values around.
 PlanResult plan(const maps::World& world, const PlanRequest& request) {
   const auto t0 = Clock::now();
   const PlannerParams& params = request.params;

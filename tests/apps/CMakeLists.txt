@@ -6,6 +6,7 @@ add_executable(app_tests ${HERD_APP_TESTS})
 target_link_libraries(app_tests PRIVATE herd::mission GTest::gtest_main herd_warnings)
 target_compile_definitions(app_tests PRIVATE
   HERD_BIN="$<TARGET_FILE:herd>"
+  HERD_VERSION="${PROJECT_VERSION}"
   HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_dependencies(app_tests herd)
 gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -134,6 +134,23 @@ TEST(Cli, UnreadableFilesExitTwo) {
   EXPECT_FALSE(fs::exists(dir + "/o.json"));
 }
 
+TEST(Cli, AnOutputThatCannotBeWrittenExitsThreeNamingTheFileAndTheOsError) {
+  // /proc accepts no new files, not even from root: the write itself fails, which is the environment's fault.
+  const std::string scenario = write_file("ok.json", base_scenario().dump());
+  const CliResult r = run_herd("simulate '" + scenario + "' -o /proc/herd-cannot-write.json");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("/proc/herd-cannot-write.json"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("internal"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists("/proc/herd-cannot-write.json"));
+}
+
+TEST(Cli, VersionNamesThePackageVersion) {
+  const CliResult r = run_herd("--version");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.out, "herd " HERD_VERSION "\n");
+}
+
 TEST(Cli, FailedRunLeavesAnExistingOutputUntouchedOnBadInput) {
   const std::string dir = temp_dir("keep");
   const std::string out = dir + "/keep.json";

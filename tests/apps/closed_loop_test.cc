@@ -1,12 +1,12 @@
-// `herd run` end to end on the project's maps and on the real maps in ../shared/maps: the herd reaches the goal
+// `herd run` end to end on the project's maps and on the real maps in data/maps: the herd reaches the goal
 // and, checked independently of the run's own monitor, no sampled sheep or herder body overlaps an occupied cell.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "maps/grid.h"
-#include "maps/world.h"
+#include "herd/maps/grid.h"
+#include "herd/maps/world.h"
 #include "tests/apps/cli_support.h"
 
 namespace herd::test {

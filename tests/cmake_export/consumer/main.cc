@@ -5,6 +5,7 @@
 #include <herd/mission/batch.h>
 #include <herd/mission/run.h>
 #include <herd/planning/planner.h>
+#include <herd/render/render.h>
 
 #include <iostream>
 
@@ -33,6 +34,8 @@ int main(int argc, char** argv) {
   const double to_goal = (sim.outcome.trajectory.herd.back()[0] - sc.mission.goal).norm();
   if (!(to_goal < sc.model.controller.offset + sc.model.sim.goal_tolerance + 1e-9)) return fail("herd not at the goal");
   if (hm::to_json(r)["simulation"]["status"] != "reached_goal") return fail("JSON disagrees with the typed result");
+  const std::string svg = herd::render::render_result_svg(r).svg;
+  if (svg.find("<svg") == std::string::npos || svg.find("</svg>") == std::string::npos) return fail("no picture");
   std::cout << "mission reached_goal in " << *sim.outcome.time_to_goal << " s\n";
   // A 4-trial batch into memory; each line must be what run_mission gives for that trial's seed.
   hm::BatchSpec spec;
