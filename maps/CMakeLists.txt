@@ -17,8 +17,8 @@ add_library(herd::maps ALIAS herd_maps)
 set_target_properties(herd_maps PROPERTIES EXPORT_NAME maps OUTPUT_NAME herd_maps)
 target_compile_features(herd_maps PUBLIC cxx_std_17)
 target_include_directories(herd_maps PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/herd>)
+  $<BUILD_INTERFACE:${HERD_BUILD_INCLUDE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(herd_maps SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(herd_maps
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json

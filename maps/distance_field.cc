@@ -1,4 +1,4 @@
-#include "maps/distance_field.h"
+#include "herd/maps/distance_field.h"
 
 #include <algorithm>
 #include <cmath>

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "maps/grid.h"
+#include "herd/maps/grid.h"
 
 namespace herd::maps {
 

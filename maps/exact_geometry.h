@@ -6,7 +6,7 @@
 #include <memory>
 #include <vector>
 
-#include "maps/grid.h"
+#include "herd/maps/grid.h"
 
 namespace herd::maps {
 

@@ -1,10 +1,10 @@
-#include "maps/file_bytes.h"
+#include "herd/maps/file_bytes.h"
 
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 
-#include "maps/world.h"
+#include "herd/maps/world.h"
 
 namespace herd::maps {
 namespace fs = std::filesystem;

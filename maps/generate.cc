@@ -1,4 +1,4 @@
-#include "maps/generate.h"
+#include "herd/maps/generate.h"
 
 #include <algorithm>
 #include <cmath>

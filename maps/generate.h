@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "maps/primitives.h"
+#include "herd/maps/primitives.h"
 
 namespace herd::maps {
 

@@ -1,4 +1,4 @@
-#include "maps/grid.h"
+#include "herd/maps/grid.h"
 
 #include <cmath>
 #include <sstream>

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "maps/world.h"
+#include "herd/maps/world.h"
 
 namespace herd::maps {
 

@@ -1,4 +1,4 @@
-#include "maps/grid_world.h"
+#include "herd/maps/grid_world.h"
 
 #include <nlohmann/json.hpp>
 
@@ -6,8 +6,8 @@
 #include <limits>
 #include <mutex>
 
-#include "maps/distance_field.h"
-#include "maps/exact_geometry.h"
+#include "herd/maps/distance_field.h"
+#include "herd/maps/exact_geometry.h"
 
 namespace herd::maps {
 namespace {

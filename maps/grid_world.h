@@ -3,8 +3,8 @@
 
 #include <memory>
 
-#include "maps/grid.h"
-#include "maps/world.h"
+#include "herd/maps/grid.h"
+#include "herd/maps/world.h"
 
 namespace herd::maps {
 

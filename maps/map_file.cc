@@ -1,12 +1,12 @@
-#include "maps/map_file.h"
+#include "herd/maps/map_file.h"
 
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
 
-#include "maps/octomap_file.h"
-#include "maps/primitives.h"
-#include "maps/ros_map.h"
+#include "herd/maps/octomap_file.h"
+#include "herd/maps/primitives.h"
+#include "herd/maps/ros_map.h"
 
 namespace herd::maps {
 

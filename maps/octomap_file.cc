@@ -1,4 +1,4 @@
-#include "maps/octomap_file.h"
+#include "herd/maps/octomap_file.h"
 
 #include <octomap/OcTree.h>
 
@@ -6,7 +6,7 @@
 #include <cstring>
 #include <sstream>
 
-#include "maps/file_bytes.h"
+#include "herd/maps/file_bytes.h"
 
 namespace herd::maps {
 namespace {

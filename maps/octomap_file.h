@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "maps/grid.h"
+#include "herd/maps/grid.h"
 
 namespace herd::maps {
 

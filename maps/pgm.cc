@@ -1,8 +1,8 @@
-#include "maps/pgm.h"
+#include "herd/maps/pgm.h"
 
 #include <cctype>
 
-#include "maps/world.h"
+#include "herd/maps/world.h"
 
 namespace herd::maps {
 namespace {

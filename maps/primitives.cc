@@ -1,4 +1,4 @@
-#include "maps/primitives.h"
+#include "herd/maps/primitives.h"
 
 #include <nlohmann/json.hpp>
 
@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "maps/file_bytes.h"
+#include "herd/maps/file_bytes.h"
 
 namespace herd::maps {
 namespace {

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "maps/grid.h"
-#include "maps/world.h"
+#include "herd/maps/grid.h"
+#include "herd/maps/world.h"
 
 namespace herd::maps {
 

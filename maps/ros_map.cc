@@ -1,4 +1,4 @@
-#include "maps/ros_map.h"
+#include "herd/maps/ros_map.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "maps/file_bytes.h"
+#include "herd/maps/file_bytes.h"
 
 namespace herd::maps {
 namespace {

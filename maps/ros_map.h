@@ -5,8 +5,8 @@
 
 #include <string>
 
-#include "maps/grid.h"
-#include "maps/pgm.h"
+#include "herd/maps/grid.h"
+#include "herd/maps/pgm.h"
 
 namespace herd::maps {
 

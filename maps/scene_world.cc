@@ -1,8 +1,8 @@
 // The exact World of a primitives scene.
 #include <nlohmann/json.hpp>
 
-#include "maps/exact_geometry.h"
-#include "maps/primitives.h"
+#include "herd/maps/exact_geometry.h"
+#include "herd/maps/primitives.h"
 
 namespace herd::maps {
 namespace {

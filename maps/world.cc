@@ -1,14 +1,14 @@
 // World::load: picks the reader from the file name; the default raster of any world.
-#include "maps/world.h"
+#include "herd/maps/world.h"
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
-#include "maps/grid.h"
-#include "maps/grid_world.h"
-#include "maps/map_file.h"
-#include "maps/primitives.h"
+#include "herd/maps/grid.h"
+#include "herd/maps/grid_world.h"
+#include "herd/maps/map_file.h"
+#include "herd/maps/primitives.h"
 
 namespace herd::maps {
 

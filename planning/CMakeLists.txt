@@ -6,8 +6,8 @@ add_library(herd::planning ALIAS herd_planning)
 set_target_properties(herd_planning PROPERTIES EXPORT_NAME planning OUTPUT_NAME herd_planning)
 target_compile_features(herd_planning PUBLIC cxx_std_17)
 target_include_directories(herd_planning PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/herd>)
+  $<BUILD_INTERFACE:${HERD_BUILD_INCLUDE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # OMPL 1.5.2 has no CMake target; SYSTEM keeps its headers' warnings out of ours.
 target_include_directories(herd_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(herd_planning

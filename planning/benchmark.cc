@@ -7,9 +7,9 @@
 
 #include <ompl/tools/benchmark/Benchmark.h>
 
-#include "planning/internal/ompl_problem.h"
-#include "planning/internal/route.h"
-#include "planning/planner.h"
+#include "herd/planning/internal/ompl_problem.h"
+#include "herd/planning/internal/route.h"
+#include "herd/planning/planner.h"
 
 namespace herd::planning {
 

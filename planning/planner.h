@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "maps/world.h"
+#include "herd/maps/world.h"
 
 namespace herd::planning {
 

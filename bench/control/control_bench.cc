@@ -1,8 +1,8 @@
 // Cost of the closed loop: per step, and one whole 800 s 3-D trial (the Table I set-up).
 #include <benchmark/benchmark.h>
 
-#include "control/random.h"
-#include "control/simulation.h"
+#include "herd/control/random.h"
+#include "herd/control/simulation.h"
 
 namespace herd::control {
 namespace {

@@ -6,21 +6,21 @@
 #include <random>
 #include <string>
 
-#include "maps/world.h"
+#include "herd/maps/world.h"
 
 namespace {
 
 using herd::maps::World;
 
-const std::string kShared = std::string(HERD_SHARED_DIR) + "/maps/";
-const char* kWarehouse = "2d/warehouse.yaml";
-const char* kGeb = "3d/geb079.bt";
+const std::string kMaps = std::string(HERD_DATA_DIR) + "/maps/";
+const char* kWarehouse = "warehouse.yaml";
+const char* kGeb = "geb079.bt";
 
 const World& cached(const std::string& file) {
   static std::map<std::string, std::unique_ptr<World>> worlds;
   auto& w = worlds[file];
   if (!w) {
-    w = World::load(kShared + file);
+    w = World::load(kMaps + file);
     w->clearance_exact(0.5 * (w->bounds().min + w->bounds().max));  // builds the FCL structures outside the timing
   }
   return *w;
@@ -36,7 +36,7 @@ std::vector<Eigen::Vector3d> points(const World& w, std::size_t n) {
 }
 
 void BM_Load(benchmark::State& state, const char* file) {
-  for (auto _ : state) benchmark::DoNotOptimize(World::load(kShared + file));
+  for (auto _ : state) benchmark::DoNotOptimize(World::load(kMaps + file));
   state.SetLabel(file);
 }
 

@@ -1,4 +1,4 @@
-// Planner benchmarks on the shared maps: time to the first exact solution per planner, route length and clearance
+// Planner benchmarks on the real maps: time to the first exact solution per planner, route length and clearance
 // after a fixed budget, the full plan() call, and validity checks per second.
 // Run: build-plan/bench/planning/planning_bench [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
@@ -13,9 +13,9 @@
 
 #include <ompl/base/PlannerTerminationCondition.h>
 
-#include "maps/world.h"
-#include "planning/internal/ompl_problem.h"
-#include "planning/planner.h"
+#include "herd/maps/world.h"
+#include "herd/planning/internal/ompl_problem.h"
+#include "herd/planning/planner.h"
 
 namespace {
 
@@ -33,9 +33,9 @@ struct Scene {
 
 // Across each map (the same pairs as tests/planning/map_routes_test.cc).
 const Scene kScenes[] = {
-    {"depot", "2d/depot.yaml", herd::maps::UnknownPolicy::kObstacle, V(3, 3, 0), V(28, 13, 0), 1.0},
-    {"warehouse", "2d/warehouse.yaml", herd::maps::UnknownPolicy::kObstacle, V(-12.4, -20, 0), V(10.4, 14, 0), 1.0},
-    {"geb079", "3d/geb079.bt", herd::maps::UnknownPolicy::kFree, V(-4, 0, 1.2), V(25, 0, 1.2), 0.3},
+    {"depot", "depot.yaml", herd::maps::UnknownPolicy::kObstacle, V(3, 3, 0), V(28, 13, 0), 1.0},
+    {"warehouse", "warehouse.yaml", herd::maps::UnknownPolicy::kObstacle, V(-12.4, -20, 0), V(10.4, 14, 0), 1.0},
+    {"geb079", "geb079.bt", herd::maps::UnknownPolicy::kFree, V(-4, 0, 1.2), V(25, 0, 1.2), 0.3},
 };
 const char* kPlanners[] = {"RRTConnect", "RRTstar", "InformedRRTstar", "BITstar", "PRMstar", "LazyPRMstar"};
 
@@ -45,7 +45,7 @@ const World& world(const Scene& s) {
   if (!w) {
     herd::maps::LoadOptions o;
     o.unknown = s.unknown;
-    w = World::load(std::string(HERD_SHARED_DIR) + "/maps/" + s.file, o);
+    w = World::load(std::string(HERD_DATA_DIR) + "/maps/" + s.file, o);
     // Warm the lazily built exact geometry so that timings measure planning.
     w->collides_exact(s.start, s.footprint);
   }

@@ -1,4 +1,4 @@
-#include "planning/internal/clearance_grid.h"
+#include "herd/planning/internal/clearance_grid.h"
 
 #include <algorithm>
 #include <cmath>

@@ -9,7 +9,7 @@
 #include <optional>
 #include <vector>
 
-#include "maps/world.h"
+#include "herd/maps/world.h"
 
 namespace herd::planning::internal {
 

@@ -1,4 +1,4 @@
-#include "planning/internal/ompl_problem.h"
+#include "herd/planning/internal/ompl_problem.h"
 
 #include <algorithm>
 #include <cmath>

@@ -16,7 +16,7 @@
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/SimpleSetup.h>
 
-#include "maps/world.h"
+#include "herd/maps/world.h"
 
 namespace herd::planning::internal {
 

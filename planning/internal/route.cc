@@ -1,4 +1,4 @@
-#include "planning/internal/route.h"
+#include "herd/planning/internal/route.h"
 
 #include <algorithm>
 #include <cmath>

@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "maps/world.h"
+#include "herd/maps/world.h"
 
 namespace herd::planning::internal {
 

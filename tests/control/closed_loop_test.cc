@@ -1,8 +1,8 @@
 // Closed-loop runs of the paper's free-space figures with the ERRATA parameter set.
 #include <gtest/gtest.h>
 
-#include "control/random.h"
-#include "control/simulation.h"
+#include "herd/control/random.h"
+#include "herd/control/simulation.h"
 
 namespace herd::control {
 namespace {

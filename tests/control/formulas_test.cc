@@ -3,11 +3,11 @@
 
 #include <cmath>
 
-#include "control/controller.h"
-#include "control/formation.h"
-#include "control/random.h"
-#include "control/simulation.h"
-#include "control/speed_map.h"
+#include "herd/control/controller.h"
+#include "herd/control/formation.h"
+#include "herd/control/random.h"
+#include "herd/control/simulation.h"
+#include "herd/control/speed_map.h"
 
 namespace herd::control {
 namespace {

@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include "control/formation.h"
-#include "control/random.h"
-#include "control/speed_map.h"
+#include "herd/control/formation.h"
+#include "herd/control/random.h"
+#include "herd/control/speed_map.h"
 
 namespace herd::control {
 namespace {

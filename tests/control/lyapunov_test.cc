@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "control/simulation.h"
+#include "herd/control/simulation.h"
 
 namespace herd::control {
 namespace {

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "control/random.h"
-#include "control/speed_map.h"
+#include "herd/control/random.h"
+#include "herd/control/speed_map.h"
 
 namespace herd::control {
 namespace {

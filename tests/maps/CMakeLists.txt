@@ -1,4 +1,4 @@
-# Tests of herd::maps: the shared real maps, one property suite over every map kind, the bad-file corpus, the CLI.
+# Tests of herd::maps: the real maps in data/maps, one property suite over every map kind, the bad-file corpus, the CLI.
 add_executable(maps_tests
   bad_files_test.cc
   cli_test.cc
@@ -6,12 +6,11 @@ add_executable(maps_tests
   formats_test.cc
   generate_test.cc
   properties_test.cc
-  shared_maps_test.cc
+  real_maps_test.cc
   test_support.cc)
 target_include_directories(maps_tests PRIVATE ${PROJECT_SOURCE_DIR} ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(maps_tests PRIVATE herd::maps ${OCTOMAP_LIBRARIES} GTest::gtest_main herd_warnings)
 target_compile_definitions(maps_tests PRIVATE
-  HERD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   HERD_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/corpus")
 if(TARGET herd)

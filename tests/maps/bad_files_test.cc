@@ -6,17 +6,17 @@
 #include <ostream>
 #include <string>
 
-#include "maps/file_bytes.h"
-#include "maps/octomap_file.h"
-#include "maps/pgm.h"
-#include "maps/world.h"
+#include "herd/maps/file_bytes.h"
+#include "herd/maps/octomap_file.h"
+#include "herd/maps/pgm.h"
+#include "herd/maps/world.h"
 #include "tests/maps/test_support.h"
 
 namespace herd::maps {
 namespace {
 
 const std::string kCorpus = std::string(HERD_CORPUS_DIR) + "/";
-const std::string kGeb = std::string(HERD_SHARED_DIR) + "/maps/3d/geb079.bt";
+const std::string kGeb = std::string(HERD_DATA_DIR) + "/maps/geb079.bt";
 
 struct Bad {
   std::string file;

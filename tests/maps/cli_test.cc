@@ -28,7 +28,7 @@ Outcome run(const std::string& args) {
 const std::string kCorpus = std::string(HERD_CORPUS_DIR) + "/";
 
 TEST(Cli, InfoOnAGoodMapPrintsJson) {
-  const Outcome r = run("map info '" + std::string(HERD_SHARED_DIR) + "/maps/2d/depot.yaml'");
+  const Outcome r = run("map info '" + std::string(HERD_DATA_DIR) + "/maps/depot.yaml'");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["dimension"], 2);

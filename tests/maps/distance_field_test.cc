@@ -3,8 +3,8 @@
 
 #include <random>
 
-#include "maps/distance_field.h"
-#include "maps/grid.h"
+#include "herd/maps/distance_field.h"
+#include "herd/maps/grid.h"
 #include "tests/maps/test_support.h"
 
 namespace herd::maps {

@@ -2,13 +2,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "maps/grid.h"
-#include "maps/map_file.h"
-#include "maps/octomap_file.h"
-#include "maps/pgm.h"
-#include "maps/primitives.h"
-#include "maps/ros_map.h"
-#include "maps/world.h"
+#include "herd/maps/grid.h"
+#include "herd/maps/map_file.h"
+#include "herd/maps/octomap_file.h"
+#include "herd/maps/pgm.h"
+#include "herd/maps/primitives.h"
+#include "herd/maps/ros_map.h"
+#include "herd/maps/world.h"
 #include "tests/maps/test_support.h"
 
 namespace herd::maps {

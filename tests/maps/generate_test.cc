@@ -4,10 +4,10 @@
 
 #include <filesystem>
 
-#include "maps/generate.h"
-#include "maps/grid_world.h"
-#include "maps/primitives.h"
-#include "maps/world.h"
+#include "herd/maps/generate.h"
+#include "herd/maps/grid_world.h"
+#include "herd/maps/primitives.h"
+#include "herd/maps/world.h"
 
 namespace herd::maps {
 namespace {

@@ -7,12 +7,12 @@
 #include <ostream>
 #include <random>
 
-#include "maps/grid.h"
-#include "maps/octomap_file.h"
-#include "maps/pgm.h"
-#include "maps/primitives.h"
-#include "maps/ros_map.h"
-#include "maps/world.h"
+#include "herd/maps/grid.h"
+#include "herd/maps/octomap_file.h"
+#include "herd/maps/pgm.h"
+#include "herd/maps/primitives.h"
+#include "herd/maps/ros_map.h"
+#include "herd/maps/world.h"
 #include "tests/maps/test_support.h"
 
 namespace herd::maps {
@@ -98,7 +98,7 @@ const char* kScene3d = R"({"dimension": 3, "bounds": {"min": [0, 0, 0], "max": [
   "cylinders": [{"center": [1, 8, 5], "radius": 0.5, "height": 4}]})";
 
 std::vector<Case> cases() {
-  const std::string shared = std::string(HERD_SHARED_DIR) + "/maps/";
+  const std::string real = std::string(HERD_DATA_DIR) + "/maps/";
   std::vector<Case> c;
   c.push_back({"ros_pgm", [] { return load_written_ros_map({}); }, 400, true,
                {Eigen::Vector3d(3.0, 1.75, 0.0), 0.75}});
@@ -108,9 +108,9 @@ std::vector<Case> cases() {
                {Eigen::Vector3d(2.0, 1.5, 1.25), 0.75}});
   c.push_back({"primitives_2d", [] { return load_scene(kScene2d); }, 400, true, {Eigen::Vector3d(10, 4, 0), 1.0}});
   c.push_back({"primitives_3d", [] { return load_scene(kScene3d); }, 400, true, {Eigen::Vector3d(5, 5, 5), 1.0}});
-  c.push_back({"depot", [shared] { return World::load(shared + "2d/depot.yaml"); }, 60});
-  c.push_back({"tb3_sandbox", [shared] { return World::load(shared + "2d/tb3_sandbox.yaml"); }, 40});
-  c.push_back({"geb079", [shared] { return World::load(shared + "3d/geb079.bt"); }, 12});
+  c.push_back({"depot", [real] { return World::load(real + "depot.yaml"); }, 60});
+  c.push_back({"tb3_sandbox", [real] { return World::load(real + "tb3_sandbox.yaml"); }, 40});
+  c.push_back({"geb079", [real] { return World::load(real + "geb079.bt"); }, 12});
   return c;
 }
 

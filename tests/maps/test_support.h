@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "maps/grid.h"
+#include "herd/maps/grid.h"
 
 namespace herd::maps::test {
 

@@ -1,4 +1,4 @@
-# Planning tests: analytic worlds (tests/planning/analytic_world.h) and the shared real maps. maps/world.h has an
+# Planning tests: analytic worlds (tests/planning/analytic_world.h) and the real maps in data/maps. maps/world.h has an
 # out-of-line virtual, so both need the herd::maps library.
 if(NOT TARGET herd_maps)
   message(STATUS "planning tests skipped: herd_maps not available yet")
@@ -12,5 +12,5 @@ gtest_discover_tests(planning_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 add_executable(planning_map_tests map_routes_test.cc)
 target_link_libraries(planning_map_tests PRIVATE herd::planning herd::maps GTest::gtest_main
   $<BUILD_INTERFACE:herd_warnings>)
-target_compile_definitions(planning_map_tests PRIVATE HERD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_compile_definitions(planning_map_tests PRIVATE HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(planning_map_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

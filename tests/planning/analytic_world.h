@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "maps/world.h"
+#include "herd/maps/world.h"
 
 namespace herd::planning::testing {
 

@@ -1,4 +1,4 @@
-// Planning on the shared real maps (../shared/maps). Every route is checked independently of the distance field
+// Planning on the real maps in data/maps. Every route is checked independently of the distance field
 // the planner uses: resampled every resolution / 4 and tested with FCL (World::collides_exact).
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <memory>
 #include <string>
 
-#include "maps/world.h"
-#include "planning/planner.h"
+#include "herd/maps/world.h"
+#include "herd/planning/planner.h"
 
 namespace herd::planning {
 namespace {
@@ -22,7 +22,7 @@ const maps::World& world(const std::string& rel, maps::UnknownPolicy unknown = m
   if (!w) {
     maps::LoadOptions options;
     options.unknown = unknown;
-    w = maps::World::load(std::string(HERD_SHARED_DIR) + "/maps/" + rel, options);
+    w = maps::World::load(std::string(HERD_DATA_DIR) + "/maps/" + rel, options);
   }
   return *w;
 }
@@ -68,14 +68,14 @@ struct Case {
 // geb079 is a sparse scan: with unknown voxels as obstacles the corridor is closed (max footprint ~0.02 m), so
 // it is planned with unknown = free, as a user of that scan would.
 const Case kCases[] = {
-    {"2d/depot.yaml", maps::UnknownPolicy::kObstacle, V(3, 3, 0), V(28, 13, 0), 1.0},
-    {"2d/depot.yaml", maps::UnknownPolicy::kObstacle, V(2.5, 12.5, 0), V(26.5, 9.0, 0), 1.0},
-    {"2d/warehouse.yaml", maps::UnknownPolicy::kObstacle, V(-12.4, -20, 0), V(10.4, 14, 0), 1.0},
-    {"2d/warehouse.yaml", maps::UnknownPolicy::kObstacle, V(-5.8, -10.5, 0), V(2.0, 22.0, 0), 1.0},
-    {"2d/smoothers_world.yaml", maps::UnknownPolicy::kObstacle, V(8, 1.5, 0), V(13.8, 13.6, 0), 0.5},
-    {"2d/smoothers_world.yaml", maps::UnknownPolicy::kObstacle, V(1.0, 14.0, 0), V(13.5, 1.5, 0), 0.3},
-    {"3d/geb079.bt", maps::UnknownPolicy::kFree, V(-4, 0, 1.2), V(25, 0, 1.2), 0.3},
-    {"3d/geb079.bt", maps::UnknownPolicy::kFree, V(0, -0.2, 1.0), V(20, 0, 1.5), 0.3},
+    {"depot.yaml", maps::UnknownPolicy::kObstacle, V(3, 3, 0), V(28, 13, 0), 1.0},
+    {"depot.yaml", maps::UnknownPolicy::kObstacle, V(2.5, 12.5, 0), V(26.5, 9.0, 0), 1.0},
+    {"warehouse.yaml", maps::UnknownPolicy::kObstacle, V(-12.4, -20, 0), V(10.4, 14, 0), 1.0},
+    {"warehouse.yaml", maps::UnknownPolicy::kObstacle, V(-5.8, -10.5, 0), V(2.0, 22.0, 0), 1.0},
+    {"smoothers_world.yaml", maps::UnknownPolicy::kObstacle, V(8, 1.5, 0), V(13.8, 13.6, 0), 0.5},
+    {"smoothers_world.yaml", maps::UnknownPolicy::kObstacle, V(1.0, 14.0, 0), V(13.5, 1.5, 0), 0.3},
+    {"geb079.bt", maps::UnknownPolicy::kFree, V(-4, 0, 1.2), V(25, 0, 1.2), 0.3},
+    {"geb079.bt", maps::UnknownPolicy::kFree, V(0, -0.2, 1.0), V(20, 0, 1.5), 0.3},
 };
 
 class MapRoutes : public ::testing::TestWithParam<Case> {};
@@ -88,15 +88,15 @@ TEST_P(MapRoutes, RouteKeepsTheFootprintClear) {
   expect_clear_route(w, req, r);
 }
 
-INSTANTIATE_TEST_SUITE_P(Shared, MapRoutes, ::testing::ValuesIn(kCases),
+INSTANTIATE_TEST_SUITE_P(Real, MapRoutes, ::testing::ValuesIn(kCases),
                          [](const ::testing::TestParamInfo<Case>& info) {
                            std::string name = info.param.map;
-                           name = name.substr(3, name.find('.') - 3);  // "2d/depot.yaml" -> "depot"
+                           name = name.substr(0, name.find('.'));  // "depot.yaml" -> "depot"
                            return name + "_" + std::to_string(info.index);
                          });
 
 TEST(MapFailures, StartInsideAShelf) {
-  const maps::World& w = world("2d/warehouse.yaml");
+  const maps::World& w = world("warehouse.yaml");
   const PlanResult r = plan(w, request(V(0, 18, 0), V(10.4, 14, 0), 1.0));
   EXPECT_EQ(r.status, PlanStatus::kFailed);
   EXPECT_EQ(r.reason, "start_blocked") << r.message;
@@ -104,14 +104,14 @@ TEST(MapFailures, StartInsideAShelf) {
 }
 
 TEST(MapFailures, GoalInsideAShelf) {
-  const maps::World& w = world("2d/warehouse.yaml");
+  const maps::World& w = world("warehouse.yaml");
   const PlanResult r = plan(w, request(V(-12.4, -20, 0), V(0, 9.3, 0), 1.0));
   EXPECT_EQ(r.status, PlanStatus::kFailed);
   EXPECT_EQ(r.reason, "goal_blocked") << r.message;
 }
 
 TEST(MapFailures, GoalOutsideTheMap) {
-  const maps::World& w = world("2d/depot.yaml");
+  const maps::World& w = world("depot.yaml");
   const PlanResult r = plan(w, request(V(3, 3, 0), V(40, 3, 0), 1.0));
   EXPECT_EQ(r.status, PlanStatus::kFailed);
   EXPECT_EQ(r.reason, "goal_outside_map");
@@ -119,7 +119,7 @@ TEST(MapFailures, GoalOutsideTheMap) {
 
 // The warehouse's two halves are joined only by passages about 2.4 m wide.
 TEST(MapFailures, FootprintWiderThanThePassagesAndTheLargestFeasibleOne) {
-  const maps::World& w = world("2d/warehouse.yaml");
+  const maps::World& w = world("warehouse.yaml");
   const V s(-12.4, -20, 0), g(10.4, 14, 0);
   const PlanResult r = plan(w, request(s, g, 1.3, 0.5));
   EXPECT_EQ(r.status, PlanStatus::kFailed);
@@ -137,7 +137,7 @@ TEST(MapFailures, FootprintWiderThanThePassagesAndTheLargestFeasibleOne) {
 }
 
 TEST(MapDeterminism, SameSeedSameRoute) {
-  const maps::World& w = world("2d/warehouse.yaml");
+  const maps::World& w = world("warehouse.yaml");
   PlanRequest req = request(V(-5.8, -10.5, 0), V(2.0, 22.0, 0), 1.0);
   req.params.seed = 12345;
   const PlanResult a = plan(w, req);
@@ -148,7 +148,7 @@ TEST(MapDeterminism, SameSeedSameRoute) {
 }
 
 TEST(MapPlanners, EveryRequiredPlannerGivesAClearRoute) {
-  const maps::World& w = world("2d/depot.yaml");
+  const maps::World& w = world("depot.yaml");
   for (const char* name : {"RRTConnect", "RRTstar", "InformedRRTstar", "BITstar", "PRMstar", "LazyPRMstar"}) {
     SCOPED_TRACE(name);
     PlanRequest req = request(V(3, 3, 0), V(28, 13, 0), 1.0, 0.5);

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <string>
 
-#include "planning/planner.h"
+#include "herd/planning/planner.h"
 #include "tests/planning/analytic_world.h"
 
 namespace herd::planning {

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <string>
 
-#include "maps/primitives.h"
-#include "maps/world.h"
+#include "herd/maps/primitives.h"
+#include "herd/maps/world.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto j = nlohmann::json::parse(data, data + size, nullptr, false);

@@ -3,8 +3,8 @@
 #include <cstdint>
 #include <string>
 
-#include "maps/ros_map.h"
-#include "maps/world.h"
+#include "herd/maps/ros_map.h"
+#include "herd/maps/world.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

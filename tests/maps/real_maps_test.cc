@@ -1,17 +1,17 @@
-// Every real map in ../shared/maps loads with the size its YAML/header states; known cells are where they should be.
+// Every real map in data/maps loads with the size its YAML/header states; known cells are where they should be.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <ostream>
 #include <string>
 
-#include "maps/grid.h"
-#include "maps/world.h"
+#include "herd/maps/grid.h"
+#include "herd/maps/world.h"
 
 namespace herd::maps {
 namespace {
 
-const std::string kShared = std::string(HERD_SHARED_DIR) + "/maps/";
+const std::string kMaps = std::string(HERD_DATA_DIR) + "/maps/";
 
 struct Expect {
   std::string file;
@@ -22,11 +22,11 @@ struct Expect {
 
 void PrintTo(const Expect& e, std::ostream* os) { *os << e.file; }
 
-class SharedMap : public ::testing::TestWithParam<Expect> {};
+class RealMap : public ::testing::TestWithParam<Expect> {};
 
-TEST_P(SharedMap, LoadsWithStatedSizeResolutionAndBounds) {
+TEST_P(RealMap, LoadsWithStatedSizeResolutionAndBounds) {
   const Expect& e = GetParam();
-  const auto world = World::load(kShared + e.file);
+  const auto world = World::load(kMaps + e.file);
   EXPECT_EQ(world->dimension(), 2);
   EXPECT_DOUBLE_EQ(world->resolution(), e.resolution);
   const nlohmann::json info = world->info();
@@ -44,13 +44,13 @@ TEST_P(SharedMap, LoadsWithStatedSizeResolutionAndBounds) {
   EXPECT_GT(info["free"].get<std::size_t>(), 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Maps, SharedMap,
-                         ::testing::Values(Expect{"2d/depot.yaml", 604, 307, 0.05, 0.0, 0.0},
-                                           Expect{"2d/warehouse.yaml", 1006, 1674, 0.03, -15.1, -25.0},
-                                           Expect{"2d/tb3_sandbox.yaml", 384, 384, 0.05, -10.0, -10.0},
-                                           Expect{"2d/smoothers_world.yaml", 300, 300, 0.05, 0.0, 0.0}),
+INSTANTIATE_TEST_SUITE_P(Maps, RealMap,
+                         ::testing::Values(Expect{"depot.yaml", 604, 307, 0.05, 0.0, 0.0},
+                                           Expect{"warehouse.yaml", 1006, 1674, 0.03, -15.1, -25.0},
+                                           Expect{"tb3_sandbox.yaml", 384, 384, 0.05, -10.0, -10.0},
+                                           Expect{"smoothers_world.yaml", 300, 300, 0.05, 0.0, 0.0}),
                          [](const auto& info) {
-                           std::string n = info.param.file.substr(3);
+                           const std::string& n = info.param.file;
                            return n.substr(0, n.find('.'));
                          });
 
@@ -70,11 +70,11 @@ struct KnownCells {
 
 void PrintTo(const KnownCells& k, std::ostream* os) { *os << k.file; }
 
-class SharedMapCells : public ::testing::TestWithParam<KnownCells> {};
+class RealMapCells : public ::testing::TestWithParam<KnownCells> {};
 
-TEST_P(SharedMapCells, KnownWallIsOccupiedAndKnownFloorIsFree) {
+TEST_P(RealMapCells, KnownWallIsOccupiedAndKnownFloorIsFree) {
   const KnownCells& k = GetParam();
-  const auto world = World::load(kShared + k.file);
+  const auto world = World::load(kMaps + k.file);
   const Eigen::Vector3d wall = pixel(*world, k.wall_col, k.wall_row, k.height);
   const Eigen::Vector3d open = pixel(*world, k.free_col, k.free_row, k.height);
   const Grid grid = world->to_grid(0.0);
@@ -89,19 +89,19 @@ TEST_P(SharedMapCells, KnownWallIsOccupiedAndKnownFloorIsFree) {
   EXPECT_FALSE(world->collides_exact(open, 5 * world->resolution()));
 }
 
-INSTANTIATE_TEST_SUITE_P(Maps, SharedMapCells,
-                         ::testing::Values(KnownCells{"2d/depot.yaml", 307, 148, 73, 124, 13},
-                                           KnownCells{"2d/warehouse.yaml", 1674, 283, 34, 22, 10}),
-                         [](const auto& info) { return info.param.file.substr(3, info.param.file.find('.') - 3); });
+INSTANTIATE_TEST_SUITE_P(Maps, RealMapCells,
+                         ::testing::Values(KnownCells{"depot.yaml", 307, 148, 73, 124, 13},
+                                           KnownCells{"warehouse.yaml", 1674, 283, 34, 22, 10}),
+                         [](const auto& info) { return info.param.file.substr(0, info.param.file.find('.')); });
 
-TEST(SharedMap, Geb079LoadsAsOctomap) {
-  const auto world = World::load(kShared + "3d/geb079.bt");
+TEST(RealMap, Geb079LoadsAsOctomap) {
+  const auto world = World::load(kMaps + "geb079.bt");
   EXPECT_EQ(world->dimension(), 3);
   EXPECT_DOUBLE_EQ(world->resolution(), 0.08);
   const nlohmann::json info = world->info();
   const Bounds b = world->bounds();
   const Eigen::Vector3d extent = b.max - b.min;
-  // About 39 x 15 x 3 m (SOURCES.md); the bounds are the leaves' bounding box on the 0.08 m lattice.
+  // About 39 x 15 x 3 m (data/maps/SOURCES.md); the bounds are the leaves' bounding box on the 0.08 m lattice.
   EXPECT_GT(extent.x(), 30.0);
   EXPECT_LT(extent.x(), 50.0);
   EXPECT_GT(extent.y(), 10.0);
@@ -116,7 +116,7 @@ TEST(SharedMap, Geb079LoadsAsOctomap) {
   // A known occupied voxel and a known free voxel (read from the tree with OctoMap's own search).
   EXPECT_LT(world->clearance(Eigen::Vector3d(2.2, -3.16, -0.04)), 0.0);
   EXPECT_TRUE(world->collides_exact(Eigen::Vector3d(2.2, -3.16, -0.04), 0.0));
-  const auto open = World::load(kShared + "3d/geb079.bt", LoadOptions{UnknownPolicy::kFree});
+  const auto open = World::load(kMaps + "geb079.bt", LoadOptions{UnknownPolicy::kFree});
   EXPECT_GT(open->clearance(Eigen::Vector3d(-0.96, -0.32, 0.32)), 0.0);
   EXPECT_FALSE(open->collides_exact(Eigen::Vector3d(-0.96, -0.32, 0.32), 0.0));
 }
