@@ -16,7 +16,7 @@ MapFormat map_format(const std::string& path) {
   if (ext == ".yaml" || ext == ".yml") return MapFormat::kRosYaml;
   if (ext == ".bt" || ext == ".ot") return MapFormat::kOctomap;
   if (ext == ".json") return MapFormat::kPrimitives;
-  throw MapError(path + ": unknown map format '" + ext +
+  throw MapError(path, "unknown map format '" + ext +
                  "' (expected .yaml/.yml map_server, .bt/.ot OctoMap or .json primitives)");
 }
 

@@ -24,7 +24,7 @@ struct Header {
 };
 
 [[noreturn]] void fail(const std::string& name, const std::string& why) {
-  throw MapError(name + ": OctoMap " + why);
+  throw MapError(name, "OctoMap " + why);
 }
 
 std::string trim(std::string s) {

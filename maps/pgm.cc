@@ -39,7 +39,7 @@ class HeaderReader {
     return v;
   }
 
-  [[noreturn]] void fail(const std::string& why) const { throw MapError(name_ + ": PGM " + why); }
+  [[noreturn]] void fail(const std::string& why) const { throw MapError(name_, "PGM " + why); }
 
   std::size_t pos_{0};
   const std::string& s_;

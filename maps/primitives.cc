@@ -19,7 +19,7 @@ class Reader {
   Reader(const std::string& name, int dim) : name_(name), dim_(dim) {}
 
   [[noreturn]] void fail(const std::string& key, const std::string& rule) const {
-    throw MapError(name_ + ": key '" + key + "': " + rule);
+    throw MapError(name_, key, rule);
   }
 
   void only(const json& obj, const std::string& where, const std::set<std::string>& allowed) const {
@@ -95,7 +95,7 @@ double box_sdf(const Eigen::Vector3d& c, const Eigen::Vector3d& h, const Eigen::
 
 Scene parse_scene(const json& j, const std::string& name) {
   Reader top(name, 2);
-  if (!j.is_object()) throw MapError(name + ": a primitives scene must be a JSON object");
+  if (!j.is_object()) throw MapError(name, "a primitives scene must be a JSON object");
   Scene s;
   const json& dim = top.need(j, "dimension", "");
   if (!dim.is_number_integer() || (dim.get<int>() != 2 && dim.get<int>() != 3))
@@ -157,7 +157,7 @@ Scene read_scene(const std::string& path) {
   try {
     j = json::parse(bytes);
   } catch (const json::parse_error& e) {
-    throw MapError(path + ": malformed JSON (" + std::string(e.what()) + ")");
+    throw MapError(path, "malformed JSON (" + std::string(e.what()) + ")");
   }
   return parse_scene(j, path);
 }

@@ -23,7 +23,7 @@ class KeyReader {
   KeyReader(const YAML::Node& root, const std::string& name) : root_(root), name_(name) {}
 
   [[noreturn]] void fail(const std::string& key, const std::string& rule) const {
-    throw MapError(name_ + ": key '" + key + "': " + rule);
+    throw MapError(name_, key, rule);
   }
 
   bool has(const std::string& key) const { return static_cast<bool>(root_[key]); }
@@ -76,17 +76,16 @@ RosMapMeta parse_ros_map_yaml(const std::string& text, const std::string& name) 
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw MapError(name + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw MapError(name, "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
-  if (!root.IsMap()) throw MapError(name + ": expected a YAML mapping of map_server keys (image, resolution, ...)");
+  if (!root.IsMap()) throw MapError(name, "expected a YAML mapping of map_server keys (image, resolution, ...)");
   static const std::set<std::string> known{"image", "resolution", "origin",    "negate",
                                            "occupied_thresh", "free_thresh", "mode"};
   for (const auto& kv : root) {
-    if (!kv.first.IsScalar()) throw MapError(name + ": keys must be plain strings");
+    if (!kv.first.IsScalar()) throw MapError(name, "keys must be plain strings");
     const std::string key = kv.first.Scalar();
     if (!known.count(key))
-      throw MapError(name + ": key '" + key +
-                     "': unknown (allowed: image, resolution, origin, negate, occupied_thresh, free_thresh, mode)");
+      throw MapError(name, key, "unknown (allowed: image, resolution, origin, negate, occupied_thresh, free_thresh, mode)");
   }
   const KeyReader r(root, name);
   RosMapMeta m;
@@ -158,15 +157,15 @@ Grid read_ros_map(const std::string& yaml_path) {
   try {
     bytes = read_file_bytes(image.string());
   } catch (const MapError& e) {
-    throw MapError(yaml_path + ": key 'image': " + e.what());
+    throw MapError(yaml_path, "image", e.what());
   }
   const std::string ext = image.extension().string();
   if (ext != ".pgm" && ext != ".PGM" && !(bytes.size() > 1 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '2')))
-    throw MapError(yaml_path + ": key 'image': only PGM images are supported, got " + image.string());
+    throw MapError(yaml_path, "image", "only PGM images are supported, got " + image.string());
   try {
     return grid_from_image(decode_pgm(bytes, image.string()), meta);
   } catch (const MapError& e) {
-    throw MapError(yaml_path + ": key 'image': " + e.what());
+    throw MapError(yaml_path, "image", e.what());
   }
 }
 

@@ -22,6 +22,9 @@ class MapError : public herd::Error {
   using herd::Error::Error;
   //! A bad map file: `file`, then the rule it breaks (with the offset or key inside the file, if any).
   MapError(std::string file, std::string rule) : herd::Error(Kind::kInput, std::move(file), "", std::move(rule)) {}
+  //! A bad key of a map description (ROS YAML, primitives JSON).
+  MapError(std::string file, std::string key, std::string rule)
+      : herd::Error(Kind::kInput, std::move(file), std::move(key), std::move(rule)) {}
 };
 
 //! How cells/voxels that were never observed count. Space outside the bounds is always an obstacle.

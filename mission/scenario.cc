@@ -418,54 +418,80 @@ Scenario parse_scenario(const json& j, const std::string& file) {
 
 Scenario load_scenario(const std::string& file) { return parse_scenario(read_json_file(file), file); }
 
+namespace {
+
+const char* distribution_name(const control::NoiseParams& n) { return noise_distribution_name(n.distribution); }
+
+json herd_json(const Scenario& s, int dim) {
+  const control::HerdParams& h = s.model.herd;
+  return {{"positions", points_json(s.sheep, dim)},
+          {"repulsion_gain", h.repulsion_gain},
+          {"min_distance", h.min_distance},
+          {"body_radius", h.body_radius},
+          {"flocking", {{"enabled", h.flocking}, {"repulsion", h.flock_repulsion}, {"attraction", h.flock_attraction}}},
+          {"noise", {{"motion", h.motion_noise.magnitude}, {"distribution", distribution_name(h.motion_noise)},
+                     {"hold", h.motion_noise.hold}}}};
+}
+
+json herders_json(const Scenario& s, int dim) {
+  const control::HerderParams& d = s.model.herders;
+  json j = {{"count", d.count},
+            {"positions", points_json(s.herders, dim)},
+            {"tracking_gain", d.tracking_gain},
+            {"body_radius", d.body_radius},
+            {"measurement_noise", d.measurement_noise.magnitude},
+            {"measurement_noise_distribution", distribution_name(d.measurement_noise)},
+            {"measurement_noise_hold", d.measurement_noise.hold},
+            {"perfect_tracking", d.perfect_tracking}};
+  if (std::isfinite(d.max_speed)) j["max_speed"] = d.max_speed;
+  return j;
+}
+
+json controller_json(const Scenario& s, int dim) {
+  const control::ControllerParams& c = s.model.controller;
+  json j = {{"gain", c.gain},
+            {"offset", c.offset},
+            {"radius", c.radius},
+            {"branch", c.branch == control::SpeedBranch::kPaper ? "paper" : "full"}};
+  if (dim == 3) j["spread_beta"] = c.spread_beta;
+  if (s.initial_orientation) j["initial_orientation"] = point_json(*s.initial_orientation, 3);
+  return j;
+}
+
+json planner_json(const PlannerSpec& p) {
+  return {{"algorithm", p.algorithm},         {"time_limit", p.time_limit},
+          {"margin", p.margin},               {"clearance_weight", p.clearance_weight},
+          {"waypoint_spacing", p.waypoint_spacing}, {"max_replans", p.max_replans},
+          {"corridor_tolerance", p.corridor_tolerance}};
+}
+
+json simulation_json(const control::SimParams& m) {
+  return {{"dt", m.dt},
+          {"duration", m.duration},
+          {"seed", m.seed},
+          {"stop_at_goal", m.stop_at_goal},
+          {"waypoint_tolerance", m.waypoint_tolerance},
+          {"lookahead", m.lookahead},
+          {"sample_interval", m.sample_interval},
+          {"record_trajectory", m.record_trajectory},
+          {"divergence_distance", m.divergence_distance}};
+}
+
+}  // namespace
+
 json to_json(const Scenario& s) {
-  const control::Model& m = s.model;
-  const int dim = m.controller.dimension;
-  auto dist = [](const control::NoiseParams& n) { return noise_distribution_name(n.distribution); };
+  const int dim = s.model.controller.dimension;
   json j;
   j["name"] = s.name;
   j["dimension"] = dim;
-  j["goal"] = {{"position", point_json(s.mission.goal, dim)}, {"tolerance", m.sim.goal_tolerance}};
-  j["herd"] = {{"positions", points_json(s.sheep, dim)},
-               {"repulsion_gain", m.herd.repulsion_gain},
-               {"min_distance", m.herd.min_distance},
-               {"body_radius", m.herd.body_radius},
-               {"flocking", {{"enabled", m.herd.flocking}, {"repulsion", m.herd.flock_repulsion}, {"attraction", m.herd.flock_attraction}}},
-               {"noise", {{"motion", m.herd.motion_noise.magnitude}, {"distribution", dist(m.herd.motion_noise)}, {"hold", m.herd.motion_noise.hold}}}};
-  json herders = {{"count", m.herders.count},
-                  {"positions", points_json(s.herders, dim)},
-                  {"tracking_gain", m.herders.tracking_gain},
-                  {"body_radius", m.herders.body_radius},
-                  {"measurement_noise", m.herders.measurement_noise.magnitude},
-                  {"measurement_noise_distribution", dist(m.herders.measurement_noise)},
-                  {"measurement_noise_hold", m.herders.measurement_noise.hold},
-                  {"perfect_tracking", m.herders.perfect_tracking}};
-  if (std::isfinite(m.herders.max_speed)) herders["max_speed"] = m.herders.max_speed;
-  j["herders"] = herders;
-  json ctrl = {{"gain", m.controller.gain},
-               {"offset", m.controller.offset},
-               {"radius", m.controller.radius},
-               {"branch", m.controller.branch == control::SpeedBranch::kPaper ? "paper" : "full"}};
-  if (dim == 3) ctrl["spread_beta"] = m.controller.spread_beta;
-  if (s.initial_orientation) ctrl["initial_orientation"] = point_json(*s.initial_orientation, 3);
-  j["controller"] = ctrl;
-  if (s.map) {
-    j["map"] = {{"file", s.map->file}, {"unknown", s.map->unknown_is_free ? "free" : "obstacle"}};
-  }
-  j["planner"] = {{"algorithm", s.planner.algorithm},         {"time_limit", s.planner.time_limit},
-                  {"margin", s.planner.margin},               {"clearance_weight", s.planner.clearance_weight},
-                  {"waypoint_spacing", s.planner.waypoint_spacing}, {"max_replans", s.planner.max_replans},
-                  {"corridor_tolerance", s.planner.corridor_tolerance}};
+  j["goal"] = {{"position", point_json(s.mission.goal, dim)}, {"tolerance", s.model.sim.goal_tolerance}};
+  j["herd"] = herd_json(s, dim);
+  j["herders"] = herders_json(s, dim);
+  j["controller"] = controller_json(s, dim);
+  if (s.map) j["map"] = {{"file", s.map->file}, {"unknown", s.map->unknown_is_free ? "free" : "obstacle"}};
+  j["planner"] = planner_json(s.planner);
   if (s.waypoints_given) j["waypoints"] = points_json(s.mission.waypoints, dim);
-  j["simulation"] = {{"dt", m.sim.dt},
-                     {"duration", m.sim.duration},
-                     {"seed", m.sim.seed},
-                     {"stop_at_goal", m.sim.stop_at_goal},
-                     {"waypoint_tolerance", m.sim.waypoint_tolerance},
-                     {"lookahead", m.sim.lookahead},
-                     {"sample_interval", m.sim.sample_interval},
-                     {"record_trajectory", m.sim.record_trajectory},
-                     {"divergence_distance", m.sim.divergence_distance}};
+  j["simulation"] = simulation_json(s.model.sim);
   return j;
 }
 
