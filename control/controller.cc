@@ -1,12 +1,23 @@
 #include "herd/control/controller.h"
 
+#include <algorithm>
+
 #include <cmath>
 
 namespace herd::control {
 
+namespace {
+// Herders the speed map is built for: the team's, or (for strategies that use no formation, e.g. a single
+// Stroembom shepherd) the smallest usable team, so that the formation helpers stay defined.
+int formation_count(const Model& model) {
+  if (model.controller.strategy == StrategyKind::kPointOffset) return model.herders.count;
+  return std::max(model.herders.count, model.controller.dimension == 2 ? 2 : 4);
+}
+}  // namespace
+
 Controller::Controller(const Model& model)
     : p_(model.controller),
-      map_(model.controller.dimension, model.herders.count, model.controller.radius, model.herd.repulsion_gain,
+      map_(model.controller.dimension, formation_count(model), model.controller.radius, model.herd.repulsion_gain,
            model.controller.branch, model.controller.spread_beta) {}
 
 Mat3 Controller::rotation(const ControlState& s) const {

@@ -23,6 +23,31 @@ void non_negative(const std::string& key, double v) {
   require(std::isfinite(v) && v >= 0.0, key, "must be a finite number >= 0", v);
 }
 
+// Stroembom parameters (herd.strombom, controller.strombom): lengths, weights and rates.
+void validate_strombom(const Model& model) {
+  const StrombomHerdParams& h = model.herd.strombom;
+  positive("herd.strombom.agent_radius", h.agent_radius);
+  positive("herd.strombom.herder_radius", h.herder_radius);
+  non_negative("herd.strombom.agent_repulsion", h.agent_repulsion);
+  non_negative("herd.strombom.herder_repulsion", h.herder_repulsion);
+  non_negative("herd.strombom.attraction", h.attraction);
+  non_negative("herd.strombom.inertia", h.inertia);
+  non_negative("herd.strombom.noise", h.noise);
+  positive("herd.strombom.step", h.step);
+  require(std::isfinite(h.graze_probability) && h.graze_probability >= 0.0 && h.graze_probability <= 1.0,
+          "herd.strombom.graze_probability", "must be in [0, 1]", h.graze_probability);
+  require(h.neighbours >= 1, "herd.strombom.neighbours", "must be >= 1", h.neighbours);
+  positive("herd.strombom.tick", h.tick);
+  require(h.tick >= model.sim.dt, "herd.strombom.tick", "must be >= simulation.dt", h.tick);
+  positive("herd.strombom.length_scale", h.length_scale);
+  const StrombomStrategyParams& s = model.controller.strombom;
+  positive("controller.strombom.agent_radius", s.agent_radius);
+  positive("controller.strombom.speed", s.speed);
+  non_negative("controller.strombom.stop_factor", s.stop_factor);
+  require(std::isfinite(s.drive_arc) && s.drive_arc >= 0.0 && s.drive_arc <= 6.283185307179586,
+          "controller.strombom.drive_arc", "must be in [0, 2 pi]", s.drive_arc);
+}
+
 }  // namespace
 
 std::vector<std::string> validate(const Model& model) {
@@ -60,14 +85,17 @@ std::vector<std::string> validate(const Model& model) {
             s.sample_interval);
   non_negative("simulation.divergence_distance", s.divergence_distance);
 
-  // The speed map decides whether m is usable (m < 2 in 2-D, m < 4 in 3-D are rejected there).
-  const SpeedMap map(c.dimension, model.herders.count, c.radius, model.herd.repulsion_gain, c.branch, c.spread_beta);
-
   // Explicit Euler on the tracking law is stable only for K_d dt < 2; accurate for K_d dt <~ 0.5.
   require(model.herders.tracking_gain * s.dt < 2.0, "herders.tracking_gain",
           "times simulation.dt must be < 2 for a stable explicit Euler step (K_d dt = " +
               fmt(model.herders.tracking_gain * s.dt) + ")",
           model.herders.tracking_gain);
+  validate_strombom(model);
+  require(model.herders.count >= 1, "herders.count", "must be >= 1", model.herders.count);
+  if (c.strategy != StrategyKind::kPointOffset) return warnings;  // no formation, no speed map to check
+  // The speed map decides whether m is usable (m < 2 in 2-D, m < 4 in 3-D are rejected there).
+  const SpeedMap map(c.dimension, model.herders.count, c.radius, model.herd.repulsion_gain, c.branch, c.spread_beta);
+
   // Assumption 1 needs K_d >> v_max / r (ERRATA row 16).
   const double vmax = map.max_speed();
   if (model.herders.tracking_gain < 2.0 * vmax / c.radius)

@@ -39,8 +39,33 @@ struct NoiseParams {
   double hold{0.0};                                          //!< redraw interval [s]; 0 = every step
 };
 
+//! Which model moves the sheep (`herd.model`).
+enum class HerdModelKind {
+  kPotential,  //!< the paper's: inverse-square repulsion from the herders (eq. 2), flocking, motion noise
+  kStrombom,   //!< Stroembom et al. 2014: unit-step agents with inertia, local attraction, repulsion, grazing
+};
+
+//! Stroembom et al. 2014 (J. R. Soc. Interface 11: 20140719) agent model, the paper's values as defaults. The
+//! paper's unit length is read as `length_scale` metres (default 1 m) and its time step as `tick` seconds.
+struct StrombomHerdParams {
+  double agent_radius{2.0};       //!< r_a: agents repel each other within this distance [paper units]
+  double herder_radius{65.0};     //!< r_s: an agent reacts to a herder within this distance [paper units]
+  double agent_repulsion{2.0};    //!< rho_a: weight of the repulsion from agents within r_a
+  double herder_repulsion{1.0};   //!< rho_s: weight of the repulsion from herders within r_s
+  double attraction{1.05};        //!< c: weight of the attraction to the centre of the n nearest neighbours
+  double inertia{0.5};            //!< h: weight of the previous heading
+  double noise{0.3};              //!< e: weight of a random unit vector
+  double step{1.0};               //!< delta: displacement per tick when moving [paper units]
+  double graze_probability{0.05}; //!< p: chance per tick that an undisturbed agent takes a random grazing step
+  int neighbours{10};             //!< n nearest neighbours for the local centre of mass (capped at N - 1)
+  double tick{1.0};               //!< [s] per paper time step: headings and grazing draws update once per tick
+  double length_scale{1.0};       //!< [m] per paper unit of length (r_a, r_s, delta)
+};
+
 //! The herd ("sheep"): potential-field repulsion (eq. 2), flocking, motion noise.
 struct HerdParams {
+  HerdModelKind model{HerdModelKind::kPotential};  //!< herd.model
+  StrombomHerdParams strombom;                     //!< herd.strombom (model strombom)
   double repulsion_gain{1.0};    //!< G in s_dot = G sum (s - d)/|s - d|^3 [m^3/s]
   double min_distance{1e-3};     //!< distances below this are clamped (singularity guard) [m]
   bool flocking{true};           //!< inter-sheep forces when n > 1
@@ -60,8 +85,25 @@ struct HerderParams {
   bool perfect_tracking{false};                                 //!< Assumption 1: herders sit exactly on d_j*
 };
 
+//! Which herder strategy places the herders (`controller.strategy`).
+enum class StrategyKind {
+  kPointOffset,  //!< the paper's point-offset controller on the arc / sphere formation
+  kStrombom,     //!< Stroembom et al. 2014: collect the farthest agent or drive the herd from behind
+};
+
+//! The Stroembom shepherd heuristic (collect / drive). Lengths in the paper's units times the herd model's
+//! length_scale; r_a is the agents' repulsion radius, f(N) = r_a N^(2/3).
+struct StrombomStrategyParams {
+  double agent_radius{2.0};   //!< r_a used for f(N), the collecting and the driving distances [paper units]
+  double speed{1.5};          //!< delta_s: herder displacement per tick [paper units] (herders.max_speed default)
+  double stop_factor{3.0};    //!< a herder stops when an agent is within stop_factor r_a
+  double drive_arc{1.5707963267948966};  //!< several herders drive from points spread over this arc [rad]
+};
+
 //! The point-offset controller (eqs. 10/12 in 2-D, 18/23 in 3-D) and the formation (eqs. 11/24).
 struct ControllerParams {
+  StrategyKind strategy{StrategyKind::kPointOffset};  //!< controller.strategy
+  StrombomStrategyParams strombom;                    //!< controller.strombom (strategy strombom)
   int dimension{2};                                   //!< 2 or 3
   double gain{0.1};                                   //!< k [1/s]
   double offset{1.0};                                 //!< l, distance of the offset point ahead of the herd [m]
@@ -70,8 +112,15 @@ struct ControllerParams {
   double spread_beta{3.14159265358979323846};         //!< Delta_beta, polar spread (3-D only) [rad]
 };
 
+//! When the goal counts as reached (`goal.success`).
+enum class SuccessRule {
+  kCenter,  //!< the strategy's tracked point (point offset: the offset point; Stroembom: the herd centre)
+  kAll,     //!< every sheep within goal.tolerance of the goal (Stroembom's criterion)
+};
+
 //! Closed-loop simulation settings.
 struct SimParams {
+  SuccessRule success{SuccessRule::kCenter};  //!< goal.success
   double dt{0.01};                   //!< fixed explicit-Euler step [s]
   double duration{300.0};            //!< time limit [s]
   double goal_tolerance{0.1};        //!< reached when |p - g| <= this (offset point to goal) [m]

@@ -1,5 +1,8 @@
 #include "herd/control/simulation.h"
 
+#include "herd/control/herd_model.h"
+#include "herd/control/strategy.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <string>
@@ -165,26 +168,27 @@ void step(const Model& model, const Controller& controller, const Mission& missi
     estimates.assign(1, mean);
   }
 
-  // Target: waypoint switching on the offset point, or a lookahead carrot along the route.
-  const Mat3 R = controller.rotation(st->control);
+  // Route target: waypoint switching on the tracked point, or a lookahead carrot along the route.
+  const HerderStrategy& strategy = herder_strategy(model.controller.strategy);
   Vec3 target;
   if (model.sim.lookahead > 0.0) {
     target = lookahead_target(mission, h, model.sim.lookahead, st);
   } else {
-    const Vec3 offset_point = h + model.controller.offset * R.col(0);
+    const Vec3 tracked = strategy.tracked_point(model, controller, *st, h);
     while (st->target < mission.waypoints.size() &&
-           (offset_point - mission.waypoints[st->target]).norm() < model.sim.waypoint_tolerance)
+           (tracked - mission.waypoints[st->target]).norm() < model.sim.waypoint_tolerance)
       ++st->target;
     target = st->target < mission.waypoints.size() ? mission.waypoints[st->target] : mission.goal;
   }
   st->current_target = target;
 
-  const ControlOutput out = controller.compute(st->control, h, target);
-  controller.desired_positions(out, estimates, &st->desired);
+  // Strategy: one slot per herder; a monitor's per-herder override (approach routes) replaces it.
+  strategy.desired(model, StrategyInput{controller, h, estimates, target}, st);
   for (std::size_t j = 0; j < st->herder_override.size() && j < m; ++j)
     if (st->herder_override[j]) st->desired[j] = *st->herder_override[j];
 
-  // Herder motion: corrected tracking law d_dot = K_d (d* - d) (eqs. 13/25, ERRATA row 5), speed-limited.
+  // Vehicle: corrected tracking law d_dot = K_d (d* - d) (eqs. 13/25, ERRATA row 5), speed-limited; then the
+  // external command, when one is given.
   thread_local std::vector<Vec3> herder_vel;
   herder_vel.resize(m);
   if (model.herders.perfect_tracking) {
@@ -198,25 +202,16 @@ void step(const Model& model, const Controller& controller, const Mission& missi
       herder_vel[j] = v;
     }
   }
+  for (std::size_t j = 0; j < st->herder_command.size() && j < m; ++j)
+    if (st->herder_command[j]) herder_vel[j] = *st->herder_command[j];
 
-  // Herd motion: repulsion (eq. 2), flocking, motion noise (Sec. V-C).
+  // Herd model (eq. 2 and flocking, or Stroembom's agents), then motion noise (Sec. V-C).
   const HerdParams& hp = model.herd;
   redraw_if_due(hp.motion_noise, st->t, dt, dim, st->rng, &st->motion_redraw_at, &st->motion_x);
   thread_local std::vector<Vec3> sheep_vel;
-  sheep_vel.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    Vec3 v = repulsion_velocity(st->sheep[i], st->herders, hp.repulsion_gain, hp.min_distance);
-    if (hp.flocking && n > 1) {
-      for (std::size_t k = 0; k < n; ++k) {
-        if (k == i) continue;
-        const Vec3 e = st->sheep[i] - st->sheep[k];
-        const double d = std::max(e.norm(), hp.min_distance);
-        v += hp.flock_repulsion * e / (d * d * d) - (hp.flock_attraction / n) * e;
-      }
-    }
-    if (hp.motion_noise.magnitude > 0.0) v += hp.motion_noise.magnitude * st->motion_x[i];
-    sheep_vel[i] = v;
-  }
+  herd_model(hp.model).velocities(model, st, &sheep_vel);
+  if (hp.motion_noise.magnitude > 0.0)
+    for (std::size_t i = 0; i < n; ++i) sheep_vel[i] += hp.motion_noise.magnitude * st->motion_x[i];
 
   for (std::size_t i = 0; i < n; ++i) st->sheep[i] += dt * sheep_vel[i];
   for (std::size_t j = 0; j < m; ++j) st->herders[j] += dt * herder_vel[j];
@@ -224,8 +219,7 @@ void step(const Model& model, const Controller& controller, const Mission& missi
     for (auto& s : st->sheep) s.z() = 0.0;
     for (auto& d : st->herders) d.z() = 0.0;
   }
-  controller.integrate(&st->control, out, dt);
-  st->last_control = out;
+  strategy.advance(model, controller, st, dt);
   st->t += dt;
 }
 
@@ -239,6 +233,21 @@ const char* to_string(RunStatus s) {
     case RunStatus::kCancelled: return "cancelled";
   }
   return "unknown";
+}
+
+Vec3 tracked_point(const Model& model, const Controller& controller, const State& state, const Vec3& herd) {
+  return herder_strategy(model.controller.strategy).tracked_point(model, controller, state, herd);
+}
+
+bool at_goal(const Model& model, const Controller& controller, const Mission& mission, const State& st) {
+  if (st.target < mission.waypoints.size()) return false;
+  const double tol = model.sim.goal_tolerance;
+  if (model.sim.success == SuccessRule::kAll) {
+    for (const Vec3& s : st.sheep)
+      if ((s - mission.goal).norm() > tol) return false;
+    return true;
+  }
+  return (tracked_point(model, controller, st, herd_mean(st.sheep)) - mission.goal).norm() <= tol;
 }
 
 namespace {
@@ -272,14 +281,12 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
   out.min_offset_distance = std::numeric_limits<double>::infinity();
 
   auto offset_distance = [&](const State& s) {
-    const Vec3 bx = controller.rotation(s.control).col(0);
-    return (herd_mean(s.sheep) + model.controller.offset * bx - mission.goal).norm();
+    return (tracked_point(model, controller, s, herd_mean(s.sheep)) - mission.goal).norm();
   };
   auto sample = [&](const State& s) {
     if (!sp.record_trajectory) return;
     Trajectory& tr = out.trajectory;
-    const Vec3 bx = controller.rotation(s.control).col(0);
-    const Vec3 op = herd_mean(s.sheep) + model.controller.offset * bx;
+    const Vec3 op = tracked_point(model, controller, s, herd_mean(s.sheep));
     tr.t.push_back(s.t);
     tr.herd.push_back(s.sheep);
     tr.herders.push_back(s.herders);
@@ -308,8 +315,9 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
     out.max_spread = std::max(out.max_spread, herd_spread(st.sheep));
     const double od = offset_distance(st);
     out.min_offset_distance = std::min(out.min_offset_distance, od);
-    const bool at_goal = st.target >= mission.waypoints.size() && od <= sp.goal_tolerance;
+    const bool at_goal = control::at_goal(model, controller, mission, st);
     if (at_goal && !out.time_to_goal) out.time_to_goal = st.t;
+    for (int mode : st.herder_mode) ++(mode == 1 ? out.collect_steps : out.drive_steps);
     if (options.monitor) {
       const RunStatus verdict = options.monitor->after_step(model, &mission, &st, &reason);
       if (verdict != RunStatus::kRunning) status = verdict;
@@ -327,7 +335,7 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
     }
   }
   if (status == RunStatus::kRunning) {
-    const bool held = st.target >= mission.waypoints.size() && offset_distance(st) <= sp.goal_tolerance;
+    const bool held = control::at_goal(model, controller, mission, st);
     status = held ? RunStatus::kReachedGoal : RunStatus::kTimeout;
     if (!held) reason = "the goal was not reached within " + seconds(sp.duration) + " s";
   }

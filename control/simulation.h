@@ -38,6 +38,15 @@ struct State {
   //! Optional per-herder guidance: when herder_override[j] is set, herder j tracks that point instead of its
   //! formation slot (a StepMonitor uses this to route a herder around obstacles on its way to the ring).
   std::vector<std::optional<Vec3>> herder_override;
+  //! Optional external command: when herder_command[j] is set, herder j moves at that velocity [m/s] this step,
+  //! whatever its strategy and vehicle ask (the last link of the step chain, e.g. a Python controller).
+  std::vector<std::optional<Vec3>> herder_command;
+  // Herd-model state (Stroembom): heading and held velocity per sheep, next tick time.
+  std::vector<Vec3> sheep_heading;     //!< unit heading H_i
+  std::vector<Vec3> sheep_velocity;    //!< velocity held until the next tick [m/s]
+  double herd_tick_at{0.0};            //!< next tick of the herd model [s]
+  //! Strategy state: what each herder does (0 = drive / formation, 1 = collect).
+  std::vector<int> herder_mode;
   // Diagnostics of the last step.
   Vec3 current_target{Vec3::Zero()};   //!< point the offset point was driven to [m]
   ControlOutput last_control;          //!< controller output of the last step
@@ -54,8 +63,17 @@ State initial_state(const Model& model, const Controller& controller, const Miss
                     std::vector<Vec3> sheep, std::vector<Vec3> herders,
                     const std::optional<Vec3>& euler = std::nullopt);
 
-//! One explicit-Euler step of length model.sim.dt.
+//! One explicit-Euler step of length model.sim.dt through the step chain (docs/controller.md): herd estimates
+//! (eq. 26) -> route target -> herder strategy (slots) -> herder vehicle (tracking law) -> external command ->
+//! herd model (sheep velocities) -> integration.
 void step(const Model& model, const Controller& controller, const Mission& mission, State* state);
+
+//! The point whose distance to the goal decides success under goal.success = center: the strategy's tracked
+//! point for herd position `herd` (point offset: herd + l b_x; Stroembom: the herd itself) [m].
+Vec3 tracked_point(const Model& model, const Controller& controller, const State& state, const Vec3& herd);
+
+//! True when the goal counts as reached under model.sim.success (after the last waypoint).
+bool at_goal(const Model& model, const Controller& controller, const Mission& mission, const State& state);
 
 //! How a run ends; to_string gives the result's simulation.status ("cancelled" when SimulateOptions::cancel).
 enum class RunStatus { kRunning, kReachedGoal, kTimeout, kCollision, kDiverged, kCancelled };
@@ -85,6 +103,8 @@ struct Outcome {
   double max_spread{0.0};                   //!< largest herd spread [m]
   double min_herder_separation{0.0};        //!< smallest centre distance between two herders [m]
   std::vector<double> herder_distance;      //!< path length of each herder [m]
+  std::size_t collect_steps{0};             //!< herder-steps spent collecting (Stroembom strategy)
+  std::size_t drive_steps{0};               //!< herder-steps spent driving (Stroembom strategy)
   Trajectory trajectory;
 };
 

@@ -147,6 +147,8 @@ json to_json(const SimulationReport& s, const Scenario& sc) {
   j["min_herder_separation"] = round6(o.min_herder_separation);
   j["herder_distance"] = rounded(o.herder_distance);
   j["max_spread"] = round6(o.max_spread);
+  if (sc.model.controller.strategy == control::StrategyKind::kStrombom)
+    j["strategy"] = {{"name", "strombom"}, {"collect_steps", o.collect_steps}, {"drive_steps", o.drive_steps}};
   if (sc.model.sim.record_trajectory)
     j["trajectory"] = trajectory_json(o.trajectory, sc.model.sim.sample_interval, sc.model.controller.dimension);
   if (s.monitored) add_monitor_json(s, sc, &j);

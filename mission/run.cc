@@ -66,7 +66,9 @@ void size_run(Scenario* sc, const std::vector<Vec3>& route, bool planned_route) 
   if (planned_route && model.sim.lookahead == 0.0) model.sim.lookahead = model.controller.offset + 1.5;
   if (!sc->duration_given && model.sim.lookahead > 0.0) {
     // Cruise speed along a route with a carrot L ahead is about k (L - l); allow twice that time plus settling.
-    const double cruise = model.controller.gain * std::max(0.1, model.sim.lookahead - model.controller.offset);
+    const bool shepherd = model.controller.strategy == control::StrategyKind::kStrombom;
+    const double cruise = shepherd ? 0.5 * model.herd.strombom.step * model.herd.strombom.length_scale / model.herd.strombom.tick
+                                   : model.controller.gain * std::max(0.1, model.sim.lookahead - model.controller.offset);
     model.sim.duration = std::max(model.sim.duration, 150.0 + 2.0 * route_length(route) / cruise);
     sc->duration_given = true;
   }
@@ -147,6 +149,12 @@ std::size_t WorldCache::size() const {
 }
 
 double scenario_footprint(const Scenario& sc) {
+  if (sc.model.controller.strategy == control::StrategyKind::kStrombom) {
+    // Stroembom: the collected herd (f(N)) plus the driving distance r_a sqrt(N) behind it, plus a herder body.
+    const double r_a = sc.model.controller.strombom.agent_radius * sc.model.herd.strombom.length_scale;
+    const double n = static_cast<double>(sc.sheep.size());
+    return r_a * std::pow(n, 2.0 / 3.0) + r_a * std::sqrt(n) + sc.model.herders.body_radius + sc.planner.margin;
+  }
   planning::FootprintParams fp;
   fp.control_radius = std::max(sc.model.controller.radius, control::herd_spread(sc.sheep) + sc.model.herd.body_radius);
   fp.herder_body_radius = sc.model.herders.body_radius;

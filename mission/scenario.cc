@@ -210,6 +210,32 @@ void read_simulation(Obj& root, Scenario& sc) {
   }
 }
 
+// herd.strombom: Stroembom's agent model (docs/strategies.md); every key optional.
+void read_strombom_herd(Obj& o, control::StrombomHerdParams* p) {
+  p->agent_radius = o.positive("agent_radius", p->agent_radius);
+  p->herder_radius = o.positive("herder_radius", p->herder_radius);
+  p->agent_repulsion = o.non_negative("agent_repulsion", p->agent_repulsion);
+  p->herder_repulsion = o.non_negative("herder_repulsion", p->herder_repulsion);
+  p->attraction = o.non_negative("attraction", p->attraction);
+  p->inertia = o.non_negative("inertia", p->inertia);
+  p->noise = o.non_negative("noise", p->noise);
+  p->step = o.positive("step", p->step);
+  p->graze_probability = o.non_negative("graze_probability", p->graze_probability);
+  p->neighbours = static_cast<int>(o.integer("neighbours", p->neighbours, 1, 100000));
+  p->tick = o.positive("tick", p->tick);
+  p->length_scale = o.positive("length_scale", p->length_scale);
+  o.done();
+}
+
+// controller.strombom: Stroembom's shepherd (docs/strategies.md); every key optional.
+void read_strombom_strategy(Obj& o, control::StrombomStrategyParams* p) {
+  p->agent_radius = o.positive("agent_radius", p->agent_radius);
+  p->speed = o.positive("speed", p->speed);
+  p->stop_factor = o.non_negative("stop_factor", p->stop_factor);
+  p->drive_arc = o.non_negative("drive_arc", p->drive_arc);
+  o.done();
+}
+
 // goal.
 void read_goal(Obj& root, Scenario& sc, int dim) {
   control::Model& m = sc.model;
@@ -217,6 +243,8 @@ void read_goal(Obj& root, Scenario& sc, int dim) {
   sc.mission.goal = g.point("position", dim);
   if (g.has("tolerance")) m.sim.goal_tolerance = g.positive("tolerance", m.sim.goal_tolerance);
   else g.number("tolerance", 0.0);
+  m.sim.success = g.string("success", "center", {"center", "all"}) == "all" ? control::SuccessRule::kAll
+                                                                           : control::SuccessRule::kCenter;
   g.done();
 }
 
@@ -247,6 +275,10 @@ void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
   m.herd.repulsion_gain = h.positive("repulsion_gain", m.herd.repulsion_gain);
   m.herd.min_distance = h.positive("min_distance", m.herd.min_distance);
   m.herd.body_radius = h.non_negative("body_radius", m.herd.body_radius);
+  m.herd.model = h.string("model", "potential", {"potential", "strombom"}) == "strombom"
+                     ? control::HerdModelKind::kStrombom
+                     : control::HerdModelKind::kPotential;
+  if (auto st = h.optional_object("strombom")) read_strombom_herd(*st, &m.herd.strombom);
   if (auto f = h.optional_object("flocking")) {
     m.herd.flocking = f->boolean("enabled", m.herd.flocking);
     m.herd.flock_repulsion = f->non_negative("repulsion", m.herd.flock_repulsion);
@@ -313,6 +345,10 @@ void read_controller(Obj& root, Scenario& sc, const std::string& file) {
   auto c = root.optional_object("controller");
   json empty = json::object();
   Obj cc = c ? *c : Obj(empty, "controller", file);
+  m.controller.strategy = cc.string("strategy", "point_offset", {"point_offset", "strombom"}) == "strombom"
+                              ? control::StrategyKind::kStrombom
+                              : control::StrategyKind::kPointOffset;
+  if (auto st = cc.optional_object("strombom")) read_strombom_strategy(*st, &m.controller.strombom);
   m.controller.gain = cc.positive("gain", m.controller.gain);
   m.controller.offset = cc.positive("offset", m.controller.offset);
   if (cc.has("radius")) {
@@ -406,6 +442,10 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   }
   root.done();
 
+  // Stroembom's shepherd moves delta_s per tick unless herders.max_speed says otherwise.
+  control::Model& model = sc.model;
+  if (model.controller.strategy == control::StrategyKind::kStrombom && std::isinf(model.herders.max_speed))
+    model.herders.max_speed = model.controller.strombom.speed * model.herd.strombom.length_scale / model.herd.strombom.tick;
   // Model rules (herder counts, radii, gains, step sizes); errors name the key.
   try {
     sc.warnings = control::validate(sc.model);
@@ -413,6 +453,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     throw InputError(file, e.key(), e.rule());
   }
   if (sc.herders.empty()) place_on_formation(sc, dim);
+  sc.herders.resize(static_cast<std::size_t>(sc.model.herders.count), sc.herders.empty() ? Vec3::Zero() : sc.herders.back());
   return sc;
 }
 
@@ -431,6 +472,19 @@ json herd_json(const Scenario& s, int dim) {
           {"flocking", {{"enabled", h.flocking}, {"repulsion", h.flock_repulsion}, {"attraction", h.flock_attraction}}},
           {"noise", {{"motion", h.motion_noise.magnitude}, {"distribution", distribution_name(h.motion_noise)},
                      {"hold", h.motion_noise.hold}}}};
+}
+
+// herd.model and herd.strombom, written only when the model is Stroembom's (older results stay as they were).
+void add_strombom_herd_json(const control::HerdParams& h, json* herd) {
+  if (h.model != control::HerdModelKind::kStrombom) return;
+  const control::StrombomHerdParams& p = h.strombom;
+  (*herd)["model"] = "strombom";
+  (*herd)["strombom"] = {{"agent_radius", p.agent_radius},   {"herder_radius", p.herder_radius},
+                         {"agent_repulsion", p.agent_repulsion}, {"herder_repulsion", p.herder_repulsion},
+                         {"attraction", p.attraction},       {"inertia", p.inertia},
+                         {"noise", p.noise},                 {"step", p.step},
+                         {"graze_probability", p.graze_probability}, {"neighbours", p.neighbours},
+                         {"tick", p.tick},                   {"length_scale", p.length_scale}};
 }
 
 json herders_json(const Scenario& s, int dim) {
@@ -455,6 +509,11 @@ json controller_json(const Scenario& s, int dim) {
             {"branch", c.branch == control::SpeedBranch::kPaper ? "paper" : "full"}};
   if (dim == 3) j["spread_beta"] = c.spread_beta;
   if (s.initial_orientation) j["initial_orientation"] = point_json(*s.initial_orientation, 3);
+  if (c.strategy == control::StrategyKind::kStrombom) {  // written only when chosen: older results stay as they were
+    j["strategy"] = "strombom";
+    j["strombom"] = {{"agent_radius", c.strombom.agent_radius}, {"speed", c.strombom.speed},
+                     {"stop_factor", c.strombom.stop_factor}, {"drive_arc", c.strombom.drive_arc}};
+  }
   return j;
 }
 
@@ -485,7 +544,9 @@ json to_json(const Scenario& s) {
   j["name"] = s.name;
   j["dimension"] = dim;
   j["goal"] = {{"position", point_json(s.mission.goal, dim)}, {"tolerance", s.model.sim.goal_tolerance}};
+  if (s.model.sim.success == control::SuccessRule::kAll) j["goal"]["success"] = "all";
   j["herd"] = herd_json(s, dim);
+  add_strombom_herd_json(s.model.herd, &j["herd"]);
   j["herders"] = herders_json(s, dim);
   j["controller"] = controller_json(s, dim);
   if (s.map) j["map"] = {{"file", s.map->file}, {"unknown", s.map->unknown_is_free ? "free" : "obstacle"}};

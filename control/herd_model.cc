@@ -1,0 +1,156 @@
+#include "herd/control/herd_model.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "herd/control/simulation.h"
+
+namespace herd::control {
+namespace {
+
+constexpr double kTiny = 1e-12;
+
+//! The paper's herd: repulsion from every herder (eq. 2) plus flocking (short-range repulsion, attraction to
+//! every other sheep). Motion noise is added by the step chain.
+class PotentialHerd : public HerdModel {
+ public:
+  void velocities(const Model& model, State* st, std::vector<Vec3>* out) const override {
+    const HerdParams& hp = model.herd;
+    const std::size_t n = st->sheep.size();
+    out->resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec3 v = repulsion_velocity(st->sheep[i], st->herders, hp.repulsion_gain, hp.min_distance);
+      if (hp.flocking && n > 1) {
+        for (std::size_t k = 0; k < n; ++k) {
+          if (k == i) continue;
+          const Vec3 e = st->sheep[i] - st->sheep[k];
+          const double d = std::max(e.norm(), hp.min_distance);
+          v += hp.flock_repulsion * e / (d * d * d) - (hp.flock_attraction / n) * e;
+        }
+      }
+      (*out)[i] = v;
+    }
+  }
+};
+
+//! Stroembom et al. 2014: once per tick every agent picks a heading (threatened: inertia, local attraction,
+//! repulsion from agents and herders, noise; undisturbed: a grazing step with probability p, else only moving
+//! apart from agents within r_a) and moves delta per tick along it until the next tick. Updates are
+//! synchronous: every agent decides from the positions at the tick.
+class StrombomHerd : public HerdModel {
+ public:
+  void velocities(const Model& model, State* st, std::vector<Vec3>* out) const override {
+    const StrombomHerdParams& p = model.herd.strombom;
+    const int dim = model.controller.dimension;
+    const std::size_t n = st->sheep.size();
+    if (st->sheep_heading.size() != n) start(dim, st);
+    if (st->t + 0.5 * model.sim.dt >= st->herd_tick_at) {
+      tick(p, dim, st);
+      while (st->herd_tick_at <= st->t + 0.5 * model.sim.dt) st->herd_tick_at += p.tick;
+    }
+    *out = st->sheep_velocity;
+  }
+
+ private:
+  static void start(int dim, State* st) {
+    const std::size_t n = st->sheep.size();
+    st->sheep_heading.resize(n);
+    for (auto& h : st->sheep_heading) h = strombom::random_unit(st->rng, dim);
+    st->sheep_velocity.assign(n, Vec3::Zero());
+    st->herd_tick_at = st->t;
+  }
+
+  static void tick(const StrombomHerdParams& p, int dim, State* st) {
+    const double L = p.length_scale, speed = p.step * L / p.tick;
+    const std::size_t n = st->sheep.size();
+    std::vector<Vec3> heading(n);
+    std::vector<double> moving(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 ra = strombom::agent_repulsion(st->sheep, i, p.agent_radius * L);
+      const Vec3 rs = strombom::herder_repulsion(st->sheep[i], st->herders, p.herder_radius * L);
+      heading[i] = st->sheep_heading[i];
+      if (rs.squaredNorm() > 0.0) {  // a herder within r_s: the full rule
+        const Vec3 c = n > 1 ? strombom::unit(strombom::local_centre(st->sheep, i, p.neighbours) - st->sheep[i])
+                             : Vec3::Zero();
+        heading[i] = strombom::heading(p, st->sheep_heading[i], c, ra, rs, strombom::random_unit(st->rng, dim));
+        moving[i] = 1.0;
+      } else if (st->rng.uniform() < p.graze_probability) {  // grazing: a random step
+        heading[i] = strombom::random_unit(st->rng, dim);
+        moving[i] = 1.0;
+      } else if (ra.squaredNorm() > 0.0) {  // undisturbed but crowded: move apart
+        heading[i] = ra;
+        moving[i] = 1.0;
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (heading[i].squaredNorm() > 0.0) st->sheep_heading[i] = heading[i];
+      st->sheep_velocity[i] = moving[i] * speed * heading[i];
+    }
+  }
+};
+
+}  // namespace
+
+const HerdModel& herd_model(HerdModelKind kind) {
+  static const PotentialHerd potential;
+  static const StrombomHerd strombom;
+  return kind == HerdModelKind::kStrombom ? static_cast<const HerdModel&>(strombom) : potential;
+}
+
+namespace strombom {
+
+Vec3 unit(const Vec3& v) {
+  const double len = v.norm();
+  return len > kTiny ? Vec3(v / len) : Vec3::Zero();
+}
+
+Vec3 local_centre(const std::vector<Vec3>& agents, std::size_t i, int n) {
+  std::vector<std::pair<double, std::size_t>> d;
+  d.reserve(agents.size());
+  for (std::size_t k = 0; k < agents.size(); ++k)
+    if (k != i) d.emplace_back((agents[k] - agents[i]).squaredNorm(), k);
+  const std::size_t count = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, n)), d.size());
+  if (count == 0) return agents[i];
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(count - 1), d.end());
+  Vec3 sum = Vec3::Zero();
+  for (std::size_t k = 0; k < count; ++k) sum += agents[d[k].second];
+  return sum / static_cast<double>(count);
+}
+
+Vec3 agent_repulsion(const std::vector<Vec3>& agents, std::size_t i, double r_a) {
+  Vec3 sum = Vec3::Zero();
+  for (std::size_t k = 0; k < agents.size(); ++k) {
+    if (k == i) continue;
+    const Vec3 e = agents[i] - agents[k];
+    if (e.norm() < r_a) sum += unit(e);
+  }
+  return unit(sum);
+}
+
+Vec3 herder_repulsion(const Vec3& agent, const std::vector<Vec3>& herders, double r_s) {
+  Vec3 sum = Vec3::Zero();
+  for (const Vec3& d : herders) {
+    const Vec3 e = agent - d;
+    if (e.norm() < r_s) sum += unit(e);
+  }
+  return unit(sum);
+}
+
+Vec3 heading(const StrombomHerdParams& p, const Vec3& previous, const Vec3& to_centre, const Vec3& r_a,
+             const Vec3& r_s, const Vec3& eps) {
+  return unit(p.inertia * previous + p.attraction * to_centre + p.agent_repulsion * r_a + p.herder_repulsion * r_s +
+              p.noise * eps);
+}
+
+Vec3 random_unit(Rng& rng, int dim) {
+  if (dim == 2) {
+    const double a = rng.uniform(0.0, 2.0 * 3.14159265358979323846);
+    return Vec3(std::cos(a), std::sin(a), 0.0);
+  }
+  const double z = rng.uniform(-1.0, 1.0), a = rng.uniform(0.0, 2.0 * 3.14159265358979323846);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return Vec3(r * std::cos(a), r * std::sin(a), z);
+}
+
+}  // namespace strombom
+}  // namespace herd::control

@@ -1,0 +1,43 @@
+// Herd models: what moves the sheep, chosen by `herd.model`. The first link of the step chain that reads the
+// herders (docs/controller.md): velocities of every sheep for the current positions of sheep and herders.
+#pragma once
+
+#include <vector>
+
+#include "herd/control/params.h"
+#include "herd/control/random.h"
+#include "herd/control/formation.h"
+
+namespace herd::control {
+
+struct State;
+
+//! A herd model. Implementations are stateless; per-sheep state (headings, ticks) lives in State.
+class HerdModel {
+ public:
+  virtual ~HerdModel() = default;
+  //! Sheep velocities s_dot_i [m/s] into `v` (resized to the herd); may update the model's state in `state`.
+  virtual void velocities(const Model& model, State* state, std::vector<Vec3>* v) const = 0;
+};
+
+//! The model of `kind` (a process-wide, stateless instance).
+const HerdModel& herd_model(HerdModelKind kind);
+
+//! Stroembom's rules, exposed for tests; lengths in metres (paper units times length_scale), vectors unit or 0.
+namespace strombom {
+//! Unit vector of v, or zero when |v| is (numerically) zero.
+Vec3 unit(const Vec3& v);
+//! Local centre of mass of agent i: the mean of its n nearest other agents (n capped at N - 1) [m].
+Vec3 local_centre(const std::vector<Vec3>& agents, std::size_t i, int n);
+//! R_a: sum of unit vectors away from every other agent within r_a, normalised (0 if none).
+Vec3 agent_repulsion(const std::vector<Vec3>& agents, std::size_t i, double r_a);
+//! R_s: sum of unit vectors away from every herder within r_s, normalised (0 if none).
+Vec3 herder_repulsion(const Vec3& agent, const std::vector<Vec3>& herders, double r_s);
+//! H' = unit(h H + c C + rho_a R_a + rho_s R_s + e eps) with C the unit vector to the local centre of mass.
+Vec3 heading(const StrombomHerdParams& p, const Vec3& previous, const Vec3& to_centre, const Vec3& r_a,
+             const Vec3& r_s, const Vec3& eps);
+//! A uniformly random unit vector in 2-D (z = 0) or 3-D.
+Vec3 random_unit(Rng& rng, int dim);
+}  // namespace strombom
+
+}  // namespace herd::control
