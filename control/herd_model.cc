@@ -70,7 +70,8 @@ class StrombomHerd : public HerdModel {
       const Vec3 rs = strombom::herder_repulsion(st->sheep[i], st->herders, p.herder_radius * L);
       heading[i] = st->sheep_heading[i];
       if (rs.squaredNorm() > 0.0) {  // a herder within r_s: the full rule
-        const Vec3 c = n > 1 ? strombom::unit(strombom::local_centre(st->sheep, i, p.neighbours) - st->sheep[i])
+        const int k = p.neighbours > 0 ? p.neighbours : static_cast<int>((n + 1) / 2);
+        const Vec3 c = n > 1 ? strombom::unit(strombom::local_centre(st->sheep, i, k) - st->sheep[i])
                              : Vec3::Zero();
         heading[i] = strombom::heading(p, st->sheep_heading[i], c, ra, rs, strombom::random_unit(st->rng, dim));
         moving[i] = 1.0;

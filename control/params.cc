@@ -36,7 +36,7 @@ void validate_strombom(const Model& model) {
   positive("herd.strombom.step", h.step);
   require(std::isfinite(h.graze_probability) && h.graze_probability >= 0.0 && h.graze_probability <= 1.0,
           "herd.strombom.graze_probability", "must be in [0, 1]", h.graze_probability);
-  require(h.neighbours >= 1, "herd.strombom.neighbours", "must be >= 1", h.neighbours);
+  require(h.neighbours >= 0, "herd.strombom.neighbours", "must be >= 0 (0 = half the herd)", h.neighbours);
   positive("herd.strombom.tick", h.tick);
   require(h.tick >= model.sim.dt, "herd.strombom.tick", "must be >= simulation.dt", h.tick);
   positive("herd.strombom.length_scale", h.length_scale);

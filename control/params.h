@@ -57,7 +57,8 @@ struct StrombomHerdParams {
   double noise{0.3};              //!< e: weight of a random unit vector
   double step{1.0};               //!< delta: displacement per tick when moving [paper units]
   double graze_probability{0.05}; //!< p: chance per tick that an undisturbed agent takes a random grazing step
-  int neighbours{10};             //!< n nearest neighbours for the local centre of mass (capped at N - 1)
+  //! n nearest neighbours for the local centre of mass (capped at N - 1); 0 = half the herd, ceil(N / 2)
+  int neighbours{0};
   double tick{1.0};               //!< [s] per paper time step: headings and grazing draws update once per tick
   double length_scale{1.0};       //!< [m] per paper unit of length (r_a, r_s, delta)
 };

@@ -221,7 +221,7 @@ void read_strombom_herd(Obj& o, control::StrombomHerdParams* p) {
   p->noise = o.non_negative("noise", p->noise);
   p->step = o.positive("step", p->step);
   p->graze_probability = o.non_negative("graze_probability", p->graze_probability);
-  p->neighbours = static_cast<int>(o.integer("neighbours", p->neighbours, 1, 100000));
+  p->neighbours = static_cast<int>(o.integer("neighbours", p->neighbours, 0, 100000));
   p->tick = o.positive("tick", p->tick);
   p->length_scale = o.positive("length_scale", p->length_scale);
   o.done();
