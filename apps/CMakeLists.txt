@@ -3,7 +3,7 @@
 add_executable(herd
   main.cc common.cc mission_cli.cc
   cmd_simulate.cc cmd_formation.cc cmd_summary.cc cmd_map.cc cmd_plan.cc cmd_run.cc cmd_bench_plan.cc
-  cmd_batch.cc cmd_summarize.cc)
+  cmd_batch.cc cmd_summarize.cc cmd_compare.cc)
 target_link_libraries(herd PRIVATE herd::mission CLI11::CLI11 herd_warnings)
 target_compile_definitions(herd PRIVATE HERD_VERSION="${PROJECT_VERSION}")
 if(TARGET herd_render)

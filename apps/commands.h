@@ -19,6 +19,7 @@ void add_run_command(CLI::App& app, CommandRunner& runner);        // apps/cmd_r
 void add_bench_plan_command(CLI::App& app, CommandRunner& runner); // apps/cmd_bench_plan.cc
 void add_batch_command(CLI::App& app, CommandRunner& runner);      // apps/cmd_batch.cc
 void add_summarize_command(CLI::App& app, CommandRunner& runner);  // apps/cmd_summarize.cc
+void add_compare_command(CLI::App& app, CommandRunner& runner);    // apps/cmd_compare.cc
 void add_render_command(CLI::App& app, CommandRunner& runner);     // apps/cmd_render.cc
 
 }  // namespace herd::app

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   add_bench_plan_command(app, runner);
   add_batch_command(app, runner);
   add_summarize_command(app, runner);
+  add_compare_command(app, runner);
 #ifdef HERD_HAVE_RENDER_COMMAND
   add_render_command(app, runner);
 #endif

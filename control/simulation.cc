@@ -345,6 +345,8 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
   out.time = st.t;
   out.final_goal_distance = (herd_mean(st.sheep) - mission.goal).norm();
   out.final_offset_distance = offset_distance(st);
+  out.final_all_in_goal = true;
+  for (const Vec3& s : st.sheep) out.final_all_in_goal = out.final_all_in_goal && (s - mission.goal).norm() <= sp.goal_tolerance;
   if (!std::isfinite(out.min_herder_separation)) out.min_herder_separation = 0.0;
   return out;
 }

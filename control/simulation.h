@@ -103,6 +103,7 @@ struct Outcome {
   double max_spread{0.0};                   //!< largest herd spread [m]
   double min_herder_separation{0.0};        //!< smallest centre distance between two herders [m]
   std::vector<double> herder_distance;      //!< path length of each herder [m]
+  bool final_all_in_goal{false};           //!< every sheep within goal_tolerance of the goal at the end
   std::size_t collect_steps{0};             //!< herder-steps spent collecting (Stroembom strategy)
   std::size_t drive_steps{0};               //!< herder-steps spent driving (Stroembom strategy)
   Trajectory trajectory;

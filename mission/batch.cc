@@ -255,6 +255,12 @@ json run_trial(const BatchSpec& spec, const json& parameters, int trial, WorldCa
   opt.cancel = cancel;
   const Result r = run_mission(sc, worlds, opt);
   json line = batch_line(r, trial, seed, parameters, spec.trajectory);
+  if (spec.success_flags) {
+    const bool ran = r.simulation && r.simulation->started;
+    const control::Outcome* o = ran ? &r.simulation->outcome : nullptr;
+    line["held"] = {{"center", o && o->final_offset_distance <= sc.model.sim.goal_tolerance},
+                    {"all", o && o->final_all_in_goal}};
+  }
   if (spec.timing) line["wall_time"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return line;
 }

@@ -79,6 +79,8 @@ struct BatchSpec {
   Shard shard;                      //!< this process's share of the tasks
   bool trajectory{false};           //!< record t and offset_distance samples in each line
   bool timing{false};               //!< add wall_time [s] to each line (lines then differ between runs)
+  //! add "held": {"center", "all"}: the goal held at the end under each success rule (`herd compare`)
+  bool success_flags{false};
 };
 
 //! How to run it.

@@ -1,0 +1,47 @@
+// `herd compare EXPERIMENT.json -o DIR [--trials N] [--jobs J]`: strategies x herd models x scenarios x trials as
+// resumable batches, and one table (DIR/compare.json, DIR/compare.md). docs/strategies.md.
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "herd/apps/commands.h"
+#include "herd/apps/common.h"
+#include "herd/mission/compare.h"
+
+namespace herd::app {
+
+void add_compare_command(CLI::App& app, CommandRunner& runner) {
+  auto* cmd = app.add_subcommand("compare", "Compare herder strategies and herd models over scenarios and trials");
+  struct Args {
+    std::string experiment, dir;
+    int trials{0}, jobs{0};
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("experiment", a->experiment, "Experiment JSON (docs/strategies.md)")->required();
+  cmd->add_option("-o,--output", a->dir, "Output folder: a JSONL per cell, compare.json, compare.md")->required();
+  cmd->add_option("--trials", a->trials, "Trials per cell (default: the experiment's)")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--jobs", a->jobs, "Worker threads (default: one per core)")->check(CLI::Range(0, 1024));
+  cmd->callback([&runner, a] {
+    runner = [a] {
+      CompareSpec spec;
+      spec.experiment = read_json_file(a->experiment);
+      spec.file = a->experiment;
+      spec.dir = a->dir;
+      spec.trials = a->trials;
+      WorldCache worlds;
+      BatchControl control;
+      control.jobs = a->jobs;
+      install_interrupt_handler();
+      control.cancel = interrupt_flag();
+      const nlohmann::json table = run_compare(spec, worlds, control);
+      const std::string base = (std::filesystem::path(a->dir) / "compare").string();
+      write_atomic(base + ".json", table.dump(1) + "\n");
+      write_atomic(base + ".md", compare_markdown(table));
+      std::cerr << "herd: compare: " << table["rows"].size() << " cells -> " << base << ".json, " << base << ".md\n";
+      return kOk;
+    };
+  });
+}
+
+}  // namespace herd::app

@@ -1,0 +1,76 @@
+// `herd compare` through the library: every cell runs as a resumable batch, and the table's rates are the
+// counts of its trial lines' held flags (checked independently from the JSONL files).
+#include "herd/mission/compare.h"
+
+#include <gtest/gtest.h>
+
+#include "herd/mission/io.h"
+#include "herd/mission/results_file.h"
+#include "tests/batch/test_support.h"
+
+namespace herd::mission {
+namespace {
+using nlohmann::json;
+namespace test = ::herd::app::test;
+
+TEST(Compare, EveryCellIsABatchAndTheTableCountsItsLines) {
+  test::TempDir dir("compare");
+  test::write_file(dir.file("small.json"), test::small_scenario(60.0));
+  const json experiment = {{"name", "tiny"}, {"trials", 3}, {"scenarios", {"small.json"}},
+                           {"strategies", {{"point_offset", json::object()},
+                                           {"strombom", {{"herders.count", 1}, {"goal.success", "all"}}}}},
+                           {"herd_models", {{"potential", json::object()}}}};
+  CompareSpec spec;
+  spec.experiment = experiment;
+  spec.file = dir.file("experiment.json");
+  spec.dir = dir.file("out");
+  WorldCache worlds;
+  const json table = run_compare(spec, worlds);
+  ASSERT_EQ(table["rows"].size(), 2u);
+  for (const json& row : table["rows"]) {
+    const std::string cell = "small--" + row["strategy"].get<std::string>() + "--potential.jsonl";
+    const ResultsFile rf = read_results(dir.file("out/" + cell));
+    ASSERT_EQ(rf.trials.size(), 3u) << cell;
+    std::size_t center = 0, all = 0;
+    for (const json& l : rf.trials) {
+      center += l["held"]["center"].get<bool>();
+      all += l["held"]["all"].get<bool>();
+    }
+    EXPECT_EQ(row["success_center"]["successes"], center) << cell;
+    EXPECT_EQ(row["success_all"]["successes"], all) << cell;
+    EXPECT_EQ(row["trials"], 3);
+    const double lo = row["success_center"]["wilson95"][0], hi = row["success_center"]["wilson95"][1];
+    EXPECT_LE(lo, row["success_center"]["rate"].get<double>());
+    EXPECT_GE(hi, row["success_center"]["rate"].get<double>());
+  }
+  // The point-offset controller holds a single potential sheep at the goal in free space within 60 s.
+  EXPECT_EQ(table["rows"][0]["strategy"], "point_offset");
+  EXPECT_EQ(table["rows"][0]["success_center"]["successes"], 3);
+  // A second run resumes: nothing new runs and the table is the same.
+  const auto before = test::lines_of(dir.file("out/small--point_offset--potential.jsonl"));
+  EXPECT_EQ(run_compare(spec, worlds), table);
+  EXPECT_EQ(test::lines_of(dir.file("out/small--point_offset--potential.jsonl")), before);
+  EXPECT_NE(compare_markdown(table).find("| small | strombom | potential | 3 |"), std::string::npos);
+}
+
+TEST(Compare, BadExperimentsNameTheKeyBeforeAnythingRuns) {
+  test::TempDir dir("compare_bad");
+  test::write_file(dir.file("small.json"), test::small_scenario(10.0));
+  CompareSpec spec;
+  spec.file = dir.file("e.json");
+  spec.dir = dir.file("out");
+  WorldCache worlds;
+  spec.experiment = {{"scenarios", {"small.json"}}, {"strategies", {{"point_offset", json::object()}}}};
+  try {
+    run_compare(spec, worlds);
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "herd_models");
+  }
+  spec.experiment["herd_models"] = {{"flock", json::object()}};  // not a model
+  EXPECT_THROW(run_compare(spec, worlds), InputError);
+  EXPECT_FALSE(test::fs::exists(dir.file("out")));
+}
+
+}  // namespace
+}  // namespace herd::mission
