@@ -1,6 +1,8 @@
 // Cost of the closed loop: per step, and one whole 800 s 3-D trial (the Table I set-up).
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
 #include "herd/control/random.h"
 #include "herd/control/simulation.h"
 
@@ -47,6 +49,35 @@ void BM_Step2D_m10_n100_flocking(benchmark::State& bs) { step_bench(bs, 2, 10, 1
 BENCHMARK(BM_Step2D_m4_n1);
 BENCHMARK(BM_Step3D_m7_n1);
 BENCHMARK(BM_Step2D_m10_n100_flocking);
+
+// Stroembom agents and shepherd: the cost of a step that is a tick (every agent decides: O(N^2) neighbour search)
+// and of one between ticks (positions move along held headings). The potential herd of the same N is the baseline.
+void strombom_bench(benchmark::State& bs, bool tick) {
+  const int n = static_cast<int>(bs.range(0));
+  Setup s = make(2, 1, n, 1.0);
+  s.model.herd.model = HerdModelKind::kStrombom;
+  s.model.controller.strategy = StrategyKind::kStrombom;
+  s.model.sim.dt = 0.05;
+  for (auto& p : s.sheep) p *= 0.2 * std::sqrt(static_cast<double>(n));  // the same density for every N
+  const Controller ctrl(s.model);
+  State st = initial_state(s.model, ctrl, s.mission, s.sheep, s.dogs);
+  for (auto _ : bs) {
+    if (tick) st.herd_tick_at = st.t;  // force the decision step
+    else st.herd_tick_at = st.t + 1e9;
+    step(s.model, ctrl, s.mission, &st);
+    benchmark::DoNotOptimize(st.sheep.data());
+  }
+  bs.SetItemsProcessed(bs.iterations() * n);
+}
+void BM_StrombomTickStep(benchmark::State& bs) { strombom_bench(bs, true); }
+void BM_StrombomPlainStep(benchmark::State& bs) { strombom_bench(bs, false); }
+void BM_PotentialFlockingStep(benchmark::State& bs) {
+  step_bench(bs, 2, 1 + 1, static_cast<int>(bs.range(0)), 6.0);
+  bs.SetItemsProcessed(bs.iterations() * bs.range(0));
+}
+BENCHMARK(BM_StrombomTickStep)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StrombomPlainStep)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PotentialFlockingStep)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 
 // One Table I trial: 3-D, m = 7, n = 1, 800 s at dt = 0.01 (80 000 steps), motion noise on, full duration.
 void BM_Trial3D_800s(benchmark::State& bs) {
