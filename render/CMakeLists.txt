@@ -2,7 +2,7 @@
 # Public headers: render.h (entry points, options, panel transforms) and palette.h (the fixed colours); the others
 # are internal (detail namespace).
 add_library(herd_render STATIC
-  batch_data.cc charts.cc map_layers.cc panels.cc render.cc run_view.cc svg_writer.cc)
+  batch_data.cc charts.cc compare_chart.cc map_layers.cc panels.cc render.cc run_view.cc svg_writer.cc)
 add_library(herd::render ALIAS herd_render)
 set_target_properties(herd_render PROPERTIES EXPORT_NAME render OUTPUT_NAME herd_render)
 target_compile_features(herd_render PUBLIC cxx_std_17)

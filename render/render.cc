@@ -253,6 +253,7 @@ RenderedSvg render_file_svg(const std::string& path, const RenderOptions& opt) {
   const bool batch_header = j.is_object() && j.contains("schema") && j["schema"].is_string() &&
                             j["schema"].get<std::string>().rfind("herd.batch/", 0) == 0;
   if (j.is_object() && (j.contains("trial") || batch_header)) return render_batch_svg({j}, path, opt);
+  if (j.is_object() && j.value("schema", "") == "herd.compare/1") return render_compare_svg(j, path);
   return render_result_svg(mission::result_from_json(j, path), path, opt);
 }
 

@@ -54,6 +54,10 @@ struct RenderedSvg {
   std::vector<std::string> warnings;    //!< e.g. a map that could not be found
 };
 
+//! Renders a `herd compare` table (schema herd.compare/1): success under both rules with Wilson intervals per cell.
+//! Throws InputError naming `source` and the key.
+RenderedSvg render_compare_svg(const nlohmann::json& table, const std::string& source);
+
 //! Renders a mission result. `source` is the result's file ("" if none): it names the picture when the scenario
 //! has no name and is one of the folders the map is searched in (after the scenario's folder, before the working
 //! folder). Throws InputError for an unloadable --map; a map that cannot be found or loaded is a warning.

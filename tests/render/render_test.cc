@@ -724,4 +724,37 @@ TEST(RenderResultRead, ErrorsNameTheResultFileAndTheKey) {
   }
 }
 
+TEST(RenderCompare, BarsAreAsLongAsTheSuccessRatesAndBadTablesNameTheKey) {
+  auto row = [](const char* strategy, double c, double a) {
+    return json{{"scenario", "s"}, {"strategy", strategy}, {"herd_model", "potential"},
+                {"success_center", {{"rate", c}, {"wilson95", {std::max(0.0, c - 0.1), std::min(1.0, c + 0.1)}}}},
+                {"success_all", {{"rate", a}, {"wilson95", {std::max(0.0, a - 0.1), std::min(1.0, a + 0.1)}}}},
+                {"time_to_goal_median", 12.5}};
+  };
+  const json table = {{"schema", "herd.compare/1"}, {"experiment", "t"},
+                      {"rows", {row("point_offset", 0.75, 0.25), row("strombom", 0.5, 0.0)}}};
+  const RenderedSvg pic = herd::render::render_compare_svg(table, "t.json");
+  // The bar widths in pixels are rate x 400 (the chart's full width), one per row and rule, in order.
+  std::vector<double> widths;
+  for (std::size_t p = pic.svg.find("<rect"); p != std::string::npos; p = pic.svg.find("<rect", p + 1)) {
+    const std::size_t w = pic.svg.find("width=\"", p) + 7;
+    widths.push_back(std::stod(pic.svg.substr(w, pic.svg.find('"', w) - w)));
+  }
+  // Canvas, two legend swatches, then 4 bars.
+  ASSERT_EQ(widths.size(), 7u) << pic.svg;
+  EXPECT_DOUBLE_EQ(widths[3], 300.0);
+  EXPECT_DOUBLE_EQ(widths[4], 100.0);
+  EXPECT_DOUBLE_EQ(widths[5], 200.0);
+  EXPECT_DOUBLE_EQ(widths[6], 0.0);
+  EXPECT_NE(pic.svg.find("ttg 12.5 s"), std::string::npos);
+  json bad = table;
+  bad["rows"][1]["success_all"]["rate"] = 1.5;
+  try {
+    herd::render::render_compare_svg(bad, "t.json");
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const herd::InputError& e) {
+    EXPECT_EQ(e.key(), "rows[1].success_all");
+  }
+}
+
 }  // namespace
