@@ -145,7 +145,8 @@ State initial_state(const Model& model, const Controller& controller, const Miss
   return s;
 }
 
-void step(const Model& model, const Controller& controller, const Mission& mission, State* st) {
+void step(const Model& model, const Controller& controller, const Mission& mission, State* st,
+          const SafetyLayer* safety) {
   const int dim = model.controller.dimension;
   const double dt = model.sim.dt;
   const std::size_t n = st->sheep.size(), m = st->herders.size();
@@ -202,6 +203,7 @@ void step(const Model& model, const Controller& controller, const Mission& missi
       herder_vel[j] = v;
     }
   }
+  if (safety) safety->filter(model, *st, &herder_vel);
   for (std::size_t j = 0; j < st->herder_command.size() && j < m; ++j)
     if (st->herder_command[j]) herder_vel[j] = *st->herder_command[j];
 
@@ -303,7 +305,7 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
   std::string reason;
   for (; k < total_steps && status == RunStatus::kRunning; ++k) {
     prev_herders = st.herders;
-    step(model, controller, mission, &st);
+    step(model, controller, mission, &st, options.safety);
     ++out.steps;
     if (!finite_state(st)) {
       status = RunStatus::kDiverged;

@@ -63,10 +63,20 @@ State initial_state(const Model& model, const Controller& controller, const Miss
                     std::vector<Vec3> sheep, std::vector<Vec3> herders,
                     const std::optional<Vec3>& euler = std::nullopt);
 
-//! One explicit-Euler step of length model.sim.dt through the step chain (docs/controller.md): herd estimates
-//! (eq. 26) -> route target -> herder strategy (slots) -> herder vehicle (tracking law) -> external command ->
-//! herd model (sheep velocities) -> integration.
-void step(const Model& model, const Controller& controller, const Mission& mission, State* state);
+//! The optional safety link of the step chain: may change the herder velocities the vehicle asks for (e.g.
+//! herder-herder or obstacle avoidance) before the external command and the integration.
+class SafetyLayer {
+ public:
+  virtual ~SafetyLayer() = default;
+  //! Adjusts `herder_velocity[j]` [m/s] for the state at the start of the step.
+  virtual void filter(const Model& model, const State& state, std::vector<Vec3>* herder_velocity) const = 0;
+};
+
+//! One explicit-Euler step of length model.sim.dt through the step chain (docs/strategies.md): herd estimates
+//! (eq. 26) -> route target -> herder strategy (slots) -> herder vehicle (tracking law) -> safety layer (when
+//! given) -> external command -> herd model (sheep velocities) -> integration.
+void step(const Model& model, const Controller& controller, const Mission& mission, State* state,
+          const SafetyLayer* safety = nullptr);
 
 //! The point whose distance to the goal decides success under goal.success = center: the strategy's tracked
 //! point for herd position `herd` (point offset: herd + l b_x; Stroembom: the herd itself) [m].
@@ -120,6 +130,7 @@ class StepMonitor {
 struct SimulateOptions {
   StepMonitor* monitor{nullptr};
   std::function<void(double t)> progress;   //!< called now and then with the simulated time
+  const SafetyLayer* safety{nullptr};       //!< the chain's safety link (none by default)
   //! When set and true, the run stops within 256 steps with status kCancelled (what was simulated is kept).
   const std::atomic<bool>* cancel{nullptr};
 };

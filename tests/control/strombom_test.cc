@@ -166,5 +166,32 @@ TEST(StrombomHerding, PointOffsetAgainstStrombomAgentsAndStrombomAgainstThePoten
   }
 }
 
+// The chain's order: the safety layer sees the vehicle's velocities, the external command overrides both.
+TEST(StepChain, SafetyLayerThenExternalCommandThenIntegration) {
+  struct Halve : SafetyLayer {
+    void filter(const Model&, const State&, std::vector<Vec3>* v) const override {
+      for (auto& x : *v) x *= 0.5;
+    }
+  };
+  Model m;
+  m.herders.count = 2;
+  m.herders.perfect_tracking = false;
+  Mission mission;
+  mission.goal = Vec3(10.0, 0.0, 0.0);
+  const Controller ctrl(m);
+  const std::vector<Vec3> sheep{Vec3::Zero()}, dogs{{-3.0, 1.0, 0.0}, {-3.0, -1.0, 0.0}};
+  State a = initial_state(m, ctrl, mission, sheep, dogs), b = a;
+  step(m, ctrl, mission, &a);
+  const Halve halve;
+  step(m, ctrl, mission, &b, &halve);
+  for (int j = 0; j < 2; ++j)  // half the displacement of the plain step
+    EXPECT_LT(((b.herders[j] - dogs[j]) - 0.5 * (a.herders[j] - dogs[j])).norm(), 1e-12);
+  State c = initial_state(m, ctrl, mission, sheep, dogs);
+  c.herder_command = {Vec3(1.0, 2.0, 0.0), std::nullopt};
+  step(m, ctrl, mission, &c, &halve);
+  EXPECT_LT((c.herders[0] - (dogs[0] + m.sim.dt * Vec3(1.0, 2.0, 0.0))).norm(), 1e-12);  // the command wins
+  EXPECT_LT((c.herders[1] - b.herders[1]).norm(), 1e-12);                                 // the other: filtered
+}
+
 }  // namespace
 }  // namespace herd::control
