@@ -1,6 +1,7 @@
 # herd::maps: map files (ROS map_server, OctoMap, primitives JSON) as collision worlds.
 add_library(herd_maps
   distance_field.cc
+  grid_exact.cc
   exact_geometry.cc
   file_bytes.cc
   generate.cc

@@ -2,96 +2,51 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <memory>
+#include <utility>
 
 namespace herd::maps {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 // Squared per-axis distance, in half cells, from a cell centre to the nearest face of a cell k cells away.
-inline double half_cells2(int k) {
-  if (k == 0) return 0.0;
-  const double a = 2.0 * std::abs(k) - 1.0;
+template <typename T>
+inline T half_cells2(int k) {
+  if (k == 0) return T(0);
+  const T a = static_cast<T>(2 * std::abs(k) - 1);
   return a * a;
 }
 
-// First pass along one axis: the sites are the cells with f == 0; distances by two sweeps.
-void nearest_along(const double* f, int n, std::ptrdiff_t stride, double* out) {
-  int last = -1;
-  for (int x = 0; x < n; ++x) {
-    if (f[x * stride] == 0.0) last = x;
-    out[x * stride] = last < 0 ? kInf : half_cells2(x - last);
-  }
-  last = -1;
-  for (int x = n - 1; x >= 0; --x) {
-    if (f[x * stride] == 0.0) last = x;
-    if (last >= 0) out[x * stride] = std::min(out[x * stride], half_cells2(last - x));
-  }
+template <typename T>
+constexpr T no_site() {
+  return std::numeric_limits<T>::has_infinity ? std::numeric_limits<T>::infinity() : std::numeric_limits<T>::max();
 }
 
-// Squared distances (in half cells) from every cell centre to the nearest site cell, in `a` or `b` (the one
-// returned); both are scratch buffers of the grid's size.
-const std::vector<double>& transform(const std::vector<bool>& site, int nx, int ny, int nz, std::vector<double>& a,
-                                     std::vector<double>& b) {
-  const std::size_t total = site.size();
-  for (std::size_t i = 0; i < total; ++i) a[i] = site[i] ? 0.0 : kInf;
-  std::vector<int> v, z;
-  const std::ptrdiff_t sx = 1, sy = nx, sz = static_cast<std::ptrdiff_t>(nx) * ny;
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j) nearest_along(&a[j * sy + k * sz], nx, sx, &b[j * sy + k * sz]);
-  for (int k = 0; k < nz; ++k)
-    for (int i = 0; i < nx; ++i) lower_envelope_1d(&b[i + k * sz], ny, sy, &a[i + k * sz], v, z);
-  if (nz == 1) return a;
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) lower_envelope_1d(&a[i + j * sy], nz, sz, &b[i + j * sy], v, z);
-  return b;
-}
-
-}  // namespace
-
-void lower_envelope_1d(const double* f, int n, std::ptrdiff_t stride, double* out, std::vector<int>& v,
-                       std::vector<int>& z) {
-  v.resize(n);
-  z.resize(n + 1);
-  auto value = [&](int q, int x) { return f[q * stride] + half_cells2(x - q); };
-  // Smallest x in [lo, n) where site q (right of site p) is at least as good as p; n if nowhere. The test is
-  // monotone in x; start from where the parabolas 4 k^2 would cross, walk a few cells, else bisect.
-  auto separation = [&](int p, int q, int lo) {
-    auto ok = [&](int x) { return value(q, x) <= value(p, x); };
-    auto bisect = [&](int a, int b) {  // first ok in [a, b), b if none; ok(b) assumed true or b == n
-      while (a < b) {
-        const int mid = a + (b - a) / 2;
-        if (ok(mid)) {
-          b = mid;
-        } else {
-          a = mid + 1;
-        }
-      }
-      return a;
-    };
-    const double fp = f[p * stride], fq = f[q * stride];
-    const double est = ((fq + 4.0 * q * q) - (fp + 4.0 * p * p)) / (8.0 * (q - p)) + 0.5;
-    int x = est <= lo ? lo : est >= n ? n : static_cast<int>(std::ceil(est));
-    if (x < n && ok(x)) {
-      for (int step = 0; x > lo && ok(x - 1); ++step) {
-        if (step == 4) return bisect(lo, x);
-        --x;
-      }
-      return x;
-    }
-    for (int step = 0; x < n && !ok(x); ++step) {
-      if (step == 4) return bisect(x + 1, n);
-      ++x;
-    }
-    return x;
-  };
+// The lower envelope over a contiguous line (see lower_envelope_1d): out[x] = min_q f[q] + c(x - q). For q != x,
+// c(x - q) = (2|x - q| - 1)^2 is the squared distance, in half cells, from the centre of x (at 2x) to the nearer
+// face of cell q (at 2q - 1 or 2q + 1); the farther face only adds a larger term and q = x adds f[x] + 1 >= f[x].
+// So out[x] = min(f[x], min over faces j (at 2j - 1) of F[j] + (2x - (2j - 1))^2) with F[j] = min(f[j - 1], f[j]):
+// the classic lower envelope of parabolas (Felzenszwalb & Huttenlocher) over the n + 1 faces, whose
+// intersections have a closed form.
+template <typename T>
+void envelope(const T* f, int n, T* out, std::vector<int>& v, std::vector<double>& z, std::vector<double>& face) {
+  constexpr T kNone = no_site<T>();
+  face.resize(n + 1);
+  v.resize(n + 1);
+  z.resize(n + 2);
+  for (int j = 0; j <= n; ++j) {
+    const T a = j > 0 ? f[j - 1] : kNone, b = j < n ? f[j] : kNone;
+    face[j] = a == kNone && b == kNone ? -1.0 : static_cast<double>(std::min(a, b));
+  }
   int k = -1;
-  for (int q = 0; q < n; ++q) {
-    if (f[q * stride] == kInf) continue;
-    int s = 0;
+  for (int q = 0; q <= n; ++q) {
+    if (face[q] < 0.0) continue;
+    const double pq = 2.0 * q - 1.0, vq = face[q] + pq * pq;
+    double s = -std::numeric_limits<double>::infinity();
     while (k >= 0) {
-      s = separation(v[k], q, z[k]);
+      const double pp = 2.0 * v[k] - 1.0;
+      s = (vq - (face[v[k]] + pp * pp)) / (2.0 * (pq - pp));
       if (s <= z[k]) {
         --k;
       } else {
@@ -100,17 +55,88 @@ void lower_envelope_1d(const double* f, int n, std::ptrdiff_t stride, double* ou
     }
     ++k;
     v[k] = q;
-    z[k] = k == 0 ? 0 : s;
+    z[k] = k == 0 ? -std::numeric_limits<double>::infinity() : s;
+    z[k + 1] = std::numeric_limits<double>::infinity();
   }
   if (k < 0) {
-    for (int x = 0; x < n; ++x) out[x * stride] = kInf;
+    std::copy(f, f + n, out);
     return;
   }
   int j = 0;
   for (int x = 0; x < n; ++x) {
-    while (j < k && z[j + 1] <= x) ++j;
-    out[x * stride] = value(v[j], x);
+    const double at = 2.0 * x;
+    while (z[j + 1] < at) ++j;
+    const double d = at - (2.0 * v[j] - 1.0);
+    const double value = face[v[j]] + d * d;
+    out[x] = f[x] != kNone && static_cast<double>(f[x]) <= value ? f[x] : static_cast<T>(value);
   }
+}
+
+// Squared distances (in half cells) from every cell centre of the padded grid to the nearest cell where
+// site[i] == want, into `a`. The strided passes gather each line into a contiguous buffer and write it back in
+// place, which keeps the envelope in cache and needs no second grid-sized buffer.
+template <typename T>
+void transform(const std::uint8_t* site, std::uint8_t want, int nx, int ny, int nz, T* a) {
+  constexpr T kNone = no_site<T>();
+  const std::ptrdiff_t sy = nx, sz = static_cast<std::ptrdiff_t>(nx) * ny;
+  // Along x: nearest site by two sweeps.
+  for (std::ptrdiff_t row = 0; row < static_cast<std::ptrdiff_t>(ny) * nz; ++row) {
+    const std::uint8_t* s = &site[row * nx];
+    T* out = a + row * nx;
+    int last = -1;
+    for (int x = 0; x < nx; ++x) {
+      if (s[x] == want) last = x;
+      out[x] = last < 0 ? kNone : half_cells2<T>(x - last);
+    }
+    last = -1;
+    for (int x = nx - 1; x >= 0; --x) {
+      if (s[x] == want) last = x;
+      if (last >= 0) out[x] = std::min(out[x], half_cells2<T>(last - x));
+    }
+  }
+  std::vector<T> line_in, line_out;
+  std::vector<int> v;
+  std::vector<double> z, face;
+  auto pass = [&](int n, std::ptrdiff_t stride, int lines_a, std::ptrdiff_t step_a, int lines_b,
+                  std::ptrdiff_t step_b) {
+    line_in.resize(n);
+    line_out.resize(n);
+    for (int lb = 0; lb < lines_b; ++lb)
+      for (int la = 0; la < lines_a; ++la) {
+        T* base = a + la * step_a + lb * step_b;
+        for (int x = 0; x < n; ++x) line_in[x] = base[x * stride];
+        envelope(line_in.data(), n, line_out.data(), v, z, face);
+        for (int x = 0; x < n; ++x) base[x * stride] = line_out[x];
+      }
+  };
+  pass(ny, sy, nx, 1, nz, sz);  // along y
+  if (nz > 1) pass(nz, sz, nx, 1, ny, sy);  // along z
+}
+
+// Fills d with the signed field (in metres) from the two transforms, computed in T.
+template <typename T>
+void signed_field(const std::uint8_t* blocked, std::size_t total, int px, int py, int pz, double res, float* d) {
+  BigBuffer<T> sq(total);
+  transform<T>(blocked, 1, px, py, pz, sq.data());
+  for (std::size_t i = 0; i < total; ++i)
+    if (!blocked[i]) d[i] = static_cast<float>(0.5 * res * std::sqrt(static_cast<double>(sq[i])));
+  transform<T>(blocked, 0, px, py, pz, sq.data());
+  // An all-obstacle grid has no free site: inside distances are then unbounded; cap them at the padded extent.
+  const double cap = 2.0 * (px + py + pz);
+  for (std::size_t i = 0; i < total; ++i)
+    if (blocked[i])
+      d[i] = static_cast<float>(-0.5 * res * (sq[i] != no_site<T>() ? std::sqrt(static_cast<double>(sq[i])) : cap));
+}
+
+}  // namespace
+
+void lower_envelope_1d(const double* f, int n, std::ptrdiff_t stride, double* out, std::vector<int>& v,
+                       std::vector<int>& z) {
+  (void)z;
+  std::vector<double> in(n), res(n), zz, face;
+  for (int x = 0; x < n; ++x) in[x] = f[x * stride];
+  envelope(in.data(), n, res.data(), v, zz, face);
+  for (int x = 0; x < n; ++x) out[x * stride] = res[x];
 }
 
 DistanceField::DistanceField(const Grid& grid, const std::vector<bool>& obstacle)
@@ -122,23 +148,22 @@ DistanceField::DistanceField(const Grid& grid, const std::vector<bool>& obstacle
       inv_res_(1.0 / grid.resolution) {
   const int off_z = dim_ == 3 ? 1 : 0;
   const std::size_t total = static_cast<std::size_t>(px_) * py_ * pz_;
-  std::vector<bool> blocked(total, true);
+  BigBuffer<std::uint8_t> blocked(total);
+  std::fill(blocked.data(), blocked.data() + total, std::uint8_t{1});
   for (int k = 0; k < grid.nz; ++k)
-    for (int j = 0; j < grid.ny; ++j)
-      for (int i = 0; i < grid.nx; ++i)
-        blocked[(i + 1) + static_cast<std::size_t>(px_) * ((j + 1) + static_cast<std::size_t>(py_) * (k + off_z))] =
-            obstacle[grid.index(i, j, k)];
-  std::vector<double> scratch_a(total), scratch_b(total);
-  d_.resize(total);
-  const std::vector<double>& out = transform(blocked, px_, py_, pz_, scratch_a, scratch_b);
-  for (std::size_t i = 0; i < total; ++i)
-    if (!blocked[i]) d_[i] = static_cast<float>(0.5 * res_ * std::sqrt(out[i]));
-  blocked.flip();  // now true on free cells, the sites of the inside transform
-  const std::vector<double>& in = transform(blocked, px_, py_, pz_, scratch_a, scratch_b);
-  // An all-obstacle grid has no free site: inside distances are then unbounded; cap them at the padded extent.
-  const double cap = 2.0 * (px_ + py_ + pz_);
-  for (std::size_t i = 0; i < total; ++i)
-    if (!blocked[i]) d_[i] = static_cast<float>(-0.5 * res_ * (std::isfinite(in[i]) ? std::sqrt(in[i]) : cap));
+    for (int j = 0; j < grid.ny; ++j) {
+      std::uint8_t* row = &blocked[1 + static_cast<std::size_t>(px_) * ((j + 1) + static_cast<std::size_t>(py_) * (k + off_z))];
+      const std::size_t src = grid.index(0, j, k);
+      for (int i = 0; i < grid.nx; ++i) row[i] = obstacle[src + i] ? 1 : 0;
+    }
+  d_.allocate(total);
+  // Squared half-cell distances are integers: exact in 32 bits while 4 (px^2 + py^2 + pz^2) fits.
+  const double largest = 4.0 * (double(px_) * px_ + double(py_) * py_ + double(pz_) * pz_);
+  if (largest < 4.0e9) {
+    signed_field<std::uint32_t>(blocked.data(), total, px_, py_, pz_, res_, d_.data());
+  } else {
+    signed_field<double>(blocked.data(), total, px_, py_, pz_, res_, d_.data());
+  }
   lo_ = grid.origin - res_ * Eigen::Vector3d(0.5, 0.5, dim_ == 3 ? 0.5 : 0.0);
   const Bounds b = grid.bounds();
   box_min_ = b.min;

@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include "herd/maps/big_buffer.h"
 #include "herd/maps/grid.h"
 
 namespace herd::maps {
@@ -30,7 +31,7 @@ class DistanceField {
   double inv_res_;
   Eigen::Vector3d lo_;  // centre of padded cell (0, 0, 0)
   Eigen::Vector3d box_min_, box_max_;
-  std::vector<float> d_;
+  BigBuffer<float> d_;
 };
 
 //! One pass of the separable transform along a line of n values (stride apart): out[x] = min_q f[q] + c(x - q) with

@@ -2,12 +2,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <mutex>
 
 #include "herd/maps/distance_field.h"
-#include "herd/maps/exact_geometry.h"
+#include "herd/maps/grid_exact.h"
 
 namespace herd::maps {
 namespace {
@@ -27,11 +28,14 @@ nlohmann::json vec(const Eigen::Vector3d& v, int dim) {
 
 class GridWorld final : public World {
  public:
-  GridWorld(Grid grid, const LoadOptions& options)
+  GridWorld(Grid grid, const LoadOptions& options, std::chrono::steady_clock::time_point t0)
       : grid_(std::move(grid)),
         options_(options),
         obstacle_(obstacle_mask(grid_, options.unknown)),
-        field_(grid_, obstacle_) {}
+        field_(grid_, obstacle_),
+        exact_(grid_, obstacle_, field_) {
+    load_times_.distance_field = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
 
   int dimension() const override { return grid_.dimension; }
   double resolution() const override { return grid_.resolution; }
@@ -39,19 +43,10 @@ class GridWorld final : public World {
 
   double clearance(const Eigen::Vector3d& p) const override { return field_.at(p); }
 
-  double clearance_exact(const Eigen::Vector3d& p) const override {
-    build_exact();
-    const Eigen::Vector3d q = planar(p);
-    const Eigen::Vector3i c = grid_.cell_of(q);
-    const bool blocked = !grid_.inside(c.x(), c.y(), c.z()) || obstacle_[grid_.index(c.x(), c.y(), c.z())];
-    if (!blocked) return obstacles_.distance(q);
-    const double d = free_space_.distance(q);
-    return std::isfinite(d) ? -d : -std::numeric_limits<double>::max();
-  }
+  double clearance_exact(const Eigen::Vector3d& p) const override { return exact_.clearance(planar(p)); }
 
   bool collides_exact(const Eigen::Vector3d& p, double radius) const override {
-    build_exact();
-    return obstacles_.collides(planar(p), radius);
+    return exact_.collides(planar(p), radius);
   }
 
   nlohmann::json info() const override {
@@ -79,25 +74,12 @@ class GridWorld final : public World {
     return grid_.dimension == 2 ? Eigen::Vector3d(p.x(), p.y(), 0.0) : p;
   }
 
-  // FCL structures are built on first use: loading stays fast for callers that only need the distance field.
-  void build_exact() const {
-    std::call_once(exact_once_, [this] {
-      const Bounds b = grid_.bounds();
-      obstacles_.add_cells(grid_, obstacle_);
-      obstacles_.add_outside_of(b.min, b.max, grid_.dimension);
-      std::vector<bool> open(obstacle_.size());
-      for (std::size_t i = 0; i < open.size(); ++i) open[i] = !obstacle_[i];
-      free_space_.add_cells(grid_, open);
-    });
-  }
-
   Grid grid_;
   LoadOptions options_;
   std::vector<bool> obstacle_;
   DistanceField field_;
-  mutable std::once_flag exact_once_;
-  mutable ExactGeometry obstacles_;
-  mutable ExactGeometry free_space_;
+  // FCL geometry made per tile on first use: loading costs no octree, and a query only the tiles around it.
+  GridExact exact_;
 };
 
 }  // namespace
@@ -106,7 +88,7 @@ std::unique_ptr<World> make_grid_world(Grid grid, const LoadOptions& options) {
   if (grid.nx <= 0 || grid.ny <= 0 || grid.nz <= 0 || grid.cells.size() != static_cast<std::size_t>(grid.nx) * grid.ny * grid.nz)
     throw MapError("grid: cell count does not match its size");
   if (!(grid.resolution > 0.0) || !std::isfinite(grid.resolution)) throw MapError("grid: resolution must be > 0");
-  return std::make_unique<GridWorld>(std::move(grid), options);
+  return std::make_unique<GridWorld>(std::move(grid), options, std::chrono::steady_clock::now());
 }
 
 }  // namespace herd::maps

@@ -2,6 +2,7 @@
 #include "herd/maps/world.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <string>
 
@@ -13,8 +14,22 @@
 namespace herd::maps {
 
 std::unique_ptr<World> World::load(const std::string& path, const LoadOptions& options) {
-  if (map_format(path) == MapFormat::kPrimitives) return make_scene_world(read_scene(path));
-  return make_grid_world(read_grid(path), options);
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  std::unique_ptr<World> w;
+  double read = 0.0;
+  if (map_format(path) == MapFormat::kPrimitives) {
+    Scene scene = read_scene(path);
+    read = since(t0);
+    w = make_scene_world(std::move(scene));
+  } else {
+    Grid grid = read_grid(path);
+    read = since(t0);
+    w = make_grid_world(std::move(grid), options);  // fills load_times_.distance_field
+  }
+  w->load_times_.read = read;
+  return w;
 }
 
 Grid World::to_grid(double resolution) const {

@@ -40,6 +40,12 @@ struct Bounds {
   Eigen::Vector3d max{Eigen::Vector3d::Zero()};
 };
 
+//! Where World::load spent its time [s] (wall clock).
+struct LoadTimes {
+  double read{0.0};            //!< reading and decoding the file into a grid (or scene)
+  double distance_field{0.0};  //!< the signed distance field (grid worlds; exact worlds have none)
+};
+
 //! An immutable collision world. Points are [x, y, z] in metres; 2-D worlds ignore z.
 //! Thread-safe for concurrent const queries.
 class World {
@@ -71,6 +77,13 @@ class World {
 
   //! Description for `herd map info`: dimension, resolution, bounds {min,max}, width/height for grids, counts.
   virtual nlohmann::json info() const = 0;
+
+  //! The time World::load took, by part (zero for worlds made otherwise). The exact (FCL) geometry is not part of
+  //! loading: grid worlds make it lazily, per region, at the first exact query there.
+  LoadTimes load_times() const { return load_times_; }
+
+ protected:
+  LoadTimes load_times_;
 };
 
 }  // namespace herd::maps

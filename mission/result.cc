@@ -113,6 +113,12 @@ json to_json(const PlanReport& p, int dim) {
   } else {
     j["algorithm"] = p.algorithm;
     if (p.planning_time) j["planning_time"] = *p.planning_time;
+    if (p.timing) {
+      const PlanTimingReport& t = *p.timing;
+      j["timing"] = {{"read", t.read},     {"distance_field", t.distance_field}, {"search", t.search},
+                     {"improve", t.improve}, {"solve", t.solve},                 {"verify", t.verify},
+                     {"analysis", t.analysis}};
+    }
     j["footprint_radius"] = opt(p.footprint_radius);
     j["start_clearance"] = opt(p.start_clearance);
     j["goal_clearance"] = opt(p.goal_clearance);

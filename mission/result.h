@@ -35,6 +35,18 @@ struct Failure {
 enum class PlanStatus { kExact, kApproximate, kFailed, kSkipped };
 const char* to_string(PlanStatus status);
 
+//! Where the plan's time went [s], wall clock (the result's plan.timing; absent with --no-timing): the map's
+//! loading (read, distance_field; shared by every mission on that world) and the parts of planning::plan.
+struct PlanTimingReport {
+  double read{0.0};            //!< reading and decoding the map file
+  double distance_field{0.0};  //!< the map's distance field
+  double search{0.0};          //!< shortest-route search on the clearance grid
+  double improve{0.0};         //!< shortcutting and tightening
+  double solve{0.0};           //!< OMPL (0 when it did not run)
+  double verify{0.0};          //!< verification with the fast field and FCL (exact geometry made on the way)
+  double analysis{0.0};        //!< bottleneck analysis
+};
+
 //! The result's "plan" object.
 struct PlanReport {
   PlanStatus status{PlanStatus::kSkipped};
@@ -42,6 +54,7 @@ struct PlanReport {
   std::string message;                       //!< the planner's sentence (planned runs)
   std::string algorithm;                     //!< planner used (planned runs)
   std::optional<double> planning_time;       //!< wall clock [s]; absent with --no-timing
+  std::optional<PlanTimingReport> timing;    //!< where planning_time went; absent with --no-timing
   std::optional<double> footprint_radius;    //!< radius the route keeps clear [m] (planned runs)
   std::optional<double> start_clearance;     //!< [m] (planned runs)
   std::optional<double> goal_clearance;      //!< [m] (planned runs)

@@ -177,6 +177,20 @@ PlanReport read_plan(const Reader& rd, const json& root) {
   p.message = rd.string(*plan, "message", "plan.message");
   p.algorithm = rd.string(*plan, "algorithm", "plan.algorithm");
   p.planning_time = rd.opt_number(*plan, "planning_time", "plan.planning_time");
+  if (const json* t = rd.object(*plan, "timing", "plan.timing")) {
+    PlanTimingReport pt;
+    auto part = [&](const char* key, double* v) {
+      *v = rd.opt_number(*t, key, std::string("plan.timing.") + key).value_or(0.0);
+    };
+    part("read", &pt.read);
+    part("distance_field", &pt.distance_field);
+    part("search", &pt.search);
+    part("improve", &pt.improve);
+    part("solve", &pt.solve);
+    part("verify", &pt.verify);
+    part("analysis", &pt.analysis);
+    p.timing = pt;
+  }
   p.footprint_radius = rd.opt_number(*plan, "footprint_radius", "plan.footprint_radius");
   p.start_clearance = rd.opt_number(*plan, "start_clearance", "plan.start_clearance");
   p.goal_clearance = rd.opt_number(*plan, "goal_clearance", "plan.goal_clearance");

@@ -80,6 +80,12 @@ bool plan_route(const maps::World& world, const RunOptions& opt, Result* result,
   const auto t0 = std::chrono::steady_clock::now();
   const planning::PlanResult res = planning::plan(world, herd_plan_request(sc));
   result->plan = plan_report(res, opt.timing);
+  if (opt.timing) {
+    const maps::LoadTimes load = world.load_times();
+    const planning::PlanTiming& t = res.timing;
+    result->plan.timing = PlanTimingReport{load.read, load.distance_field, t.search, t.improve,
+                                           t.solve,   t.verify,            t.analysis};
+  }
   if (result->timing) result->timing->plan = seconds_since(t0);
   if (res.status != planning::PlanStatus::kExact) {
     result->failure = {Stage::kPlan, res.reason.empty() ? "approximate" : res.reason, "no route: " + res.message};

@@ -1,7 +1,8 @@
 # herd::planning: OMPL routes for the herd centre over a herd::maps::World. OMPL stays PRIVATE: no OMPL type
 # appears in planning/planner.h (internal/ holds the OMPL glue and is not installed).
 add_library(herd_planning STATIC
-  planner.cc benchmark.cc internal/ompl_problem.cc internal/clearance_grid.cc internal/route.cc)
+  planner.cc benchmark.cc internal/ompl_problem.cc internal/clearance_grid.cc internal/route.cc
+  internal/shortest.cc)
 add_library(herd::planning ALIAS herd_planning)
 set_target_properties(herd_planning PROPERTIES EXPORT_NAME planning OUTPUT_NAME herd_planning)
 target_compile_features(herd_planning PUBLIC cxx_std_17)

@@ -13,6 +13,7 @@
 #include "herd/planning/internal/clearance_grid.h"
 #include "herd/planning/internal/ompl_problem.h"
 #include "herd/planning/internal/route.h"
+#include "herd/planning/internal/shortest.h"
 
 namespace herd::planning {
 
@@ -224,29 +225,13 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
   const double band = world.resolution() > 0.0 ? 2.0 * world.resolution() : 0.05 * f;
   constexpr std::size_t kMaxExact = 2000;
 
-  internal::seed_ompl(params.seed);
-  const double weight = internal::weighs_clearance(params.algorithm) ? params.clearance_weight : 0.0;
-  auto ss = internal::make_setup(clearance, weight, start, goal);
-  const ob::SpaceInformationPtr si = ss->getSpaceInformation();
-  ss->setPlanner(internal::make_planner(params.algorithm, si));
-  ss->setup();
-
-  ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(params.time_limit);
-  if (params.iterations > 0) {
-    auto count = std::make_shared<std::atomic<std::uint64_t>>(0);
-    const std::uint64_t n = params.iterations;
-    ptc = ob::plannerOrTerminationCondition(
-        ptc, ob::PlannerTerminationCondition([count, n] { return count->fetch_add(1) + 1 > n; }));
-  }
-  const auto t_solve = Clock::now();
-  const ob::PlannerStatus status = ss->solve(ptc);
-  r.solve_time = seconds_since(t_solve);
-  r.validity_checks = clearance->checks.load();
-
+  // Verifies a route and, when it is clear, makes it the result.
   auto accept = [&](std::vector<Eigen::Vector3d> route, PlanStatus st) {
+    const auto t_verify = Clock::now();
     route = internal::dedupe(route, 1e-9);
     if (route.size() < 2) route = {start, goal};
     const internal::RouteCheck check = internal::verify_route(world, route, f, verify_step, band, kMaxExact);
+    r.timing.verify += seconds_since(t_verify);
     if (!check.clear) return false;
     r.status = st;
     r.waypoints = internal::emit_waypoints(route, params.waypoint_spacing);
@@ -254,52 +239,131 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
     r.min_clearance = check.min_clearance;
     return true;
   };
+  // The bottleneck analysis, run at most once per call.
+  std::optional<internal::Bottleneck> bottleneck;
+  auto analysis = [&]() -> const internal::Bottleneck& {
+    if (!bottleneck) {
+      const auto t_analysis = Clock::now();
+      bottleneck = analyse(world, grid, r, start, goal);
+      r.timing.analysis += seconds_since(t_analysis);
+    }
+    return *bottleneck;
+  };
+  auto succeed = [&]() -> PlanResult {
+    if (params.analyze_on_success) analysis();
+    return finish(r);
+  };
 
-  const bool exact = status == ob::PlannerStatus::EXACT_SOLUTION && ss->haveExactSolutionPath();
-  bool done = false;
+  // Near-shortest route without OMPL: the shortest chain of grid cells that fit, made taut. When no chain
+  // fits, the bottleneck analysis decides whether any route can exist before OMPL spends its time limit.
+  bool infeasible = false;
+  if (params.shortest) {
+    const auto t_search = Clock::now();
+    const internal::SegmentCheck check(world, clearance->radius, clearance->step);
+    internal::SearchStats stats;
+    const auto chain = internal::grid_shortest(grid, check, start, goal, &stats);
+    r.cells_expanded = stats.expanded;
+    r.timing.search = seconds_since(t_search);
+    if (chain) {
+      // Tightened routes touch the planner's radius at every bend. Where the interpolated field is optimistic
+      // (by at most resolution * sqrt(dim) / 2) the verification can refuse one: then once more with that
+      // error as extra margin.
+      const double room = std::min(r.start_clearance, r.goal_clearance);
+      const double field_error =
+          world.resolution() > 0.0 ? world.resolution() * std::sqrt(static_cast<double>(dim)) / 2.0 : f / 200.0;
+      const double radii[2] = {clearance->radius, std::min(room, clearance->radius + field_error)};
+      for (int attempt = 0; attempt < 2; ++attempt) {
+        if (attempt == 1 && !(radii[1] > radii[0])) break;
+        const auto t_improve = Clock::now();
+        const internal::SegmentCheck taut(world, radii[attempt], clearance->step);
+        std::vector<Eigen::Vector3d> route = internal::tighten(internal::shortcut(*chain, taut), taut, f);
+        route.front() = start;
+        route.back() = goal;
+        r.timing.improve += seconds_since(t_improve);
+        if (accept(route, PlanStatus::kExact)) {
+          r.algorithm = "shortest";
+          return succeed();
+        }
+      }
+    } else if (!stats.direct) {
+      const internal::Bottleneck& b = analysis();
+      infeasible = !b.connected || b.value < clearance->radius;
+    }
+  }
+
   std::vector<Eigen::Vector3d> partial;  // OMPL's approximate route, if verified later
-  if (ss->haveSolutionPath()) {
-    og::PathGeometric raw = ss->getSolutionPath();
-    std::vector<Eigen::Vector3d> raw_points = internal::to_points(raw, dim);
-    if (exact) {
-      raw_points.front() = start;
-      raw_points.back() = goal;
-      if (params.simplify) {
-        og::PathGeometric smooth = internal::to_path(si, raw_points);
-        internal::simplify(si, ss->getProblemDefinition(), smooth);
-        std::vector<Eigen::Vector3d> pts = internal::to_points(smooth, dim);
+  if (!infeasible) {
+    const auto t_ompl = Clock::now();
+    const double verify_before = r.timing.verify;
+    internal::seed_ompl(params.seed);
+    const double weight = internal::weighs_clearance(params.algorithm) ? params.clearance_weight : 0.0;
+    auto ss = internal::make_setup(clearance, weight, start, goal);
+    const ob::SpaceInformationPtr si = ss->getSpaceInformation();
+    ss->setPlanner(internal::make_planner(params.algorithm, si));
+    ss->setup();
+
+    ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(params.time_limit);
+    if (params.iterations > 0) {
+      auto count = std::make_shared<std::atomic<std::uint64_t>>(0);
+      const std::uint64_t n = params.iterations;
+      ptc = ob::plannerOrTerminationCondition(
+          ptc, ob::PlannerTerminationCondition([count, n] { return count->fetch_add(1) + 1 > n; }));
+    }
+    const auto t_solve = Clock::now();
+    const ob::PlannerStatus status = ss->solve(ptc);
+    r.solve_time = seconds_since(t_solve);
+    r.ompl_solves = 1;
+    r.validity_checks = clearance->checks.load();
+    auto ompl_time = [&] { r.timing.solve = seconds_since(t_ompl) - (r.timing.verify - verify_before); };
+
+    const bool exact = status == ob::PlannerStatus::EXACT_SOLUTION && ss->haveExactSolutionPath();
+    bool done = false;
+    if (ss->haveSolutionPath()) {
+      og::PathGeometric raw = ss->getSolutionPath();
+      std::vector<Eigen::Vector3d> raw_points = internal::to_points(raw, dim);
+      if (exact) {
+        raw_points.front() = start;
+        raw_points.back() = goal;
+        if (params.simplify) {
+          og::PathGeometric smooth = internal::to_path(si, raw_points);
+          internal::simplify(si, ss->getProblemDefinition(), smooth);
+          std::vector<Eigen::Vector3d> pts = internal::to_points(smooth, dim);
+          pts.front() = start;
+          pts.back() = goal;
+          done = accept(pts, PlanStatus::kExact);
+        }
+        // Smoothing can graze an obstacle between its checks: fall back to the unsmoothed route.
+        if (!done) done = accept(raw_points, PlanStatus::kExact);
+      } else {
+        raw_points.front() = start;
+        partial = std::move(raw_points);
+      }
+    }
+    if (done) {
+      ompl_time();
+      return succeed();
+    }
+
+    // No verified exact route from OMPL: ask the distance field whether one exists at all.
+    const internal::Bottleneck& b = analysis();
+    if (b.connected && b.value >= clearance->radius && params.grid_fallback) {
+      if (auto route = internal::grid_route(grid, start, goal, clearance->radius)) {
+        og::PathGeometric path = internal::to_path(si, *route);
+        if (params.simplify) internal::simplify(si, ss->getProblemDefinition(), path);
+        std::vector<Eigen::Vector3d> pts = internal::to_points(path, dim);
         pts.front() = start;
         pts.back() = goal;
-        done = accept(pts, PlanStatus::kExact);
-      }
-      // Smoothing can graze an obstacle between its checks: fall back to the unsmoothed route.
-      if (!done) done = accept(raw_points, PlanStatus::kExact);
-    } else {
-      raw_points.front() = start;
-      partial = std::move(raw_points);
-    }
-  }
-  if (done) {
-    if (params.analyze_on_success) analyse(world, grid, r, start, goal);
-    return finish(r);
-  }
-
-  // No verified exact route from OMPL: ask the distance field whether one exists at all.
-  const internal::Bottleneck b = analyse(world, grid, r, start, goal);
-  if (b.connected && b.value >= clearance->radius && params.grid_fallback) {
-    if (auto route = internal::grid_route(grid, start, goal, clearance->radius)) {
-      og::PathGeometric path = internal::to_path(si, *route);
-      if (params.simplify) internal::simplify(si, ss->getProblemDefinition(), path);
-      std::vector<Eigen::Vector3d> pts = internal::to_points(path, dim);
-      pts.front() = start;
-      pts.back() = goal;
-      if (accept(pts, PlanStatus::kExact) || accept(*route, PlanStatus::kExact)) {
-        r.algorithm = params.algorithm + "+grid";
-        return finish(r);
+        if (accept(pts, PlanStatus::kExact) || accept(*route, PlanStatus::kExact)) {
+          r.algorithm = params.algorithm + "+grid";
+          ompl_time();
+          return finish(r);
+        }
       }
     }
+    ompl_time();
   }
 
+  const internal::Bottleneck& b = analysis();
   if (!b.connected) {
     fail(r, "no_route",
          "start " + point_str(start, dim) + " and goal " + point_str(goal, dim) +

@@ -32,14 +32,21 @@ double footprint_radius(const FootprintParams& params);
 
 //! How to plan. Every field has a default; validate() names the field and the rule it breaks.
 struct PlannerParams {
-  std::string algorithm{"RRTConnect"};  //!< one of planner_names()
+  //! Near-shortest route (the default): A* over the clearance grid picks the way around the obstacles, then
+  //! line-of-sight shortcutting and tightening make the route taut for the footprint (docs/planning.md). No
+  //! OMPL solve runs unless that route fails verification; when no chain of grid cells fits the footprint the
+  //! bottleneck analysis answers at once (narrow_passage / no_route). false: the route of `algorithm`
+  //! (OMPL), simplified, as before.
+  bool shortest{true};
+  std::string algorithm{"RRTConnect"};  //!< one of planner_names(): the OMPL planner (fallback when `shortest`)
   double time_limit{1.0};               //!< wall-clock budget of the OMPL solve [s]
   std::uint64_t seed{1};                //!< fixes OMPL's random numbers (same seed, same route; docs/planning.md)
   //! > 0: stop the solve after this many planner iterations (termination-condition checks) instead of at the
   //! time limit (which still applies as a safety net); makes optimizing planners reproducible too. 0 = time only.
   std::uint64_t iterations{0};
   //! w in the objective cost = integral of (1 + w / (slack + 0.1 m)) ds, slack = clearance - footprint [m]
-  //! (0 = shortest path). Used by the optimizing planners and by the simplifier.
+  //! (0 = shortest path). Used by the optimizing OMPL planners and by the simplifier of OMPL routes; the
+  //! `shortest` route minimises length.
   double clearance_weight{0.1};
   double waypoint_spacing{2.0};         //!< largest gap between emitted waypoints [m]
   bool simplify{true};                  //!< shortcut and smooth the raw OMPL path (then re-verify it)
@@ -76,6 +83,15 @@ enum class PlanStatus {
 //! "exact", "approximate" or "failed" (the result JSON's plan.status).
 std::string to_string(PlanStatus status);
 
+//! Where the time of one plan() call went [s] (wall clock); the parts sum to about planning_time.
+struct PlanTiming {
+  double search{0.0};    //!< shortest-route search on the clearance grid (with the straight-line test)
+  double improve{0.0};   //!< shortcutting and tightening of the route
+  double solve{0.0};     //!< OMPL: setup, solve and simplification
+  double verify{0.0};    //!< verification of the emitted route (fast field and FCL, exact geometry made lazily)
+  double analysis{0.0};  //!< bottleneck (widest-route) analysis
+};
+
 struct PlanResult {
   PlanStatus status{PlanStatus::kFailed};  //!< outcome
   //! Machine-readable cause, empty when exact: start_outside_map, goal_outside_map, start_blocked,
@@ -102,6 +118,11 @@ struct PlanResult {
   double start_clearance{0.0};              //!< clearance at the start [m]
   double goal_clearance{0.0};               //!< clearance at the goal [m]
   std::uint64_t validity_checks{0};         //!< state validity checks during the solve
+  //! OMPL solves run: 0 when the shortest-route search gave the route or the bottleneck analysis proved that
+  //! none exists at this footprint.
+  std::uint32_t ompl_solves{0};
+  std::uint64_t cells_expanded{0};          //!< cells the shortest-route search expanded (0: straight line)
+  PlanTiming timing;                        //!< wall-clock split
 };
 
 //! Plans a route for the herd centre from request.start to request.goal on `world`.

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <new>
 #include <queue>
 #include <tuple>
 #include <utility>
@@ -27,7 +29,15 @@ ClearanceGrid::ClearanceGrid(const maps::World& world, double cell) : world_(wor
     n_[a] = used ? std::max(1, static_cast<int>(std::ceil(extent[a] / cell_ - 1e-9))) : 1;
   }
   if (dim_ == 2) origin_.z() = 0.0;
-  cache_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], std::numeric_limits<float>::quiet_NaN());
+  bits_ = dim_ == 3 ? 3 : 5;
+  zbits_ = dim_ == 3 ? 3 : 0;
+  mask_ = (1 << bits_) - 1;
+  zmask_ = (1 << zbits_) - 1;
+  tile_bits_ = 2 * bits_ + zbits_;
+  nt_[0] = (n_[0] + mask_) >> bits_;
+  nt_[1] = (n_[1] + mask_) >> bits_;
+  nt_[2] = (n_[2] + zmask_) >> zbits_;
+  size_ = static_cast<std::size_t>(nt_[0]) * nt_[1] * nt_[2] << tile_bits_;
 }
 
 std::optional<std::uint32_t> ClearanceGrid::index_of(const Eigen::Vector3d& p) const {
@@ -37,20 +47,27 @@ std::optional<std::uint32_t> ClearanceGrid::index_of(const Eigen::Vector3d& p) c
     if (!(u >= 0.0) || u > n_[a]) return std::nullopt;
     ijk[a] = std::min(n_[a] - 1, static_cast<int>(u));
   }
-  return static_cast<std::uint32_t>(ijk[0] + n_[0] * (ijk[1] + n_[1] * ijk[2]));
+  return index(ijk[0], ijk[1], ijk[2]);
 }
 
 Eigen::Vector3d ClearanceGrid::center(std::uint32_t index) const {
-  const std::uint32_t nx = static_cast<std::uint32_t>(n_[0]), ny = static_cast<std::uint32_t>(n_[1]);
-  Eigen::Vector3d c(index % nx + 0.5, (index / nx) % ny + 0.5, index / (nx * ny) + 0.5);
+  int ijk[3];
+  coords(index, ijk);
+  const Eigen::Vector3d c(ijk[0] + 0.5, ijk[1] + 0.5, ijk[2] + 0.5);
   Eigen::Vector3d p = origin_ + cell_ * c;
   if (dim_ == 2) p.z() = 0.0;
   return p;
 }
 
 double ClearanceGrid::clearance(std::uint32_t index) const {
+  if (cache_.empty()) cache_.allocate(size_);
   float& c = cache_[index];
-  if (std::isnan(c)) c = static_cast<float>(world_.clearance(center(index)));
+  std::uint32_t bits;
+  std::memcpy(&bits, &c, sizeof bits);
+  if (bits == 0) {
+    c = static_cast<float>(world_.clearance(center(index)));
+    if (c == 0.0f) c = -0.0f;
+  }
   return c;
 }
 

@@ -5,10 +5,13 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <cstdlib>
+#include <memory>
 #include <cstdint>
 #include <optional>
 #include <vector>
 
+#include "herd/maps/big_buffer.h"
 #include "herd/maps/world.h"
 
 namespace herd::planning::internal {
@@ -20,9 +23,29 @@ class ClearanceGrid {
   //! `cell` [m] is the edge of a grid cell; the grid covers world.bounds().
   ClearanceGrid(const maps::World& world, double cell);
 
+  const maps::World& world() const { return world_; }
   int dimension() const { return dim_; }
   double cell() const { return cell_; }
-  std::size_t size() const { return cache_.size(); }
+  std::size_t size() const { return size_; }
+  //! Cells along axis a (1 along z in 2-D).
+  int count(int a) const { return n_[a]; }
+  //! Index of cell (i, j, k). Cells are stored tile by tile (32 x 32 in 2-D, 8^3 in 3-D), so that a search
+  //! that reaches a band of cells touches few memory pages of its per-cell arrays.
+  std::uint32_t index(int i, int j, int k) const {
+    const std::uint32_t tile = static_cast<std::uint32_t>((i >> bits_) + nt_[0] * ((j >> bits_) + nt_[1] * (k >> zbits_)));
+    const std::uint32_t local = static_cast<std::uint32_t>((i & mask_) | (j & mask_) << bits_ | (k & zmask_) << (2 * bits_));
+    return tile << tile_bits_ | local;
+  }
+  //! The (i, j, k) of an index.
+  void coords(std::uint32_t index, int c[3]) const {
+    const std::uint32_t tile = index >> tile_bits_, local = index & ((1u << tile_bits_) - 1u);
+    const int ti = static_cast<int>(tile % static_cast<std::uint32_t>(nt_[0]));
+    const int tj = static_cast<int>((tile / static_cast<std::uint32_t>(nt_[0])) % static_cast<std::uint32_t>(nt_[1]));
+    const int tk = static_cast<int>(tile / (static_cast<std::uint32_t>(nt_[0]) * static_cast<std::uint32_t>(nt_[1])));
+    c[0] = (ti << bits_) | static_cast<int>(local & static_cast<std::uint32_t>(mask_));
+    c[1] = (tj << bits_) | static_cast<int>((local >> bits_) & static_cast<std::uint32_t>(mask_));
+    c[2] = (tk << zbits_) | static_cast<int>((local >> (2 * bits_)) & static_cast<std::uint32_t>(zmask_));
+  }
   //! Index of the cell containing p, or nullopt outside the grid.
   std::optional<std::uint32_t> index_of(const Eigen::Vector3d& p) const;
   Eigen::Vector3d center(std::uint32_t index) const;
@@ -36,9 +59,16 @@ class ClearanceGrid {
   const maps::World& world_;
   int dim_;
   int n_[3];
+  int nt_[3];                 // tiles per axis
+  int bits_, zbits_;          // log2 of the tile edge (along x and y; along z)
+  int mask_, zmask_;
+  int tile_bits_;             // log2 of the cells per tile
   double cell_;
   Eigen::Vector3d origin_;  // lower corner of cell 0
-  mutable std::vector<float> cache_;
+  std::size_t size_{0};
+  // Allocated zeroed on the first clearance() (a straight route needs none); pages the searches never reach are
+  // never touched. All-zero bits mean "not sampled yet" (a sampled 0 is stored as -0.0f).
+  mutable maps::BigBuffer<float> cache_;
 };
 
 //! The widest route between two points: the largest r such that a chain of 8/26-connected cells with clearance
@@ -58,18 +88,17 @@ std::optional<std::vector<Eigen::Vector3d>> grid_route(const ClearanceGrid& grid
 
 template <typename F>
 void ClearanceGrid::for_each_neighbour(std::uint32_t index, F&& f) const {
-  const int i = static_cast<int>(index % static_cast<std::uint32_t>(n_[0]));
-  const int j = static_cast<int>((index / static_cast<std::uint32_t>(n_[0])) % static_cast<std::uint32_t>(n_[1]));
-  const int k = static_cast<int>(index / (static_cast<std::uint32_t>(n_[0]) * static_cast<std::uint32_t>(n_[1])));
+  int c[3];
+  coords(index, c);
   const int kz = dim_ == 3 ? 1 : 0;
   for (int dk = -kz; dk <= kz; ++dk) {
     for (int dj = -1; dj <= 1; ++dj) {
       for (int di = -1; di <= 1; ++di) {
         if (di == 0 && dj == 0 && dk == 0) continue;
-        const int a = i + di, b = j + dj, c = k + dk;
-        if (a < 0 || b < 0 || c < 0 || a >= n_[0] || b >= n_[1] || c >= n_[2]) continue;
+        const int a = c[0] + di, b = c[1] + dj, e = c[2] + dk;
+        if (a < 0 || b < 0 || e < 0 || a >= n_[0] || b >= n_[1] || e >= n_[2]) continue;
         const double step = cell_ * std::sqrt(static_cast<double>(di * di + dj * dj + dk * dk));
-        f(static_cast<std::uint32_t>(a + n_[0] * (b + n_[1] * c)), step);
+        f(this->index(a, b, e), step);
       }
     }
   }

@@ -14,3 +14,16 @@ target_link_libraries(planning_map_tests PRIVATE herd::planning herd::maps GTest
   $<BUILD_INTERFACE:herd_warnings>)
 target_compile_definitions(planning_map_tests PRIVATE HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(planning_map_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+# The default (shortest) route: closed-form lengths on analytic worlds, fail-fast; and against an independent
+# shortest-route computation on the shipped maps.
+add_executable(planning_shortest_tests shortest_test.cc)
+target_link_libraries(planning_shortest_tests PRIVATE herd::planning herd::maps GTest::gtest_main
+  $<BUILD_INTERFACE:herd_warnings>)
+gtest_discover_tests(planning_shortest_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+add_executable(planning_map_shortest_tests map_shortest_test.cc)
+target_link_libraries(planning_map_shortest_tests PRIVATE herd::planning herd::maps GTest::gtest_main
+  $<BUILD_INTERFACE:herd_warnings>)
+target_compile_definitions(planning_map_shortest_tests PRIVATE HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+gtest_discover_tests(planning_map_shortest_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

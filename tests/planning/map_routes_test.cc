@@ -152,8 +152,11 @@ TEST(MapPlanners, EveryRequiredPlannerGivesAClearRoute) {
   for (const char* name : {"RRTConnect", "RRTstar", "InformedRRTstar", "BITstar", "PRMstar", "LazyPRMstar"}) {
     SCOPED_TRACE(name);
     PlanRequest req = request(V(3, 3, 0), V(28, 13, 0), 1.0, 0.5);
+    req.params.shortest = false;  // the OMPL planner itself
     req.params.algorithm = name;
-    expect_clear_route(w, req, plan(w, req));
+    const PlanResult r = plan(w, req);
+    expect_clear_route(w, req, r);
+    EXPECT_EQ(r.ompl_solves, 1u);
   }
 }
 

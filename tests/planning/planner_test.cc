@@ -216,6 +216,7 @@ TEST(Plan, SameSeedSameRoute) {
 TEST(Plan, IterationBudgetMakesOptimizingPlannersReproducible) {
   const AnalyticWorld w = room();
   PlanRequest req = request(V(2, 1.5, 0), V(18, 8.5, 0), 0.9);
+  req.params.shortest = false;  // the OMPL planner itself
   req.params.algorithm = "RRTstar";
   req.params.iterations = 3000;
   req.params.time_limit = 30.0;
@@ -231,16 +232,20 @@ TEST(Plan, EveryPlannerGivesAValidRoute) {
   for (const auto& name : planner_names()) {
     SCOPED_TRACE(name);
     PlanRequest req = request(V(1.5, 5, 0), V(18.5, 5, 0), 0.9);
+    req.params.shortest = false;  // the OMPL planner itself
     req.params.algorithm = name;
     req.params.time_limit = 0.5;
     const PlanResult r = plan(w, req);
     expect_valid_route(w, req, r);
+    EXPECT_EQ(r.ompl_solves, 1u);
+    EXPECT_EQ(r.algorithm.rfind(name, 0), 0u) << r.algorithm;
   }
 }
 
 TEST(Plan, ClearanceWeightKeepsRoutesAwayFromObstacles) {
   const AnalyticWorld w = room();
   PlanRequest req = request(V(1.5, 5, 0), V(18.5, 5, 0), 0.5);
+  req.params.shortest = false;  // the clearance weight shapes OMPL's objective
   req.params.algorithm = "RRTstar";
   req.params.iterations = 4000;
   req.params.time_limit = 30.0;

@@ -1,0 +1,466 @@
+#include "herd/planning/internal/shortest.h"
+
+#include "herd/maps/big_buffer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <limits>
+#include <new>
+#include <queue>
+#include <unordered_map>
+#include <utility>
+
+namespace herd::planning::internal {
+
+namespace {
+
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+struct Move {
+  int d[3]{0, 0, 0};
+  float cost{0.0f};  // in cells
+  int n_req{0};
+  int req[6][3]{};  // cells the move crosses, relative to its origin
+  Move(int dx, int dy, int dz) : d{dx, dy, dz}, cost(static_cast<float>(std::sqrt(double(dx * dx + dy * dy + dz * dz)))) {}
+};
+
+std::vector<Move> moves(int dim) {
+  std::vector<Move> out;
+  if (dim == 2) {
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx) {
+        const int ax = std::abs(dx), ay = std::abs(dy);
+        if (ax + ay == 0 || ax + ay == 4 || (ax == 2 && ay == 0) || (ay == 2 && ax == 0)) continue;
+        Move m(dx, dy, 0);
+        const int sx = dx > 0 ? 1 : dx < 0 ? -1 : 0, sy = dy > 0 ? 1 : dy < 0 ? -1 : 0;
+        auto add = [&](int x, int y) {
+          m.req[m.n_req][0] = x;
+          m.req[m.n_req][1] = y;
+          m.req[m.n_req][2] = 0;
+          ++m.n_req;
+        };
+        if (ax == 1 && ay == 1) {
+          add(sx, 0);
+          add(0, sy);
+        } else if (ax == 2) {
+          add(sx, 0);
+          add(sx, sy);
+        } else if (ay == 2) {
+          add(0, sy);
+          add(sx, sy);
+        }
+        out.push_back(m);
+      }
+    return out;
+  }
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0 && dz == 0) continue;
+        Move m(dx, dy, dz);
+        // Every partial move (each component either 0 or the move's) must be open: no squeezing past an edge.
+        for (int mask = 1; mask < 7; ++mask) {
+          const int e[3] = {mask & 1 ? dx : 0, mask & 2 ? dy : 0, mask & 4 ? dz : 0};
+          if ((e[0] == 0 && e[1] == 0 && e[2] == 0) || (e[0] == dx && e[1] == dy && e[2] == dz)) continue;
+          bool dup = false;
+          for (int r = 0; r < m.n_req; ++r) dup = dup || (m.req[r][0] == e[0] && m.req[r][1] == e[1] && m.req[r][2] == e[2]);
+          if (dup) continue;
+          for (int a = 0; a < 3; ++a) m.req[m.n_req][a] = e[a];
+          ++m.n_req;
+        }
+        out.push_back(m);
+      }
+  return out;
+}
+
+// A grid-sized array of zeros whose pages are mapped only when touched (huge pages where the kernel allows), so
+// that a search pays for the cells it reaches, not for the map.
+template <typename T>
+using Zeroed = maps::BigBuffer<T>;
+
+// Open list of the A*: a consistent heuristic pops f in non-decreasing order, so buckets of width `width` [m]
+// replace a binary heap (O(1) pushes and pops); last in, first out within a bucket. Pops are in f order to
+// within `width`, so the chain found is at most `width` longer than the grid's shortest.
+class BucketQueue {
+ public:
+  BucketQueue(double f0, double width) : f0_(f0), inv_width_(1.0 / width) {}
+  void push(double f, std::uint32_t i) {
+    std::size_t b = f <= f0_ ? 0 : static_cast<std::size_t>((f - f0_) * inv_width_);
+    b = std::max(b, current_);
+    if (b >= buckets_.size()) buckets_.resize(b + 1);
+    buckets_[b].push_back(i);
+  }
+  bool pop(std::uint32_t* i) {
+    while (current_ < buckets_.size() && buckets_[current_].empty()) ++current_;
+    if (current_ >= buckets_.size()) return false;
+    *i = buckets_[current_].back();
+    buckets_[current_].pop_back();
+    return true;
+  }
+
+ private:
+  double f0_, inv_width_;
+  std::size_t current_{0};
+  std::vector<std::vector<std::uint32_t>> buckets_;
+};
+
+Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& x) {
+  const Eigen::Vector3d ab = b - a;
+  const double l2 = ab.squaredNorm();
+  if (!(l2 > 0.0)) return a;
+  return a + ab * std::clamp((x - a).dot(ab) / l2, 0.0, 1.0);
+}
+
+double length_of(const std::vector<Eigen::Vector3d>& p) {
+  double l = 0.0;
+  for (std::size_t i = 1; i < p.size(); ++i) l += (p[i] - p[i - 1]).norm();
+  return l;
+}
+
+// Drops vertices that lie on the segment between their neighbours (within `eps` [m]).
+void drop_collinear(std::vector<Eigen::Vector3d>& p, double eps) {
+  if (p.size() < 3) return;
+  std::vector<Eigen::Vector3d> out{p.front()};
+  for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+    if ((closest_on_segment(out.back(), p[i + 1], p[i]) - p[i]).norm() > eps) out.push_back(p[i]);
+  }
+  out.push_back(p.back());
+  p = std::move(out);
+}
+
+}  // namespace
+
+SegmentCheck::SegmentCheck(const maps::World& world, double radius, double step)
+    : world_(world), radius_(radius), step_(step), lipschitz_(std::sqrt(static_cast<double>(world.dimension()))) {}
+
+bool SegmentCheck::clear(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+  ++segments_;
+  const double length = (b - a).norm();
+  if (!(length > 0.0)) return slack(a) >= 0.0;
+  double t = 0.0;
+  while (true) {
+    const double s = slack(a + (b - a) * (t / length));
+    if (s < 0.0) return false;
+    if (t >= length) return true;
+    t = std::min(length, t + std::max(step_, s / lipschitz_));
+  }
+}
+
+namespace {
+
+// How one A* over a ClearanceGrid runs.
+struct SearchSpec {
+  double open_clearance{0.0};  // a cell is open iff its clearance >= this
+  bool link_by_sight{true};    // start/goal join the open cells within 2 cells that they see; else their own cells
+  // Optional corridor: only fine cells whose cell of `coarse` (ratio fine cells per coarse cell) is marked.
+  const ClearanceGrid* coarse{nullptr};
+  int ratio{1};
+  const std::vector<std::uint8_t>* corridor{nullptr};
+};
+
+// The A*: the chain of cell indices from the start's side to the goal's, or empty if none.
+std::vector<std::uint32_t> search_cells(const ClearanceGrid& grid, const SegmentCheck& check,
+                                        const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                                        const SearchSpec& spec, SearchStats& st) {
+  const auto s_cell = grid.index_of(start), g_cell = grid.index_of(goal);
+  if (!s_cell || !g_cell) return {};
+  const int dim = grid.dimension();
+  const int n[3] = {grid.count(0), grid.count(1), grid.count(2)};
+  const double cell = grid.cell();
+  auto coords = [&](std::uint32_t idx, int c[3]) { grid.coords(idx, c); };
+  auto inside = [&](int i, int j, int k) { return i >= 0 && j >= 0 && k >= 0 && i < n[0] && j < n[1] && k < n[2]; };
+  auto in_corridor = [&](const int c[3]) {
+    if (!spec.corridor) return true;
+    return (*spec.corridor)[spec.coarse->index(c[0] / spec.ratio, c[1] / spec.ratio, c[2] / spec.ratio)] != 0;
+  };
+  // 0 unknown, 1 open, 2 blocked (or outside the corridor), 3 closed (expanded).
+  Zeroed<std::uint8_t> state(grid.size());
+  auto open_at = [&](std::uint32_t i, const int c[3]) {
+    if (state[i] == 0) state[i] = in_corridor(c) && grid.clearance(i) >= spec.open_clearance ? 1 : 2;
+    return state[i] != 2;
+  };
+  auto open_cell = [&](std::uint32_t i) {
+    int c[3];
+    coords(i, c);
+    return open_at(i, c);
+  };
+  Zeroed<float> cost(grid.size());            // valid where parent != 0
+  Zeroed<std::uint32_t> parent(grid.size());  // parent index + 1; 0 = not reached
+  const std::uint32_t kGoal = static_cast<std::uint32_t>(grid.size());
+  // Straight-line distance to the goal from integer cell coordinates.
+  const Eigen::Vector3d goal_cells = (goal - grid.center(0)) / cell;
+  auto h_at = [&](const int c[3]) {
+    const double dx = c[0] - goal_cells.x(), dy = c[1] - goal_cells.y(), dz = dim == 3 ? c[2] - goal_cells.z() : 0.0;
+    return static_cast<float>(cell * std::sqrt(dx * dx + dy * dy + dz * dz));
+  };
+  auto h = [&](std::uint32_t i) {
+    int c[3];
+    coords(i, c);
+    return h_at(c);
+  };
+  auto better = [&](std::uint32_t i, float g) { return parent[i] == 0 || g < cost[i]; };
+  BucketQueue open((start - goal).norm() - 4.0 * cell, 0.25 * cell);
+
+  int sc[3], gc[3];
+  coords(*s_cell, sc);
+  coords(*g_cell, gc);
+  std::unordered_map<std::uint32_t, float> terminal;
+  auto seed = [&](std::uint32_t c) {
+    const float g0 = static_cast<float>((grid.center(c) - start).norm());
+    if (better(c, g0)) {
+      cost[c] = g0;
+      parent[c] = c + 1;
+      open.push(g0 + h(c), c);
+    }
+  };
+  if (spec.link_by_sight) {
+    const int kz = dim == 3 ? 2 : 0;
+    for (int dk = -kz; dk <= kz; ++dk)
+      for (int dj = -2; dj <= 2; ++dj)
+        for (int di = -2; di <= 2; ++di) {
+          if (inside(sc[0] + di, sc[1] + dj, sc[2] + dk)) {
+            const std::uint32_t c = grid.index(sc[0] + di, sc[1] + dj, sc[2] + dk);
+            if (open_cell(c) && check.clear(start, grid.center(c))) seed(c);
+          }
+          if (inside(gc[0] + di, gc[1] + dj, gc[2] + dk)) {
+            const std::uint32_t c = grid.index(gc[0] + di, gc[1] + dj, gc[2] + dk);
+            if (open_cell(c) && check.clear(grid.center(c), goal)) terminal[c] = h(c);
+          }
+        }
+  } else {
+    if (open_cell(*s_cell)) seed(*s_cell);
+    if (open_cell(*g_cell)) terminal[*g_cell] = h(*g_cell);
+  }
+  if (terminal.empty()) return {};
+
+  const std::vector<Move> mv = moves(dim);
+  float best = std::numeric_limits<float>::infinity();
+  std::uint32_t best_terminal = kNone;
+  bool found = false;
+  std::uint32_t i = 0;
+  while (open.pop(&i)) {
+    if (i == kGoal) {
+      found = true;
+      break;
+    }
+    if (state[i] == 3) continue;
+    state[i] = 3;
+    ++st.expanded;
+    int c[3];
+    coords(i, c);
+    if (std::abs(c[0] - gc[0]) <= 2 && std::abs(c[1] - gc[1]) <= 2 && std::abs(c[2] - gc[2]) <= 2) {
+      const auto it = terminal.find(i);
+      if (it != terminal.end() && cost[i] + it->second < best) {
+        best = cost[i] + it->second;
+        best_terminal = i;
+        open.push(best, kGoal);
+      }
+    }
+    for (const Move& m : mv) {
+      const int cn[3] = {c[0] + m.d[0], c[1] + m.d[1], c[2] + m.d[2]};
+      if (!inside(cn[0], cn[1], cn[2])) continue;
+      const std::uint32_t nb = grid.index(cn[0], cn[1], cn[2]);
+      if (state[nb] >= 2) continue;
+      const float ng = cost[i] + m.cost * static_cast<float>(cell);
+      if (!better(nb, ng)) continue;
+      if (!open_at(nb, cn)) continue;
+      bool ok = true;
+      for (int r = 0; r < m.n_req && ok; ++r) {
+        const int cr[3] = {c[0] + m.req[r][0], c[1] + m.req[r][1], c[2] + m.req[r][2]};
+        ok = open_at(grid.index(cr[0], cr[1], cr[2]), cr);
+      }
+      if (!ok) continue;
+      cost[nb] = ng;
+      parent[nb] = i + 1;
+      open.push(ng + h_at(cn), nb);
+    }
+  }
+  if (!found) return {};
+  std::vector<std::uint32_t> chain;
+  for (std::uint32_t j = best_terminal;; j = parent[j] - 1) {
+    chain.push_back(j);
+    if (parent[j] == j + 1) break;
+  }
+  std::reverse(chain.begin(), chain.end());
+  return chain;
+}
+
+}  // namespace
+
+std::optional<std::vector<Eigen::Vector3d>> grid_shortest(const ClearanceGrid& grid, const SegmentCheck& check,
+                                                          const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                                                          SearchStats* stats) {
+  SearchStats local;
+  SearchStats& st = stats ? *stats : local;
+  if (check.clear(start, goal)) {
+    st.direct = true;
+    return std::vector<Eigen::Vector3d>{start, goal};
+  }
+  const int dim = grid.dimension();
+  const double radius = check.radius();
+  SearchSpec fine;
+  fine.open_clearance = radius;
+  std::vector<std::uint32_t> chain;
+  // Coarse to fine: an optimistic search on cells `ratio` times larger picks the way round the obstacles (a
+  // coarse cell is open if any point of it might keep the radius clear, so it misses no passage), then the
+  // exact search runs only in a corridor two coarse cells either side of that chain. Should the corridor hold
+  // no route (the coarse chain squeezed through a passage that is too narrow after all), the exact search runs
+  // on the whole grid.
+  const int ratio = std::clamp(static_cast<int>(std::floor(radius / (8.0 * grid.cell()))), 1, 4);
+  std::vector<std::uint8_t> corridor;
+  if (ratio >= 2) {
+    const ClearanceGrid coarse(grid.world(), ratio * grid.cell());
+    if (coarse.cell() == ratio * grid.cell()) {
+      const double field_error = grid.world().resolution() * std::sqrt(static_cast<double>(dim)) / 2.0;
+      SearchSpec optimistic;
+      optimistic.open_clearance = radius - coarse.cell() * std::sqrt(static_cast<double>(dim)) / 2.0 - field_error;
+      optimistic.link_by_sight = false;
+      SearchStats coarse_stats;
+      const std::vector<std::uint32_t> rough = search_cells(coarse, check, start, goal, optimistic, coarse_stats);
+      st.expanded += coarse_stats.expanded;
+      if (rough.empty()) return std::nullopt;  // not even the optimistic grid connects start and goal
+      corridor.assign(coarse.size(), 0);
+      const int kz = dim == 3 ? 2 : 0;
+      const int cn[3] = {coarse.count(0), coarse.count(1), coarse.count(2)};
+      for (const std::uint32_t c : rough) {
+        int cc[3];
+        coarse.coords(c, cc);
+        const int ci = cc[0], cj = cc[1], ck = cc[2];
+        for (int dk = -kz; dk <= kz; ++dk)
+          for (int dj = -2; dj <= 2; ++dj)
+            for (int di = -2; di <= 2; ++di) {
+              const int a = ci + di, b = cj + dj, k = ck + dk;
+              if (a >= 0 && b >= 0 && k >= 0 && a < cn[0] && b < cn[1] && k < cn[2]) corridor[coarse.index(a, b, k)] = 1;
+            }
+      }
+      SearchSpec narrow = fine;
+      narrow.coarse = &coarse;
+      narrow.ratio = ratio;
+      narrow.corridor = &corridor;
+      chain = search_cells(grid, check, start, goal, narrow, st);
+    }
+  }
+  if (chain.empty()) chain = search_cells(grid, check, start, goal, fine, st);
+  if (chain.empty()) return std::nullopt;
+  std::vector<Eigen::Vector3d> route{start};
+  for (const std::uint32_t c : chain) route.push_back(grid.center(c));
+  route.push_back(goal);
+  drop_collinear(route, 1e-9);
+  return route;
+}
+
+std::vector<Eigen::Vector3d> shortcut(const std::vector<Eigen::Vector3d>& route, const SegmentCheck& check) {
+  if (route.size() < 3) return route;
+  const std::size_t n = route.size();
+  std::vector<Eigen::Vector3d> out{route.front()};
+  std::size_t i = 0;
+  while (i + 1 < n) {
+    std::size_t lo = i + 1, hi = n;  // lo: seen from i (or i's next vertex); hi: first known unseen
+    std::size_t stride = 1;
+    while (lo + 1 < n) {
+      const std::size_t probe = std::min(n - 1, lo + stride);
+      if (check.clear(route[i], route[probe])) {
+        lo = probe;
+        stride *= 2;
+      } else {
+        hi = probe;
+        break;
+      }
+    }
+    while (hi < n && hi - lo > 1) {
+      const std::size_t mid = lo + (hi - lo) / 2;
+      if (check.clear(route[i], route[mid])) {
+        lo = mid;
+      } else {
+        hi = mid;
+      }
+    }
+    out.push_back(route[lo]);
+    i = lo;
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector3d> tighten(std::vector<Eigen::Vector3d> pts, const SegmentCheck& check, double spacing,
+                                     const TightenParams& params) {
+  if (pts.size() < 3) return pts;
+  const std::uint64_t checks0 = check.segments();
+  auto within_budget = [&] { return check.segments() - checks0 < params.max_segment_checks; };
+  const double min_gap = 1e-3;
+  for (int level = 0; level <= params.levels && within_budget(); ++level) {
+    if (level > 0) {
+      // Points on both sides of every sharp bend (turning by more than kBend), spacing * tan(turn / 2) from it
+      // (where a single bend's segments touch a circle of radius `spacing`), so that the polyline can wrap the
+      // bend's rounded corner; gentle bends are left as they are.
+      constexpr double kBend = 0.2;  // [rad]: a bend of 0.2 rad round a circle of radius r is r * 7e-4 too long
+      std::vector<Eigen::Vector3d> refined{pts.front()};
+      std::vector<double> along(pts.size(), 0.0);  // insertion distance at each vertex (0: none)
+      bool any = false;
+      for (std::size_t v = 1; v + 1 < pts.size(); ++v) {
+        const Eigen::Vector3d u = (pts[v] - pts[v - 1]).normalized(), w = (pts[v + 1] - pts[v]).normalized();
+        const double turn = std::acos(std::clamp(u.dot(w), -1.0, 1.0));
+        if (turn > kBend) {
+          along[v] = spacing * std::tan(std::min(turn, 2.8) / 2.0);
+          any = true;
+        }
+      }
+      if (!any) break;
+      for (std::size_t v = 1; v < pts.size(); ++v) {
+        const Eigen::Vector3d a = pts[v - 1], b = pts[v];
+        const double len = (b - a).norm();
+        const double ta = std::min(along[v - 1], len / 3.0), tb = std::min(along[v], len / 3.0);
+        if (ta > min_gap) refined.push_back(a + (b - a) * (ta / len));
+        if (tb > min_gap) refined.push_back(b - (b - a) * (tb / len));
+        refined.push_back(b);
+      }
+      pts = std::move(refined);
+    }
+    for (int pass = 0; pass < params.max_passes && within_budget(); ++pass) {
+      double gain = 0.0;
+      for (std::size_t v = 1; v + 1 < pts.size();) {
+        const Eigen::Vector3d a = pts[v - 1], x = pts[v], b = pts[v + 1];
+        const double before = (a - x).norm() + (x - b).norm();
+        // Level 0: a vertex whose neighbours see each other goes. Later levels keep the points they inserted
+        // (each lies on the chord of its neighbours until the bend next to it moves).
+        if (level == 0 && check.clear(a, b)) {
+          gain += before - (b - a).norm();
+          pts.erase(pts.begin() + static_cast<std::ptrdiff_t>(v));
+          continue;
+        }
+        // Towards the nearest point of the chord, as far as both segments stay clear.
+        const Eigen::Vector3d q = closest_on_segment(a, b, x);
+        double lo = 0.0, hi = 1.0;
+        for (int it = 0; it < 8; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          const Eigen::Vector3d y = x + (q - x) * mid;
+          if (check.clear(a, y) && check.clear(y, b)) {
+            lo = mid;
+          } else {
+            hi = mid;
+          }
+        }
+        if (lo > 0.0) {
+          const Eigen::Vector3d y = x + (q - x) * lo;
+          gain += before - ((a - y).norm() + (y - b).norm());
+          pts[v] = y;
+        }
+        ++v;
+      }
+      if (gain < params.tolerance) break;
+    }
+  }
+  // Points that ended up on the chord of their neighbours go.
+  for (std::size_t v = 1; v + 1 < pts.size();) {
+    if (check.clear(pts[v - 1], pts[v + 1])) {
+      pts.erase(pts.begin() + static_cast<std::ptrdiff_t>(v));
+    } else {
+      ++v;
+    }
+  }
+  drop_collinear(pts, 1e-9 * std::max(1.0, length_of(pts)));
+  return pts;
+}
+
+}  // namespace herd::planning::internal
