@@ -8,11 +8,63 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <mutex>
 #include <new>
 #include <type_traits>
 #include <utility>
 
 namespace herd::maps {
+
+namespace detail {
+
+//! Mappings released by BigBuffers, kept for reuse (up to 128 MB): memory the process has touched once is
+//! cheap to touch again, a fresh mapping is not. Thread-safe.
+class MappingPool {
+ public:
+  static MappingPool& instance() {
+    static MappingPool* pool = new MappingPool();  // never destroyed: buffers may be released during exit
+    return *pool;
+  }
+  //! A kept mapping of at least `length` bytes (the smallest), or {nullptr, 0}.
+  std::pair<void*, std::size_t> take(std::size_t length) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::size_t best = kSlots;
+    for (std::size_t i = 0; i < kSlots; ++i)
+      if (slots_[i].first != nullptr && slots_[i].second >= length &&
+          (best == kSlots || slots_[i].second < slots_[best].second))
+        best = i;
+    if (best == kSlots) return {nullptr, 0};
+    const auto m = slots_[best];
+    slots_[best] = {nullptr, 0};
+    kept_ -= m.second;
+    return m;
+  }
+  //! Keeps the mapping if there is room, else unmaps it.
+  void give(void* map, std::size_t length) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (kept_ + length <= kMaxKept) {
+        for (auto& s : slots_)
+          if (s.first == nullptr) {
+            s = {map, length};
+            kept_ += length;
+            return;
+          }
+      }
+    }
+    munmap(map, length);
+  }
+
+ private:
+  static constexpr std::size_t kSlots = 8;
+  static constexpr std::size_t kMaxKept = std::size_t{128} << 20;
+  std::mutex mutex_;
+  std::pair<void*, std::size_t> slots_[kSlots]{};
+  std::size_t kept_{0};
+};
+
+}  // namespace detail
 
 //! n elements of T, all bits zero until written (T must accept that: integers, floats, plain structs). Pages are
 //! mapped on first touch, so parts never reached cost nothing.
@@ -46,10 +98,15 @@ class BigBuffer {
     const bool huge = bytes >= kHuge / 2;
     const std::size_t rounded = (bytes + kHuge - 1) & ~(kHuge - 1);
     const std::size_t length = huge ? rounded + kHuge : bytes;
-    void* p = mmap(nullptr, length, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    if (p == MAP_FAILED) throw std::bad_alloc();
+    auto [p, kept] = detail::MappingPool::instance().take(length);
+    const bool reused = p != nullptr;
+    if (!reused) {
+      p = mmap(nullptr, length, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      if (p == MAP_FAILED) throw std::bad_alloc();
+      kept = length;
+    }
     map_ = p;
-    length_ = length;
+    length_ = kept;
     auto addr = reinterpret_cast<std::uintptr_t>(p);
     if (huge) {
       addr = (addr + kHuge - 1) & ~(kHuge - 1);
@@ -59,6 +116,7 @@ class BigBuffer {
     }
     data_ = reinterpret_cast<T*>(addr);
     size_ = n;
+    if (reused) std::memset(static_cast<void*>(data_), 0, bytes);
   }
 
   std::size_t size() const { return size_; }
@@ -70,7 +128,7 @@ class BigBuffer {
 
  private:
   void release() {
-    if (map_ != nullptr) munmap(map_, length_);
+    if (map_ != nullptr) detail::MappingPool::instance().give(map_, length_);
     map_ = nullptr;
     length_ = 0;
     data_ = nullptr;

@@ -94,38 +94,83 @@ void transform(const std::uint8_t* site, std::uint8_t want, int nx, int ny, int 
       if (last >= 0) out[x] = std::min(out[x], half_cells2<T>(last - x));
     }
   }
-  std::vector<T> line_in, line_out;
+  // Lines along a strided axis are processed 16 neighbours at a time: each step along the axis then reads and
+  // writes one contiguous run of 16 values (a cache line) instead of 16 scattered ones.
+  constexpr int kBlock = 16;
+  std::vector<T> block_in, block_out;
   std::vector<int> v;
   std::vector<double> z, face;
   auto pass = [&](int n, std::ptrdiff_t stride, int lines_a, std::ptrdiff_t step_a, int lines_b,
                   std::ptrdiff_t step_b) {
-    line_in.resize(n);
-    line_out.resize(n);
+    block_in.resize(static_cast<std::size_t>(kBlock) * n);
+    block_out.resize(static_cast<std::size_t>(kBlock) * n);
     for (int lb = 0; lb < lines_b; ++lb)
-      for (int la = 0; la < lines_a; ++la) {
-        T* base = a + la * step_a + lb * step_b;
-        for (int x = 0; x < n; ++x) line_in[x] = base[x * stride];
-        envelope(line_in.data(), n, line_out.data(), v, z, face);
-        for (int x = 0; x < n; ++x) base[x * stride] = line_out[x];
+      for (int la0 = 0; la0 < lines_a; la0 += kBlock) {
+        const int w = std::min(kBlock, lines_a - la0);
+        T* base = a + la0 * step_a + lb * step_b;
+        for (int x = 0; x < n; ++x) {
+          const T* src = base + x * stride;
+          for (int c = 0; c < w; ++c) block_in[static_cast<std::size_t>(c) * n + x] = src[c * step_a];
+        }
+        for (int c = 0; c < w; ++c)
+          envelope(&block_in[static_cast<std::size_t>(c) * n], n, &block_out[static_cast<std::size_t>(c) * n], v, z,
+                   face);
+        for (int x = 0; x < n; ++x) {
+          T* dst = base + x * stride;
+          for (int c = 0; c < w; ++c) dst[c * step_a] = block_out[static_cast<std::size_t>(c) * n + x];
+        }
       }
   };
   pass(ny, sy, nx, 1, nz, sz);  // along y
   if (nz > 1) pass(nz, sz, nx, 1, ny, sy);  // along z
 }
 
-// Fills d with the signed field (in metres) from the two transforms, computed in T.
+// The outside part of the signed field (in metres) into d, computed in T: free cells get their distance, obstacle
+// cells next to free space their (closed-form) depth, deeper obstacle cells NaN.
 template <typename T>
-void signed_field(const std::uint8_t* blocked, std::size_t total, int px, int py, int pz, double res, float* d) {
+void outside_field(const std::uint8_t* blocked, std::size_t total, int px, int py, int pz, double res, float* d) {
   BigBuffer<T> sq(total);
   transform<T>(blocked, 1, px, py, pz, sq.data());
   for (std::size_t i = 0; i < total; ++i)
     if (!blocked[i]) d[i] = static_cast<float>(0.5 * res * std::sqrt(static_cast<double>(sq[i])));
+  // An obstacle cell whose nearest free cell touches it: depth = half a cell along each axis it is offset by
+  // (the nearest free cell shares the most axes, so a face neighbour wins over an edge or corner one).
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::ptrdiff_t sy = px, sz = static_cast<std::ptrdiff_t>(px) * py;
+  const int kz = pz > 1 ? 1 : 0;
+  for (int k = 0; k < pz; ++k)
+    for (int j = 0; j < py; ++j)
+      for (int i = 0; i < px; ++i) {
+        const std::ptrdiff_t c = i + j * sy + k * sz;
+        if (!blocked[c]) continue;
+        int best = 4;  // axes of offset to the nearest touching free cell (4 = none)
+        for (int dk = -kz; dk <= kz; ++dk)
+          for (int dj = -1; dj <= 1; ++dj)
+            for (int di = -1; di <= 1; ++di) {
+              const int x = i + di, y = j + dj, z = k + dk;
+              if (x < 0 || y < 0 || z < 0 || x >= px || y >= py || z >= pz) continue;
+              const int axes = (di != 0) + (dj != 0) + (dk != 0);
+              if (axes > 0 && axes < best && !blocked[x + y * sy + z * sz]) best = axes;
+            }
+        d[c] = best < 4 ? static_cast<float>(-0.5 * res * std::sqrt(static_cast<double>(best))) : nan;
+      }
+}
+
+// Depth of every obstacle cell (in metres, negative) into deep, computed in T.
+template <typename T>
+void inside_field(const std::uint8_t* blocked, std::size_t total, int px, int py, int pz, double res, float* deep) {
+  BigBuffer<T> sq(total);
   transform<T>(blocked, 0, px, py, pz, sq.data());
   // An all-obstacle grid has no free site: inside distances are then unbounded; cap them at the padded extent.
   const double cap = 2.0 * (px + py + pz);
   for (std::size_t i = 0; i < total; ++i)
     if (blocked[i])
-      d[i] = static_cast<float>(-0.5 * res * (sq[i] != no_site<T>() ? std::sqrt(static_cast<double>(sq[i])) : cap));
+      deep[i] = static_cast<float>(-0.5 * res * (sq[i] != no_site<T>() ? std::sqrt(static_cast<double>(sq[i])) : cap));
+}
+
+bool fits_u32(int px, int py, int pz) {
+  // Squared half-cell distances are integers: exact in 32 bits while 4 (px^2 + py^2 + pz^2) fits.
+  return 4.0 * (double(px) * px + double(py) * py + double(pz) * pz) < 4.0e9;
 }
 
 }  // namespace
@@ -148,8 +193,9 @@ DistanceField::DistanceField(const Grid& grid, const std::vector<bool>& obstacle
       inv_res_(1.0 / grid.resolution) {
   const int off_z = dim_ == 3 ? 1 : 0;
   const std::size_t total = static_cast<std::size_t>(px_) * py_ * pz_;
-  BigBuffer<std::uint8_t> blocked(total);
-  std::fill(blocked.data(), blocked.data() + total, std::uint8_t{1});
+  blocked_.allocate(total);
+  std::uint8_t* blocked = blocked_.data();
+  std::fill(blocked, blocked + total, std::uint8_t{1});
   for (int k = 0; k < grid.nz; ++k)
     for (int j = 0; j < grid.ny; ++j) {
       std::uint8_t* row = &blocked[1 + static_cast<std::size_t>(px_) * ((j + 1) + static_cast<std::size_t>(py_) * (k + off_z))];
@@ -157,12 +203,10 @@ DistanceField::DistanceField(const Grid& grid, const std::vector<bool>& obstacle
       for (int i = 0; i < grid.nx; ++i) row[i] = obstacle[src + i] ? 1 : 0;
     }
   d_.allocate(total);
-  // Squared half-cell distances are integers: exact in 32 bits while 4 (px^2 + py^2 + pz^2) fits.
-  const double largest = 4.0 * (double(px_) * px_ + double(py_) * py_ + double(pz_) * pz_);
-  if (largest < 4.0e9) {
-    signed_field<std::uint32_t>(blocked.data(), total, px_, py_, pz_, res_, d_.data());
+  if (fits_u32(px_, py_, pz_)) {
+    outside_field<std::uint32_t>(blocked, total, px_, py_, pz_, res_, d_.data());
   } else {
-    signed_field<double>(blocked.data(), total, px_, py_, pz_, res_, d_.data());
+    outside_field<double>(blocked, total, px_, py_, pz_, res_, d_.data());
   }
   lo_ = grid.origin - res_ * Eigen::Vector3d(0.5, 0.5, dim_ == 3 ? 0.5 : 0.0);
   const Bounds b = grid.bounds();
@@ -170,10 +214,66 @@ DistanceField::DistanceField(const Grid& grid, const std::vector<bool>& obstacle
   box_max_ = b.max;
 }
 
+void DistanceField::make_inside() const {
+  std::call_once(inside_once_, [this] {
+    const std::size_t total = blocked_.size();
+    deep_.allocate(total);
+    if (fits_u32(px_, py_, pz_)) {
+      inside_field<std::uint32_t>(blocked_.data(), total, px_, py_, pz_, res_, deep_.data());
+    } else {
+      inside_field<double>(blocked_.data(), total, px_, py_, pz_, res_, deep_.data());
+    }
+  });
+}
+
+double DistanceField::value(std::size_t i) const {
+  const float v = d_[i];
+  return std::isnan(v) ? deep_[i] : v;
+}
+
 double DistanceField::at_cell(int i, int j, int k) const {
   const std::size_t idx = static_cast<std::size_t>(i + 1) +
                           static_cast<std::size_t>(px_) * ((j + 1) + static_cast<std::size_t>(py_) * (dim_ == 3 ? k + 1 : 0));
+  if (std::isnan(d_[idx])) {
+    make_inside();
+    return deep_[idx];
+  }
   return d_[idx];
+}
+
+// Bi/trilinear interpolation at q (inside the grid's box); `deep`: read deep obstacle cells from deep_.
+double DistanceField::interpolate(const Eigen::Vector3d& q, bool deep) const {
+  const double fx = (q.x() - lo_.x()) * inv_res_;
+  const double fy = (q.y() - lo_.y()) * inv_res_;
+  const int ix = std::min(static_cast<int>(fx), px_ - 2);
+  const int iy = std::min(static_cast<int>(fy), py_ - 2);
+  const double tx = fx - ix, ty = fy - iy;
+  const std::size_t row = static_cast<std::size_t>(px_);
+  if (dim_ == 2) {
+    const std::size_t i0 = static_cast<std::size_t>(iy) * row + ix, i1 = i0 + row;
+    if (!deep) {
+      const float* r0 = &d_[i0];
+      const float* r1 = &d_[i1];
+      return (1 - ty) * ((1 - tx) * r0[0] + tx * r0[1]) + ty * ((1 - tx) * r1[0] + tx * r1[1]);
+    }
+    return (1 - ty) * ((1 - tx) * value(i0) + tx * value(i0 + 1)) + ty * ((1 - tx) * value(i1) + tx * value(i1 + 1));
+  }
+  const double fz = (q.z() - lo_.z()) * inv_res_;
+  const int iz = std::min(static_cast<int>(fz), pz_ - 2);
+  const double tz = fz - iz;
+  const std::size_t plane = row * py_;
+  const std::size_t c0 = iz * plane + static_cast<std::size_t>(iy) * row + ix, c1 = c0 + plane;
+  if (!deep) {
+    const float* a = &d_[c0];
+    const float* b = &d_[c1];
+    const double v0 = (1 - ty) * ((1 - tx) * a[0] + tx * a[1]) + ty * ((1 - tx) * a[row] + tx * a[row + 1]);
+    const double v1 = (1 - ty) * ((1 - tx) * b[0] + tx * b[1]) + ty * ((1 - tx) * b[row] + tx * b[row + 1]);
+    return (1 - tz) * v0 + tz * v1;
+  }
+  auto plane_value = [&](std::size_t c) {
+    return (1 - ty) * ((1 - tx) * value(c) + tx * value(c + 1)) + ty * ((1 - tx) * value(c + row) + tx * value(c + row + 1));
+  };
+  return (1 - tz) * plane_value(c0) + tz * plane_value(c1);
 }
 
 double DistanceField::at(const Eigen::Vector3d& p) const {
@@ -189,26 +289,10 @@ double DistanceField::at(const Eigen::Vector3d& p) const {
       q[a] = box_max_[a];
     }
   }
-  const double fx = (q.x() - lo_.x()) * inv_res_;
-  const double fy = (q.y() - lo_.y()) * inv_res_;
-  int ix = std::min(static_cast<int>(fx), px_ - 2);
-  int iy = std::min(static_cast<int>(fy), py_ - 2);
-  const double tx = fx - ix, ty = fy - iy;
-  double value;
-  if (dim_ == 2) {
-    const float* r0 = &d_[static_cast<std::size_t>(iy) * px_ + ix];
-    const float* r1 = r0 + px_;
-    value = (1 - ty) * ((1 - tx) * r0[0] + tx * r0[1]) + ty * ((1 - tx) * r1[0] + tx * r1[1]);
-  } else {
-    const double fz = (q.z() - lo_.z()) * inv_res_;
-    const int iz = std::min(static_cast<int>(fz), pz_ - 2);
-    const double tz = fz - iz;
-    const std::size_t plane = static_cast<std::size_t>(px_) * py_;
-    const float* c0 = &d_[iz * plane + static_cast<std::size_t>(iy) * px_ + ix];
-    const float* c1 = c0 + plane;
-    const double v0 = (1 - ty) * ((1 - tx) * c0[0] + tx * c0[1]) + ty * ((1 - tx) * c0[px_] + tx * c0[px_ + 1]);
-    const double v1 = (1 - ty) * ((1 - tx) * c1[0] + tx * c1[1]) + ty * ((1 - tx) * c1[px_] + tx * c1[px_ + 1]);
-    value = (1 - tz) * v0 + tz * v1;
+  double value = interpolate(q, false);
+  if (std::isnan(value)) {  // the stencil reaches deep inside an obstacle
+    make_inside();
+    value = interpolate(q, true);
   }
   if (outside2 == 0.0) return value;
   const double away = std::sqrt(outside2);

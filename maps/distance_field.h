@@ -3,6 +3,8 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
+#include <mutex>
 #include <vector>
 
 #include "herd/maps/big_buffer.h"
@@ -14,6 +16,10 @@ namespace herd::maps {
 //! and everything outside the grid as obstacle; negative inside obstacles (distance to the nearest free cell).
 //! Exact at cell centres (separable exact EDT, Felzenszwalb & Huttenlocher 2012, with the square-cell metric);
 //! between centres it interpolates (bi/trilinear), which errs by at most resolution * sqrt(dimension) / 2.
+//! The depth inside obstacles is exact too, but computed only when first asked for: at construction only the
+//! obstacle cells next to free space get theirs (half a cell, or half a face/space diagonal), which is all that
+//! queries in free space interpolate; the first query that needs a deeper one runs the inside transform
+//! (thread-safe, once).
 class DistanceField {
  public:
   //! `obstacle[i]` says whether cell i of `grid` blocks (after the unknown policy).
@@ -31,7 +37,13 @@ class DistanceField {
   double inv_res_;
   Eigen::Vector3d lo_;  // centre of padded cell (0, 0, 0)
   Eigen::Vector3d box_min_, box_max_;
-  BigBuffer<float> d_;
+  BigBuffer<std::uint8_t> blocked_;  // padded obstacle mask
+  BigBuffer<float> d_;               // NaN at obstacle cells deeper than the ring next to free space
+  mutable std::once_flag inside_once_;
+  mutable BigBuffer<float> deep_;    // the inside transform, made on first need (then d_'s NaNs read from here)
+  void make_inside() const;
+  double value(std::size_t i) const;  // d_[i], or deep_[i] where d_ has NaN (after make_inside)
+  double interpolate(const Eigen::Vector3d& q, bool deep) const;
 };
 
 //! One pass of the separable transform along a line of n values (stride apart): out[x] = min_q f[q] + c(x - q) with

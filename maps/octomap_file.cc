@@ -2,9 +2,12 @@
 
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <sstream>
+#include <vector>
 
 #include "herd/maps/file_bytes.h"
 
@@ -140,6 +143,32 @@ class StreamCheck {
   long long nodes_{0};
 };
 
+// The leaves of a binary (.bt) node stream, already checked by StreamCheck: each node is two bytes of 2-bit
+// child codes (1 free leaf, 2 occupied leaf, 3 inner node; OctoMap's readBinaryNode), then its inner children in
+// order. Child i of a node covering keys [lo, lo + 2 half) per axis covers lo + half along the axes whose bit
+// (x: 1, y: 2, z: 4) is set in i. Reads no OctoMap tree (no allocation per node).
+struct Leaf {
+  std::uint32_t key[3];
+  int span;
+  bool occupied;
+};
+
+void binary_leaves(const std::string& b, std::size_t& pos, int depth, const std::uint32_t lo[3],
+                   std::vector<Leaf>& out) {
+  const unsigned char c0 = static_cast<unsigned char>(b[pos]), c1 = static_cast<unsigned char>(b[pos + 1]);
+  pos += 2;
+  const int half = 1 << (kTreeDepth - depth - 1);
+  std::uint32_t child[8][3];
+  unsigned codes[8];
+  for (int i = 0; i < 8; ++i) {
+    codes[i] = ((i < 4 ? c0 : c1) >> (2 * (i % 4))) & 3u;
+    for (int a = 0; a < 3; ++a) child[i][a] = lo[a] + ((i >> a) & 1 ? static_cast<std::uint32_t>(half) : 0u);
+    if (codes[i] == 1 || codes[i] == 2) out.push_back({{child[i][0], child[i][1], child[i][2]}, half, codes[i] == 2});
+  }
+  for (int i = 0; i < 8; ++i)
+    if (codes[i] == 3) binary_leaves(b, pos, depth + 1, child[i], out);
+}
+
 }  // namespace
 
 Grid decode_octomap(const std::string& bytes, const std::string& name) {
@@ -154,46 +183,51 @@ Grid decode_octomap(const std::string& bytes, const std::string& name) {
   if (nodes != h.size)
     fail(name, "header declares " + std::to_string(h.size) + " nodes but the data holds " + std::to_string(nodes));
 
-  octomap::OcTree tree(h.res);
-  std::istringstream in(bytes.substr(h.data_offset));
+  // Leaves as (min key, span, occupied): straight from the stream for .bt, through OctoMap for .ot.
+  std::vector<Leaf> leaves;
+  double res = h.res;
   if (h.binary) {
-    tree.readBinaryData(in);
+    std::size_t pos = h.data_offset;
+    const std::uint32_t root[3] = {0, 0, 0};
+    binary_leaves(bytes, pos, 0, root, leaves);
   } else {
+    octomap::OcTree tree(h.res);
+    std::istringstream in(bytes.substr(h.data_offset));
     tree.readData(in);
+    if (!in || static_cast<long long>(tree.size()) != h.size) fail(name, "data could not be read back consistently");
+    res = tree.getResolution();
+    for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+      const octomap::OcTreeKey key = it.getIndexKey();
+      leaves.push_back({{key[0], key[1], key[2]}, 1 << (kTreeDepth - static_cast<int>(it.getDepth())),
+                        tree.isNodeOccupied(*it)});
+    }
   }
-  if (!in || static_cast<long long>(tree.size()) != h.size) fail(name, "data could not be read back consistently");
 
   // Bounding box of the leaves, in keys (voxel indices of the finest level).
   long long kmin[3] = {1 << 20, 1 << 20, 1 << 20}, kmax[3] = {-1, -1, -1};
-  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
-    const octomap::OcTreeKey key = it.getIndexKey();
-    const long long span = 1LL << (kTreeDepth - static_cast<int>(it.getDepth()));
+  for (const Leaf& l : leaves)
     for (int a = 0; a < 3; ++a) {
-      kmin[a] = std::min<long long>(kmin[a], key[a]);
-      kmax[a] = std::max<long long>(kmax[a], key[a] + span);
+      kmin[a] = std::min<long long>(kmin[a], l.key[a]);
+      kmax[a] = std::max<long long>(kmax[a], static_cast<long long>(l.key[a]) + l.span);
     }
-  }
   if (kmax[0] < 0) fail(name, "tree has no leaves");
   const long long nx = kmax[0] - kmin[0], ny = kmax[1] - kmin[1], nz = kmax[2] - kmin[2];
   if (nx * ny > kMaxVoxels || nx * ny * nz > kMaxVoxels)
     fail(name, "tree spans " + std::to_string(nx) + " x " + std::to_string(ny) + " x " + std::to_string(nz) +
                    " voxels, more than the limit of " + std::to_string(kMaxVoxels));
-  const double res = tree.getResolution();
   const Eigen::Vector3d origin = res * Eigen::Vector3d(static_cast<double>(kmin[0] - 32768),
                                                        static_cast<double>(kmin[1] - 32768),
                                                        static_cast<double>(kmin[2] - 32768));
   Grid g = Grid::filled(3, static_cast<int>(nx), static_cast<int>(ny), static_cast<int>(nz), res, origin,
                         Cell::kUnknown);
-  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
-    const octomap::OcTreeKey key = it.getIndexKey();
-    const int span = 1 << (kTreeDepth - static_cast<int>(it.getDepth()));
-    const Cell c = tree.isNodeOccupied(*it) ? Cell::kOccupied : Cell::kFree;
-    const int i0 = static_cast<int>(key[0] - kmin[0]), j0 = static_cast<int>(key[1] - kmin[1]),
-              k0 = static_cast<int>(key[2] - kmin[2]);
-    for (int k = k0; k < k0 + span; ++k)
-      for (int j = j0; j < j0 + span; ++j) {
+  for (const Leaf& l : leaves) {
+    const Cell c = l.occupied ? Cell::kOccupied : Cell::kFree;
+    const int i0 = static_cast<int>(l.key[0] - kmin[0]), j0 = static_cast<int>(l.key[1] - kmin[1]),
+              k0 = static_cast<int>(l.key[2] - kmin[2]);
+    for (int k = k0; k < k0 + l.span; ++k)
+      for (int j = j0; j < j0 + l.span; ++j) {
         const std::size_t row = g.index(i0, j, k);
-        std::fill(g.cells.begin() + row, g.cells.begin() + row + span, c);
+        std::fill(g.cells.begin() + row, g.cells.begin() + row + l.span, c);
       }
   }
   return g;

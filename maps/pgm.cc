@@ -2,6 +2,7 @@
 
 #include <cctype>
 
+#include "herd/maps/pgm_header.h"
 #include "herd/maps/world.h"
 
 namespace herd::maps {
@@ -48,7 +49,7 @@ class HeaderReader {
 
 }  // namespace
 
-PgmImage decode_pgm(const std::string& bytes, const std::string& name) {
+PgmHeader parse_pgm_header(const std::string& bytes, const std::string& name) {
   HeaderReader r(bytes, name);
   if (bytes.empty()) r.fail("file is empty");
   if (bytes.size() < 2 || bytes[0] != 'P' || (bytes[1] != '5' && bytes[1] != '2'))
@@ -63,10 +64,11 @@ PgmImage decode_pgm(const std::string& bytes, const std::string& name) {
     r.fail("image of " + std::to_string(w) + " x " + std::to_string(h) + " pixels exceeds the limit of " +
            std::to_string(kMaxPgmPixels) + " pixels");
   if (maxval < 1 || maxval > 65535) r.fail("maxval must be in [1, 65535], got " + std::to_string(maxval));
-  PgmImage img;
-  img.width = static_cast<int>(w);
-  img.height = static_cast<int>(h);
-  img.maxval = static_cast<int>(maxval);
+  PgmHeader hd;
+  hd.width = static_cast<int>(w);
+  hd.height = static_cast<int>(h);
+  hd.maxval = static_cast<int>(maxval);
+  hd.binary = binary;
   const std::size_t n = static_cast<std::size_t>(w * h);
   if (binary) {
     // Exactly one whitespace byte separates maxval from the raster.
@@ -78,6 +80,29 @@ PgmImage decode_pgm(const std::string& bytes, const std::string& name) {
     const std::size_t have = bytes.size() - r.pos_;
     if (have < need)
       r.fail("truncated pixel data: expected " + std::to_string(need) + " bytes, found " + std::to_string(have));
+  }
+  hd.data = r.pos_;
+  return hd;
+}
+
+[[noreturn]] void pgm_pixel_over_maxval(const std::string& name, std::size_t i, long long v, int maxval) {
+  throw MapError(name, "PGM pixel " + std::to_string(i) + " has value " + std::to_string(v) + " > maxval " +
+                           std::to_string(maxval));
+}
+
+PgmImage decode_pgm(const std::string& bytes, const std::string& name) {
+  const PgmHeader hd = parse_pgm_header(bytes, name);
+  HeaderReader r(bytes, name);
+  r.pos_ = hd.data;
+  const bool binary = hd.binary;
+  const long long w = hd.width, h = hd.height, maxval = hd.maxval;
+  PgmImage img;
+  img.width = static_cast<int>(w);
+  img.height = static_cast<int>(h);
+  img.maxval = static_cast<int>(maxval);
+  const std::size_t n = static_cast<std::size_t>(w * h);
+  if (binary) {
+    const std::size_t bpp = maxval < 256 ? 1 : 2;
     img.px.resize(n);
     const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + r.pos_);
     for (std::size_t i = 0; i < n; ++i)

@@ -2,12 +2,14 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
 #include <sstream>
 
 #include "herd/maps/file_bytes.h"
+#include "herd/maps/pgm_header.h"
 
 namespace herd::maps {
 namespace {
@@ -163,7 +165,31 @@ Grid read_ros_map(const std::string& yaml_path) {
   if (ext != ".pgm" && ext != ".PGM" && !(bytes.size() > 1 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '2')))
     throw MapError(yaml_path, "image", "only PGM images are supported, got " + image.string());
   try {
-    return grid_from_image(decode_pgm(bytes, image.string()), meta);
+    const PgmHeader hd = parse_pgm_header(bytes, image.string());
+    if (!hd.binary || hd.maxval > 255) return grid_from_image(decode_pgm(bytes, image.string()), meta);
+    // Binary 8-bit (the map_saver format): straight from the bytes into cells through a table of the 256 values,
+    // without an intermediate image.
+    Cell table[256];
+    for (int v = 0; v < 256; ++v) {
+      PgmImage one;
+      one.width = one.height = 1;
+      one.maxval = hd.maxval;
+      one.px = {static_cast<std::uint16_t>(std::min(v, hd.maxval))};
+      table[v] = grid_from_image(one, meta).cells[0];
+    }
+    Grid g = Grid::filled(2, hd.width, hd.height, 1, meta.resolution,
+                          Eigen::Vector3d(meta.origin.x(), meta.origin.y(), 0.0), Cell::kUnknown);
+    const auto* px = reinterpret_cast<const unsigned char*>(bytes.data() + hd.data);
+    for (int row = 0; row < hd.height; ++row) {
+      const unsigned char* src = px + static_cast<std::size_t>(row) * hd.width;
+      Cell* dst = &g.cells[g.index(0, hd.height - 1 - row)];
+      for (int i = 0; i < hd.width; ++i) {
+        if (src[i] > hd.maxval)
+          pgm_pixel_over_maxval(image.string(), static_cast<std::size_t>(row) * hd.width + i, src[i], hd.maxval);
+        dst[i] = table[src[i]];
+      }
+    }
+    return g;
   } catch (const MapError& e) {
     throw MapError(yaml_path, "image", e.what());
   }

@@ -123,6 +123,9 @@ TEST(BadOctomap, ValidCopiesLoad) {
   EXPECT_EQ(a.nz, b.nz);
   EXPECT_EQ(a.counts().occupied, b.counts().occupied);
   EXPECT_EQ(a.counts().free, b.counts().free);
+  // The .bt stream is decoded without OctoMap, the .ot one through OctoMap's tree: the same voxels.
+  EXPECT_TRUE(a.cells == b.cells);
+  EXPECT_EQ(a.origin, b.origin);
   const auto dir = test::temp_dir("ot");
   test::write_file(dir / "geb079.ot", ot);
   const auto world = World::load((dir / "geb079.ot").string());
