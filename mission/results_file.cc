@@ -31,20 +31,24 @@ std::string trim(const std::string& s) {
   return s.substr(a, b - a + 1);
 }
 
-// Writes all of `s` with as few write() calls as the kernel allows (one for any line of ordinary size).
-// Writes all of `s` with as few write() calls as the kernel allows (one for any line of ordinary size).
+// Appends all of `s` with as few write() calls as the kernel allows (one for any line of ordinary size). When a
+// write fails (disk full, I/O error) the file is cut back to where it was, so it keeps whole lines only and a
+// resumed batch finds every trial written so far; the error names the file and the OS error.
 void write_all(int fd, const std::string& s, const std::string& path) {
+  struct stat st {};
+  const bool sized = ::fstat(fd, &st) == 0;
   std::size_t done = 0;
   while (done < s.size()) {
     const ssize_t w = ::write(fd, s.data() + done, s.size() - done);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      throw EnvironmentError(path, std::string("write failed: ") + std::strerror(errno));
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      const int err = w < 0 ? errno : EIO;
+      if (sized && done > 0) (void)!::ftruncate(fd, st.st_size);
+      throw EnvironmentError(path, std::string("write failed: ") + std::strerror(err));
     }
     done += static_cast<std::size_t>(w);
   }
 }
-
 
 std::vector<std::string> header_sweep_keys(const json& h) {
   std::vector<std::string> keys;
@@ -78,7 +82,10 @@ void check_headers(const std::vector<json>& headers, const std::string& path, co
 }  // namespace
 
 ResultsFile read_results(const std::string& path) {
-  const std::string text = read_text_file(path, "a results file (.jsonl)");
+  return parse_results(read_text_file(path, "a results file (.jsonl)"), path);
+}
+
+ResultsFile parse_results(const std::string& text, const std::string& path) {
   ResultsFile rf;
   std::size_t pos = 0, line_no = 0;
   while (pos < text.size()) {
@@ -130,6 +137,10 @@ std::set<std::string> JsonlFileSink::open(const json& header) {
     if (rf->headers.empty() && !rf->trials.empty())
       throw InputError(path_ + ": has trial lines but no herd.batch/1 header; use another results file");
   };
+  // Batches append to their file and read it back to resume: a device or a FIFO cannot be either.
+  struct stat target {};
+  if (::stat(path_.c_str(), &target) == 0 && !S_ISREG(target.st_mode))
+    throw InputError(path_, "", "a results file must be a regular file (batches append to it and resume from it)");
   ResultsFile existing;
   inspect(&existing);
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);

@@ -23,6 +23,8 @@ struct ResultsFile {
 //! Reads a results file. A malformed last line without its newline is reported as partial (not an error);
 //! any other malformed line is an InputError naming the file and line.
 ResultsFile read_results(const std::string& path);
+//! The same on the text of a results file; `path` names it in errors.
+ResultsFile parse_results(const std::string& text, const std::string& path);
 
 //! Appends trial lines to a JSONL file, resuming it: open() refuses a file of another scenario or other sweep
 //! keys, takes an exclusive lock (one writer per file), cuts a partial last line left by a killed run and
