@@ -7,7 +7,9 @@
 #include <mutex>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
+#include <ompl/base/samplers/InformedStateSampler.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/planners/informedtrees/ABITstar.h>
@@ -108,6 +110,98 @@ ob::Cost LengthClearanceObjective::motionCost(const ob::State* s1, const ob::Sta
   return ob::Cost(length * (1.0 + weight_ * sum / pieces));
 }
 
+namespace {
+
+// Samples of a wrapped informed sampler, handed out best heuristic cost first, a batch at a time: what OMPL's
+// OrderedInfSampler does for SORRT*, which in OMPL 1.5.2 (and later) has a defaulted destructor and so leaks the
+// states of the batch it holds when the planner lets it go (RealVectorStateSpace::allocState in
+// OrderedInfSampler::createBatch, ~100 states per solve). This one frees them.
+class OrderedSampler : public ob::InformedSampler {
+ public:
+  OrderedSampler(ob::InformedSamplerPtr inner, unsigned int batch)
+      : ob::InformedSampler(inner->getProblemDefn(), inner->getMaxNumberOfIters()),
+        inner_(std::move(inner)), batch_(std::max(1u, batch)) {}
+  ~OrderedSampler() override { clear(); }
+
+  bool sampleUniform(ob::State* state, const ob::Cost& max_cost) override {
+    while (true) {
+      if (heap_.empty()) fill(max_cost);
+      // The bound may have tightened since the batch was drawn: a batch whose best no longer fits is redrawn.
+      if (opt_->isCostBetterThan(heuristicSolnCost(heap_.front()), max_cost)) {
+        std::pop_heap(heap_.begin(), heap_.end(), worse_);
+        space_->copyState(state, heap_.back());
+        space_->freeState(heap_.back());
+        heap_.pop_back();
+        return true;
+      }
+      clear();
+    }
+  }
+  bool sampleUniform(ob::State* state, const ob::Cost& min_cost, const ob::Cost& max_cost) override {
+    return inner_->sampleUniform(state, min_cost, max_cost);
+  }
+  bool hasInformedMeasure() const override { return inner_->hasInformedMeasure(); }
+  double getInformedMeasure(const ob::Cost& cost) const override { return inner_->getInformedMeasure(cost); }
+
+ private:
+  void fill(const ob::Cost& max_cost) {
+    for (unsigned int i = 0; i < batch_; ++i) {
+      ob::State* s = space_->allocState();
+      inner_->sampleUniform(s, max_cost);
+      heap_.push_back(s);
+      std::push_heap(heap_.begin(), heap_.end(), worse_);
+    }
+  }
+  void clear() {
+    for (ob::State* s : heap_) space_->freeState(s);
+    heap_.clear();
+  }
+
+  ob::InformedSamplerPtr inner_;
+  unsigned int batch_;
+  std::vector<ob::State*> heap_;  // a max-heap under worse_: the front has the best heuristic cost
+  std::function<bool(const ob::State*, const ob::State*)> worse_ = [this](const ob::State* a, const ob::State* b) {
+    return opt_->isCostBetterThan(heuristicSolnCost(b), heuristicSolnCost(a));
+  };
+};
+
+// SORRT* with its ordered batches drawn by OrderedSampler instead of OMPL's leaking one: RRT* allocates its
+// informed sampler from the objective during solve(), so the objective hands out ordered samplers for the length
+// of this planner's solve() only (a benchmark shares one objective between planners).
+class SortedRRTstar : public og::SORRTstar {
+ public:
+  explicit SortedRRTstar(const ob::SpaceInformationPtr& si) : og::SORRTstar(si) { setOrderedSampling(false); }
+  ob::PlannerStatus solve(const ob::PlannerTerminationCondition& ptc) override {
+    auto* objective = dynamic_cast<LengthClearanceObjective*>(opt_.get());
+    struct Ordered {
+      LengthClearanceObjective* o;
+      ~Ordered() {
+        if (o) o->set_ordered_batch(0);
+      }
+    } scope{objective};
+    if (objective) objective->set_ordered_batch(getBatchSize());
+    return og::SORRTstar::solve(ptc);
+  }
+};
+
+// OMPL 1.5.2's LazyPRM (and so LazyPRM*) destructor is defaulted and frees none of the roadmap's states
+// (ompl/ompl#833; fixed upstream by clearing in the destructor, ompl/ompl#909): the same here.
+template <typename P>
+class ClearedOnDestruction : public P {
+ public:
+  using P::P;
+  ~ClearedOnDestruction() override { this->P::clear(); }
+};
+
+}  // namespace
+
+ob::InformedSamplerPtr LengthClearanceObjective::allocInformedStateSampler(const ob::ProblemDefinitionPtr& problem,
+                                                                          unsigned int max_calls) const {
+  ob::InformedSamplerPtr direct = ob::PathLengthOptimizationObjective::allocInformedStateSampler(problem, max_calls);
+  if (ordered_batch_ == 0) return direct;
+  return std::make_shared<OrderedSampler>(std::move(direct), ordered_batch_);
+}
+
 std::unique_ptr<og::SimpleSetup> make_setup(std::shared_ptr<const Clearance> c, double clearance_weight,
                                             const Eigen::Vector3d& start, const Eigen::Vector3d& goal) {
   const int dim = c->dimension;
@@ -146,9 +240,9 @@ const std::vector<std::pair<std::string, Alloc>>& registry() {
   static const std::vector<std::pair<std::string, Alloc>> r = {
       {"RRTConnect", alloc<og::RRTConnect>()},    {"RRT", alloc<og::RRT>()},
       {"RRTstar", alloc<og::RRTstar>()},          {"InformedRRTstar", alloc<og::InformedRRTstar>()},
-      {"SORRTstar", alloc<og::SORRTstar>()},      {"BITstar", alloc<og::BITstar>()},
+      {"SORRTstar", alloc<SortedRRTstar>()},      {"BITstar", alloc<og::BITstar>()},
       {"ABITstar", alloc<og::ABITstar>()},        {"PRM", alloc<og::PRM>()},
-      {"PRMstar", alloc<og::PRMstar>()},          {"LazyPRMstar", alloc<og::LazyPRMstar>()},
+      {"PRMstar", alloc<og::PRMstar>()},          {"LazyPRMstar", alloc<ClearedOnDestruction<og::LazyPRMstar>>()},
       {"BiTRRT", alloc<og::BiTRRT>()},
   };
   return r;

@@ -69,10 +69,16 @@ class LengthClearanceObjective : public ompl::base::PathLengthOptimizationObject
   LengthClearanceObjective(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const Clearance> c,
                            double weight);
   ompl::base::Cost motionCost(const ompl::base::State* s1, const ompl::base::State* s2) const override;
+  //! The direct informed sampler of path length, in batches ordered by heuristic cost when set_ordered_batch()
+  //! asked for it (SORRT*; see OrderedSampler in ompl_problem.cc).
+  ompl::base::InformedSamplerPtr allocInformedStateSampler(const ompl::base::ProblemDefinitionPtr& problem,
+                                                           unsigned int max_calls) const override;
+  void set_ordered_batch(unsigned int batch) { ordered_batch_ = batch; }
 
  private:
   std::shared_ptr<const Clearance> c_;
   double weight_;
+  unsigned int ordered_batch_{0};
 };
 
 //! A SimpleSetup over R^2 / R^3 bounded by the world, with the checkers, the objective, start and goal set.

@@ -1,0 +1,16 @@
+# Fault tests (docs/reliability.md): outputs that are not regular files, write errors, signals, kill -9 and resume,
+# a full disk, a scenario edited under a running batch, memory that stays flat over many plans.
+if(NOT TARGET herd OR NOT TARGET herd_mission)
+  return()
+endif()
+set(HERD_RELIABILITY_TESTS output_test.cc batch_faults_test.cc)
+if(TARGET herd_planning)
+  list(APPEND HERD_RELIABILITY_TESTS memory_test.cc)
+endif()
+add_executable(reliability_tests ${HERD_RELIABILITY_TESTS})
+target_link_libraries(reliability_tests PRIVATE herd::mission GTest::gtest_main Threads::Threads herd_warnings)
+target_compile_definitions(reliability_tests PRIVATE HERD_BIN="$<TARGET_FILE:herd>"
+                                                     HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+add_dependencies(reliability_tests herd)
+# The batch fault tests use threads (batches with -j 2): ThreadSanitizer runs them (scripts/test --sanitize=thread).
+gtest_discover_tests(reliability_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS "reliability;threads")
