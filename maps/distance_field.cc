@@ -214,35 +214,31 @@ DistanceField::DistanceField(const Grid& grid, const std::vector<bool>& obstacle
   box_max_ = b.max;
 }
 
-void DistanceField::make_inside() const {
+const float* DistanceField::make_inside() const {
   std::call_once(inside_once_, [this] {
     const std::size_t total = blocked_.size();
-    deep_.allocate(total);
+    full_.allocate(total);
     if (fits_u32(px_, py_, pz_)) {
-      inside_field<std::uint32_t>(blocked_.data(), total, px_, py_, pz_, res_, deep_.data());
+      inside_field<std::uint32_t>(blocked_.data(), total, px_, py_, pz_, res_, full_.data());
     } else {
-      inside_field<double>(blocked_.data(), total, px_, py_, pz_, res_, deep_.data());
+      inside_field<double>(blocked_.data(), total, px_, py_, pz_, res_, full_.data());
     }
+    for (std::size_t i = 0; i < total; ++i)
+      if (!std::isnan(d_[i])) full_[i] = d_[i];
+    values_.store(full_.data(), std::memory_order_release);
   });
-}
-
-double DistanceField::value(std::size_t i) const {
-  const float v = d_[i];
-  return std::isnan(v) ? deep_[i] : v;
+  return values_.load(std::memory_order_acquire);
 }
 
 double DistanceField::at_cell(int i, int j, int k) const {
   const std::size_t idx = static_cast<std::size_t>(i + 1) +
                           static_cast<std::size_t>(px_) * ((j + 1) + static_cast<std::size_t>(py_) * (dim_ == 3 ? k + 1 : 0));
-  if (std::isnan(d_[idx])) {
-    make_inside();
-    return deep_[idx];
-  }
-  return d_[idx];
+  const float v = d_[idx];
+  return std::isnan(v) ? make_inside()[idx] : v;
 }
 
-// Bi/trilinear interpolation at q (inside the grid's box); `deep`: read deep obstacle cells from deep_.
-double DistanceField::interpolate(const Eigen::Vector3d& q, bool deep) const {
+// Bi/trilinear interpolation of the values d at q (inside the grid's box).
+double DistanceField::interpolate(const float* d, const Eigen::Vector3d& q) const {
   const double fx = (q.x() - lo_.x()) * inv_res_;
   const double fy = (q.y() - lo_.y()) * inv_res_;
   const int ix = std::min(static_cast<int>(fx), px_ - 2);
@@ -250,30 +246,19 @@ double DistanceField::interpolate(const Eigen::Vector3d& q, bool deep) const {
   const double tx = fx - ix, ty = fy - iy;
   const std::size_t row = static_cast<std::size_t>(px_);
   if (dim_ == 2) {
-    const std::size_t i0 = static_cast<std::size_t>(iy) * row + ix, i1 = i0 + row;
-    if (!deep) {
-      const float* r0 = &d_[i0];
-      const float* r1 = &d_[i1];
-      return (1 - ty) * ((1 - tx) * r0[0] + tx * r0[1]) + ty * ((1 - tx) * r1[0] + tx * r1[1]);
-    }
-    return (1 - ty) * ((1 - tx) * value(i0) + tx * value(i0 + 1)) + ty * ((1 - tx) * value(i1) + tx * value(i1 + 1));
+    const float* r0 = d + static_cast<std::size_t>(iy) * row + ix;
+    const float* r1 = r0 + row;
+    return (1 - ty) * ((1 - tx) * r0[0] + tx * r0[1]) + ty * ((1 - tx) * r1[0] + tx * r1[1]);
   }
   const double fz = (q.z() - lo_.z()) * inv_res_;
   const int iz = std::min(static_cast<int>(fz), pz_ - 2);
   const double tz = fz - iz;
   const std::size_t plane = row * py_;
-  const std::size_t c0 = iz * plane + static_cast<std::size_t>(iy) * row + ix, c1 = c0 + plane;
-  if (!deep) {
-    const float* a = &d_[c0];
-    const float* b = &d_[c1];
-    const double v0 = (1 - ty) * ((1 - tx) * a[0] + tx * a[1]) + ty * ((1 - tx) * a[row] + tx * a[row + 1]);
-    const double v1 = (1 - ty) * ((1 - tx) * b[0] + tx * b[1]) + ty * ((1 - tx) * b[row] + tx * b[row + 1]);
-    return (1 - tz) * v0 + tz * v1;
-  }
-  auto plane_value = [&](std::size_t c) {
-    return (1 - ty) * ((1 - tx) * value(c) + tx * value(c + 1)) + ty * ((1 - tx) * value(c + row) + tx * value(c + row + 1));
-  };
-  return (1 - tz) * plane_value(c0) + tz * plane_value(c1);
+  const float* a = d + iz * plane + static_cast<std::size_t>(iy) * row + ix;
+  const float* b = a + plane;
+  const double v0 = (1 - ty) * ((1 - tx) * a[0] + tx * a[1]) + ty * ((1 - tx) * a[row] + tx * a[row + 1]);
+  const double v1 = (1 - ty) * ((1 - tx) * b[0] + tx * b[1]) + ty * ((1 - tx) * b[row] + tx * b[row + 1]);
+  return (1 - tz) * v0 + tz * v1;
 }
 
 double DistanceField::at(const Eigen::Vector3d& p) const {
@@ -289,11 +274,9 @@ double DistanceField::at(const Eigen::Vector3d& p) const {
       q[a] = box_max_[a];
     }
   }
-  double value = interpolate(q, false);
-  if (std::isnan(value)) {  // the stencil reaches deep inside an obstacle
-    make_inside();
-    value = interpolate(q, true);
-  }
+  const float* full = values_.load(std::memory_order_acquire);
+  double value = interpolate(full ? full : d_.data(), q);
+  if (std::isnan(value)) value = interpolate(make_inside(), q);  // the stencil reaches deep inside an obstacle
   if (outside2 == 0.0) return value;
   const double away = std::sqrt(outside2);
   return std::min(value - away, -away);

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 
+#include <atomic>
 #include <cstdint>
 #include <mutex>
 #include <vector>
@@ -40,10 +41,10 @@ class DistanceField {
   BigBuffer<std::uint8_t> blocked_;  // padded obstacle mask
   BigBuffer<float> d_;               // NaN at obstacle cells deeper than the ring next to free space
   mutable std::once_flag inside_once_;
-  mutable BigBuffer<float> deep_;    // the inside transform, made on first need (then d_'s NaNs read from here)
-  void make_inside() const;
-  double value(std::size_t i) const;  // d_[i], or deep_[i] where d_ has NaN (after make_inside)
-  double interpolate(const Eigen::Vector3d& q, bool deep) const;
+  mutable BigBuffer<float> full_;    // d_ with every depth, made on first need
+  mutable std::atomic<const float*> values_{nullptr};  // full_ once made (queries then read only it)
+  const float* make_inside() const;
+  double interpolate(const float* d, const Eigen::Vector3d& q) const;
 };
 
 //! One pass of the separable transform along a line of n values (stride apart): out[x] = min_q f[q] + c(x - q) with

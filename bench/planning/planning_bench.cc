@@ -105,13 +105,15 @@ void BM_FirstSolution(benchmark::State& st, const Scene* s, std::string planner)
 }
 
 // The whole facade: plan() with a fixed budget; length and clearance of the emitted route.
+// planner "shortest": the default pipeline (no OMPL solve); any other name: that OMPL planner alone.
 void BM_Plan(benchmark::State& st, const Scene* s, std::string planner, double budget) {
   const World& w = world(*s);
   PlanRequest req;
   req.start = s->start;
   req.goal = s->goal;
   req.footprint_radius = s->footprint;
-  req.params.algorithm = planner;
+  req.params.shortest = planner == "shortest";
+  if (!req.params.shortest) req.params.algorithm = planner;
   req.params.time_limit = budget;
   double length = 0.0, min_clearance = 0.0, solve = 0.0;
   int exact = 0;
@@ -155,6 +157,10 @@ void BM_ValidityChecks(benchmark::State& st, const Scene* s) {
 int register_all() {
   for (const Scene& s : kScenes) {
     benchmark::RegisterBenchmark((std::string("ValidityChecks/") + s.name).c_str(), BM_ValidityChecks, &s);
+    benchmark::RegisterBenchmark((std::string("PlanShortest/") + s.name).c_str(), BM_Plan, &s,
+                                 std::string("shortest"), 2.0)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(20);
     benchmark::RegisterBenchmark((std::string("PlanRRTConnect/") + s.name).c_str(), BM_Plan, &s,
                                  std::string("RRTConnect"), 2.0)
         ->Unit(benchmark::kMillisecond)

@@ -167,7 +167,8 @@ struct Query {
   double footprint;
 };
 
-// The planning test pairs (tests/planning/map_routes_test.cc) and the shipped scenarios' queries on the maps.
+// The planning test pairs (tests/planning/map_routes_test.cc) and the shipped scenarios' queries on the maps (the
+// generated 3-D maps too: geb079's queries are straight lines).
 const Query kQueries[] = {
     {"depot_a", "depot.yaml", maps::UnknownPolicy::kObstacle, V(3, 3, 0), V(28, 13, 0), 1.0},
     {"depot_b", "depot.yaml", maps::UnknownPolicy::kObstacle, V(2.5, 12.5, 0), V(26.5, 9.0, 0), 1.0},
@@ -185,6 +186,8 @@ const Query kQueries[] = {
     {"geb079_a", "geb079.bt", maps::UnknownPolicy::kFree, V(-4, 0, 1.2), V(25, 0, 1.2), 0.3},
     {"geb079_b", "geb079.bt", maps::UnknownPolicy::kFree, V(0, -0.2, 1.0), V(20, 0, 1.5), 0.3},
     {"geb079_corridor", "geb079.bt", maps::UnknownPolicy::kFree, V(0, 0, 1.2), V(10, 0, 1.2), 0.475},
+    {"columns3d", "columns3d.bt", maps::UnknownPolicy::kObstacle, V(3.5, 15, 10), V(26.5, 15, 10), 1.76},
+    {"block3d_fig9", "block3d.bt", maps::UnknownPolicy::kObstacle, V(5, 15, 10), V(25, 15, 10), 2.0},
 };
 
 void PrintTo(const Query& q, std::ostream* os) { *os << q.name; }
