@@ -13,6 +13,15 @@ option(HERD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HERD_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(HERD_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 set(HERD_SKIP_DIRS "" CACHE STRING "Folders to leave out of the build (developer convenience), e.g. maps;planning")
+# Sanitized builds (scripts/test --sanitize): every target of the build, tests included, gets the flags; the
+# installed package does not carry them (tests/cmake_export passes them to its consumer by hand).
+set(HERD_SANITIZE "" CACHE STRING "Sanitizers for the whole build: address;undefined, or thread (docs/reliability.md)")
+if(HERD_SANITIZE)
+  list(JOIN HERD_SANITIZE "," HERD_SANITIZE_LIST)
+  set(HERD_SANITIZE_FLAGS -fsanitize=${HERD_SANITIZE_LIST} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${HERD_SANITIZE_FLAGS})
+  add_link_options(-fsanitize=${HERD_SANITIZE_LIST})
+endif()
 
 include(GNUInstallDirs)
 

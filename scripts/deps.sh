@@ -5,9 +5,11 @@ HERD_DEBS=(build-essential cmake pkg-config libeigen3-dev libompl-dev libfcl-dev
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libboost-program-options-dev
   libxml2-utils librsvg2-bin libpng-dev)
-herd_install_deps() {
+herd_install_deps() { herd_install_debs "${HERD_DEBS[@]}"; }
+# Installs the given Debian packages that are missing (scripts/fuzz adds clang and its fuzzer runtime).
+herd_install_debs() {
   local missing=()
-  for p in "${HERD_DEBS[@]}"; do
+  for p in "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   [ ${#missing[@]} -eq 0 ] && return 0

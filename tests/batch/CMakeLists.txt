@@ -4,4 +4,6 @@ target_link_libraries(batch_tests PRIVATE herd::mission GTest::gtest_main herd_w
 target_compile_definitions(batch_tests PRIVATE HERD_BIN="$<TARGET_FILE:herd>"
                                                HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_dependencies(batch_tests herd)
-gtest_discover_tests(batch_tests DISCOVERY_TIMEOUT 60)
+# Batches run missions on worker threads (and the CLI tests run herd batch --jobs 2): ThreadSanitizer runs these
+# (scripts/test --sanitize=thread runs the tests labelled "threads").
+gtest_discover_tests(batch_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS threads)

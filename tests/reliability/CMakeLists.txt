@@ -13,4 +13,4 @@ target_compile_definitions(reliability_tests PRIVATE HERD_BIN="$<TARGET_FILE:her
                                                      HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_dependencies(reliability_tests herd)
 # The batch fault tests use threads (batches with -j 2): ThreadSanitizer runs them (scripts/test --sanitize=thread).
-gtest_discover_tests(reliability_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS "reliability;threads")
+gtest_discover_tests(reliability_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS threads)
