@@ -120,10 +120,12 @@ class Obj {
     if (!j_.contains(k)) fail_msg(key(k), "is required");
     return point_value(raw(k), key(k), dim);
   }
-  std::vector<Vec3> points(const std::string& k, int dim, std::size_t min_count = 0) {
+  std::vector<Vec3> points(const std::string& k, int dim, std::size_t min_count, long long max_count) {
     const json& v = raw(k);
     if (!v.is_array()) fail(key(k), "must be an array of positions", v);
     if (v.size() < min_count) fail(key(k), "must hold at least " + std::to_string(min_count) + " positions", v);
+    if (v.size() > static_cast<std::size_t>(max_count))
+      fail_msg(key(k), "must hold at most " + std::to_string(max_count) + " positions, got " + std::to_string(v.size()));
     std::vector<Vec3> out;
     for (std::size_t i = 0; i < v.size(); ++i) out.push_back(point_value(v[i], key(k) + "[" + std::to_string(i) + "]", dim));
     return out;
@@ -253,11 +255,11 @@ void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
   control::Model& m = sc.model;
   Obj h = root.object("herd");
   if (h.has("positions")) {
-    sc.sheep = h.points("positions", dim, 1);
+    sc.sheep = h.points("positions", dim, 1, kMaxHerdSize);
     if (h.has("count") || h.has("center") || h.has("spread") || h.has("box"))
       h.fail_msg("herd.positions", "give either positions or a generator (count with center/spread or box), not both");
   } else {
-    const auto count = h.integer("count", 1, 10000);  // flocking is O(n^2) per step
+    const auto count = h.integer("count", 1, kMaxHerdSize);
     if (h.has("box")) {
       Obj b = h.object("box");
       const Vec3 lo = b.point("min", dim), hi = b.point("max", dim);
@@ -298,7 +300,7 @@ void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
 void read_herders(Obj& root, Scenario& sc, int dim, control::Rng& herder_rng) {
   control::Model& m = sc.model;
   Obj d = root.object("herders");
-  const int count = static_cast<int>(d.integer("count", 1, 1000));
+  const int count = static_cast<int>(d.integer("count", 1, kMaxHerders));
   m.herders.count = count;
   m.herders.tracking_gain = d.positive("tracking_gain", m.herders.tracking_gain);
   m.herders.body_radius = d.non_negative("body_radius", m.herders.body_radius);
@@ -313,7 +315,7 @@ void read_herders(Obj& root, Scenario& sc, int dim, control::Rng& herder_rng) {
   const double box = d.positive("spread", 10.0);
   const double min_start = d.non_negative("min_start_distance", 0.5);
   if (d.has("positions")) {
-    sc.herders = d.points("positions", dim);
+    sc.herders = d.points("positions", dim, 0, kMaxHerders);
     (void)placement;
     if (static_cast<int>(sc.herders.size()) != count)
       d.fail_msg("herders.positions", "must hold herders.count = " + std::to_string(count) + " positions, got " +
@@ -418,6 +420,23 @@ void place_on_formation(Scenario& sc, int dim) {
 
 }  // namespace
 
+namespace {
+// The recorded trajectory (samples x agents x dimension numbers) must fit kMaxTrajectoryValues.
+void check_trajectory_size(const Scenario& sc, const std::string& file) {
+  const control::SimParams& s = sc.model.sim;
+  if (!s.record_trajectory) return;
+  const double samples = std::floor(s.duration / std::max(s.sample_interval, s.dt)) + 1.0;
+  const double agents = static_cast<double>(sc.sheep.size() + static_cast<std::size_t>(sc.model.herders.count)) + 2.0;
+  const double values = samples * agents * sc.model.controller.dimension;
+  if (values > kMaxTrajectoryValues)
+    throw InputError(file, "simulation.sample_interval",
+                     "the trajectory would hold " + std::to_string(static_cast<long long>(values)) +
+                         " numbers (samples x (sheep + herders + 2) x dimension), more than the limit of " +
+                         std::to_string(static_cast<long long>(kMaxTrajectoryValues)) +
+                         "; sample less often or set simulation.record_trajectory false");
+}
+}  // namespace
+
 Scenario parse_scenario(const json& j, const std::string& file) {
   Scenario sc;
   sc.file = file;
@@ -435,7 +454,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   read_controller(root, sc, file);
   read_map_and_planner(root, sc, file);
   if (root.has("waypoints")) {
-    sc.mission.waypoints = root.points("waypoints", dim);
+    sc.mission.waypoints = root.points("waypoints", dim, 0, kMaxWaypoints);
     sc.waypoints_given = true;
   } else {
     root.number("waypoints", 0.0);
@@ -452,6 +471,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   } catch (const control::ConfigError& e) {
     throw InputError(file, e.key(), e.rule());
   }
+  check_trajectory_size(sc, file);
   if (sc.herders.empty()) place_on_formation(sc, dim);
   sc.herders.resize(static_cast<std::size_t>(sc.model.herders.count), sc.herders.empty() ? Vec3::Zero() : sc.herders.back());
   return sc;

@@ -13,6 +13,12 @@
 
 namespace herd::mission {
 
+// Caps on what a scenario may ask for, so that no input makes herd allocate without bound (docs/reliability.md).
+constexpr long long kMaxHerdSize = 10000;        //!< herd.count and herd.positions [sheep]
+constexpr long long kMaxHerders = 1000;          //!< herders.count [herders]
+constexpr long long kMaxWaypoints = 100000;      //!< waypoints [positions]
+constexpr double kMaxTrajectoryValues = 1e8;     //!< recorded samples x (sheep + herders + 2) x dimension [numbers]
+
 //! The map section: a file (relative to the scenario's folder) and how unknown space counts.
 struct MapSpec {
   std::string file;            //!< as written in the scenario

@@ -14,3 +14,9 @@ target_compile_definitions(reliability_tests PRIVATE HERD_BIN="$<TARGET_FILE:her
 add_dependencies(reliability_tests herd)
 # The batch fault tests use threads (batches with -j 2): ThreadSanitizer runs them (scripts/test --sanitize=thread).
 gtest_discover_tests(reliability_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS threads)
+
+# The caps on hostile input: single-threaded, and reading 1 GiB sparse files, so not part of the ThreadSanitizer run.
+add_executable(limits_tests limits_test.cc)
+target_link_libraries(limits_tests PRIVATE herd::mission GTest::gtest_main herd_warnings)
+target_compile_definitions(limits_tests PRIVATE HERD_BIN="$<TARGET_FILE:herd>" HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+gtest_discover_tests(limits_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
