@@ -139,7 +139,8 @@ std::optional<std::vector<Eigen::Vector3d>> grid_route(const ClearanceGrid& grid
   open.push({static_cast<float>((grid.center(*s) - goal_center).norm()), *s});
   bool found = false;
   while (!open.empty()) {
-    const auto [f, i] = open.top();
+    const float f = open.top().first;
+    const std::uint32_t i = open.top().second;  // not a structured binding: C++17 lambdas cannot capture those
     open.pop();
     const float gi = cost[i];
     if (f > gi + static_cast<float>((grid.center(i) - goal_center).norm()) + 1e-4f) continue;  // stale
