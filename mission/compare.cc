@@ -88,8 +88,10 @@ json rate(std::size_t k, std::size_t n) {
 
 json number_or_null(double v) { return std::isfinite(v) ? json(round6(v)) : json(nullptr); }
 
-// The table row of one cell from its trial lines.
-json row_of(const Cell& c, const std::vector<json>& lines) {
+// The table row of one cell from its trial lines (in trial order, so that sums do not depend on who ran what).
+json row_of(const Cell& c, std::vector<json> lines) {
+  std::sort(lines.begin(), lines.end(),
+            [](const json& a, const json& b) { return a.value("trial", 0LL) < b.value("trial", 0LL); });
   std::size_t center = 0, all = 0;
   std::vector<double> ttg, dist, spread;
   double clearance = std::numeric_limits<double>::infinity();
@@ -113,6 +115,20 @@ json row_of(const Cell& c, const std::vector<json>& lines) {
           {"max_spread_median", number_or_null(median(spread))}, {"min_clearance_herd", number_or_null(clearance)}};
 }
 
+// Merges the shard files of a cell (DIR/CELL.shard-*.jsonl, from `--shard` runs) into its results file.
+void gather_shards(const fs::path& dir, const std::string& cell, const std::string& out) {
+  std::vector<std::string> inputs;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(cell + ".shard-", 0) == 0 && e.path().extension() == ".jsonl") inputs.push_back(e.path().string());
+  }
+  if (inputs.empty()) return;
+  std::sort(inputs.begin(), inputs.end());
+  if (fs::exists(out)) inputs.insert(inputs.begin(), out);
+  merge_results(inputs, out);
+}
+
 }  // namespace
 
 json run_compare(const CompareSpec& spec, WorldCache& worlds, const BatchControl& control) {
@@ -122,6 +138,7 @@ json run_compare(const CompareSpec& spec, WorldCache& worlds, const BatchControl
   std::error_code ec;
   fs::create_directories(spec.dir, ec);
   if (!fs::is_directory(spec.dir)) throw InputError(spec.dir, "", "cannot create the output folder");
+  const bool sharded = spec.shard.count > 1;
   json table = {{"schema", "herd.compare/1"}, {"experiment", spec.experiment.value("name", fs::path(spec.file).stem().string())},
                 {"trials", trials}, {"rows", json::array()}};
   for (const Cell& c : cells) {
@@ -130,12 +147,17 @@ json run_compare(const CompareSpec& spec, WorldCache& worlds, const BatchControl
     b.scenario_file = c.scenario_file;
     b.trials = trials;
     b.success_flags = true;
-    const std::string out = (fs::path(spec.dir) / (c.scenario_name + "--" + c.strategy + "--" + c.model + ".jsonl")).string();
+    b.shard = spec.shard;
+    const std::string cell = c.scenario_name + "--" + c.strategy + "--" + c.model;
+    const std::string share = sharded ? ".shard-" + std::to_string(spec.shard.index) + "-of-" + std::to_string(spec.shard.count) : "";
+    const std::string out = (fs::path(spec.dir) / (cell + share + ".jsonl")).string();
+    if (!sharded) gather_shards(spec.dir, cell, out);
     JsonlFileSink sink(out);
     const BatchReport rep = run_batch(b, sink, worlds, control);
     if (rep.cancelled) throw EnvironmentError(out, "interrupted; run the same command to resume");
-    table["rows"].push_back(row_of(c, read_results(out).trials));
+    if (!sharded) table["rows"].push_back(row_of(c, read_results(out).trials));
   }
+  if (sharded) table["shard"] = std::to_string(spec.shard.index) + "/" + std::to_string(spec.shard.count);
   return table;
 }
 

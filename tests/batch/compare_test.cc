@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "herd/mission/io.h"
 #include "herd/mission/results_file.h"
 #include "tests/batch/test_support.h"
@@ -51,6 +53,36 @@ TEST(Compare, EveryCellIsABatchAndTheTableCountsItsLines) {
   EXPECT_EQ(run_compare(spec, worlds), table);
   EXPECT_EQ(test::lines_of(dir.file("out/small--point_offset--potential.jsonl")), before);
   EXPECT_NE(compare_markdown(table).find("| small | strombom | potential | 3 |"), std::string::npos);
+}
+
+TEST(Compare, ShardsMergedGiveTheSameTableAndLinesAsOneRun) {
+  test::TempDir dir("compare_shard");
+  test::write_file(dir.file("small.json"), test::small_scenario(30.0));
+  const json experiment = {{"name", "tiny"}, {"trials", 5}, {"scenarios", {"small.json"}},
+                           {"strategies", {{"point_offset", json::object()}}},
+                           {"herd_models", {{"potential", json::object()}}}};
+  CompareSpec spec;
+  spec.experiment = experiment;
+  spec.file = dir.file("experiment.json");
+  spec.dir = dir.file("whole");
+  WorldCache worlds;
+  const json whole = run_compare(spec, worlds);
+  spec.dir = dir.file("shards");
+  for (int i = 0; i < 2; ++i) {
+    spec.shard = Shard{i, 2};
+    const json part = run_compare(spec, worlds);
+    EXPECT_EQ(part["shard"], std::to_string(i) + "/2");
+    EXPECT_TRUE(part["rows"].empty());
+    // Share i holds the trials t with t % 2 == i.
+    const ResultsFile rf = read_results(dir.file("shards/small--point_offset--potential.shard-" + std::to_string(i) + "-of-2.jsonl"));
+    ASSERT_EQ(rf.trials.size(), i == 0 ? 3u : 2u);
+    for (const json& t : rf.trials) EXPECT_EQ(t["trial"].get<int>() % 2, i);
+  }
+  spec.shard = Shard{};
+  EXPECT_EQ(run_compare(spec, worlds), whole);
+  const auto sorted = [](std::vector<std::string> v) { return (std::sort(v.begin(), v.end()), v); };
+  EXPECT_EQ(sorted(test::lines_of(dir.file("shards/small--point_offset--potential.jsonl"))),
+            sorted(test::lines_of(dir.file("whole/small--point_offset--potential.jsonl"))));
 }
 
 TEST(Compare, BadExperimentsNameTheKeyBeforeAnythingRuns) {
