@@ -86,12 +86,14 @@ Outcome run(const Model& m, int n, std::uint64_t seed) {
   return simulate(m, ctrl, mission, st);
 }
 
-TEST(StrombomHerding, TheShepherdBringsTwentyAndFiftyAgentsHome) {
+TEST(StrombomHerding, TheShepherdBringsTwentyAndFiftyAgentsHomeAndMoreAgentsTakeLonger) {
+  // One goal region for both sizes, that the larger collected herd fits: f(50) + 10 m.
+  const double region = strombom::collect_threshold(2.0, 50) + 10.0;
+  std::vector<double> medians;
   for (int n : {20, 50}) {
     int reached = 0;
     std::vector<double> times;
     std::size_t collect = 0, drive = 0;
-    const double region = strombom::collect_threshold(2.0, n) + 10.0;  // the collected herd fits: f(N) + 10 m
     for (std::uint64_t seed = 1; seed <= 10; ++seed) {
       const Outcome out = run(strombom_model(2, seed, region), n, seed);
       if (out.status == RunStatus::kReachedGoal) {
@@ -108,9 +110,11 @@ TEST(StrombomHerding, TheShepherdBringsTwentyAndFiftyAgentsHome) {
     EXPECT_GT(drive, 0u) << "N = " << n;
     ASSERT_FALSE(times.empty());
     std::sort(times.begin(), times.end());
-    // Reported, not asserted: with this model's defaults the median does not grow with N (docs/strategies.md).
-    RecordProperty("median_time_to_goal_N" + std::to_string(n), std::to_string(times[times.size() / 2]));
+    medians.push_back(times[times.size() / 2]);
+    RecordProperty("median_time_to_goal_N" + std::to_string(n), std::to_string(medians.back()));
   }
+  // At the same density a larger herd starts more spread out and takes longer to collect and bring home.
+  EXPECT_GT(medians[1], medians[0]) << "median time to goal, N = 20: " << medians[0] << " s, N = 50: " << medians[1] << " s";
 }
 
 TEST(StrombomHerding, GrazingAgentsMoveWithTheGrazingProbability) {
