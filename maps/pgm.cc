@@ -60,7 +60,7 @@ PgmHeader parse_pgm_header(const std::string& bytes, const std::string& name) {
   const long long h = r.number("height");
   const long long maxval = r.number("maxval");
   if (w <= 0 || h <= 0) r.fail("width and height must be > 0, got " + std::to_string(w) + " x " + std::to_string(h));
-  if (w * h > kMaxPgmPixels)
+  if (w > kMaxPgmPixels / h)  // w * h > kMaxPgmPixels, without overflowing (each is < 2^41)
     r.fail("image of " + std::to_string(w) + " x " + std::to_string(h) + " pixels exceeds the limit of " +
            std::to_string(kMaxPgmPixels) + " pixels");
   if (maxval < 1 || maxval > 65535) r.fail("maxval must be in [1, 65535], got " + std::to_string(maxval));

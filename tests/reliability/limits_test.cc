@@ -145,6 +145,9 @@ TEST(Limits, PgmAtThePixelCapGetsToTheRasterAndOneRowMoreIsRefusedFirst) {
   EXPECT_EQ(at.find("limit"), std::string::npos) << at;
   const std::string above = pgm_error(16384, 16385);
   EXPECT_NE(above.find("exceeds the limit of 268435456 pixels"), std::string::npos) << above;
+  // Sizes whose product overflows 64 bits (a fuzzer's find, tests/fuzz/corpus/pgm/overflowing_size.pgm).
+  const std::string huge = pgm_error(110010000, 100100000005LL);
+  EXPECT_NE(huge.find("exceeds the limit"), std::string::npos) << huge;
 }
 
 // OctoMap .bt bytes: a chain of inner nodes (child 0) from the root down to `depth`, where the node holds
