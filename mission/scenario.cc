@@ -392,6 +392,7 @@ void read_map_and_planner(Obj& root, Scenario& sc, const std::string& file) {
   }
   if (auto pl = root.optional_object("planner")) {
     PlannerSpec& ps = sc.planner;
+    ps.shortest = pl->boolean("shortest", ps.shortest);
     ps.algorithm = pl->string("algorithm", ps.algorithm);
     ps.time_limit = pl->positive("time_limit", ps.time_limit);
     ps.margin = pl->non_negative("margin", ps.margin);
@@ -538,10 +539,12 @@ json controller_json(const Scenario& s, int dim) {
 }
 
 json planner_json(const PlannerSpec& p) {
-  return {{"algorithm", p.algorithm},         {"time_limit", p.time_limit},
-          {"margin", p.margin},               {"clearance_weight", p.clearance_weight},
-          {"waypoint_spacing", p.waypoint_spacing}, {"max_replans", p.max_replans},
-          {"corridor_tolerance", p.corridor_tolerance}};
+  json j = {{"algorithm", p.algorithm},         {"time_limit", p.time_limit},
+            {"margin", p.margin},               {"clearance_weight", p.clearance_weight},
+            {"waypoint_spacing", p.waypoint_spacing}, {"max_replans", p.max_replans},
+            {"corridor_tolerance", p.corridor_tolerance}};
+  if (!p.shortest) j["shortest"] = false;  // echoed only when not the default: older results stay byte-identical
+  return j;
 }
 
 json simulation_json(const control::SimParams& m) {

@@ -28,6 +28,7 @@ struct MapSpec {
 
 //! The planner section (used by `herd plan` and `herd run`).
 struct PlannerSpec {
+  bool shortest{true};                   //!< near-shortest grid route first (OMPL the fallback); false: OMPL only
   std::string algorithm{"RRTConnect"};   //!< OMPL planner name
   double time_limit{1.0};                //!< [s]
   double margin{0.2};                    //!< added to the footprint radius [m]

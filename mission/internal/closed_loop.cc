@@ -277,6 +277,7 @@ planning::PlanRequest plan_request(const Scenario& sc, const Vec3& start, const 
   req.start = start;
   req.goal = goal;
   req.footprint_radius = footprint;
+  req.params.shortest = sc.planner.shortest;
   req.params.algorithm = sc.planner.algorithm;
   req.params.time_limit = sc.planner.time_limit;
   req.params.seed = sc.model.sim.seed;

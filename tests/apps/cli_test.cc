@@ -214,6 +214,28 @@ TEST(Cli, FormationOffsetsReproduceTheRequestedSpeed) {
   EXPECT_EQ(run_herd("formation --dim 2 --herders 4 --radius -1").code, 2);
 }
 
+TEST(Cli, PlannerShortestFalseGivesTheOmplRouteAndIsEchoed) {
+  // The paper's Fig. 6b room: the default near-shortest route, then OMPL's RRTConnect alone (planner.shortest false).
+  json sc = json::parse(slurp(kData + "/scenarios/fig6b.json"));
+  sc["map"]["file"] = kData + "/maps/room.yaml";
+  const CliResult def = run_herd("plan '" + write_file("shortest_default.json", sc.dump()) + "' --no-timing", "sd");
+  ASSERT_EQ(def.code, 0) << def.err;
+  const json a = json::parse(def.out);
+  EXPECT_EQ(a["plan"]["algorithm"], "shortest");
+  EXPECT_FALSE(a["scenario"]["planner"].contains("shortest"));  // the default is not echoed
+  sc["planner"]["shortest"] = false;
+  const CliResult ompl = run_herd("plan '" + write_file("shortest_off.json", sc.dump()) + "' --no-timing", "so");
+  ASSERT_EQ(ompl.code, 0) << ompl.err;
+  const json b = json::parse(ompl.out);
+  EXPECT_EQ(b["plan"]["algorithm"], "RRTConnect");
+  EXPECT_EQ(b["scenario"]["planner"]["shortest"], false);
+  EXPECT_GT(b["plan"]["length"].get<double>(), a["plan"]["length"].get<double>());
+  sc["planner"]["shortest"] = "no";
+  const CliResult bad = run_herd("plan '" + write_file("shortest_bad.json", sc.dump()) + "'", "sb");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("planner.shortest"), std::string::npos) << bad.err;
+}
+
 TEST(Cli, HelpAndUsage) {
   EXPECT_EQ(run_herd("--help").code, 0);
   for (const char* c : {"simulate", "formation", "summary"}) EXPECT_EQ(run_herd(std::string(c) + " --help").code, 0) << c;
