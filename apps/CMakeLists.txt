@@ -7,7 +7,7 @@ add_executable(herd
 target_link_libraries(herd PRIVATE herd::mission CLI11::CLI11 herd_warnings)
 target_compile_definitions(herd PRIVATE HERD_VERSION="${PROJECT_VERSION}")
 if(TARGET herd_render)
-  target_sources(herd PRIVATE cmd_render.cc)
+  target_sources(herd PRIVATE cmd_render.cc cmd_view.cc)
   target_link_libraries(herd PRIVATE herd::render)
   target_compile_definitions(herd PRIVATE HERD_HAVE_RENDER_COMMAND)
 endif()

@@ -7,8 +7,44 @@
 #include "herd/apps/commands.h"
 #include "herd/apps/common.h"
 #include "herd/render/render.h"
+#include "herd/render/view.h"
 
 namespace herd::app {
+namespace {
+
+//! "A:B" in seconds, either end may be empty ("60:" from 60 s to the end).
+void parse_span(const std::string& span, render::VideoOptions* v) {
+  const auto colon = span.find(':');
+  if (colon == std::string::npos) throw InputError("--span", "", "expected START:END in seconds (e.g. 60:120, 60:)");
+  try {
+    std::size_t used = 0;
+    const std::string a = span.substr(0, colon), b = span.substr(colon + 1);
+    if (!a.empty() && (v->t_begin = std::stod(a, &used), used != a.size())) throw std::invalid_argument(a);
+    if (!b.empty() && (v->t_end = std::stod(b, &used), used != b.size())) throw std::invalid_argument(b);
+  } catch (const std::exception&) {
+    throw InputError("--span", "", "'" + span + "' is not START:END in seconds");
+  }
+}
+
+Progress* video_progress = nullptr;
+void on_frame(std::size_t done, std::size_t total) {
+  if (video_progress) video_progress->update(static_cast<double>(done) / static_cast<double>(total));
+}
+
+//! `--video PATH`: the run drawn frame by frame and encoded by ffmpeg.
+int write_video(const std::string& input, const std::string& path, render::VideoOptions video, const std::string& span) {
+  if (!span.empty()) parse_span(span, &video);
+  const mission::Result result = mission::result_from_json(mission::read_json_file(input), input);
+  Progress progress("video", 1.0);
+  video_progress = &progress;
+  const render::VideoPlan plan = render::write_video_file(result, input, path, video, &on_frame);
+  video_progress = nullptr;
+  progress.finish();
+  for (const auto& w : plan.warnings) std::cerr << "herd: warning: " << input << ": " << w << "\n";
+  return kOk;
+}
+
+}  // namespace
 
 void add_render_command(CLI::App& app, CommandRunner& runner) {
   auto* cmd = app.add_subcommand("render", "Draw a result JSON (map, route, trajectories, ||p||) or a batch JSONL "
@@ -35,8 +71,21 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_flag("--full-projection", options->full_projection,
                 "3-D: project the obstacles of the whole map (default: only the slab of heights (top view) and of "
                 "y (side view) that the route and the trajectories occupy, widened by the footprint)");
-  cmd->callback([&runner, input, output, options] {
-    runner = [input, output, options] {
+  auto video_path = std::make_shared<std::string>();
+  auto video = std::make_shared<render::VideoOptions>();
+  auto span = std::make_shared<std::string>();
+  cmd->add_option("--video", *video_path,
+                  "Write the run as a video instead (RUN.mp4 or RUN.gif, encoded by ffmpeg; docs/viewer.md)");
+  cmd->add_option("--fps", video->fps, "Video frames per second (default 25 for MP4, 10 for GIF)");
+  cmd->add_option("--speedup", video->speedup, "Simulated seconds per video second")->capture_default_str();
+  cmd->add_option("--span", *span, "Part of the run shown, START:END in seconds (either may be empty)");
+  cmd->add_option("--width", video->width, "Video width [px]; the height follows the map")->capture_default_str();
+  cmd->callback([&runner, input, output, options, video_path, video, span] {
+    runner = [input, output, options, video_path, video, span] {
+      if (!video_path->empty()) {
+        video->map_path = options->map_path;
+        return write_video(*input, *video_path, *video, *span);
+      }
       const render::RenderedSvg pic = render::render_file_svg(*input, *options);
       for (const auto& w : pic.warnings) std::cerr << "herd: warning: " << *input << ": " << w << "\n";
       write_atomic(*output, pic.svg);

@@ -21,5 +21,6 @@ void add_batch_command(CLI::App& app, CommandRunner& runner);      // apps/cmd_b
 void add_summarize_command(CLI::App& app, CommandRunner& runner);  // apps/cmd_summarize.cc
 void add_compare_command(CLI::App& app, CommandRunner& runner);    // apps/cmd_compare.cc
 void add_render_command(CLI::App& app, CommandRunner& runner);     // apps/cmd_render.cc
+void add_view_command(CLI::App& app, CommandRunner& runner);       // apps/cmd_view.cc
 
 }  // namespace herd::app

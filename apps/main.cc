@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   add_compare_command(app, runner);
 #ifdef HERD_HAVE_RENDER_COMMAND
   add_render_command(app, runner);
+  add_view_command(app, runner);
 #endif
   try {
     app.parse(argc, argv);

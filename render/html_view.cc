@@ -1,0 +1,273 @@
+// herd view: a result (or a batch's chosen trial, re-run) as one self-contained animated HTML page.
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "herd/control/error.h"
+#include "herd/mission/batch.h"
+#include "herd/mission/io.h"
+#include "herd/mission/run.h"
+#include "herd/render/map_layers.h"
+#include "herd/render/run_view.h"
+#include "herd/render/svg_writer.h"
+#include "herd/render/view.h"
+#include "herd/render/view_assets.h"  // generated: kViewJs, kViewCss (render/viewer/)
+#include "herd/render/view_data.h"
+
+namespace herd::render {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace detail;
+
+namespace {
+
+//! JSON inside <script>: "</" cannot end the element early.
+std::string script_json(const json& j) {
+  std::string s = j.dump();
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    out.push_back(s[i]);
+    if (s[i] == '<' && i + 1 < s.size() && s[i + 1] == '/') out.push_back('\\');
+  }
+  return out;
+}
+
+std::string summary_line(const RunView& r) {
+  std::string s = "simulation: " + (r.has_sim ? (r.sim_status.empty() ? std::string("?") : r.sim_status) : "none");
+  if (r.time_to_goal) s += ", time to goal " + fixed(*r.time_to_goal, 2) + " s";
+  if (r.final_goal_distance) s += ", final goal distance " + fixed(*r.final_goal_distance, 3) + " m";
+  if (r.clear_herd) s += ", min clearance herd " + fixed(*r.clear_herd, 3) + " m";
+  if (r.clear_herders) s += " / herders " + fixed(*r.clear_herders, 3) + " m";
+  s += "; plan: " + (r.plan_status.empty() ? std::string("-") : r.plan_status);
+  if (r.plan_length) s += ", length " + fixed(*r.plan_length, 2) + " m";
+  if (!r.replans.empty()) s += "; " + std::to_string(r.replans.size()) + " replan(s)";
+  return s;
+}
+
+//! The speed that plays the run in about 30 s, from the menu's values.
+double default_speed(const RunView& r) {
+  const double span = r.t.size() > 1 ? r.t.back() - r.t.front() : 1.0;
+  double best = 1.0;
+  for (double s : {0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0})
+    if (std::abs(std::log(span / 30.0 / s)) < std::abs(std::log(span / 30.0 / best))) best = s;
+  return best;
+}
+
+std::string controls(const RunView& r) {
+  std::string speeds;
+  const double d = default_speed(r);
+  for (double s : {0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0})
+    speeds += "<option value=\"" + num(s, 2) + "\"" + (s == d ? " selected" : "") + ">" + num(s, 2) + "&#215;</option>";
+  return "<div class=\"herd-controls\"><button id=\"herd-play\">play</button>"
+         "<button id=\"herd-back\" title=\"previous frame (left arrow)\">&#9664; frame</button>"
+         "<button id=\"herd-fwd\" title=\"next frame (right arrow)\">frame &#9654;</button>"
+         "<input id=\"herd-slider\" type=\"range\" aria-label=\"time\"><span id=\"herd-time\"></span>"
+         "<label>speed <select id=\"herd-speed\">" + speeds + "</select></label>"
+         "<select id=\"herd-mode\" aria-label=\"view\"></select>"
+         "<button id=\"herd-link\" title=\"put this moment in the address (#t=SECONDS)\">link to this moment</button>"
+         "</div>\n";
+}
+
+std::string legend() {
+  std::string s = "<div class=\"herd-legend\">";
+  const std::pair<const RenderColor*, const char*> items[] = {
+      {&render_colors::kHerd, "sheep"},         {&render_colors::kHerders, "herders"},
+      {&render_colors::kOffset, "offset point (cross)"}, {&render_colors::kRoute, "route, replans (diamonds), collisions (crosses)"},
+      {&render_colors::kCorridor, "corridor (footprint)"}, {&render_colors::kGoal, "goal"}};
+  for (const auto& [c, label] : items)
+    s += std::string("<span><i style=\"background:") + c->hex + "\"></i>" + label + "</span>";
+  return s + "</div>\n";
+}
+
+//! Canvas size: 900 px wide, the height from the framed region's aspect (3-D: fixed).
+int canvas_height(const RunView& r, const json& data) {
+  if (r.dim == 3) return 640;
+  const auto& lo = data["extent"]["lo"];
+  const auto& hi = data["extent"]["hi"];
+  const double aspect = (hi[1].get<double>() - lo[1].get<double>()) / (hi[0].get<double>() - lo[0].get<double>());
+  return static_cast<int>(std::clamp(std::round(900.0 * aspect), 300.0, 760.0));
+}
+
+std::string run_section(const RunView& r, const MapData& map, const ViewOptions& opt, const std::string& title) {
+  std::vector<ViewImage> images;
+  const json data = view_data(r, map, opt, &images);
+  const std::size_t rows = data["series"].size();
+  std::string s = "<h1>" + xml_escape(title) + " (" + std::to_string(r.dim) + "-D)</h1>\n";
+  s += "<p class=\"herd-summary\">" + xml_escape(summary_line(r)) + "</p>\n";
+  s += "<p class=\"herd-note\">" + std::to_string(r.t.size()) + " samples shown as " +
+       std::to_string(data["t"].size()) + " frames (linear between them); map: " +
+       xml_escape(map.loaded ? fs::path(map.path).filename().string() : r.map_file.empty() ? "none" : "not found") +
+       "</p>\n";
+  s += controls(r);
+  s += "<canvas id=\"herd-map\" width=\"900\" height=\"" + std::to_string(canvas_height(r, data)) + "\"></canvas>\n";
+  s += legend();
+  s += "<canvas id=\"herd-chart\" width=\"900\" height=\"" + std::to_string(std::max<std::size_t>(rows, 1) * 64) +
+       "\"></canvas>\n<div id=\"herd-tip\"></div>\n";
+  for (const auto& im : images)
+    s += "<img id=\"herd-img-" + im.name + "\" class=\"herd-hidden\" alt=\"\" src=\"" + im.data_uri + "\">\n";
+  s += "<pre id=\"herd-state\" class=\"herd-hidden\"></pre><pre id=\"herd-errors\" class=\"herd-hidden\"></pre>\n";
+  s += "<script id=\"herd-data\" type=\"application/json\">" + script_json(data) + "</script>\n";
+  s += std::string("<script>") + kViewJs + "</script>\n";
+  return s;
+}
+
+std::string page(const std::string& title, const std::string& body) {
+  return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+         "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; script-src 'unsafe-inline'; "
+         "style-src 'unsafe-inline'; img-src data:\">\n<title>herd view: " +
+         xml_escape(title) + "</title>\n<style>" + kViewCss + "</style>\n</head>\n<body>\n" + body +
+         "</body>\n</html>\n";
+}
+
+ViewPage result_page(const RunView& r, const std::string& source, const ViewOptions& opt, const std::string& head) {
+  ViewPage out;
+  MapData map;
+  RenderOptions ro;
+  ro.map_path = opt.map_path;
+  try {
+    map = load_map(r, source, ro, run_slabs(r, ro));
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    out.warnings.push_back(e.what());
+  }
+  const std::string title = r.name.empty() ? fs::path(source).filename().string() : r.name;
+  out.html = page(title, head + run_section(r, map, opt, title));
+  return out;
+}
+
+}  // namespace
+
+ViewPage view_result_html(const mission::Result& result, const std::string& source, const ViewOptions& opt) {
+  return result_page(make_run_view(result), source, opt, "");
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Batches: the charts, then one trial re-run
+
+namespace {
+
+std::vector<json> parse_lines(const std::string& text, const std::string& path) {
+  std::vector<json> lines;
+  std::istringstream ls(text);
+  std::string line;
+  std::size_t no = 0;
+  while (std::getline(ls, line)) {
+    ++no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    try {
+      lines.push_back(json::parse(line));
+    } catch (const json::exception& e) {
+      if (ls.eof() && text.back() != '\n') break;  // a last line cut short: an interrupted batch
+      throw InputError(path + ": line " + std::to_string(no), "", std::string("malformed JSON (") + e.what() + ")");
+    }
+  }
+  return lines;
+}
+
+bool is_header(const json& l) {
+  return l.is_object() && l.contains("schema") && l["schema"].is_string() &&
+         l["schema"].get<std::string>().rfind("herd.batch/", 0) == 0;
+}
+
+double num_or(const json& l, const char* key, double dflt) {
+  return l.contains(key) && l[key].is_number() ? l[key].get<double>() : dflt;
+}
+
+//! The trial line chosen: by index, or the worst (a failure farthest from the goal, else the slowest success),
+//! or the best (the fastest success, else the failure nearest to the goal). Sets `why`.
+const json& choose_trial(const std::vector<const json*>& trials, const std::string& which, const std::string& path,
+                         std::string* why) {
+  if (trials.empty()) throw InputError(path, "trial", "the file has no trial lines to re-run");
+  if (which != "worst" && which != "best") {
+    for (const json* t : trials)
+      if ((*t)["trial"].is_number_integer() && std::to_string((*t)["trial"].get<long long>()) == which) {
+        *why = "chosen with --trial " + which;
+        return *t;
+      }
+    throw InputError(path, "trial", "no trial " + which + " in the file (--trial takes an index, worst or best)");
+  }
+  // Score: lower is better. Successes by time to goal, failures after every success by final goal distance.
+  auto score = [](const json& l) {
+    const bool ok = l.value("status", "") == "reached_goal";
+    return ok ? num_or(l, "time_to_goal", 0.0) : 1e12 + num_or(l, "final_goal_distance", 1e12);
+  };
+  const auto cmp = [&](const json* a, const json* b) { return score(*a) < score(*b); };
+  const json* pick = which == "best" ? *std::min_element(trials.begin(), trials.end(), cmp)
+                                     : *std::max_element(trials.begin(), trials.end(), cmp);
+  *why = "the " + which + " of " + std::to_string(trials.size()) + " trials (successes ranked by time to goal, " +
+         "failures below them by final goal distance)";
+  return *pick;
+}
+
+//! The header's scenario file: as recorded, else relative to the results file's folder.
+std::string scenario_path(const json& header, const std::string& path) {
+  const std::string f = header.value("scenario_file", "");
+  std::error_code ec;
+  if (f.empty() || fs::path(f).is_absolute() || fs::exists(f, ec)) return f;
+  const fs::path beside = fs::path(path).parent_path() / f;
+  return fs::exists(beside, ec) ? beside.string() : f;
+}
+
+//! Re-runs the trial: the header's scenario with the trial's seed and parameters, the trajectory recorded.
+mission::Result rerun(const json& header, const json& line, const std::string& path) {
+  json sc = header["scenario"];
+  mission::set_dotted(&sc, "simulation.seed", line.at("seed"));
+  mission::set_dotted(&sc, "simulation.record_trajectory", true);
+  const json params = line.value("parameters", json::object());
+  for (auto it = params.begin(); it != params.end(); ++it) mission::set_dotted(&sc, it.key(), it.value());
+  const mission::Scenario s = mission::parse_scenario(sc, scenario_path(header, path));
+  mission::WorldCache worlds;
+  return mission::run_mission(s, worlds, {});
+}
+
+ViewPage batch_page(const std::string& text, const std::string& path, const ViewOptions& opt) {
+  const std::vector<json> lines = parse_lines(text, path);
+  const json* header = nullptr;
+  std::vector<const json*> trials;
+  for (const auto& l : lines) {
+    if (is_header(l)) header = header ? header : &l;
+    else if (l.is_object() && l.contains("trial")) trials.push_back(&l);
+  }
+  const RenderedSvg charts = render_batch_svg(lines, path);
+  if (!header || !(*header).contains("scenario") || !(*header)["scenario"].is_object())
+    throw InputError(path, "scenario", "no herd.batch/1 header line with the scenario: the trial cannot be re-run");
+  std::string why;
+  const json& line = choose_trial(trials, opt.trial, path, &why);
+  if (!line.contains("seed") || !line["seed"].is_number_unsigned())
+    throw InputError(path + ": trial " + line["trial"].dump(), "seed", "missing or not a non-negative integer");
+  const mission::Result result = rerun(*header, line, path);
+  const std::string status = result.simulation ? control::to_string(result.simulation->outcome.status) : "";
+  std::string head = "<div class=\"herd-batch\">" + charts.svg.substr(charts.svg.find("<svg")) + "</div>\n";
+  head += "<p class=\"herd-summary\">Re-run below: trial " + line["trial"].dump() + " (seed " + line["seed"].dump() +
+          ", parameters " + xml_escape(line.value("parameters", json::object()).dump()) + "), " + xml_escape(why) +
+          "; its line says " + xml_escape(line.value("status", "?")) + ".</p>\n";
+  ViewPage out = result_page(make_run_view(result), path, opt, head);
+  out.warnings.insert(out.warnings.begin(), charts.warnings.begin(), charts.warnings.end());
+  if (!status.empty() && status != line.value("status", status))
+    out.warnings.push_back("the re-run of trial " + line["trial"].dump() + " ended " + status + " but its line says " +
+                           line.value("status", "") + " (another build or map?)");
+  return out;
+}
+
+}  // namespace
+
+ViewPage view_file_html(const std::string& path, const ViewOptions& opt) {
+  const std::string text = mission::read_text_file(path, "a result JSON or batch JSONL");
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext == ".jsonl" || ext == ".ndjson") return batch_page(text, path, opt);
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw InputError(path, "", std::string("malformed JSON (") + e.what() + "); a batch needs the .jsonl extension");
+  }
+  if (is_header(j) || (j.is_object() && j.contains("trial"))) return batch_page(text, path, opt);
+  return view_result_html(mission::result_from_json(j, path), path, opt);
+}
+
+}  // namespace herd::render

@@ -1,0 +1,523 @@
+// `herd view` and `herd render --video`: what the page shows at a time is where the result JSON says (read back
+// from headless Chromium's DOM and checked on its screenshots), deep links, no console errors, no request
+// leaving the file, bounded size, deterministic bytes; the video's frame count, size and a decoded frame; bad
+// input (exit 2, one line naming the file and the rule, nothing written).
+#include <gtest/gtest.h>
+#include <png.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "herd/mission/result.h"
+#include "herd/render/palette.h"
+#include "herd/render/view.h"
+
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using herd::render::RenderColor;
+namespace col = herd::render::render_colors;
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+void write(const std::string& path, const std::string& s) { std::ofstream(path, std::ios::binary) << s; }
+
+struct Proc {
+  int code{-1};
+  std::string out, err;
+};
+
+//! Runs a shell command in `dir`, capturing stdout and stderr.
+Proc sh(const std::string& cmd, const std::string& dir) {
+  const std::string out = dir + "/stdout.txt", err = dir + "/stderr.txt";
+  const int status = std::system(("cd '" + dir + "' && " + cmd + " >'" + out + "' 2>'" + err + "' </dev/null").c_str());
+  Proc r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+Proc herd(const std::string& args, const std::string& dir) { return sh(std::string("'") + HERD_EXE + "' " + args, dir); }
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+//! A folder per test, removed when it passes.
+std::string test_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path d = fs::temp_directory_path() / ("herd_view_" + std::to_string(::getpid()) + "_" + info->name());
+  fs::create_directories(d);
+  return d.string();
+}
+void cleanup(const std::string& dir) {
+  std::error_code ec;
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir, ec);
+}
+
+//! A run shared by the tests of this process: `herd run|simulate SCENARIO` once, into a folder kept until exit.
+const std::string& shared_run(const std::string& command, const std::string& scenario) {
+  static std::map<std::string, std::string> done;
+  auto it = done.find(scenario);
+  if (it != done.end()) return it->second;
+  const fs::path d = fs::temp_directory_path() / ("herd_view_runs_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  const std::string res = (d / (scenario + ".result.json")).string();
+  const Proc p = herd(command + " '" + HERD_DATA_DIR + "/scenarios/" + scenario + ".json' -o '" + res + "'", d.string());
+  EXPECT_LE(p.code, 1) << p.err;
+  static struct Cleanup {
+    fs::path d;
+    ~Cleanup() {
+      std::error_code ec;
+      fs::remove_all(d, ec);
+    }
+  } cleanup{d};
+  return done.emplace(scenario, res).first->second;
+}
+
+// ---- the browser -------------------------------------------------------------------------------------------
+
+bool have(const char* tool) { return tool[0] != '\0'; }
+
+//! Headless Chromium on file://PATH#t=T (t < 0: no fragment): software rendering, no name resolution, the net
+//! log written to `netlog`, console messages on stderr.
+std::string chromium(const std::string& html, double t, const std::string& dir, const std::string& action) {
+  std::ostringstream url;
+  url << "file://" << fs::absolute(html).string();
+  if (t >= 0) url << "#t=" << t;
+  static int profile = 0;
+  return std::string("'") + HERD_CHROMIUM +
+         "' --headless --no-sandbox --disable-gpu --enable-unsafe-swiftshader --hide-scrollbars --no-first-run "
+         "--disable-background-networking --disable-component-update --disable-sync --window-size=1000,1500 "
+         "--host-resolver-rules='MAP * ~NOTFOUND' --enable-logging=stderr --v=0 --user-data-dir='" +
+         dir + "/profile" + std::to_string(profile++) + "' " + action + " '" + url.str() + "'";
+}
+
+//! What the page says at a time: its state (window.herdView.state()), the errors it caught, Chromium's log.
+struct PageState {
+  json state;
+  std::string errors;
+  std::string log;
+};
+
+std::string element_text(const std::string& dom, const std::string& id) {
+  const auto a = dom.find("id=\"" + id + "\"");
+  if (a == std::string::npos) return "<missing>";
+  const auto b = dom.find('>', a) + 1, e = dom.find("</pre>", b);
+  std::string s = dom.substr(b, e - b);
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"&quot;", "\""}, {"&lt;", "<"}, {"&gt;", ">"},
+                                 {"&amp;", "&"}})
+    for (auto p = s.find(from); p != std::string::npos; p = s.find(from, p)) s.replace(p, from.size(), to);
+  return s;
+}
+
+PageState page_state(const std::string& html, double t, const std::string& dir, const std::string& netlog = "") {
+  const std::string action = (netlog.empty() ? "" : "--log-net-log='" + netlog + "' ") + "--dump-dom";
+  const Proc p = sh(chromium(html, t, dir, action), dir);
+  PageState s;
+  s.log = p.err;
+  EXPECT_EQ(p.code, 0) << p.err;
+  s.errors = element_text(p.out, "herd-errors");
+  const std::string st = element_text(p.out, "herd-state");
+  s.state = json::parse(st, nullptr, false);
+  EXPECT_FALSE(s.state.is_discarded()) << "no state in the page: " << st.substr(0, 300);
+  return s;
+}
+
+//! Console messages (our page logs none; errors and CSP violations would appear here).
+std::string console_lines(const std::string& log) {
+  std::istringstream in(log);
+  std::string line, out;
+  while (std::getline(in, line))
+    if (line.find(":CONSOLE") != std::string::npos) out += line + "\n";
+  return out;
+}
+
+struct Image {
+  int width{0}, height{0};
+  std::vector<unsigned char> rgba;
+  std::array<int, 3> at(double x, double y) const {
+    const int i = static_cast<int>(std::floor(x)), j = static_cast<int>(std::floor(y));
+    if (i < 0 || j < 0 || i >= width || j >= height) return {-1, -1, -1};
+    const unsigned char* p = &rgba[4 * (static_cast<std::size_t>(j) * width + i)];
+    return {p[0], p[1], p[2]};
+  }
+};
+
+Image read_png(const std::string& path) {
+  png_image img{};
+  img.version = PNG_IMAGE_VERSION;
+  Image out;
+  if (!png_image_begin_read_from_file(&img, path.c_str())) return out;
+  img.format = PNG_FORMAT_RGBA;
+  out.width = static_cast<int>(img.width);
+  out.height = static_cast<int>(img.height);
+  out.rgba.resize(PNG_IMAGE_SIZE(img));
+  if (!png_image_finish_read(&img, nullptr, out.rgba.data(), 0, nullptr)) out = Image{};
+  return out;
+}
+
+bool near(const std::array<int, 3>& v, const RenderColor& c, int tol) {
+  return std::abs(v[0] - c.r) <= tol && std::abs(v[1] - c.g) <= tol && std::abs(v[2] - c.b) <= tol;
+}
+
+Image screenshot(const std::string& html, double t, const std::string& dir, const std::string& name) {
+  const std::string png = dir + "/" + name + ".png";
+  const Proc p = sh(chromium(html, t, dir, "--screenshot='" + png + "'"), dir);
+  EXPECT_EQ(p.code, 0) << p.err;
+  return read_png(png);
+}
+
+// ---- the result JSON -----------------------------------------------------------------------------------------
+
+//! Points of trajectory key `key` ("herd", "herders") at time t, interpolated like the page.
+std::vector<std::vector<double>> at_time(const json& result, const std::string& key, double t) {
+  const json& tr = result["simulation"]["trajectory"];
+  const std::vector<double> ts = tr["t"].get<std::vector<double>>();
+  std::size_t k = 0;
+  while (k + 2 < ts.size() && ts[k + 1] <= t) ++k;
+  const double w = std::clamp((t - ts[k]) / (ts[k + 1] - ts[k]), 0.0, 1.0);
+  std::vector<std::vector<double>> out;
+  for (std::size_t i = 0; i < tr[key][k].size(); ++i) {
+    std::vector<double> p;
+    for (std::size_t c = 0; c < tr[key][k][i].size(); ++c) {
+      const double a = tr[key][k][i][c], b = tr[key][k + 1][i][c];
+      p.push_back(a + w * (b - a));
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+double t_end(const json& result) { return result["simulation"]["trajectory"]["t"].back().get<double>(); }
+
+//! The page at t shows every sheep and herder where the result says (to 2 mm: positions are kept in mm).
+void expect_positions(const PageState& s, const json& result, double t) {
+  for (const char* key : {"herd", "herders"}) {
+    const auto want = at_time(result, key, t);
+    const json& got = s.state[key];
+    ASSERT_EQ(got.size(), want.size()) << key;
+    for (std::size_t i = 0; i < want.size(); ++i)
+      for (std::size_t c = 0; c < want[i].size(); ++c)
+        EXPECT_NEAR(got[i][c].get<double>(), want[i][c], 2e-3) << key << " " << i << " axis " << c << " at t=" << t;
+  }
+}
+
+//! Screenshots at t1 and t2: the sheep are drawn at the positions the page reports, and where a sheep was at
+//! t1 the t2 picture shows no sheep (it moved on).
+void expect_herd_moves_on_screen(const std::string& html, const json& result, const std::string& dir) {
+  const double t1 = 0.2 * t_end(result), t2 = 0.7 * t_end(result);
+  const PageState s1 = page_state(html, t1, dir), s2 = page_state(html, t2, dir);
+  expect_positions(s1, result, t1);
+  expect_positions(s2, result, t2);
+  const Image a = screenshot(html, t1, dir, "t1"), b = screenshot(html, t2, dir, "t2");
+  ASSERT_GT(a.width, 0);
+  ASSERT_GT(b.width, 0);
+  const json& p1 = s1.state["px"]["herd"];
+  const json& p2 = s2.state["px"]["herd"];
+  std::size_t drawn1 = 0, drawn2 = 0, moved = 0, gone = 0;
+  for (std::size_t i = 0; i < p1.size(); ++i) {
+    const double x1 = p1[i][0], y1 = p1[i][1], x2 = p2[i][0], y2 = p2[i][1];
+    drawn1 += near(a.at(x1, y1), col::kHerd, 12);
+    drawn2 += near(b.at(x2, y2), col::kHerd, 12);
+    if (std::hypot(x2 - x1, y2 - y1) > 12.0) {
+      ++moved;
+      gone += !near(b.at(x1, y1), col::kHerd, 12);
+    }
+  }
+  // Sheep may hide one another in a tight herd: most of them must show.
+  EXPECT_GE(2 * drawn1, p1.size()) << drawn1 << " of " << p1.size() << " sheep drawn at t1";
+  EXPECT_GE(2 * drawn2, p2.size()) << drawn2 << " of " << p2.size() << " sheep drawn at t2";
+  EXPECT_GT(moved, 0u) << "the herd did not move on screen between t1 and t2";
+  EXPECT_GE(2 * gone, moved) << gone << " of " << moved << " moved sheep left their t1 place";
+  for (const PageState* s : {&s1, &s2}) {
+    EXPECT_EQ(s->errors, "");
+    EXPECT_EQ(console_lines(s->log), "");
+  }
+}
+
+//! The data the page's script reads.
+json page_data(const std::string& html) {
+  const std::string text = slurp(html), tag = "<script id=\"herd-data\" type=\"application/json\">";
+  const auto a = text.find(tag) + tag.size();
+  std::string s = text.substr(a, text.find("</script>", a) - a);
+  for (auto p = s.find("<\\/"); p != std::string::npos; p = s.find("<\\/", p)) s.erase(p + 1, 1);
+  return json::parse(s);
+}
+
+#define NEED(tool)                                                            \
+  if (!have(tool)) GTEST_SKIP() << #tool " was not found at configure time " \
+                                           "(install it: scripts/deps.sh)"
+
+// ---- tests ---------------------------------------------------------------------------------------------------
+
+TEST(ViewPage, PlannedTwoDimensionalRunIsShownWhereTheResultSaysAndIsDeterministic) {
+  NEED(HERD_CHROMIUM);
+  const std::string dir = test_dir();
+  const std::string res = shared_run("run", "depot-crossing");
+  const json result = json::parse(slurp(res));
+  const auto t0 = std::chrono::steady_clock::now();
+  Proc p = herd("view '" + res + "' -o run.html", dir);
+  ASSERT_EQ(p.code, 0) << p.err;
+  RecordProperty("depot_view_seconds", std::to_string(seconds_since(t0)));
+  RecordProperty("depot_html_bytes", std::to_string(fs::file_size(dir + "/run.html")));
+  EXPECT_EQ(p.err, "");
+  p = herd("view '" + res + "' -o again.html", dir);
+  EXPECT_EQ(slurp(dir + "/run.html"), slurp(dir + "/again.html")) << "same result, different bytes";
+  const json d = page_data(dir + "/run.html");
+  EXPECT_EQ(d["views"][0]["name"], "map");
+  EXPECT_NE(slurp(dir + "/run.html").find("id=\"herd-img-map\""), std::string::npos) << "map image missing";
+  expect_herd_moves_on_screen(dir + "/run.html", result, dir);
+  cleanup(dir);
+}
+
+TEST(ViewPage, DeepLinkOpensAtThatTimeAndWithoutItAtTheStart) {
+  NEED(HERD_CHROMIUM);
+  const std::string dir = test_dir();
+  const std::string res = shared_run("run", "depot-crossing");
+  const json result = json::parse(slurp(res));
+  ASSERT_EQ(herd("view '" + res + "' -o run.html", dir).code, 0);
+  const double t = std::round(0.45 * t_end(result) * 100.0) / 100.0;
+  const PageState s = page_state(dir + "/run.html", t, dir);
+  EXPECT_NEAR(s.state["t"].get<double>(), t, 1e-9);
+  const PageState s0 = page_state(dir + "/run.html", -1.0, dir);
+  EXPECT_NEAR(s0.state["t"].get<double>(), result["simulation"]["trajectory"]["t"][0].get<double>(), 1e-9);
+  // Past the end: the last moment.
+  const PageState s9 = page_state(dir + "/run.html", 1e6, dir);
+  EXPECT_NEAR(s9.state["t"].get<double>(), t_end(result), 1e-6);
+  cleanup(dir);
+}
+
+TEST(ViewPage, ThreeDimensionalRunTurnsIntoAProjectionWithVoxels) {
+  NEED(HERD_CHROMIUM);
+  const std::string dir = test_dir();
+  const std::string res = shared_run("run", "columns3d");
+  const json result = json::parse(slurp(res));
+  ASSERT_TRUE(result.contains("simulation")) << result.dump().substr(0, 400);
+  Proc p = herd("view '" + res + "' -o run3d.html", dir);
+  ASSERT_EQ(p.code, 0) << p.err;
+  RecordProperty("columns3d_html_bytes", std::to_string(fs::file_size(dir + "/run3d.html")));
+  const json d = page_data(dir + "/run3d.html");
+  EXPECT_EQ(d["dim"], 3);
+  ASSERT_TRUE(d["voxels"].is_object());
+  EXPECT_GT(d["voxels"]["ijk"].size(), 0u) << "no obstacle voxels in the 3-D view";
+  EXPECT_LE(d["voxels"]["ijk"].size() / 3, 40000u);
+  EXPECT_EQ(d["views"].size(), 2u);  // top and side projections as the fallback
+  expect_herd_moves_on_screen(dir + "/run3d.html", result, dir);
+  const PageState s = page_state(dir + "/run3d.html", 1.0, dir);
+  EXPECT_EQ(s.state["mode"], "3d");
+  cleanup(dir);
+}
+
+TEST(ViewPage, BatchShowsItsChartsAndReRunsTheChosenTrial) {
+  NEED(HERD_CHROMIUM);
+  const std::string dir = test_dir();
+  Proc p = herd(std::string("batch '") + HERD_DATA_DIR + "/scenarios/fig5.json' -n 3 -j 1 -q -o b.jsonl", dir);
+  ASSERT_EQ(p.code, 0) << p.err;
+  p = herd("view b.jsonl --trial 2 -o b.html", dir);
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_EQ(p.err, "") << "the re-run should reproduce its line";
+  const std::string html = slurp(dir + "/b.html");
+  EXPECT_NE(html.find("<svg"), std::string::npos) << "batch charts missing";
+  EXPECT_NE(html.find("Re-run below: trial 2"), std::string::npos);
+  // The re-run ends where the trial's line says: the herd centre's final distance to the goal.
+  json line, header;
+  std::istringstream in(slurp(dir + "/b.jsonl"));
+  for (std::string l; std::getline(in, l);) {
+    const json j = json::parse(l);
+    if (j.contains("schema")) header = j;
+    else if (j["trial"] == 2) line = j;
+  }
+  ASSERT_TRUE(line.is_object());
+  const PageState end = page_state(dir + "/b.html", 1e6, dir);
+  const json& herd_end = end.state["herd"];
+  const json& goal = header["scenario"]["goal"]["position"];
+  double cx = 0, cy = 0;
+  for (const auto& q : herd_end) cx += q[0].get<double>() / herd_end.size(), cy += q[1].get<double>() / herd_end.size();
+  EXPECT_NEAR(std::hypot(cx - goal[0].get<double>(), cy - goal[1].get<double>()), line["final_goal_distance"].get<double>(),
+              5e-3);
+  // Its animation, on screen: the trial's scenario (header scenario, the line's seed) run on its own.
+  json sc = header["scenario"];
+  sc["simulation"]["seed"] = line["seed"];
+  sc["simulation"]["record_trajectory"] = true;
+  write(dir + "/trial-scenario.json", sc.dump());
+  p = herd("run trial-scenario.json -o trial.json", dir);
+  ASSERT_LE(p.code, 1) << p.err;
+  const json trial = json::parse(slurp(dir + "/trial.json"));
+  expect_positions(end, trial, t_end(trial));
+  expect_herd_moves_on_screen(dir + "/b.html", trial, dir);
+  // Worst and best are trials of the file.
+  EXPECT_EQ(herd("view b.jsonl --trial best -o best.html", dir).code, 0);
+  EXPECT_EQ(herd("view b.jsonl -o worst.html", dir).code, 0);
+  cleanup(dir);
+}
+
+//! A long warehouse run, hand-made: 20000 samples of 1 sheep and 4 herders on the 1006 x 1674 cell map.
+json long_warehouse_result(const std::string& dir) {
+  json r = json::parse(slurp(shared_run("simulate", "fig5")));
+  r["scenario_file"] = dir + "/scenario.json";
+  r["scenario"]["map"] = {{"file", std::string(HERD_DATA_DIR) + "/maps/warehouse.yaml"}, {"unknown", "obstacle"}};
+  r["scenario"]["goal"]["position"] = {3.0, 2.5};
+  r["scenario"]["herd"] = {{"positions", {{-5.5, -18.0}}}, {"body_radius", 0.0}};
+  r["scenario"]["herders"] = {
+      {"count", 4}, {"positions", {{-6.1, -18.0}, {-4.9, -18.0}, {-5.5, -18.6}, {-5.5, -17.4}}}, {"body_radius", 0.1}};
+  r["plan"] = {{"status", "skipped"}, {"reason", "test"}, {"waypoints", {{-5.5, -18.0}, {-5.0, -5.0}, {3.0, 2.5}}}};
+  json t = json::array(), h = json::array(), hs = json::array();
+  for (int k = 0; k < 20000; ++k) {
+    const double s = k / 20000.0, x = -5.5 + 0.5 * s, y = -18.0 + 8.0 * s;
+    t.push_back(0.1 * k);
+    h.push_back({{x, y}});
+    hs.push_back({{x - 0.6, y}, {x + 0.6, y}, {x, y - 0.6}, {x, y + 0.6}});
+  }
+  r["simulation"]["trajectory"] = {{"sample_interval", 0.1}, {"t", t}, {"herd", h}, {"herders", hs}};
+  return r;
+}
+
+TEST(ViewPage, WarehousePageStaysSmallAndNoRequestLeavesTheFile) {
+  NEED(HERD_CHROMIUM);
+  const std::string dir = test_dir();
+  write(dir + "/wh.json", long_warehouse_result(dir).dump());
+  const auto t0 = std::chrono::steady_clock::now();
+  const Proc p = herd("view wh.json -o wh.html", dir);
+  ASSERT_EQ(p.code, 0) << p.err;
+  RecordProperty("warehouse_view_seconds", std::to_string(seconds_since(t0)));
+  const auto size = fs::file_size(dir + "/wh.html");
+  RecordProperty("warehouse_html_bytes", std::to_string(size));
+  EXPECT_LT(size, 1024u * 1024u) << "docs/viewer.md promises under 1 MiB";
+  const json d = page_data(dir + "/wh.html");
+  EXPECT_EQ(d["samples"], 20000);
+  EXPECT_EQ(d["t"].size(), 1500u) << "decimated to --max-frames";
+  // Nothing outside the file: every src is data:, the policy forbids the rest, and Chromium's net log shows
+  // no request from the page (browser-internal requests have no origin; the page's would be "null", file://).
+  const std::string html = slurp(dir + "/wh.html");
+  for (auto a = html.find(" src=\""); a != std::string::npos; a = html.find(" src=\"", a + 1))
+    EXPECT_EQ(html.compare(a + 6, 5, "data:"), 0) << html.substr(a, 60);
+  EXPECT_NE(html.find("default-src 'none'"), std::string::npos);
+  const PageState s = page_state(dir + "/wh.html", 100.0, dir, dir + "/net.json");
+  EXPECT_EQ(s.errors, "");
+  EXPECT_EQ(console_lines(s.log), "");
+  const std::string net = slurp(dir + "/net.json");
+  ASSERT_FALSE(net.empty()) << "no net log";
+  EXPECT_EQ(net.find("\"initiator\":\"null\""), std::string::npos) << "the page made a request";
+  EXPECT_EQ(net.find("\"initiator\":\"file"), std::string::npos) << "the page made a request";
+  // The check sees requests: a page that makes one is caught.
+  write(dir + "/leak.html", "<!DOCTYPE html><html><body><img src=\"http://example.com/x.png\"></body></html>");
+  sh(chromium(dir + "/leak.html", -1, dir, "--log-net-log='" + dir + "/leak.json' --dump-dom"), dir);
+  EXPECT_NE(slurp(dir + "/leak.json").find("\"initiator\":\"null\""), std::string::npos);
+  cleanup(dir);
+}
+
+// ---- video ---------------------------------------------------------------------------------------------------
+
+json ffprobe(const std::string& video, const std::string& dir) {
+  const Proc p = sh(std::string("'") + HERD_FFPROBE + "' -v error -count_frames -select_streams v:0 -show_entries "
+                        "stream=nb_read_frames,width,height -of json '" + video + "'",
+                    dir);
+  EXPECT_EQ(p.code, 0) << p.err;
+  return json::parse(p.out)["streams"][0];
+}
+
+//! Frame k of a video as a PNG image.
+Image frame(const std::string& video, std::size_t k, const std::string& dir) {
+  const Proc p = sh(std::string("'") + HERD_FFMPEG + "' -v error -i '" + video + "' -vf 'select=eq(n\\," +
+                        std::to_string(k) + ")' -frames:v 1 -y frame.png",
+                    dir);
+  EXPECT_EQ(p.code, 0) << p.err;
+  return read_png(dir + "/frame.png");
+}
+
+TEST(Video, Mp4HasTheFramesOfItsDurationAndShowsTheHerdWhereTheTrajectorySays) {
+  NEED(HERD_FFMPEG);
+  NEED(HERD_FFPROBE);
+  const std::string dir = test_dir();
+  const std::string res = shared_run("run", "depot-crossing");
+  const json rj = json::parse(slurp(res));
+  const auto result = herd::mission::result_from_json(rj, res);
+  const auto t0 = std::chrono::steady_clock::now();
+  const Proc p = herd("render '" + res + "' --video run.mp4", dir);
+  ASSERT_EQ(p.code, 0) << p.err;
+  RecordProperty("depot_mp4_seconds", std::to_string(seconds_since(t0)));
+  // Defaults: 10x speed-up at 25 frames per second.
+  const double span = t_end(rj) - rj["simulation"]["trajectory"]["t"][0].get<double>();
+  const auto frames = static_cast<std::size_t>(std::floor(span / 10.0 * 25.0 + 1e-9)) + 1;
+  const herd::render::VideoPlan plan = herd::render::plan_video(result, res, {});
+  EXPECT_EQ(plan.frames, frames);
+  const json info = ffprobe(dir + "/run.mp4", dir);
+  EXPECT_EQ(std::stoul(info["nb_read_frames"].get<std::string>()), frames);
+  EXPECT_EQ(info["width"], 960);
+  EXPECT_EQ(info["height"], plan.height);
+  // The middle frame: the sheep at their place at that frame's time (colours survive H.264 only roughly).
+  const std::size_t k = frames / 2;
+  const Image im = frame(dir + "/run.mp4", k, dir);
+  ASSERT_EQ(im.width, 960);
+  const double t = plan.t0 + k * plan.speedup / plan.fps;
+  std::size_t seen = 0;
+  const auto herd_now = at_time(rj, "herd", t);
+  for (const auto& q : herd_now) {
+    const auto px = plan.panel.to_pixel(q[0], q[1]);
+    seen += near(im.at(px[0], px[1]), col::kHerd, 45);
+  }
+  EXPECT_GE(2 * seen, herd_now.size()) << seen << " of " << herd_now.size() << " sheep at frame " << k;
+  cleanup(dir);
+}
+
+TEST(Video, GifKeepsItsSpanFrameRateAndSpeedUp) {
+  NEED(HERD_FFMPEG);
+  NEED(HERD_FFPROBE);
+  const std::string dir = test_dir();
+  const std::string res = shared_run("simulate", "fig5");
+  const Proc p = herd("render '" + res + "' --video run.gif --fps 5 --speedup 20 --span 10:50 --width 320", dir);
+  ASSERT_EQ(p.code, 0) << p.err;
+  const json info = ffprobe(dir + "/run.gif", dir);
+  EXPECT_EQ(std::stoul(info["nb_read_frames"].get<std::string>()), 40u / 20u * 5u + 1u);
+  EXPECT_EQ(info["width"], 320);
+  cleanup(dir);
+}
+
+// ---- bad input -----------------------------------------------------------------------------------------------
+
+//! Exit 2, one line on stderr naming `what` and containing `rule`, and no output file.
+void expect_refused(const Proc& p, const std::string& what, const std::string& rule, const std::string& output) {
+  EXPECT_EQ(p.code, 2) << p.err;
+  EXPECT_EQ(std::count(p.err.begin(), p.err.end(), '\n'), 1) << p.err;
+  EXPECT_NE(p.err.find(what), std::string::npos) << p.err;
+  EXPECT_NE(p.err.find(rule), std::string::npos) << p.err;
+  EXPECT_FALSE(fs::exists(output)) << output << " was written";
+}
+
+TEST(ViewErrors, BadInputIsNamedAndNothingIsWritten) {
+  const std::string dir = test_dir();
+  write(dir + "/broken.json", "{\"schema\": \"herd.result/1\", ");
+  expect_refused(herd("view broken.json -o out.html", dir), "broken.json", "malformed JSON", dir + "/out.html");
+  expect_refused(herd("view missing.json -o out.html", dir), "missing.json", "", dir + "/out.html");
+  json r = json::parse(slurp(shared_run("simulate", "fig5")));
+  r["simulation"]["trajectory"]["herd"].erase(0);
+  write(dir + "/short.json", r.dump());
+  expect_refused(herd("view short.json -o out.html", dir), "short.json", "herd", dir + "/out.html");
+  Proc p = herd(std::string("batch '") + HERD_DATA_DIR + "/scenarios/fig5.json' -n 1 -q -o b.jsonl", dir);
+  ASSERT_EQ(p.code, 0) << p.err;
+  expect_refused(herd("view b.jsonl --trial 7 -o out.html", dir), "b.jsonl", "no trial 7", dir + "/out.html");
+  const std::string res = shared_run("simulate", "fig5");
+  expect_refused(herd("render '" + res + "' --video out.avi", dir), "out.avi", ".mp4 or .gif", dir + "/out.avi");
+  expect_refused(herd("render '" + res + "' --video out.mp4 --fps -1", dir), "--fps", "must be", dir + "/out.mp4");
+  expect_refused(herd("render '" + res + "' --video out.mp4 --span 50:10", dir), "--span", "before", dir + "/out.mp4");
+  expect_refused(herd("render '" + res + "' --video out.mp4 --span 5000:", dir), "--span", "misses", dir + "/out.mp4");
+  cleanup(dir);
+}
+
+}  // namespace
