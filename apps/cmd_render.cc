@@ -81,7 +81,7 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--span", *span, "Part of the run shown, START:END in seconds (either may be empty)");
   cmd->add_option("--width", video->width, "Video width [px]; the height follows the map")->capture_default_str();
   cmd->callback([&runner, input, output, options, video_path, video, span] {
-    runner = [input, output, options, video_path, video, span] {
+    runner = [input, output, options, video_path, video, span]() -> int {
       if (!video_path->empty()) {
         video->map_path = options->map_path;
         return write_video(*input, *video_path, *video, *span);
