@@ -218,16 +218,20 @@ void expect_positions(const PageState& s, const json& result, double t) {
   }
 }
 
-//! Screenshots at t1 and t2: the sheep are drawn at the positions the page reports, and where a sheep was at
-//! t1 the t2 picture shows no sheep (it moved on).
-void expect_herd_moves_on_screen(const std::string& html, const json& result, const std::string& dir) {
-  const double t1 = 0.2 * t_end(result), t2 = 0.7 * t_end(result);
+//! The page opened at RUN.html#t=t1 and #t=t2 (deep links; past the end is the last moment): its state is at
+//! that time with everyone where the result says; on its screenshots the sheep are drawn at the pixels the page
+//! reports, and where a sheep was at t1 the t2 picture shows no sheep (it moved on). Returns the two states.
+std::array<PageState, 2> expect_herd_moves_on_screen(const std::string& html, const json& result, const std::string& dir,
+                                                     double t1, double t2) {
   const PageState s1 = page_state(html, t1, dir), s2 = page_state(html, t2, dir);
+  EXPECT_NEAR(s1.state["t"].get<double>(), std::min(t1, t_end(result)), 1e-6) << "#t= deep link";
+  EXPECT_NEAR(s2.state["t"].get<double>(), std::min(t2, t_end(result)), 1e-6) << "#t= deep link";
   expect_positions(s1, result, t1);
   expect_positions(s2, result, t2);
   const Image a = screenshot(html, t1, dir, "t1"), b = screenshot(html, t2, dir, "t2");
-  ASSERT_GT(a.width, 0);
-  ASSERT_GT(b.width, 0);
+  EXPECT_GT(a.width, 0);
+  EXPECT_GT(b.width, 0);
+  if (a.width == 0 || b.width == 0) return {s1, s2};
   const json& p1 = s1.state["px"]["herd"];
   const json& p2 = s2.state["px"]["herd"];
   std::size_t drawn1 = 0, drawn2 = 0, moved = 0, gone = 0;
@@ -249,6 +253,7 @@ void expect_herd_moves_on_screen(const std::string& html, const json& result, co
     EXPECT_EQ(s->errors, "");
     EXPECT_EQ(console_lines(s->log), "");
   }
+  return {s1, s2};
 }
 
 //! The data the page's script reads.
@@ -282,24 +287,8 @@ TEST(ViewPage, PlannedTwoDimensionalRunIsShownWhereTheResultSaysAndIsDeterminist
   const json d = page_data(dir + "/run.html");
   EXPECT_EQ(d["views"][0]["name"], "map");
   EXPECT_NE(slurp(dir + "/run.html").find("id=\"herd-img-map\""), std::string::npos) << "map image missing";
-  expect_herd_moves_on_screen(dir + "/run.html", result, dir);
-  cleanup(dir);
-}
-
-TEST(ViewPage, DeepLinkOpensAtThatTimeAndWithoutItAtTheStart) {
-  NEED(HERD_CHROMIUM);
-  const std::string dir = test_dir();
-  const std::string res = shared_run("run", "depot-crossing");
-  const json result = json::parse(slurp(res));
-  ASSERT_EQ(herd("view '" + res + "' -o run.html", dir).code, 0);
-  const double t = std::round(0.45 * t_end(result) * 100.0) / 100.0;
-  const PageState s = page_state(dir + "/run.html", t, dir);
-  EXPECT_NEAR(s.state["t"].get<double>(), t, 1e-9);
-  const PageState s0 = page_state(dir + "/run.html", -1.0, dir);
-  EXPECT_NEAR(s0.state["t"].get<double>(), result["simulation"]["trajectory"]["t"][0].get<double>(), 1e-9);
-  // Past the end: the last moment.
-  const PageState s9 = page_state(dir + "/run.html", 1e6, dir);
-  EXPECT_NEAR(s9.state["t"].get<double>(), t_end(result), 1e-6);
+  const double t1 = std::round(0.2 * t_end(result) * 100.0) / 100.0;
+  expect_herd_moves_on_screen(dir + "/run.html", result, dir, t1, 0.7 * t_end(result));
   cleanup(dir);
 }
 
@@ -318,9 +307,8 @@ TEST(ViewPage, ThreeDimensionalRunTurnsIntoAProjectionWithVoxels) {
   EXPECT_GT(d["voxels"]["ijk"].size(), 0u) << "no obstacle voxels in the 3-D view";
   EXPECT_LE(d["voxels"]["ijk"].size() / 3, 40000u);
   EXPECT_EQ(d["views"].size(), 2u);  // top and side projections as the fallback
-  expect_herd_moves_on_screen(dir + "/run3d.html", result, dir);
-  const PageState s = page_state(dir + "/run3d.html", 1.0, dir);
-  EXPECT_EQ(s.state["mode"], "3d");
+  const auto states = expect_herd_moves_on_screen(dir + "/run3d.html", result, dir, 0.2 * t_end(result), 0.7 * t_end(result));
+  EXPECT_EQ(states[0].state["mode"], "3d");
   cleanup(dir);
 }
 
@@ -344,14 +332,8 @@ TEST(ViewPage, BatchShowsItsChartsAndReRunsTheChosenTrial) {
     else if (j["trial"] == 2) line = j;
   }
   ASSERT_TRUE(line.is_object());
-  const PageState end = page_state(dir + "/b.html", 1e6, dir);
-  const json& herd_end = end.state["herd"];
-  const json& goal = header["scenario"]["goal"]["position"];
-  double cx = 0, cy = 0;
-  for (const auto& q : herd_end) cx += q[0].get<double>() / herd_end.size(), cy += q[1].get<double>() / herd_end.size();
-  EXPECT_NEAR(std::hypot(cx - goal[0].get<double>(), cy - goal[1].get<double>()), line["final_goal_distance"].get<double>(),
-              5e-3);
-  // Its animation, on screen: the trial's scenario (header scenario, the line's seed) run on its own.
+  // Its animation: the trial's scenario (header scenario, the line's seed) run on its own gives what the page
+  // shows, and the page ends where the trial's line says (the herd centre's final distance to the goal).
   json sc = header["scenario"];
   sc["simulation"]["seed"] = line["seed"];
   sc["simulation"]["record_trajectory"] = true;
@@ -359,8 +341,13 @@ TEST(ViewPage, BatchShowsItsChartsAndReRunsTheChosenTrial) {
   p = herd("run trial-scenario.json -o trial.json", dir);
   ASSERT_LE(p.code, 1) << p.err;
   const json trial = json::parse(slurp(dir + "/trial.json"));
-  expect_positions(end, trial, t_end(trial));
-  expect_herd_moves_on_screen(dir + "/b.html", trial, dir);
+  const auto states = expect_herd_moves_on_screen(dir + "/b.html", trial, dir, 0.3 * t_end(trial), 1e6);
+  const json& herd_end = states[1].state["herd"];
+  const json& goal = header["scenario"]["goal"]["position"];
+  double cx = 0, cy = 0;
+  for (const auto& q : herd_end) cx += q[0].get<double>() / herd_end.size(), cy += q[1].get<double>() / herd_end.size();
+  EXPECT_NEAR(std::hypot(cx - goal[0].get<double>(), cy - goal[1].get<double>()), line["final_goal_distance"].get<double>(),
+              5e-3);
   // Worst and best are trials of the file.
   EXPECT_EQ(herd("view b.jsonl --trial best -o best.html", dir).code, 0);
   EXPECT_EQ(herd("view b.jsonl -o worst.html", dir).code, 0);
@@ -408,7 +395,9 @@ TEST(ViewPage, WarehousePageStaysSmallAndNoRequestLeavesTheFile) {
   for (auto a = html.find(" src=\""); a != std::string::npos; a = html.find(" src=\"", a + 1))
     EXPECT_EQ(html.compare(a + 6, 5, "data:"), 0) << html.substr(a, 60);
   EXPECT_NE(html.find("default-src 'none'"), std::string::npos);
-  const PageState s = page_state(dir + "/wh.html", 100.0, dir, dir + "/net.json");
+  // Opened without #t=: at the start.
+  const PageState s = page_state(dir + "/wh.html", -1.0, dir, dir + "/net.json");
+  EXPECT_EQ(s.state["t"], 0.0);
   EXPECT_EQ(s.errors, "");
   EXPECT_EQ(console_lines(s.log), "");
   const std::string net = slurp(dir + "/net.json");
@@ -481,10 +470,12 @@ TEST(Video, GifKeepsItsSpanFrameRateAndSpeedUp) {
   NEED(HERD_FFPROBE);
   const std::string dir = test_dir();
   const std::string res = shared_run("simulate", "fig5");
-  const Proc p = herd("render '" + res + "' --video run.gif --fps 5 --speedup 20 --span 10:50 --width 320", dir);
+  const Proc p = herd("render '" + res + "' --video run.gif --fps 5 --speedup 20 --span 10:30 --width 320", dir);
   ASSERT_EQ(p.code, 0) << p.err;
+  const double end = std::min(30.0, t_end(json::parse(slurp(res))));  // the span is clamped to the run
   const json info = ffprobe(dir + "/run.gif", dir);
-  EXPECT_EQ(std::stoul(info["nb_read_frames"].get<std::string>()), 40u / 20u * 5u + 1u);
+  EXPECT_EQ(std::stoul(info["nb_read_frames"].get<std::string>()),
+            static_cast<std::size_t>(std::floor((end - 10.0) / 20.0 * 5.0 + 1e-9)) + 1);
   EXPECT_EQ(info["width"], 320);
   cleanup(dir);
 }
