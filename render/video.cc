@@ -128,17 +128,23 @@ Raster background(const Prepared& p) {
   return img;
 }
 
-//! Frame at time t: the background, the herd's path so far, herders, sheep, offset point, the progress bar.
+//! Extends the herd centre's path on `trail` with the samples up to time t (frames come in time order, so each
+//! segment is drawn once); `next` is the first sample not drawn yet.
+void extend_trail(const Prepared& p, double t, Raster* trail, std::size_t* next) {
+  const RunView& r = p.run;
+  const PanelTransform& T = p.plan.panel;
+  for (; *next < r.t.size() && r.t[*next] <= t; ++*next) {
+    if (*next == 0) continue;
+    const auto q0 = T.project(centroid(r.herd[*next - 1])), q1 = T.project(centroid(r.herd[*next]));
+    trail->segment(q0[0], q0[1], q1[0], q1[1], 2.0, render_colors::kSheepPath);
+  }
+}
+
+//! Frame at time t over the background and trail: replans, herders, sheep, offset point, the progress bar.
 void draw_frame(const Prepared& p, double t, Raster* img) {
   namespace col = render_colors;
   const RunView& r = p.run;
   const PanelTransform& T = p.plan.panel;
-  std::array<double, 2> prev{};
-  for (std::size_t k = 0; k < r.t.size() && r.t[k] <= t; ++k) {
-    const auto q = T.project(centroid(r.herd[k]));
-    if (k > 0) img->segment(prev[0], prev[1], q[0], q[1], 2.0, col::kSheepPath);
-    prev = q;
-  }
   for (const auto& e : r.replans)
     if (e.t <= t) {
       const auto q = T.project(e.position);
@@ -151,7 +157,7 @@ void draw_frame(const Prepared& p, double t, Raster* img) {
   }
   for (const auto& s : at_time(r.t, r.herd, t)) {
     const auto q = T.project(s);
-    img->disc(q[0], q[1], std::max(3.0, r.herd_body * T.scale), col::kHerd);
+    img->disc(q[0], q[1], std::max(4.0, r.herd_body * T.scale), col::kHerd);
   }
   if (r.offset_point.size() == r.t.size()) {
     std::vector<std::vector<P>> op;
@@ -202,11 +208,14 @@ void encode(const Prepared& p, bool gif, const std::string& tmp, void (*progress
     sigaction(SIGPIPE, &old, nullptr);
     throw EnvironmentError("ffmpeg", std::strerror(errno));
   }
-  const Raster base = background(p);
+  Raster trail = background(p);
+  std::size_t next = 0;
   bool ok = true;
   for (std::size_t k = 0; k < v.frames && ok; ++k) {
-    Raster img = base;
-    draw_frame(p, v.t0 + static_cast<double>(k) * v.speedup / v.fps, &img);
+    const double t = v.t0 + static_cast<double>(k) * v.speedup / v.fps;
+    extend_trail(p, t, &trail, &next);
+    Raster img = trail;
+    draw_frame(p, t, &img);
     ok = std::fwrite(img.rgb.data(), 1, img.rgb.size(), pipe) == img.rgb.size();
     if (progress) progress(k + 1, v.frames);
   }
