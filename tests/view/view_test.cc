@@ -22,6 +22,7 @@
 #include "herd/mission/result.h"
 #include "herd/render/palette.h"
 #include "herd/render/view.h"
+#include "tests/view/browser.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -94,20 +95,6 @@ const std::string& shared_run(const std::string& command, const std::string& sce
 
 bool have(const char* tool) { return tool[0] != '\0'; }
 
-//! Headless Chromium on file://PATH#t=T (t < 0: no fragment): software rendering, no name resolution, the net
-//! log written to `netlog`, console messages on stderr.
-std::string chromium(const std::string& html, double t, const std::string& dir, const std::string& action) {
-  std::ostringstream url;
-  url << "file://" << fs::absolute(html).string();
-  if (t >= 0) url << "#t=" << t;
-  static int profile = 0;
-  return std::string("'") + HERD_CHROMIUM +
-         "' --headless --no-sandbox --disable-gpu --enable-unsafe-swiftshader --hide-scrollbars --no-first-run "
-         "--disable-background-networking --disable-component-update --disable-sync --window-size=1000,1500 "
-         "--host-resolver-rules='MAP * ~NOTFOUND' --enable-logging=stderr --v=0 --user-data-dir='" +
-         dir + "/profile" + std::to_string(profile++) + "' " + action + " '" + url.str() + "'";
-}
-
 //! What the page says at a time: its state (window.herdView.state()), the errors it caught, Chromium's log.
 struct PageState {
   json state;
@@ -115,27 +102,20 @@ struct PageState {
   std::string log;
 };
 
-std::string element_text(const std::string& dom, const std::string& id) {
-  const auto a = dom.find("id=\"" + id + "\"");
-  if (a == std::string::npos) return "<missing>";
-  const auto b = dom.find('>', a) + 1, e = dom.find("</pre>", b);
-  std::string s = dom.substr(b, e - b);
-  for (const auto& [from, to] : {std::pair<std::string, std::string>{"&quot;", "\""}, {"&lt;", "<"}, {"&gt;", ">"},
-                                 {"&amp;", "&"}})
-    for (auto p = s.find(from); p != std::string::npos; p = s.find(from, p)) s.replace(p, from.size(), to);
-  return s;
+std::string file_url(const std::string& html, double t) {
+  std::ostringstream url;
+  url << "file://" << fs::absolute(html).string();
+  if (t >= 0) url << "#t=" << t;
+  return url.str();
 }
 
-PageState page_state(const std::string& html, double t, const std::string& dir, const std::string& netlog = "") {
-  const std::string action = (netlog.empty() ? "" : "--log-net-log='" + netlog + "' ") + "--dump-dom";
-  const Proc p = sh(chromium(html, t, dir, action), dir);
+//! The page opened at html#t=T in the browser: its state, the errors it caught, what the browser logged.
+PageState page_state(herd_test::Browser& b, const std::string& html, double t, const std::string& dir) {
+  b.open(file_url(html, t));
   PageState s;
-  s.log = p.err;
-  EXPECT_EQ(p.code, 0) << p.err;
-  s.errors = element_text(p.out, "herd-errors");
-  const std::string st = element_text(p.out, "herd-state");
-  s.state = json::parse(st, nullptr, false);
-  EXPECT_FALSE(s.state.is_discarded()) << "no state in the page: " << st.substr(0, 300);
+  s.state = b.eval("herdView.state()");
+  s.errors = b.eval("document.getElementById('herd-errors').textContent").get<std::string>();
+  s.log = b.console() + slurp(dir + "/chromium.log");
   return s;
 }
 
@@ -176,10 +156,10 @@ bool near(const std::array<int, 3>& v, const RenderColor& c, int tol) {
   return std::abs(v[0] - c.r) <= tol && std::abs(v[1] - c.g) <= tol && std::abs(v[2] - c.b) <= tol;
 }
 
-Image screenshot(const std::string& html, double t, const std::string& dir, const std::string& name) {
+//! A screenshot of the page as it is now.
+Image screenshot(herd_test::Browser& b, const std::string& dir, const std::string& name) {
   const std::string png = dir + "/" + name + ".png";
-  const Proc p = sh(chromium(html, t, dir, "--screenshot='" + png + "'"), dir);
-  EXPECT_EQ(p.code, 0) << p.err;
+  write(png, b.screenshot());
   return read_png(png);
 }
 
@@ -223,12 +203,15 @@ void expect_positions(const PageState& s, const json& result, double t) {
 //! reports, and where a sheep was at t1 the t2 picture shows no sheep (it moved on). Returns the two states.
 std::array<PageState, 2> expect_herd_moves_on_screen(const std::string& html, const json& result, const std::string& dir,
                                                      double t1, double t2) {
-  const PageState s1 = page_state(html, t1, dir), s2 = page_state(html, t2, dir);
+  herd_test::Browser browser(HERD_CHROMIUM, dir);
+  const PageState s1 = page_state(browser, html, t1, dir);
+  const Image a = screenshot(browser, dir, "t1");
+  const PageState s2 = page_state(browser, html, t2, dir);
+  const Image b = screenshot(browser, dir, "t2");
   EXPECT_NEAR(s1.state["t"].get<double>(), std::min(t1, t_end(result)), 1e-6) << "#t= deep link";
   EXPECT_NEAR(s2.state["t"].get<double>(), std::min(t2, t_end(result)), 1e-6) << "#t= deep link";
   expect_positions(s1, result, t1);
   expect_positions(s2, result, t2);
-  const Image a = screenshot(html, t1, dir, "t1"), b = screenshot(html, t2, dir, "t2");
   EXPECT_GT(a.width, 0);
   EXPECT_GT(b.width, 0);
   if (a.width == 0 || b.width == 0) return {s1, s2};
@@ -253,6 +236,7 @@ std::array<PageState, 2> expect_herd_moves_on_screen(const std::string& html, co
     EXPECT_EQ(s->errors, "");
     EXPECT_EQ(console_lines(s->log), "");
   }
+  EXPECT_EQ(browser.console(), "");
   return {s1, s2};
 }
 
@@ -396,17 +380,25 @@ TEST(ViewPage, WarehousePageStaysSmallAndNoRequestLeavesTheFile) {
     EXPECT_EQ(html.compare(a + 6, 5, "data:"), 0) << html.substr(a, 60);
   EXPECT_NE(html.find("default-src 'none'"), std::string::npos);
   // Opened without #t=: at the start.
-  const PageState s = page_state(dir + "/wh.html", -1.0, dir, dir + "/net.json");
-  EXPECT_EQ(s.state["t"], 0.0);
-  EXPECT_EQ(s.errors, "");
-  EXPECT_EQ(console_lines(s.log), "");
+  {
+    herd_test::Browser browser(HERD_CHROMIUM, dir, {"--log-net-log=" + dir + "/net.json"});
+    const PageState s = page_state(browser, dir + "/wh.html", -1.0, dir);
+    EXPECT_EQ(s.state["t"], 0.0);
+    EXPECT_EQ(s.errors, "");
+    EXPECT_EQ(console_lines(s.log), "");
+    EXPECT_EQ(browser.console(), "");
+  }
   const std::string net = slurp(dir + "/net.json");
   ASSERT_FALSE(net.empty()) << "no net log";
   EXPECT_EQ(net.find("\"initiator\":\"null\""), std::string::npos) << "the page made a request";
   EXPECT_EQ(net.find("\"initiator\":\"file"), std::string::npos) << "the page made a request";
   // The check sees requests: a page that makes one is caught.
+  fs::create_directories(dir + "/leak");
   write(dir + "/leak.html", "<!DOCTYPE html><html><body><img src=\"http://example.com/x.png\"></body></html>");
-  sh(chromium(dir + "/leak.html", -1, dir, "--log-net-log='" + dir + "/leak.json' --dump-dom"), dir);
+  {
+    herd_test::Browser browser(HERD_CHROMIUM, dir + "/leak", {"--log-net-log=" + dir + "/leak.json"});
+    browser.open(file_url(dir + "/leak.html", -1));
+  }
   EXPECT_NE(slurp(dir + "/leak.json").find("\"initiator\":\"null\""), std::string::npos);
   cleanup(dir);
 }
