@@ -27,7 +27,7 @@ class Browser {
     if (pid_ == 0) {
       dup2(to[0], 3);
       dup2(from[1], 4);
-      const int log = open((dir + "/chromium.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int log = ::open((dir + "/chromium.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       dup2(log, 1);
       dup2(log, 2);
       for (int fd = 5; fd < 256; ++fd) close(fd);
