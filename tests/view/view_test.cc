@@ -1,5 +1,6 @@
 // `herd view` and `herd render --video`: what the page shows at a time is where the result JSON says (read back
-// from headless Chromium's DOM and checked on its screenshots), deep links, no console errors, no request
+// from headless Chromium and checked on its screenshots), deep links, the controls (slider, frame steps, link,
+// hover), no console errors, no request
 // leaving the file, bounded size, deterministic bytes; the video's frame count, size and a decoded frame; bad
 // input (exit 2, one line naming the file and the rule, nothing written).
 #include <gtest/gtest.h>
@@ -7,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -201,9 +203,8 @@ void expect_positions(const PageState& s, const json& result, double t) {
 //! The page opened at RUN.html#t=t1 and #t=t2 (deep links; past the end is the last moment): its state is at
 //! that time with everyone where the result says; on its screenshots the sheep are drawn at the pixels the page
 //! reports, and where a sheep was at t1 the t2 picture shows no sheep (it moved on). Returns the two states.
-std::array<PageState, 2> expect_herd_moves_on_screen(const std::string& html, const json& result, const std::string& dir,
-                                                     double t1, double t2) {
-  herd_test::Browser browser(HERD_CHROMIUM, dir);
+std::array<PageState, 2> expect_herd_moves_on_screen(herd_test::Browser& browser, const std::string& html,
+                                                     const json& result, const std::string& dir, double t1, double t2) {
   const PageState s1 = page_state(browser, html, t1, dir);
   const Image a = screenshot(browser, dir, "t1");
   const PageState s2 = page_state(browser, html, t2, dir);
@@ -240,6 +241,32 @@ std::array<PageState, 2> expect_herd_moves_on_screen(const std::string& html, co
   return {s1, s2};
 }
 
+//! On the page as `now` left it: the slider seeks, the frame buttons step to the neighbouring kept frames, the
+//! link button puts the moment in the address, hovering a sheep names it with its clearance.
+void expect_controls_work(herd_test::Browser& b, const json& result) {
+  const double t = 0.5 * t_end(result);
+  const json at_slider = b.eval("(() => { const s = document.getElementById('herd-slider'); s.value = '" +
+                                std::to_string(t) + "'; s.dispatchEvent(new Event('input')); return herdView.state(); })()");
+  EXPECT_NEAR(at_slider["t"].get<double>(), t, 1e-6) << "the slider did not seek";
+  const json times = b.eval("herdView.times");
+  const json stepped = b.eval("document.getElementById('herd-fwd').click(); herdView.state()");
+  const auto next = std::upper_bound(times.begin(), times.end(), t, [](double v, const json& e) { return v < e.get<double>(); });
+  ASSERT_NE(next, times.end());
+  EXPECT_NEAR(stepped["t"].get<double>(), next->get<double>(), 1e-9) << "frame > is not the next kept frame";
+  const json back = b.eval("document.getElementById('herd-back').click(); document.getElementById('herd-back').click(); herdView.state()");
+  EXPECT_NEAR(back["t"].get<double>(), (next - 2)->get<double>(), 1e-9) << "< frame twice";
+  const std::string hash = b.eval("document.getElementById('herd-link').click(); location.hash").get<std::string>();
+  ASSERT_EQ(hash.rfind("#t=", 0), 0u) << hash;
+  EXPECT_NEAR(std::stod(hash.substr(3)), back["t"].get<double>(), 0.005) << hash;
+  // Hover the first sheep where the page draws it (page pixels = viewport pixels: the page is not scrolled).
+  const json& px = back["px"]["herd"][0];
+  const std::string tip = b.eval("(() => { document.getElementById('herd-map').dispatchEvent(new MouseEvent('mousemove', "
+                                 "{clientX: " + px[0].dump() + ", clientY: " + px[1].dump() + ", bubbles: true})); "
+                                 "return document.getElementById('herd-tip').textContent; })()").get<std::string>();
+  EXPECT_EQ(tip.rfind("sheep 0 at (", 0), 0u) << tip;
+  EXPECT_NE(tip.find("clearance"), std::string::npos) << tip;
+}
+
 //! The data the page's script reads.
 json page_data(const std::string& html) {
   const std::string text = slurp(html), tag = "<script id=\"herd-data\" type=\"application/json\">";
@@ -271,8 +298,10 @@ TEST(ViewPage, PlannedTwoDimensionalRunIsShownWhereTheResultSaysAndIsDeterminist
   const json d = page_data(dir + "/run.html");
   EXPECT_EQ(d["views"][0]["name"], "map");
   EXPECT_NE(slurp(dir + "/run.html").find("id=\"herd-img-map\""), std::string::npos) << "map image missing";
+  herd_test::Browser browser(HERD_CHROMIUM, dir);
   const double t1 = std::round(0.2 * t_end(result) * 100.0) / 100.0;
-  expect_herd_moves_on_screen(dir + "/run.html", result, dir, t1, 0.7 * t_end(result));
+  expect_herd_moves_on_screen(browser, dir + "/run.html", result, dir, t1, 0.7 * t_end(result));
+  expect_controls_work(browser, result);
   cleanup(dir);
 }
 
@@ -291,7 +320,9 @@ TEST(ViewPage, ThreeDimensionalRunTurnsIntoAProjectionWithVoxels) {
   EXPECT_GT(d["voxels"]["ijk"].size(), 0u) << "no obstacle voxels in the 3-D view";
   EXPECT_LE(d["voxels"]["ijk"].size() / 3, 40000u);
   EXPECT_EQ(d["views"].size(), 2u);  // top and side projections as the fallback
-  const auto states = expect_herd_moves_on_screen(dir + "/run3d.html", result, dir, 0.2 * t_end(result), 0.7 * t_end(result));
+  herd_test::Browser browser(HERD_CHROMIUM, dir);
+  const auto states =
+      expect_herd_moves_on_screen(browser, dir + "/run3d.html", result, dir, 0.2 * t_end(result), 0.7 * t_end(result));
   EXPECT_EQ(states[0].state["mode"], "3d");
   cleanup(dir);
 }
@@ -325,7 +356,8 @@ TEST(ViewPage, BatchShowsItsChartsAndReRunsTheChosenTrial) {
   p = herd("run trial-scenario.json -o trial.json", dir);
   ASSERT_LE(p.code, 1) << p.err;
   const json trial = json::parse(slurp(dir + "/trial.json"));
-  const auto states = expect_herd_moves_on_screen(dir + "/b.html", trial, dir, 0.3 * t_end(trial), 1e6);
+  herd_test::Browser browser(HERD_CHROMIUM, dir);
+  const auto states = expect_herd_moves_on_screen(browser, dir + "/b.html", trial, dir, 0.3 * t_end(trial), 1e6);
   const json& herd_end = states[1].state["herd"];
   const json& goal = header["scenario"]["goal"]["position"];
   double cx = 0, cy = 0;
