@@ -1,7 +1,7 @@
 // `herd view` and `herd render --video`: what the page shows at a time is where the result JSON says (read back
 // from headless Chromium and checked on its screenshots), deep links, the controls (slider, frame steps, link,
-// hover), no console errors, no request leaving the file, bounded size, deterministic bytes; the video's frame count, size and a decoded frame; bad
-// input (exit 2, one line naming the file and the rule, nothing written).
+// hover), no console errors, no request leaving the file, bounded size, deterministic bytes; the video's frame
+// count, size and a decoded frame; bad input (exit 2, one line naming the file and the rule, nothing written).
 #include <gtest/gtest.h>
 #include <png.h>
 #include <sys/wait.h>
