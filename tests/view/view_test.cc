@@ -67,10 +67,14 @@ std::string test_dir() {
   fs::create_directories(d);
   return d.string();
 }
-void cleanup(const std::string& dir) {
-  std::error_code ec;
-  if (!::testing::Test::HasFailure()) fs::remove_all(dir, ec);
-}
+//! Removes the test's folder when the test passed, after everything declared later (the browser) is gone.
+struct DirGuard {
+  std::string dir;
+  ~DirGuard() {
+    std::error_code ec;
+    if (!::testing::Test::HasFailure()) fs::remove_all(dir, ec);
+  }
+};
 
 //! A run shared by the tests of this process: `herd run|simulate SCENARIO` once, into a folder kept until exit.
 const std::string& shared_run(const std::string& command, const std::string& scenario) {
@@ -284,6 +288,7 @@ json page_data(const std::string& html) {
 TEST(ViewPage, PlannedTwoDimensionalRunIsShownWhereTheResultSaysAndIsDeterministic) {
   NEED(HERD_CHROMIUM);
   const std::string dir = test_dir();
+  const DirGuard guard{dir};
   const std::string res = shared_run("run", "depot-crossing");
   const json result = json::parse(slurp(res));
   const auto t0 = std::chrono::steady_clock::now();
@@ -301,12 +306,12 @@ TEST(ViewPage, PlannedTwoDimensionalRunIsShownWhereTheResultSaysAndIsDeterminist
   const double t1 = std::round(0.2 * t_end(result) * 100.0) / 100.0;
   expect_herd_moves_on_screen(browser, dir + "/run.html", result, dir, t1, 0.7 * t_end(result));
   expect_controls_work(browser, result);
-  cleanup(dir);
 }
 
 TEST(ViewPage, ThreeDimensionalRunTurnsIntoAProjectionWithVoxels) {
   NEED(HERD_CHROMIUM);
   const std::string dir = test_dir();
+  const DirGuard guard{dir};
   const std::string res = shared_run("run", "columns3d");
   const json result = json::parse(slurp(res));
   ASSERT_TRUE(result.contains("simulation")) << result.dump().substr(0, 400);
@@ -323,12 +328,12 @@ TEST(ViewPage, ThreeDimensionalRunTurnsIntoAProjectionWithVoxels) {
   const auto states =
       expect_herd_moves_on_screen(browser, dir + "/run3d.html", result, dir, 0.2 * t_end(result), 0.7 * t_end(result));
   EXPECT_EQ(states[0].state["mode"], "3d");
-  cleanup(dir);
 }
 
 TEST(ViewPage, BatchShowsItsChartsAndReRunsTheChosenTrial) {
   NEED(HERD_CHROMIUM);
   const std::string dir = test_dir();
+  const DirGuard guard{dir};
   Proc p = herd(std::string("batch '") + HERD_DATA_DIR + "/scenarios/fig5.json' -n 3 -j 1 -q -o b.jsonl", dir);
   ASSERT_EQ(p.code, 0) << p.err;
   p = herd("view b.jsonl --trial 2 -o b.html", dir);
@@ -366,7 +371,6 @@ TEST(ViewPage, BatchShowsItsChartsAndReRunsTheChosenTrial) {
   // Worst and best are trials of the file.
   EXPECT_EQ(herd("view b.jsonl --trial best -o best.html", dir).code, 0);
   EXPECT_EQ(herd("view b.jsonl -o worst.html", dir).code, 0);
-  cleanup(dir);
 }
 
 //! A long warehouse run, hand-made: 20000 samples of 1 sheep and 4 herders on the 1006 x 1674 cell map.
@@ -393,6 +397,7 @@ json long_warehouse_result(const std::string& dir) {
 TEST(ViewPage, WarehousePageStaysSmallAndNoRequestLeavesTheFile) {
   NEED(HERD_CHROMIUM);
   const std::string dir = test_dir();
+  const DirGuard guard{dir};
   write(dir + "/wh.json", long_warehouse_result(dir).dump());
   const auto t0 = std::chrono::steady_clock::now();
   const Proc p = herd("view wh.json -o wh.html", dir);
@@ -431,7 +436,6 @@ TEST(ViewPage, WarehousePageStaysSmallAndNoRequestLeavesTheFile) {
     browser.open(file_url(dir + "/leak.html", -1));
   }
   EXPECT_NE(slurp(dir + "/leak.json").find("\"initiator\":\"null\""), std::string::npos);
-  cleanup(dir);
 }
 
 // ---- video ---------------------------------------------------------------------------------------------------
@@ -457,6 +461,7 @@ TEST(Video, Mp4HasTheFramesOfItsDurationAndShowsTheHerdWhereTheTrajectorySays) {
   NEED(HERD_FFMPEG);
   NEED(HERD_FFPROBE);
   const std::string dir = test_dir();
+  const DirGuard guard{dir};
   const std::string res = shared_run("run", "depot-crossing");
   const json rj = json::parse(slurp(res));
   const auto result = herd::mission::result_from_json(rj, res);
@@ -485,13 +490,13 @@ TEST(Video, Mp4HasTheFramesOfItsDurationAndShowsTheHerdWhereTheTrajectorySays) {
     seen += near(im.at(px[0], px[1]), col::kHerd, 45);
   }
   EXPECT_GE(2 * seen, herd_now.size()) << seen << " of " << herd_now.size() << " sheep at frame " << k;
-  cleanup(dir);
 }
 
 TEST(Video, GifKeepsItsSpanFrameRateAndSpeedUp) {
   NEED(HERD_FFMPEG);
   NEED(HERD_FFPROBE);
   const std::string dir = test_dir();
+  const DirGuard guard{dir};
   const std::string res = shared_run("simulate", "fig5");
   const Proc p = herd("render '" + res + "' --video run.gif --fps 5 --speedup 20 --span 10:30 --width 320", dir);
   ASSERT_EQ(p.code, 0) << p.err;
@@ -500,7 +505,6 @@ TEST(Video, GifKeepsItsSpanFrameRateAndSpeedUp) {
   EXPECT_EQ(std::stoul(info["nb_read_frames"].get<std::string>()),
             static_cast<std::size_t>(std::floor((end - 10.0) / 20.0 * 5.0 + 1e-9)) + 1);
   EXPECT_EQ(info["width"], 320);
-  cleanup(dir);
 }
 
 // ---- bad input -----------------------------------------------------------------------------------------------
@@ -516,6 +520,7 @@ void expect_refused(const Proc& p, const std::string& what, const std::string& r
 
 TEST(ViewErrors, BadInputIsNamedAndNothingIsWritten) {
   const std::string dir = test_dir();
+  const DirGuard guard{dir};
   write(dir + "/broken.json", "{\"schema\": \"herd.result/1\", ");
   expect_refused(herd("view broken.json -o out.html", dir), "broken.json", "malformed JSON", dir + "/out.html");
   expect_refused(herd("view missing.json -o out.html", dir), "missing.json", "", dir + "/out.html");
@@ -531,7 +536,6 @@ TEST(ViewErrors, BadInputIsNamedAndNothingIsWritten) {
   expect_refused(herd("render '" + res + "' --video out.mp4 --fps -1", dir), "--fps", "must be", dir + "/out.mp4");
   expect_refused(herd("render '" + res + "' --video out.mp4 --span 50:10", dir), "--span", "before", dir + "/out.mp4");
   expect_refused(herd("render '" + res + "' --video out.mp4 --span 5000:", dir), "--span", "misses", dir + "/out.mp4");
-  cleanup(dir);
 }
 
 }  // namespace
