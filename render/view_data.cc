@@ -177,6 +177,11 @@ json view_data(const RunView& r, const MapData& map, const ViewOptions& opt, std
   d["samples"] = r.t.size();
   d["herd"] = frames_of(r.herd, idx, r.dim);
   d["herders"] = frames_of(r.herders, idx, r.dim);
+  if (r.t.empty()) {  // no closed loop (a plan, a blocked start): the starting positions, still
+    d["t"] = {0.0};
+    d["herd"] = frames_of({r.herd0}, {0}, r.dim);
+    d["herders"] = frames_of({r.herders0}, {0}, r.dim);
+  }
   d["offset"] = json::array();
   if (r.offset_point.size() == r.t.size())
     for (auto k : idx) d["offset"].push_back(point(r.offset_point[k], r.dim));
