@@ -8,7 +8,8 @@ add_custom_command(OUTPUT ${HERD_VIEW_ASSETS_H}
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${HERD_VIEW_ASSETS_H} "-DINPUTS=${HERD_VIEW_ASSETS}" "-DNAMES=kViewJs;kViewCss"
           -P ${PROJECT_SOURCE_DIR}/cmake/embed.cmake
   DEPENDS ${HERD_VIEW_ASSETS} ${PROJECT_SOURCE_DIR}/cmake/embed.cmake
-  COMMENT "Embedding the viewer's script and style sheet")
+  COMMENT "Embedding the viewer's script and style sheet"
+  VERBATIM)  # the lists' semicolons reach cmake -P quoted, not as shell command separators
 find_package(ZLIB REQUIRED)
 add_library(herd_render STATIC
   batch_data.cc charts.cc compare_chart.cc map_layers.cc panels.cc render.cc run_view.cc svg_writer.cc
