@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "herd/control/flocking.h"
+#include "herd/control/parallel.h"
 #include "herd/control/simulation.h"
 
 namespace herd::control {
@@ -11,25 +13,53 @@ namespace {
 constexpr double kTiny = 1e-12;
 
 //! The paper's herd: repulsion from every herder (eq. 2) plus flocking (short-range repulsion, attraction to
-//! every other sheep). Motion noise is added by the step chain.
+//! every other sheep). Motion noise is added by the step chain. Herds below herd.flocking.exact_below sum the
+//! flocking pair by pair (as before, bit for bit); larger ones use flocking.h. Sheep are split over threads.
 class PotentialHerd : public HerdModel {
  public:
   void velocities(const Model& model, State* st, std::vector<Vec3>* out) const override {
     const HerdParams& hp = model.herd;
     const std::size_t n = st->sheep.size();
     out->resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      Vec3 v = repulsion_velocity(st->sheep[i], st->herders, hp.repulsion_gain, hp.min_distance);
-      if (hp.flocking && n > 1) {
-        for (std::size_t k = 0; k < n; ++k) {
-          if (k == i) continue;
-          const Vec3 e = st->sheep[i] - st->sheep[k];
-          const double d = std::max(e.norm(), hp.min_distance);
-          v += hp.flock_repulsion * e / (d * d * d) - (hp.flock_attraction / n) * e;
-        }
-      }
-      (*out)[i] = v;
+    const int threads = resolve_threads(model.sim.threads, n);
+    if (hp.flocking && n > 1 && n >= static_cast<std::size_t>(hp.flock_exact_below)) {
+      fast(model, *st, threads, out);
+      return;
     }
+    parallel_for(n, threads, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) (*out)[i] = exact(hp, *st, i);
+    });
+  }
+
+ private:
+  // Sheep i, every term summed pair by pair: eq. 2 plus c_rep e/|e|^3 - (c_att/n) e over the other sheep.
+  static Vec3 exact(const HerdParams& hp, const State& st, std::size_t i) {
+    const std::size_t n = st.sheep.size();
+    Vec3 v = repulsion_velocity(st.sheep[i], st.herders, hp.repulsion_gain, hp.min_distance);
+    if (hp.flocking && n > 1) {
+      for (std::size_t k = 0; k < n; ++k) {
+        if (k == i) continue;
+        const Vec3 e = st.sheep[i] - st.sheep[k];
+        const double d = std::max(e.norm(), hp.min_distance);
+        v += hp.flock_repulsion * e / (d * d * d) - (hp.flock_attraction / n) * e;
+      }
+    }
+    return v;
+  }
+
+  // Large herds: eq. 2 exact, repulsion through the tree (|error| <= tau A_i), attraction -c_att (s_i - s_bar).
+  static void fast(const Model& model, const State& st, int threads, std::vector<Vec3>* out) {
+    const HerdParams& hp = model.herd;
+    thread_local flocking::RepulsionTree built;  // per simulating thread; the workers read it through `tree`
+    const flocking::RepulsionTree& tree = built;
+    built.build(st.sheep, model.controller.dimension, flocking::opening_angle(hp.flock_tolerance),
+               flocking::cutoff(hp), hp.min_distance);
+    const Vec3 mean = herd_mean(st.sheep);
+    parallel_for(st.sheep.size(), threads, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i)
+        (*out)[i] = repulsion_velocity(st.sheep[i], st.herders, hp.repulsion_gain, hp.min_distance) +
+                    hp.flock_repulsion * tree.repulsion(i) + flocking::attraction(st.sheep[i], mean, hp.flock_attraction);
+    });
   }
 };
 

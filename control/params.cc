@@ -61,6 +61,13 @@ std::vector<std::string> validate(const Model& model) {
   positive("herd.min_distance", model.herd.min_distance);
   non_negative("herd.flocking.repulsion", model.herd.flock_repulsion);
   non_negative("herd.flocking.attraction", model.herd.flock_attraction);
+  require(model.herd.flock_exact_below >= 0, "herd.flocking.exact_below", "must be >= 0",
+          model.herd.flock_exact_below);
+  require(std::isfinite(model.herd.flock_tolerance) && model.herd.flock_tolerance > 0.0 &&
+              model.herd.flock_tolerance <= 1.0,
+          "herd.flocking.tolerance", "must be in (0, 1]", model.herd.flock_tolerance);
+  require(std::isfinite(model.herd.flock_cutoff), "herd.flocking.cutoff", "must be a finite number >= 0",
+          model.herd.flock_cutoff);
   non_negative("herd.noise.motion", model.herd.motion_noise.magnitude);
   non_negative("herd.noise.hold", model.herd.motion_noise.hold);
   non_negative("herd.body_radius", model.herd.body_radius);
@@ -84,6 +91,8 @@ std::vector<std::string> validate(const Model& model) {
             "simulation.record_trajectory false",
             s.sample_interval);
   non_negative("simulation.divergence_distance", s.divergence_distance);
+  require(s.threads >= 0 && s.threads <= kMaxThreads, "simulation.threads",
+          "must be in [1, " + std::to_string(kMaxThreads) + "] (or absent for auto)", s.threads);
 
   // Explicit Euler on the tracking law is stable only for K_d dt < 2; accurate for K_d dt <~ 0.5.
   require(model.herders.tracking_gain * s.dt < 2.0, "herders.tracking_gain",

@@ -72,6 +72,13 @@ struct HerdParams {
   bool flocking{true};           //!< inter-sheep forces when n > 1
   double flock_repulsion{0.05};  //!< c_rep: short-range repulsion c_rep (s_i - s_k)/|.|^3 [m^3/s]
   double flock_attraction{2.0};  //!< c_att: long-range attraction -(c_att/n)(s_i - s_k) [1/s]
+  //! Herds of at least this many sheep use the fast flocking (attraction via the mean, repulsion via a
+  //! Barnes-Hut tree, docs/large-herds.md); smaller herds the exact pairwise sum, bit for bit as before.
+  int flock_exact_below{500};
+  //! tau: per sheep |fast - exact repulsion| <= tau sum_k c_rep/|s_i - s_k|^2 (rigorous bound, docs/large-herds.md)
+  double flock_tolerance{0.25};
+  //! r_c: pairs closer than this are always summed exactly [m]; < 0 = derived, s_eq / sqrt(tau)
+  double flock_cutoff{-1.0};
   NoiseParams motion_noise;      //!< K_n X added to s_dot (Section V-C) [m/s]
   double body_radius{0.0};       //!< radius of one sheep's body, for footprints and collisions [m]
 };
@@ -132,7 +139,17 @@ struct SimParams {
   bool record_trajectory{true};      //!< keep the sampled trajectory
   double divergence_distance{0.0};   //!< diverged when |herd - goal| exceeds this; 0 = 100 + 10 x initial [m]
   std::uint64_t seed{1};             //!< seed of every random draw of the run
+  //! Threads for the per-sheep work (fixed partition: results do not depend on it); 0 = auto, all cores
+  //! for herds of at least kParallelHerd sheep, else 1.
+  int threads{0};
+  //! Sheep recorded in the trajectory (indices, ascending); empty = every sheep.
+  std::vector<std::size_t> herd_sample;
 };
+
+//! Herds of at least this many sheep use every core when simulation.threads is auto.
+constexpr std::size_t kParallelHerd = 1000;
+//! Largest simulation.threads accepted.
+constexpr int kMaxThreads = 256;
 
 //! Everything that describes a run, immutable while it runs.
 struct Model {

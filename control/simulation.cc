@@ -261,6 +261,15 @@ bool finite_state(const State& s) {
   return std::isfinite(s.control.psi) && s.control.q.coeffs().allFinite();
 }
 
+// The recorded sheep (simulation.herd_sampling): positions of `indices`, in that order [m].
+std::vector<Vec3> subset(const std::vector<Vec3>& sheep, const std::vector<std::size_t>& indices) {
+  std::vector<Vec3> out;
+  out.reserve(indices.size());
+  for (std::size_t i : indices)
+    if (i < sheep.size()) out.push_back(sheep[i]);
+  return out;
+}
+
 double min_separation(const std::vector<Vec3>& d) {
   // min of squared distances, one sqrt: identical to the min of the norms (sqrt is monotone and exact-rounded).
   double best = std::numeric_limits<double>::infinity();
@@ -290,7 +299,7 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
     Trajectory& tr = out.trajectory;
     const Vec3 op = tracked_point(model, controller, s, herd_mean(s.sheep));
     tr.t.push_back(s.t);
-    tr.herd.push_back(s.sheep);
+    tr.herd.push_back(sp.herd_sample.empty() ? s.sheep : subset(s.sheep, sp.herd_sample));
     tr.herders.push_back(s.herders);
     tr.offset_point.push_back(op);
     tr.offset_distance.push_back((op - mission.goal).norm());

@@ -248,8 +248,10 @@ json run_trial(const BatchSpec& spec, const json& parameters, int trial, WorldCa
                const std::atomic<bool>* cancel) {
   const Scenario base = parse_scenario(spec.scenario, spec.scenario_file);
   const std::uint64_t seed = trial_seed(base_seed(base), static_cast<std::uint64_t>(trial));
-  const Scenario sc =
+  Scenario sc =
       parse_trial(trial_scenario_json(spec.scenario, parameters, seed, spec.trajectory), spec.scenario_file, parameters);
+  // One trial per thread: an auto simulation.threads runs each trial on its own thread (results are the same).
+  if (sc.model.sim.threads == 0) sc.model.sim.threads = 1;
   const auto t0 = std::chrono::steady_clock::now();
   RunOptions opt;
   opt.cancel = cancel;

@@ -67,6 +67,12 @@ json trajectory_json(const control::Trajectory& tr, double sample_interval, int 
           {"spread", rounded(tr.spread)}, {"target", target}};
 }
 
+// trajectory.herd_sampling, only when a subset was recorded (herd[k] holds the sheep `indices`, in order).
+void add_herd_sampling(const std::vector<std::size_t>& indices, std::size_t herd_size, json* trajectory) {
+  if (indices.empty()) return;
+  (*trajectory)["herd_sampling"] = {{"mode", "subset"}, {"herd_size", herd_size}, {"indices", indices}};
+}
+
 json replan_json(const ReplanEvent& e, int dim) {
   json j = {{"t", round6(e.t)}, {"position", position_json(e.position, dim)}, {"deviation", round6(e.deviation)},
             {"status", e.status}};
@@ -155,8 +161,10 @@ json to_json(const SimulationReport& s, const Scenario& sc) {
   j["max_spread"] = round6(o.max_spread);
   if (sc.model.controller.strategy == control::StrategyKind::kStrombom)
     j["strategy"] = {{"name", "strombom"}, {"collect_steps", o.collect_steps}, {"drive_steps", o.drive_steps}};
-  if (sc.model.sim.record_trajectory)
+  if (sc.model.sim.record_trajectory) {
     j["trajectory"] = trajectory_json(o.trajectory, sc.model.sim.sample_interval, sc.model.controller.dimension);
+    add_herd_sampling(sc.model.sim.herd_sample, sc.sheep.size(), &j["trajectory"]);
+  }
   if (s.monitored) add_monitor_json(s, sc, &j);
   return j;
 }

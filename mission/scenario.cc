@@ -206,6 +206,9 @@ void read_simulation(Obj& root, Scenario& sc) {
     m.sim.sample_interval = s->positive("sample_interval", m.sim.sample_interval);
     m.sim.record_trajectory = s->boolean("record_trajectory", m.sim.record_trajectory);
     m.sim.divergence_distance = s->non_negative("divergence_distance", m.sim.divergence_distance);
+    m.sim.threads = static_cast<int>(s->integer("threads", 0, 1, control::kMaxThreads));
+    sc.herd_sampling = s->string("herd_sampling", "auto", {"auto", "all", "subset"});
+    sc.herd_sample_size = static_cast<int>(s->integer("herd_sample_size", kHerdSampleSize, 1, 100000));
     s->done();
   }
 }
@@ -257,7 +260,7 @@ void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
     if (h.has("count") || h.has("center") || h.has("spread") || h.has("box"))
       h.fail_msg("herd.positions", "give either positions or a generator (count with center/spread or box), not both");
   } else {
-    const auto count = h.integer("count", 1, 10000);  // flocking is O(n^2) per step
+    const auto count = h.integer("count", 1, 100000);  // large herds: docs/large-herds.md
     if (h.has("box")) {
       Obj b = h.object("box");
       const Vec3 lo = b.point("min", dim), hi = b.point("max", dim);
@@ -283,6 +286,10 @@ void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
     m.herd.flocking = f->boolean("enabled", m.herd.flocking);
     m.herd.flock_repulsion = f->non_negative("repulsion", m.herd.flock_repulsion);
     m.herd.flock_attraction = f->non_negative("attraction", m.herd.flock_attraction);
+    m.herd.flock_exact_below = static_cast<int>(f->integer("exact_below", m.herd.flock_exact_below, 0, 1000000000));
+    m.herd.flock_tolerance = f->positive("tolerance", m.herd.flock_tolerance);
+    if (f->has("cutoff")) m.herd.flock_cutoff = f->non_negative("cutoff", 0.0);
+    else f->number("cutoff", 0.0);
     f->done();
   }
   if (auto nz = h.optional_object("noise")) {
@@ -416,6 +423,15 @@ void place_on_formation(Scenario& sc, int dim) {
     for (auto& p : sc.herders) p.z() = 0.0;
 }
 
+// simulation.herd_sampling: the recorded sheep, evenly spread over the herd's indices (empty = all).
+void resolve_herd_sampling(Scenario* sc) {
+  const std::size_t n = sc->sheep.size(), size = static_cast<std::size_t>(sc->herd_sample_size);
+  const bool subset = sc->herd_sampling == "subset" || (sc->herd_sampling == "auto" && n > size);
+  sc->model.sim.herd_sample.clear();
+  if (!subset || size >= n) return;
+  for (std::size_t j = 0; j < size; ++j) sc->model.sim.herd_sample.push_back(j * n / size);
+}
+
 }  // namespace
 
 Scenario parse_scenario(const json& j, const std::string& file) {
@@ -452,6 +468,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   } catch (const control::ConfigError& e) {
     throw InputError(file, e.key(), e.rule());
   }
+  resolve_herd_sampling(&sc);
   if (sc.herders.empty()) place_on_formation(sc, dim);
   sc.herders.resize(static_cast<std::size_t>(sc.model.herders.count), sc.herders.empty() ? Vec3::Zero() : sc.herders.back());
   return sc;
@@ -524,6 +541,20 @@ json planner_json(const PlannerSpec& p) {
           {"corridor_tolerance", p.corridor_tolerance}};
 }
 
+// Large-herd keys (docs/large-herds.md), written only when not the default so older results stay as they were.
+void add_large_herd_json(const Scenario& s, json* j) {
+  const control::HerdParams& h = s.model.herd;
+  const control::HerdParams def;
+  json& f = (*j)["herd"]["flocking"];
+  if (h.flock_exact_below != def.flock_exact_below) f["exact_below"] = h.flock_exact_below;
+  if (h.flock_tolerance != def.flock_tolerance) f["tolerance"] = h.flock_tolerance;
+  if (h.flock_cutoff >= 0.0) f["cutoff"] = h.flock_cutoff;
+  json& sim = (*j)["simulation"];
+  if (s.model.sim.threads > 0) sim["threads"] = s.model.sim.threads;
+  if (s.herd_sampling != "auto") sim["herd_sampling"] = s.herd_sampling;
+  if (s.herd_sample_size != kHerdSampleSize) sim["herd_sample_size"] = s.herd_sample_size;
+}
+
 json simulation_json(const control::SimParams& m) {
   return {{"dt", m.dt},
           {"duration", m.duration},
@@ -553,6 +584,7 @@ json to_json(const Scenario& s) {
   j["planner"] = planner_json(s.planner);
   if (s.waypoints_given) j["waypoints"] = points_json(s.mission.waypoints, dim);
   j["simulation"] = simulation_json(s.model.sim);
+  add_large_herd_json(s, &j);
   return j;
 }
 

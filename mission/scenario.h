@@ -32,6 +32,9 @@ struct PlannerSpec {
 };
 
 //! A scenario with every default resolved and every random initial condition drawn.
+//! simulation.herd_sampling auto records every sheep up to this herd size, a subset of this many above it.
+constexpr int kHerdSampleSize = 1000;
+
 struct Scenario {
   std::string name;
   std::string file;                          //!< path it was read from
@@ -46,6 +49,8 @@ struct Scenario {
   std::optional<MapSpec> map;
   PlannerSpec planner;
   std::vector<std::string> warnings;
+  std::string herd_sampling{"auto"};         //!< simulation.herd_sampling: auto, all or subset
+  int herd_sample_size{kHerdSampleSize};     //!< simulation.herd_sample_size: sheep recorded by a subset
 };
 
 //! Parses and validates; throws InputError ("FILE: key 'a.b': rule, got X").

@@ -2,3 +2,8 @@ add_executable(control_tests
   speed_map_test.cc kinematics_test.cc formulas_test.cc lyapunov_test.cc closed_loop_test.cc strombom_test.cc)
 target_link_libraries(control_tests PRIVATE herd::control GTest::gtest_main herd_warnings)
 gtest_discover_tests(control_tests DISCOVERY_TIMEOUT 60)
+
+# Large herds (docs/large-herds.md): the per-sheep work runs on threads, so ThreadSanitizer runs these.
+add_executable(large_herd_tests large_herd_test.cc)
+target_link_libraries(large_herd_tests PRIVATE herd::control GTest::gtest_main herd_warnings)
+gtest_discover_tests(large_herd_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS threads TIMEOUT 600)

@@ -1,0 +1,257 @@
+// Large herds (docs/large-herds.md): the tree repulsion against the exact pairwise sum on random herds (2-D and
+// 3-D, uniform and clustered), the attraction through the mean against the pairwise sum, exactness when the cutoff
+// covers the herd, results independent of the thread count, small herds on the exact path bit for bit, and the
+// spread of a 1,000-sheep run against the exact run.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "herd/control/flocking.h"
+#include "herd/control/herd_model.h"
+#include "herd/control/parallel.h"
+#include "herd/control/random.h"
+#include "herd/control/simulation.h"
+
+namespace herd::control {
+namespace {
+
+constexpr double kMinDistance = 1e-3;
+
+// n sheep uniform in a disc/ball of `radius` around the origin, or in `clusters` Gaussian blobs (sigma radius/10).
+std::vector<Vec3> random_herd(std::size_t n, int dim, double radius, int clusters, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<Vec3> centres;
+  for (int c = 0; c < clusters; ++c) {
+    Vec3 p = Vec3::Zero();
+    for (int a = 0; a < dim; ++a) p[a] = rng.uniform(-radius, radius);
+    centres.push_back(p);
+  }
+  std::vector<Vec3> out;
+  while (out.size() < n) {
+    Vec3 p = Vec3::Zero();
+    if (clusters > 0) {
+      const Vec3& c = centres[out.size() % centres.size()];
+      for (int a = 0; a < dim; ++a) p[a] = c[a] + 0.1 * radius * rng.gaussian();
+    } else {
+      for (int a = 0; a < dim; ++a) p[a] = rng.uniform(-radius, radius);
+      if (p.norm() > radius) continue;
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+struct ErrorStats {
+  double worst_ratio{0.0};   // max_i |fast - exact| / (tau A_i)
+  double worst_relative{0.0};  // max_i |fast - exact| / |exact|
+};
+
+// Every sheep (edge sheep included): |tree - exact| <= the tree's own bound <= tau A_i.
+ErrorStats check_tree(const std::vector<Vec3>& sheep, int dim, double tau) {
+  HerdParams hp;
+  hp.flock_tolerance = tau;
+  flocking::RepulsionTree tree;
+  tree.build(sheep, dim, flocking::opening_angle(tau), flocking::cutoff(hp), kMinDistance);
+  ErrorStats st;
+  for (std::size_t i = 0; i < sheep.size(); ++i) {
+    const Vec3 exact = flocking::exact_repulsion(sheep, i, kMinDistance);
+    const double err = (tree.repulsion(i) - exact).norm();
+    const double scale = flocking::repulsion_scale(sheep, i, kMinDistance);
+    EXPECT_LE(err, tree.error_bound(i) * (1.0 + 1e-9) + 1e-12 * scale) << "sheep " << i;
+    EXPECT_LE(tree.error_bound(i), tau * scale * (1.0 + 1e-9)) << "sheep " << i;
+    st.worst_ratio = std::max(st.worst_ratio, err / (tau * scale));
+    st.worst_relative = std::max(st.worst_relative, err / std::max(exact.norm(), 1e-300));
+  }
+  return st;
+}
+
+TEST(LargeHerd, OpeningAngleMeetsTheBound) {
+  for (double tau : {1e-3, 0.01, 0.1, 0.25, 1.0}) {
+    const double th = flocking::opening_angle(tau);
+    EXPECT_GT(th, 0.0);
+    EXPECT_LE(flocking::monopole_error_bound(th) * (1 + th) * (1 + th), tau * (1 + 1e-12));
+    EXPECT_GT(flocking::monopole_error_bound(th + 1e-6) * (1 + th + 1e-6) * (1 + th + 1e-6), tau);
+  }
+  // theta^2 (3 - 2 theta)/(1 - theta)^2 at 1/2: (1/4)(2)/(1/4) = 2.
+  EXPECT_NEAR(flocking::monopole_error_bound(0.5), 2.0, 1e-15);
+}
+
+TEST(LargeHerd, TreeRepulsionWithinToleranceOnRandomHerds) {
+  for (int dim : {2, 3}) {
+    for (int clusters : {0, 5}) {
+      for (std::size_t n : {10u, 100u, 1000u, 4000u}) {
+        const double radius = 0.15 * std::pow(static_cast<double>(n), 1.0 / dim);  // ~equilibrium density
+        const auto herd = random_herd(n, dim, radius, clusters, 17 + n + dim);
+        const ErrorStats st = check_tree(herd, dim, 0.25);
+        std::printf("dim %d clusters %d n %5zu: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e\n", dim, clusters,
+                    n, st.worst_ratio, st.worst_relative);
+      }
+    }
+  }
+}
+
+TEST(LargeHerd, DenseTenThousandNeedsTheFarField) {
+  // 10,000 sheep in a 7 m disc (the spacing of the paper's flocking at this size): the tree meets a tight
+  // tolerance, a plain cutoff at r_c (no far field) does not at the edge, where the 1/d^2 tail adds up.
+  const auto herd = random_herd(10000, 2, 7.0, 0, 5);
+  const double tau = 0.05;
+  const ErrorStats st = check_tree(herd, 2, tau);
+  std::printf("2-D n 10000 tau %.2f: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e\n", tau, st.worst_ratio,
+              st.worst_relative);
+  HerdParams hp;
+  hp.flock_tolerance = tau;
+  const double rc = flocking::cutoff(hp);
+  std::size_t edge = 0;
+  for (std::size_t i = 0; i < herd.size(); ++i)
+    if (herd[i].norm() > herd[edge].norm()) edge = i;
+  Vec3 cut = Vec3::Zero();
+  for (std::size_t k = 0; k < herd.size(); ++k) {
+    const Vec3 e = herd[edge] - herd[k];
+    if (k != edge && e.norm() < rc) cut += e / std::pow(std::max(e.norm(), kMinDistance), 3);
+  }
+  const Vec3 exact = flocking::exact_repulsion(herd, edge, kMinDistance);
+  EXPECT_GT((cut - exact).norm(), tau * flocking::repulsion_scale(herd, edge, kMinDistance));
+}
+
+TEST(LargeHerd, TreeIsExactWhenTheCutoffCoversTheHerd) {
+  for (int dim : {2, 3}) {
+    const auto herd = random_herd(500, dim, 2.0, 0, 3);
+    flocking::RepulsionTree tree;
+    tree.build(herd, dim, flocking::opening_angle(0.25), 10.0, kMinDistance);  // 10 m > diameter 4 m
+    for (std::size_t i = 0; i < herd.size(); ++i) {
+      const Vec3 exact = flocking::exact_repulsion(herd, i, kMinDistance);
+      EXPECT_LE((tree.repulsion(i) - exact).norm(), 1e-12 * flocking::repulsion_scale(herd, i, kMinDistance));
+      EXPECT_EQ(tree.error_bound(i), 0.0);
+    }
+  }
+}
+
+TEST(LargeHerd, AttractionThroughTheMeanEqualsThePairwiseSum) {
+  const auto herd = random_herd(3000, 3, 5.0, 4, 11);
+  const double c_att = 2.0, n = static_cast<double>(herd.size());
+  const Vec3 mean = herd_mean(herd);
+  for (std::size_t i = 0; i < herd.size(); i += 7) {
+    Vec3 pairwise = Vec3::Zero();
+    for (std::size_t k = 0; k < herd.size(); ++k)
+      if (k != i) pairwise -= (c_att / n) * (herd[i] - herd[k]);
+    EXPECT_LE((flocking::attraction(herd[i], mean, c_att) - pairwise).norm(), 1e-12 * (1.0 + pairwise.norm()));
+  }
+}
+
+Model large_model(int dim) {
+  Model m;
+  m.controller.dimension = dim;
+  m.herders.count = dim == 2 ? 6 : 8;
+  m.herd.motion_noise.magnitude = 0.01;
+  m.sim.seed = 3;
+  return m;
+}
+
+// `steps` steps of a herd of n with `threads` threads; the final sheep positions.
+std::vector<Vec3> run_steps(Model m, std::size_t n, int threads, int steps) {
+  m.sim.threads = threads;
+  const Controller ctrl(m);
+  Mission mission;
+  mission.goal = Vec3(30.0, 0.0, 0.0);
+  const int dim = m.controller.dimension;
+  auto herd = random_herd(n, dim, 0.15 * std::pow(static_cast<double>(n), 1.0 / dim), 0, 9);
+  std::vector<Vec3> herders;
+  for (int j = 0; j < m.herders.count; ++j) herders.push_back(Vec3(-6.0, 2.0 * j - 6.0, 0.0));
+  State st = initial_state(m, ctrl, mission, herd, herders);
+  for (int k = 0; k < steps; ++k) step(m, ctrl, mission, &st);
+  return st.sheep;
+}
+
+TEST(LargeHerd, ResultsDoNotDependOnTheThreadCount) {
+  for (int dim : {2, 3}) {
+    Model fast = large_model(dim);
+    Model exact = large_model(dim);
+    exact.herd.flock_exact_below = 1000000;
+    for (const Model* m : {&fast, &exact}) {
+      const auto one = run_steps(*m, 1500, 1, 20);
+      for (int t : {2, 3}) {
+        const auto many = run_steps(*m, 1500, t, 20);
+        ASSERT_EQ(one.size(), many.size());
+        for (std::size_t i = 0; i < one.size(); ++i)
+          for (int a = 0; a < 3; ++a) ASSERT_EQ(one[i][a], many[i][a]) << "threads " << t << " sheep " << i;
+      }
+    }
+  }
+}
+
+TEST(LargeHerd, SmallHerdsKeepTheExactPairwiseSumBitForBit) {
+  // Below herd.flocking.exact_below the velocities are the pairwise formula, in its order, bit for bit.
+  Model m = large_model(2);
+  State st;
+  st.sheep = random_herd(300, 2, 3.0, 0, 21);
+  st.herders = {Vec3(-5, 0, 0), Vec3(0, -5, 0)};
+  std::vector<Vec3> v;
+  herd_model(HerdModelKind::kPotential).velocities(m, &st, &v);
+  const HerdParams& hp = m.herd;
+  const std::size_t n = st.sheep.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 ref = repulsion_velocity(st.sheep[i], st.herders, hp.repulsion_gain, hp.min_distance);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (k == i) continue;
+      const Vec3 e = st.sheep[i] - st.sheep[k];
+      const double d = std::max(e.norm(), hp.min_distance);
+      ref += hp.flock_repulsion * e / (d * d * d) - (hp.flock_attraction / n) * e;
+    }
+    for (int a = 0; a < 3; ++a) ASSERT_EQ(v[i][a], ref[a]);
+  }
+}
+
+TEST(LargeHerd, ThousandSheepSpreadStaysWithinOnePercentOfTheExactRun) {
+  Model fast = large_model(2);
+  fast.sim.dt = 0.01;
+  fast.sim.duration = 20.0;
+  fast.sim.threads = 2;
+  fast.herd.motion_noise.magnitude = 0.0;
+  Model exact = fast;
+  exact.herd.flock_exact_below = 1000000;
+  const int steps = static_cast<int>(std::lround(fast.sim.duration / fast.sim.dt));
+  const double s_fast = herd_spread(run_steps(fast, 1000, 2, steps));
+  const double s_exact = herd_spread(run_steps(exact, 1000, 2, steps));
+  std::printf("1000 sheep, 20 s: spread %.6f m (tree) vs %.6f m (exact)\n", s_fast, s_exact);
+  EXPECT_LE(std::abs(s_fast - s_exact), 0.01 * s_exact);
+}
+
+TEST(LargeHerd, ThreadCountResolves) {
+  EXPECT_EQ(resolve_threads(3, 10), 3);
+  EXPECT_EQ(resolve_threads(0, 10), 1);
+  EXPECT_GE(resolve_threads(0, kParallelHerd), 1);
+  std::vector<int> hit(1001, 0);
+  parallel_for(hit.size(), 3, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) ++hit[i];
+  });
+  EXPECT_EQ(std::count(hit.begin(), hit.end(), 1), 1001);
+}
+
+TEST(LargeHerd, BadParametersNameTheKey) {
+  Model m;
+  auto msg = [&] {
+    try {
+      validate(m);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  m.herd.flock_tolerance = std::nan("");
+  EXPECT_NE(msg().find("herd.flocking.tolerance"), std::string::npos);
+  m.herd.flock_tolerance = 2.0;
+  EXPECT_NE(msg().find("must be in (0, 1]"), std::string::npos);
+  m = Model{};
+  m.sim.threads = -1;
+  EXPECT_NE(msg().find("simulation.threads"), std::string::npos);
+  m.sim.threads = kMaxThreads + 1;
+  EXPECT_NE(msg().find("simulation.threads"), std::string::npos);
+  m = Model{};
+  m.herd.flock_exact_below = -5;
+  EXPECT_NE(msg().find("herd.flocking.exact_below"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace herd::control
