@@ -53,12 +53,14 @@ double repulsion_scale(const std::vector<Vec3>& sheep, std::size_t i, double min
   return a;
 }
 
-void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double theta, double cutoff, double min_distance) {
+void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolerance, double cutoff,
+                          double min_distance) {
   sheep_ = &sheep;
   dim_ = dim;
-  theta_ = theta;
+  tolerance_ = tolerance;
   far_ = std::max(cutoff, min_distance);
   min_distance_ = min_distance;
+  for (std::size_t k = 0; k < angles_.size(); ++k) angles_[k] = opening_angle(tolerance / ((k + 1.0) / 32.0));
   const int n = static_cast<int>(sheep.size());
   order_.resize(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) order_[static_cast<std::size_t>(k)] = k;
@@ -83,10 +85,20 @@ void RepulsionTree::finish(Node* node) const {
   for (int k = node->begin; k < node->end; ++k) c += (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
   node->count = node->end - node->begin;
   node->centroid = c / node->count;
-  double b2 = 0.0;
-  for (int k = node->begin; k < node->end; ++k)
-    b2 = std::max(b2, ((*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])] - node->centroid).squaredNorm());
+  double b2 = 0.0, sum = 0.0;
+  for (int k = node->begin; k < node->end; ++k) {
+    const double u2 = ((*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])] - node->centroid).squaredNorm();
+    b2 = std::max(b2, u2);
+    sum += u2;
+  }
   node->b = std::sqrt(b2);
+  node->b2sum = sum;
+  // Opening radius: b/R at most the angle whose bound, scaled by q = B_2/(N b^2) <= 1, meets the tolerance
+  // (q rounded up to a multiple of 1/32: the table's angle is never larger than the exact one).
+  const double q = b2 > 0.0 ? sum / (node->count * b2) : 0.0;
+  const double theta = q > 0.0 ? angles_[static_cast<std::size_t>(std::min(31.0, std::ceil(q * 32.0) - 1.0))] : 0.9;
+  const double r_open = std::max(node->b / theta, far_ + node->b);
+  node->open2 = r_open * r_open;
 }
 
 // Splits node `id` (box centre, half-width) into its non-empty quadrants/octants, stably, and recurses.
@@ -141,9 +153,9 @@ void RepulsionTree::walk(std::size_t i, Far far, Near near) const {
   while (top > 0) {
     const Node& nd = nodes_[static_cast<std::size_t>(stack[static_cast<std::size_t>(--top)])];
     const Vec3 e = x - nd.centroid;
-    const double R = e.norm();
-    if (R - nd.b >= far_ && nd.b <= theta_ * R) {
-      far(nd, e, R);
+    const double R2 = e.squaredNorm();
+    if (R2 >= nd.open2) {
+      far(nd, e, std::sqrt(R2));
     } else if (nd.children == 0) {
       for (int k = nd.begin; k < nd.end; ++k) near(static_cast<std::size_t>(order_[static_cast<std::size_t>(k)]));
     } else {
@@ -169,7 +181,10 @@ Vec3 RepulsionTree::repulsion(std::size_t i) const {
 double RepulsionTree::error_bound(std::size_t i) const {
   double bound = 0.0;
   walk(
-      i, [&](const Node& nd, const Vec3&, double R) { bound += nd.count * monopole_error_bound(nd.b / R) / (R * R); },
+      i,
+      [&](const Node& nd, const Vec3&, double R) {
+        if (nd.b > 0.0) bound += nd.b2sum / (nd.b * nd.b) * monopole_error_bound(nd.b / R) / (R * R);
+      },
       [](std::size_t) {});
   return bound;
 }

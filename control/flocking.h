@@ -2,6 +2,7 @@
 // through a Barnes-Hut tree with a rigorous per-sheep error bound, the attraction through the herd mean.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <vector>
 
@@ -11,9 +12,9 @@
 namespace herd::control::flocking {
 
 //! Salmon-Warren bound of a group's monopole (about its centroid) error relative to N/R^2, theta = b/R < 1:
-//! sum_{l>=2} (l+1) theta^l = theta^2 (3 - 2 theta)/(1 - theta)^2.
+//! sum_{l>=2} (l+1) theta^l = theta^2 (3 - 2 theta)/(1 - theta)^2 (with B_2: times B_2/(N b^2)).
 double monopole_error_bound(double theta);
-//! The largest opening ratio theta with monopole_error_bound(theta) (1 + theta)^2 <= tau (bisection).
+//! The largest opening ratio theta < 0.9 with monopole_error_bound(theta) (1 + theta)^2 <= tau (bisection).
 double opening_angle(double tolerance);
 //! s_eq = (c_rep / c_att)^(1/3): two sheep at s_eq balance c_rep/s^2 = c_att s [m] (1 m when c_att = 0).
 double equilibrium_spacing(const HerdParams& hp);
@@ -30,9 +31,11 @@ inline Vec3 attraction(const Vec3& s, const Vec3& mean, double c_att) { return -
 //! Barnes-Hut tree over the sheep (quadtree in 2-D, octree in 3-D), built once per step, read concurrently.
 class RepulsionTree {
  public:
-  //! Builds over `sheep`; groups are used whole when b <= theta R and R - b >= max(cutoff, d_min).
-  void build(const std::vector<Vec3>& sheep, int dim, double theta, double cutoff, double min_distance);
-  //! Approximate sum_k (s_i - s_k)/|.|^3 on sheep i [1/m^2]; |error| <= tau A_i for theta = opening_angle(tau).
+  //! Builds over `sheep`. A group of N sheep, centroid c, radius b and second moment B_2 = sum |s_k - c|^2 is
+  //! used whole (monopole) for a sheep at R = |s_i - c| when R - b >= max(cutoff, d_min) and
+  //! q g(b/R) (1 + b/R)^2 <= tau with q = B_2/(N b^2): its error is then <= tau times its sum of 1/d^2.
+  void build(const std::vector<Vec3>& sheep, int dim, double tolerance, double cutoff, double min_distance);
+  //! Approximate sum_k (s_i - s_k)/|.|^3 on sheep i [1/m^2]; |error| <= error_bound(i) <= tau A_i.
   Vec3 repulsion(std::size_t i) const;
   //! The Salmon-Warren bound on |repulsion(i) - exact| from the groups used whole [1/m^2].
   double error_bound(std::size_t i) const;
@@ -41,6 +44,8 @@ class RepulsionTree {
   struct Node {
     Vec3 centroid{Vec3::Zero()};  //!< mean of the node's sheep [m]
     double b{0.0};      //!< largest distance of a sheep from the centroid [m]
+    double b2sum{0.0};  //!< B_2 = sum |s_k - c|^2 [m^2]
+    double open2{0.0};  //!< used whole for R^2 >= open2 [m^2]
     double count{0.0};  //!< N
     int begin{0}, end{0};            //!< range in order_
     int first_child{-1}, children{0};  //!< contiguous children, none for a leaf
@@ -52,7 +57,8 @@ class RepulsionTree {
 
   const std::vector<Vec3>* sheep_{nullptr};
   int dim_{2};
-  double theta_{0.0}, far_{0.0}, min_distance_{0.0};
+  double tolerance_{0.0}, far_{0.0}, min_distance_{0.0};
+  std::array<double, 32> angles_{};  //!< opening angle for q in ((k)/32, (k+1)/32]
   std::vector<Node> nodes_;
   std::vector<int> order_, scratch_;
 };

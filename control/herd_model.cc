@@ -52,7 +52,7 @@ class PotentialHerd : public HerdModel {
     const HerdParams& hp = model.herd;
     thread_local flocking::RepulsionTree built;  // per simulating thread; the workers read it through `tree`
     const flocking::RepulsionTree& tree = built;
-    built.build(st.sheep, model.controller.dimension, flocking::opening_angle(hp.flock_tolerance),
+    built.build(st.sheep, model.controller.dimension, hp.flock_tolerance,
                flocking::cutoff(hp), hp.min_distance);
     const Vec3 mean = herd_mean(st.sheep);
     parallel_for(st.sheep.size(), threads, [&](std::size_t begin, std::size_t end) {

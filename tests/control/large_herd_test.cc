@@ -53,7 +53,7 @@ ErrorStats check_tree(const std::vector<Vec3>& sheep, int dim, double tau) {
   HerdParams hp;
   hp.flock_tolerance = tau;
   flocking::RepulsionTree tree;
-  tree.build(sheep, dim, flocking::opening_angle(tau), flocking::cutoff(hp), kMinDistance);
+  tree.build(sheep, dim, tau, flocking::cutoff(hp), kMinDistance);
   ErrorStats st;
   for (std::size_t i = 0; i < sheep.size(); ++i) {
     const Vec3 exact = flocking::exact_repulsion(sheep, i, kMinDistance);
@@ -119,7 +119,7 @@ TEST(LargeHerd, TreeIsExactWhenTheCutoffCoversTheHerd) {
   for (int dim : {2, 3}) {
     const auto herd = random_herd(500, dim, 2.0, 0, 3);
     flocking::RepulsionTree tree;
-    tree.build(herd, dim, flocking::opening_angle(0.25), 10.0, kMinDistance);  // 10 m > diameter 4 m
+    tree.build(herd, dim, 0.25, 10.0, kMinDistance);  // 10 m > diameter 4 m
     for (std::size_t i = 0; i < herd.size(); ++i) {
       const Vec3 exact = flocking::exact_repulsion(herd, i, kMinDistance);
       EXPECT_LE((tree.repulsion(i) - exact).norm(), 1e-12 * flocking::repulsion_scale(herd, i, kMinDistance));
