@@ -1,5 +1,6 @@
 #include "herd/mission/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -174,6 +175,22 @@ Vec3 uniform_in_ball(control::Rng& rng, const Vec3& c, double radius, int dim) {
     if (u.squaredNorm() <= 1.0) return c + radius * u;
   }
 }
+// `count` points of a square (2-D) / cubic (3-D) lattice inside the disc/ball of `radius` around c, nearest to c
+// first: an even start without the close pairs of a random draw (whose c_rep/d^2 kicks a dense herd apart).
+std::vector<Vec3> lattice_in_ball(const Vec3& c, double radius, std::size_t count, int dim) {
+  const double pi = 3.14159265358979323846, n = static_cast<double>(count);
+  const double a = dim == 2 ? radius * std::sqrt(pi / n) : radius * std::cbrt(4.0 * pi / (3.0 * n));
+  const int k = static_cast<int>(std::ceil(radius / std::max(a, 1e-300))) + 2;
+  std::vector<Vec3> pts;
+  for (int x = -k; x <= k; ++x)
+    for (int y = -k; y <= k; ++y)
+      for (int z = dim == 3 ? -k : 0; z <= (dim == 3 ? k : 0); ++z) pts.push_back(Vec3(x, y, z) * a);
+  std::stable_sort(pts.begin(), pts.end(), [](const Vec3& p, const Vec3& q) { return p.squaredNorm() < q.squaredNorm(); });
+  pts.resize(std::min(pts.size(), count));
+  for (Vec3& p : pts) p += c;
+  return pts;
+}
+
 Vec3 uniform_in_box(control::Rng& rng, const Vec3& lo, const Vec3& hi, int dim) {
   Vec3 p = Vec3::Zero();
   for (int k = 0; k < dim; ++k) p[k] = rng.uniform(lo[k], hi[k]);
@@ -272,7 +289,10 @@ void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
       if (!h.has("center")) h.fail_msg("herd.positions", "is required (or a generator: count with center and spread, or count with box)");
       const Vec3 c = h.point("center", dim);
       const double spread = h.non_negative("spread", 0.0);
-      for (long long i = 0; i < count; ++i) sc.sheep.push_back(uniform_in_ball(herd_rng, c, spread, dim));
+      if (h.string("placement", "random", {"random", "lattice"}) == "lattice")
+        sc.sheep = lattice_in_ball(c, spread, static_cast<std::size_t>(count), dim);
+      else
+        for (long long i = 0; i < count; ++i) sc.sheep.push_back(uniform_in_ball(herd_rng, c, spread, dim));
     }
   }
   m.herd.repulsion_gain = h.positive("repulsion_gain", m.herd.repulsion_gain);

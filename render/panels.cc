@@ -342,7 +342,8 @@ void draw_markers(Svg& svg, const PanelTransform& T, const RunView& r, const Pts
     svg.line(b[0] - 7, b[1] - 7, b[0] + 7, b[1] + 7, stroke(col::kRoute, 3));
     svg.line(b[0] - 7, b[1] + 7, b[0] + 7, b[1] - 7, stroke(col::kRoute, 3));
   }
-  for (std::size_t i = 0; i < r.herd0.size() && i < 200; ++i) {
+  const std::size_t stride = (r.herd0.size() + 199) / 200;  // at most 200 start squares, spread over the herd
+  for (std::size_t i = 0; i < r.herd0.size(); i += std::max<std::size_t>(1, stride)) {
     const auto p = T.project(r.herd0[i]);
     svg.rect(p[0] - 4.5, p[1] - 4.5, 9, 9, std::string("fill=\"none\" ") + stroke(col::kHerd, 1.8));
   }

@@ -91,12 +91,19 @@ std::string plan_line(const RunView& r, const MapData& map) {
   return line;
 }
 
+// The herd's size; a large herd whose trajectory holds a subset says how many are drawn.
+std::string herd_count(const RunView& r) {
+  const std::size_t drawn = r.herd.empty() ? r.herd0.size() : r.herd[0].size();
+  const std::size_t all = std::max(drawn, r.herd0.size());
+  return std::to_string(all) + (drawn < all ? " (" + std::to_string(drawn) + " drawn)" : "");
+}
+
 void draw_result_header(Svg& svg, const RunView& r, const MapData& map, const ResultLayout& L,
                         const std::string& title) {
   svg.raw(svg_header(L.width, L.height, "herd render: " + title));
   svg.text(L.left, 26,
            title + " (" + std::to_string(r.dim) + "-D, " +
-               std::to_string(r.herd.empty() ? r.herd0.size() : r.herd[0].size()) + " sheep, " +
+               herd_count(r) + " sheep, " +
                std::to_string(r.herders.empty() ? r.herders0.size() : r.herders[0].size()) + " herders)",
            "font-size=\"16\" font-weight=\"bold\"");
   svg.text(L.left, 46, shorten(simulation_line(r), 170), "font-size=\"12\"");
