@@ -11,7 +11,7 @@
 namespace herd::control {
 namespace {
 
-// Sheep uniform in a disc/ball at about the flocking's equilibrium density (radius 0.07 sqrt(n) m in 2-D,
+// Sheep uniform in a disc/ball at about the flocking's equilibrium density (radius 0.085 sqrt(n) m in 2-D,
 // 0.13 cbrt(n) m in 3-D), 10 herders on a ring 3 m outside it.
 void large_herd_step(benchmark::State& bs) {
   const auto n = static_cast<std::size_t>(bs.range(0));
@@ -23,7 +23,7 @@ void large_herd_step(benchmark::State& bs) {
   m.sim.record_trajectory = false;
   m.sim.threads = static_cast<int>(bs.range(3));
   m.herd.flock_exact_below = exact ? 1000000000 : 0;
-  const double radius = dim == 2 ? 0.07 * std::sqrt(static_cast<double>(n)) : 0.13 * std::cbrt(static_cast<double>(n));
+  const double radius = dim == 2 ? 0.085 * std::sqrt(static_cast<double>(n)) : 0.13 * std::cbrt(static_cast<double>(n));
   m.controller.radius = radius + 3.0;
   Rng rng(7);
   std::vector<Vec3> sheep, dogs;
