@@ -289,10 +289,12 @@ void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
       if (!h.has("center")) h.fail_msg("herd.positions", "is required (or a generator: count with center and spread, or count with box)");
       const Vec3 c = h.point("center", dim);
       const double spread = h.non_negative("spread", 0.0);
-      if (h.string("placement", "random", {"random", "lattice"}) == "lattice")
+      if (h.string("placement", "random", {"random", "lattice"}) == "lattice") {
+        if (!(spread > 0.0)) h.fail_msg("herd.spread", "must be > 0 with herd.placement lattice, got " + brief(json(spread)));
         sc.sheep = lattice_in_ball(c, spread, static_cast<std::size_t>(count), dim);
-      else
+      } else {
         for (long long i = 0; i < count; ++i) sc.sheep.push_back(uniform_in_ball(herd_rng, c, spread, dim));
+      }
     }
   }
   m.herd.repulsion_gain = h.positive("repulsion_gain", m.herd.repulsion_gain);

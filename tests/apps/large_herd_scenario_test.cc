@@ -68,6 +68,9 @@ TEST(LargeHerdScenario, BadValuesNameTheKeyAndTheRule) {
   EXPECT_NE(error_of(with("flocking", "exact_below", -1)).find("herd.flocking.exact_below"), std::string::npos);
   EXPECT_NE(error_of(with("simulation", "herd_sampling", "some")).find("must be one of auto, all, subset"),
             std::string::npos);
+  json flat = base();
+  flat["herd"] = {{"count", 10}, {"center", {0, 0}}, {"spread", 0.0}, {"placement", "lattice"}};
+  EXPECT_NE(error_of(flat).find("'herd.spread': must be > 0 with herd.placement lattice"), std::string::npos);
   json big = base();
   big["herd"] = {{"count", 100001}, {"center", {0, 0}}, {"spread", 1.0}};
   EXPECT_NE(error_of(big).find("'herd.count': must be in [1, 100000]"), std::string::npos);
