@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <string>
+#include <tuple>
 
 #include "herd/mission/io.h"
 #include "herd/mission/scenario.h"
+#include "herd/control/simulation.h"
 
 namespace herd::mission {
 namespace {
@@ -115,6 +117,32 @@ TEST(LargeHerdScenario, LatticePlacementFillsTheDiscEvenly) {
     const double pi = 3.14159265358979323846;
     const double a = dim == 2 ? 4.0 * std::sqrt(pi / 700.0) : 4.0 * std::cbrt(4.0 * pi / (3.0 * 700.0));
     EXPECT_NEAR(nearest, a, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace herd::mission
+
+namespace herd::mission {
+namespace {
+
+// The shipped large scenarios load (10,000 sheep in 2-D, 5,000 in 3-D, an even recorded subset of 1,000) and
+// their closed loop steps for 0.3 s: finite, not diverged, every sample holding the recorded subset.
+TEST(LargeHerdScenario, ShippedLargeScenariosLoadAndStep) {
+  for (const auto& [file, n, dim] : {std::tuple<std::string, std::size_t, int>{"large-herd-10000.json", 10000, 2},
+                                     std::tuple<std::string, std::size_t, int>{"large-school-5000-3d.json", 5000, 3}}) {
+    Scenario sc = load_scenario(std::string(HERD_DATA_DIR) + "/scenarios/" + file);
+    ASSERT_EQ(sc.sheep.size(), n) << file;
+    EXPECT_EQ(sc.model.controller.dimension, dim);
+    ASSERT_EQ(sc.model.sim.herd_sample.size(), static_cast<std::size_t>(kHerdSampleSize));
+    sc.model.sim.duration = 0.3;
+    const control::Controller ctrl(sc.model);
+    const control::State st =
+        control::initial_state(sc.model, ctrl, sc.mission, sc.sheep, sc.herders, sc.initial_orientation);
+    const control::Outcome o = control::simulate(sc.model, ctrl, sc.mission, st);
+    EXPECT_EQ(o.status, control::RunStatus::kTimeout) << file << ": " << o.reason;
+    EXPECT_EQ(o.steps, 30u);
+    for (const auto& h : o.trajectory.herd) EXPECT_EQ(h.size(), static_cast<std::size_t>(kHerdSampleSize));
   }
 }
 
