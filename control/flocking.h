@@ -37,6 +37,8 @@ class RepulsionTree {
   void build(const std::vector<Vec3>& sheep, int dim, double tolerance, double cutoff, double min_distance);
   //! Approximate sum_k (s_i - s_k)/|.|^3 on sheep i [1/m^2]; |error| <= error_bound(i) <= tau A_i.
   Vec3 repulsion(std::size_t i) const;
+  //! The sheep indices in tree order (neighbours next to each other): walking sheep in this order reuses cache.
+  const std::vector<int>& order() const { return order_; }
   //! The Salmon-Warren bound on |repulsion(i) - exact| from the groups used whole [1/m^2].
   double error_bound(std::size_t i) const;
 

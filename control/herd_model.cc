@@ -55,10 +55,13 @@ class PotentialHerd : public HerdModel {
     built.build(st.sheep, model.controller.dimension, hp.flock_tolerance,
                flocking::cutoff(hp), hp.min_distance);
     const Vec3 mean = herd_mean(st.sheep);
+    const std::vector<int>& order = tree.order();  // tree order: consecutive sheep walk the same nodes (cache)
     parallel_for(st.sheep.size(), threads, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t i = begin; i < end; ++i)
+      for (std::size_t k = begin; k < end; ++k) {
+        const auto i = static_cast<std::size_t>(order[k]);
         (*out)[i] = repulsion_velocity(st.sheep[i], st.herders, hp.repulsion_gain, hp.min_distance) +
                     hp.flock_repulsion * tree.repulsion(i) + flocking::attraction(st.sheep[i], mean, hp.flock_attraction);
+      }
     });
   }
 };
