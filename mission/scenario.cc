@@ -1,5 +1,6 @@
 #include "herd/mission/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -176,6 +177,22 @@ Vec3 uniform_in_ball(control::Rng& rng, const Vec3& c, double radius, int dim) {
     if (u.squaredNorm() <= 1.0) return c + radius * u;
   }
 }
+// `count` points of a square (2-D) / cubic (3-D) lattice inside the disc/ball of `radius` around c, nearest to c
+// first: an even start without the close pairs of a random draw (whose c_rep/d^2 kicks a dense herd apart).
+std::vector<Vec3> lattice_in_ball(const Vec3& c, double radius, std::size_t count, int dim) {
+  const double pi = 3.14159265358979323846, n = static_cast<double>(count);
+  const double a = dim == 2 ? radius * std::sqrt(pi / n) : radius * std::cbrt(4.0 * pi / (3.0 * n));
+  const int k = static_cast<int>(std::ceil(radius / std::max(a, 1e-300))) + 2;
+  std::vector<Vec3> pts;
+  for (int x = -k; x <= k; ++x)
+    for (int y = -k; y <= k; ++y)
+      for (int z = dim == 3 ? -k : 0; z <= (dim == 3 ? k : 0); ++z) pts.push_back(Vec3(x, y, z) * a);
+  std::stable_sort(pts.begin(), pts.end(), [](const Vec3& p, const Vec3& q) { return p.squaredNorm() < q.squaredNorm(); });
+  pts.resize(std::min(pts.size(), count));
+  for (Vec3& p : pts) p += c;
+  return pts;
+}
+
 Vec3 uniform_in_box(control::Rng& rng, const Vec3& lo, const Vec3& hi, int dim) {
   Vec3 p = Vec3::Zero();
   for (int k = 0; k < dim; ++k) p[k] = rng.uniform(lo[k], hi[k]);
@@ -208,6 +225,9 @@ void read_simulation(Obj& root, Scenario& sc) {
     m.sim.sample_interval = s->positive("sample_interval", m.sim.sample_interval);
     m.sim.record_trajectory = s->boolean("record_trajectory", m.sim.record_trajectory);
     m.sim.divergence_distance = s->non_negative("divergence_distance", m.sim.divergence_distance);
+    m.sim.threads = static_cast<int>(s->integer("threads", 0, 1, control::kMaxThreads));
+    sc.herd_sampling = s->string("herd_sampling", "auto", {"auto", "all", "subset"});
+    sc.herd_sample_size = static_cast<int>(s->integer("herd_sample_size", kHerdSampleSize, 1, 100000));
     s->done();
   }
 }
@@ -259,7 +279,7 @@ void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
     if (h.has("count") || h.has("center") || h.has("spread") || h.has("box"))
       h.fail_msg("herd.positions", "give either positions or a generator (count with center/spread or box), not both");
   } else {
-    const auto count = h.integer("count", 1, kMaxHerdSize);
+    const auto count = h.integer("count", 1, kMaxHerdSize);  // large herds: docs/large-herds.md
     if (h.has("box")) {
       Obj b = h.object("box");
       const Vec3 lo = b.point("min", dim), hi = b.point("max", dim);
@@ -271,7 +291,12 @@ void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
       if (!h.has("center")) h.fail_msg("herd.positions", "is required (or a generator: count with center and spread, or count with box)");
       const Vec3 c = h.point("center", dim);
       const double spread = h.non_negative("spread", 0.0);
-      for (long long i = 0; i < count; ++i) sc.sheep.push_back(uniform_in_ball(herd_rng, c, spread, dim));
+      if (h.string("placement", "random", {"random", "lattice"}) == "lattice") {
+        if (!(spread > 0.0)) h.fail_msg("herd.spread", "must be > 0 with herd.placement lattice, got " + brief(json(spread)));
+        sc.sheep = lattice_in_ball(c, spread, static_cast<std::size_t>(count), dim);
+      } else {
+        for (long long i = 0; i < count; ++i) sc.sheep.push_back(uniform_in_ball(herd_rng, c, spread, dim));
+      }
     }
   }
   m.herd.repulsion_gain = h.positive("repulsion_gain", m.herd.repulsion_gain);
@@ -285,6 +310,10 @@ void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
     m.herd.flocking = f->boolean("enabled", m.herd.flocking);
     m.herd.flock_repulsion = f->non_negative("repulsion", m.herd.flock_repulsion);
     m.herd.flock_attraction = f->non_negative("attraction", m.herd.flock_attraction);
+    m.herd.flock_exact_below = static_cast<int>(f->integer("exact_below", m.herd.flock_exact_below, 0, 1000000000));
+    m.herd.flock_tolerance = f->positive("tolerance", m.herd.flock_tolerance);
+    if (f->has("cutoff")) m.herd.flock_cutoff = f->non_negative("cutoff", 0.0);
+    else f->number("cutoff", 0.0);
     f->done();
   }
   if (auto nz = h.optional_object("noise")) {
@@ -419,6 +448,15 @@ void place_on_formation(Scenario& sc, int dim) {
     for (auto& p : sc.herders) p.z() = 0.0;
 }
 
+// simulation.herd_sampling: the recorded sheep, evenly spread over the herd's indices (empty = all).
+void resolve_herd_sampling(Scenario* sc) {
+  const std::size_t n = sc->sheep.size(), size = static_cast<std::size_t>(sc->herd_sample_size);
+  const bool subset = sc->herd_sampling == "subset" || (sc->herd_sampling == "auto" && n > size);
+  sc->model.sim.herd_sample.clear();
+  if (!subset || size >= n) return;
+  for (std::size_t j = 0; j < size; ++j) sc->model.sim.herd_sample.push_back(j * n / size);
+}
+
 }  // namespace
 
 namespace {
@@ -427,7 +465,8 @@ void check_trajectory_size(const Scenario& sc, const std::string& file) {
   const control::SimParams& s = sc.model.sim;
   if (!s.record_trajectory) return;
   const double samples = std::floor(s.duration / std::max(s.sample_interval, s.dt)) + 1.0;
-  const double agents = static_cast<double>(sc.sheep.size() + static_cast<std::size_t>(sc.model.herders.count)) + 2.0;
+  const std::size_t sheep = sc.model.sim.herd_sample.empty() ? sc.sheep.size() : sc.model.sim.herd_sample.size();
+  const double agents = static_cast<double>(sheep + static_cast<std::size_t>(sc.model.herders.count)) + 2.0;
   const double values = samples * agents * sc.model.controller.dimension;
   if (values > kMaxTrajectoryValues)
     throw InputError(file, "simulation.sample_interval",
@@ -472,6 +511,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   } catch (const control::ConfigError& e) {
     throw InputError(file, e.key(), e.rule());
   }
+  resolve_herd_sampling(&sc);
   check_trajectory_size(sc, file);
   if (sc.herders.empty()) place_on_formation(sc, dim);
   sc.herders.resize(static_cast<std::size_t>(sc.model.herders.count), sc.herders.empty() ? Vec3::Zero() : sc.herders.back());
@@ -547,6 +587,20 @@ json planner_json(const PlannerSpec& p) {
   return j;
 }
 
+// Large-herd keys (docs/large-herds.md), written only when not the default so older results stay as they were.
+void add_large_herd_json(const Scenario& s, json* j) {
+  const control::HerdParams& h = s.model.herd;
+  const control::HerdParams def;
+  json& f = (*j)["herd"]["flocking"];
+  if (h.flock_exact_below != def.flock_exact_below) f["exact_below"] = h.flock_exact_below;
+  if (h.flock_tolerance != def.flock_tolerance) f["tolerance"] = h.flock_tolerance;
+  if (h.flock_cutoff >= 0.0) f["cutoff"] = h.flock_cutoff;
+  json& sim = (*j)["simulation"];
+  if (s.model.sim.threads > 0) sim["threads"] = s.model.sim.threads;
+  if (s.herd_sampling != "auto") sim["herd_sampling"] = s.herd_sampling;
+  if (s.herd_sample_size != kHerdSampleSize) sim["herd_sample_size"] = s.herd_sample_size;
+}
+
 json simulation_json(const control::SimParams& m) {
   return {{"dt", m.dt},
           {"duration", m.duration},
@@ -576,6 +630,7 @@ json to_json(const Scenario& s) {
   j["planner"] = planner_json(s.planner);
   if (s.waypoints_given) j["waypoints"] = points_json(s.mission.waypoints, dim);
   j["simulation"] = simulation_json(s.model.sim);
+  add_large_herd_json(s, &j);
   return j;
 }
 

@@ -14,10 +14,10 @@
 namespace herd::mission {
 
 // Caps on what a scenario may ask for, so that no input makes herd allocate without bound (docs/reliability.md).
-constexpr long long kMaxHerdSize = 10000;        //!< herd.count and herd.positions [sheep]
+constexpr long long kMaxHerdSize = 100000;       //!< herd.count and herd.positions [sheep]
 constexpr long long kMaxHerders = 1000;          //!< herders.count [herders]
 constexpr long long kMaxWaypoints = 100000;      //!< waypoints [positions]
-constexpr double kMaxTrajectoryValues = 1e8;     //!< recorded samples x (sheep + herders + 2) x dimension [numbers]
+constexpr double kMaxTrajectoryValues = 1e8;     //!< recorded samples x (recorded sheep + herders + 2) x dimension [numbers]
 
 //! The map section: a file (relative to the scenario's folder) and how unknown space counts.
 struct MapSpec {
@@ -39,6 +39,9 @@ struct PlannerSpec {
 };
 
 //! A scenario with every default resolved and every random initial condition drawn.
+//! simulation.herd_sampling auto records every sheep up to this herd size, a subset of this many above it.
+constexpr int kHerdSampleSize = 1000;
+
 struct Scenario {
   std::string name;
   std::string file;                          //!< path it was read from
@@ -53,6 +56,8 @@ struct Scenario {
   std::optional<MapSpec> map;
   PlannerSpec planner;
   std::vector<std::string> warnings;
+  std::string herd_sampling{"auto"};         //!< simulation.herd_sampling: auto, all or subset
+  int herd_sample_size{kHerdSampleSize};     //!< simulation.herd_sample_size: sheep recorded by a subset
 };
 
 //! Parses and validates; throws InputError ("FILE: key 'a.b': rule, got X").

@@ -39,7 +39,7 @@ std::string scenario_error(const json& j) {
 
 json positions(long long n) {
   json a = json::array();
-  for (long long i = 0; i < n; ++i) a.push_back({0.01 * static_cast<double>(i % 1000), 0.01 * static_cast<double>(i / 1000)});
+  for (long long i = 0; i < n; ++i) a.push_back({0.5 * static_cast<double>(i % 1000), 0.5 * static_cast<double>(i / 1000)});
   return a;
 }
 
@@ -49,7 +49,8 @@ TEST(Limits, HerdCountAtTheCapIsAcceptedAndOneMoreIsRefused) {
   j["simulation"]["record_trajectory"] = false;
   EXPECT_EQ(scenario_error(j), "");
   j["herd"]["count"] = mission::kMaxHerdSize + 1;
-  EXPECT_EQ(scenario_error(j), "herd.count: must be in [1, " + std::to_string(mission::kMaxHerdSize) + "], got 10001");
+  const std::string cap = std::to_string(mission::kMaxHerdSize), above = std::to_string(mission::kMaxHerdSize + 1);
+  EXPECT_EQ(scenario_error(j), "herd.count: must be in [1, " + cap + "], got " + above);
 }
 
 TEST(Limits, HerdPositionsAtTheCapAreAcceptedAndOneMoreIsRefused) {
@@ -58,7 +59,8 @@ TEST(Limits, HerdPositionsAtTheCapAreAcceptedAndOneMoreIsRefused) {
   j["herd"]["positions"] = positions(mission::kMaxHerdSize);
   EXPECT_EQ(scenario_error(j), "");
   j["herd"]["positions"] = positions(mission::kMaxHerdSize + 1);
-  EXPECT_EQ(scenario_error(j), "herd.positions: must hold at most 10000 positions, got 10001");
+  EXPECT_EQ(scenario_error(j), "herd.positions: must hold at most " + std::to_string(mission::kMaxHerdSize) +
+                                   " positions, got " + std::to_string(mission::kMaxHerdSize + 1));
 }
 
 TEST(Limits, HerderCountAtTheCapIsAcceptedAndOneMoreIsRefused) {
