@@ -37,6 +37,11 @@ std::string scenario_error(const json& j) {
   }
 }
 
+// Herders far from any herd the tests build (random placement cannot find room next to 100,000 sheep).
+json far_herders() {
+  return {{"count", 5}, {"positions", {{2000, 0}, {2001, 0}, {2002, 0}, {2003, 0}, {2004, 0}}}};
+}
+
 json positions(long long n) {
   json a = json::array();
   for (long long i = 0; i < n; ++i) a.push_back({0.5 * static_cast<double>(i % 1000), 0.5 * static_cast<double>(i / 1000)});
@@ -45,7 +50,8 @@ json positions(long long n) {
 
 TEST(Limits, HerdCountAtTheCapIsAcceptedAndOneMoreIsRefused) {
   json j = small_scenario();
-  j["herd"] = {{"count", mission::kMaxHerdSize}, {"center", {0, 0}}, {"spread", 20}};
+  j["herd"] = {{"count", mission::kMaxHerdSize}, {"center", {0, 0}}, {"spread", 200}};
+  j["herders"] = far_herders();
   j["simulation"]["record_trajectory"] = false;
   EXPECT_EQ(scenario_error(j), "");
   j["herd"]["count"] = mission::kMaxHerdSize + 1;
@@ -56,6 +62,7 @@ TEST(Limits, HerdCountAtTheCapIsAcceptedAndOneMoreIsRefused) {
 TEST(Limits, HerdPositionsAtTheCapAreAcceptedAndOneMoreIsRefused) {
   json j = small_scenario();
   j["simulation"]["record_trajectory"] = false;
+  j["herders"] = far_herders();
   j["herd"]["positions"] = positions(mission::kMaxHerdSize);
   EXPECT_EQ(scenario_error(j), "");
   j["herd"]["positions"] = positions(mission::kMaxHerdSize + 1);
