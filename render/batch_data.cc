@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <utility>
 
 #include "herd/control/error.h"
@@ -197,6 +198,27 @@ BatchData read_batch(const std::vector<json>& lines, const std::string& source) 
   make_series(&b);
   b.any_curves = std::any_of(b.trials.begin(), b.trials.end(), [](const Trial& t) { return !t.t.empty(); });
   return b;
+}
+
+std::vector<json> parse_lines(const std::string& text, const std::string& path, std::size_t* partial) {
+  std::vector<json> lines;
+  std::istringstream ls(text);
+  std::string line;
+  std::size_t no = 0;
+  while (std::getline(ls, line)) {
+    ++no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    try {
+      lines.push_back(json::parse(line));
+    } catch (const json::exception& e) {
+      if (ls.eof() && !text.empty() && text.back() != '\n') {
+        if (partial) *partial = no;
+        break;
+      }
+      throw InputError(path + ": line " + std::to_string(no), "", std::string("malformed JSON (") + e.what() + ")");
+    }
+  }
+  return lines;
 }
 
 }  // namespace herd::render::detail

@@ -9,6 +9,7 @@
 #include "herd/mission/batch.h"
 #include "herd/mission/io.h"
 #include "herd/mission/run.h"
+#include "herd/render/batch_data.h"
 #include "herd/render/map_layers.h"
 #include "herd/render/run_view.h"
 #include "herd/render/svg_writer.h"
@@ -150,24 +151,6 @@ ViewPage view_result_html(const mission::Result& result, const std::string& sour
 
 namespace {
 
-std::vector<json> parse_lines(const std::string& text, const std::string& path) {
-  std::vector<json> lines;
-  std::istringstream ls(text);
-  std::string line;
-  std::size_t no = 0;
-  while (std::getline(ls, line)) {
-    ++no;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    try {
-      lines.push_back(json::parse(line));
-    } catch (const json::exception& e) {
-      if (ls.eof() && text.back() != '\n') break;  // a last line cut short: an interrupted batch
-      throw InputError(path + ": line " + std::to_string(no), "", std::string("malformed JSON (") + e.what() + ")");
-    }
-  }
-  return lines;
-}
-
 bool is_header(const json& l) {
   return l.is_object() && l.contains("schema") && l["schema"].is_string() &&
          l["schema"].get<std::string>().rfind("herd.batch/", 0) == 0;
@@ -225,7 +208,7 @@ mission::Result rerun(const json& header, const json& line, const std::string& p
 }
 
 ViewPage batch_page(const std::string& text, const std::string& path, const ViewOptions& opt) {
-  const std::vector<json> lines = parse_lines(text, path);
+  const std::vector<json> lines = detail::parse_lines(text, path);
   const json* header = nullptr;
   std::vector<const json*> trials;
   for (const auto& l : lines) {

@@ -203,32 +203,9 @@ RenderedSvg render_batch_svg(const std::vector<json>& lines, const std::string& 
 
 namespace {
 
-//! One JSON object per non-blank line. A last line cut short (a batch killed half way, no newline at the end) is
-//! skipped and its number returned in `partial`.
-std::vector<json> parse_lines(const std::string& text, const std::string& path, std::size_t* partial) {
-  std::vector<json> lines;
-  std::istringstream ls(text);
-  std::string line;
-  std::size_t no = 0;
-  while (std::getline(ls, line)) {
-    ++no;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    try {
-      lines.push_back(json::parse(line));
-    } catch (const json::exception& e) {
-      if (ls.eof() && !text.empty() && text.back() != '\n') {
-        *partial = no;
-        break;
-      }
-      throw InputError(path + ": line " + std::to_string(no), "", std::string("malformed JSON (") + e.what() + ")");
-    }
-  }
-  return lines;
-}
-
 RenderedSvg render_batch_text(const std::string& text, const std::string& path, const RenderOptions& opt) {
   std::size_t partial = 0;
-  RenderedSvg out = render_batch_svg(parse_lines(text, path, &partial), path, opt);
+  RenderedSvg out = render_batch_svg(detail::parse_lines(text, path, &partial), path, opt);
   if (partial > 0)
     out.warnings.push_back("line " + std::to_string(partial) + " is cut short (interrupted batch?); skipped");
   return out;

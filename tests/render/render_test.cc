@@ -1,7 +1,6 @@
 // `herd render`: well-formed, rasterisable SVG; things drawn where they are (pixel checks through the exposed
 // world-to-pixel transform); bounded size on a large map; bad input named by key (exit 2).
 #include <gtest/gtest.h>
-#include <png.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +20,7 @@
 #include "herd/mission/run.h"
 #include "herd/mission/scenario.h"
 #include "herd/render/render.h"
+#include "tests/render/png_image.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -87,30 +87,8 @@ Proc sh(const std::string& cmd, const std::string& dir) {
 
 Proc herd(const std::string& args, const std::string& dir) { return sh(std::string("'") + HERD_EXE + "' " + args + " >/dev/null", dir); }
 
-//! RGBA raster decoded with libpng.
-struct Image {
-  int width{0}, height{0};
-  std::vector<unsigned char> rgba;
-  std::array<int, 3> at(double x, double y) const {
-    const int i = static_cast<int>(std::floor(x)), j = static_cast<int>(std::floor(y));
-    if (i < 0 || j < 0 || i >= width || j >= height) return {-1, -1, -1};
-    const unsigned char* p = &rgba[4 * (static_cast<std::size_t>(j) * width + i)];
-    return {p[0], p[1], p[2]};
-  }
-};
-
-Image read_png(const std::string& path) {
-  png_image img{};
-  img.version = PNG_IMAGE_VERSION;
-  Image out;
-  if (!png_image_begin_read_from_file(&img, path.c_str())) return out;
-  img.format = PNG_FORMAT_RGBA;
-  out.width = static_cast<int>(img.width);
-  out.height = static_cast<int>(img.height);
-  out.rgba.resize(PNG_IMAGE_SIZE(img));
-  if (!png_image_finish_read(&img, nullptr, out.rgba.data(), 0, nullptr)) out = Image{};
-  return out;
-}
+using herd::test::Image;
+using herd::test::read_png;
 
 ::testing::AssertionResult is_color(const Image& im, std::array<double, 2> px, const RenderColor& c, int tol = 6) {
   const auto v = im.at(px[0], px[1]);

@@ -3,7 +3,6 @@
 // hover), no console errors, no request leaving the file, bounded size, deterministic bytes; the video's frame
 // count, size and a decoded frame; bad input (exit 2, one line naming the file and the rule, nothing written).
 #include <gtest/gtest.h>
-#include <png.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,6 +23,7 @@
 #include "herd/render/palette.h"
 #include "herd/render/view.h"
 #include "tests/view/browser.h"
+#include "tests/render/png_image.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -133,29 +133,8 @@ std::string console_lines(const std::string& log) {
   return out;
 }
 
-struct Image {
-  int width{0}, height{0};
-  std::vector<unsigned char> rgba;
-  std::array<int, 3> at(double x, double y) const {
-    const int i = static_cast<int>(std::floor(x)), j = static_cast<int>(std::floor(y));
-    if (i < 0 || j < 0 || i >= width || j >= height) return {-1, -1, -1};
-    const unsigned char* p = &rgba[4 * (static_cast<std::size_t>(j) * width + i)];
-    return {p[0], p[1], p[2]};
-  }
-};
-
-Image read_png(const std::string& path) {
-  png_image img{};
-  img.version = PNG_IMAGE_VERSION;
-  Image out;
-  if (!png_image_begin_read_from_file(&img, path.c_str())) return out;
-  img.format = PNG_FORMAT_RGBA;
-  out.width = static_cast<int>(img.width);
-  out.height = static_cast<int>(img.height);
-  out.rgba.resize(PNG_IMAGE_SIZE(img));
-  if (!png_image_finish_read(&img, nullptr, out.rgba.data(), 0, nullptr)) out = Image{};
-  return out;
-}
+using herd::test::Image;
+using herd::test::read_png;
 
 bool near(const std::array<int, 3>& v, const RenderColor& c, int tol) {
   return std::abs(v[0] - c.r) <= tol && std::abs(v[1] - c.g) <= tol && std::abs(v[2] - c.b) <= tol;
