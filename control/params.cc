@@ -71,6 +71,7 @@ std::vector<std::string> validate(const Model& model) {
   non_negative("herd.noise.motion", model.herd.motion_noise.magnitude);
   non_negative("herd.noise.hold", model.herd.motion_noise.hold);
   non_negative("herd.body_radius", model.herd.body_radius);
+  positive("herd.walls.range", model.herd.walls.range);
   positive("herders.tracking_gain", model.herders.tracking_gain);
   require(!std::isnan(model.herders.max_speed) && model.herders.max_speed > 0.0, "herders.max_speed",
           "must be > 0 (or absent for no limit)", model.herders.max_speed);

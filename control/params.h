@@ -39,6 +39,18 @@ struct NoiseParams {
   double hold{0.0};                                          //!< redraw interval [s]; 0 = every step
 };
 
+//! How sheep meet obstacles (`herd.walls.response`, docs/large-herds.md). Needs an ObstacleField (a map).
+enum class WallResponse {
+  kNone,   //!< sheep ignore obstacles (the paper's model; its scenarios have no walls near the herd)
+  kSlide,  //!< near a wall the velocity component into it is removed; a sheep never ends a step inside one
+};
+
+//! The wall response of the herd model (`herd.walls`).
+struct WallParams {
+  WallResponse response{WallResponse::kNone};
+  double range{0.5};  //!< reach beyond the body radius over which the inward velocity is faded out [m]
+};
+
 //! Which model moves the sheep (`herd.model`).
 enum class HerdModelKind {
   kPotential,  //!< the paper's: inverse-square repulsion from the herders (eq. 2), flocking, motion noise
@@ -81,6 +93,7 @@ struct HerdParams {
   double flock_cutoff{-1.0};
   NoiseParams motion_noise;      //!< K_n X added to s_dot (Section V-C) [m/s]
   double body_radius{0.0};       //!< radius of one sheep's body, for footprints and collisions [m]
+  WallParams walls;              //!< herd.walls: sheep and obstacles (off by default)
 };
 
 //! The robot herders ("dogs"): tracking law (corrected eqs. 13/25), limits, measurement noise (eq. 26).

@@ -146,7 +146,7 @@ State initial_state(const Model& model, const Controller& controller, const Miss
 }
 
 void step(const Model& model, const Controller& controller, const Mission& mission, State* st,
-          const SafetyLayer* safety) {
+          const SafetyLayer* safety, const ObstacleField* obstacles) {
   const int dim = model.controller.dimension;
   const double dt = model.sim.dt;
   const std::size_t n = st->sheep.size(), m = st->herders.size();
@@ -215,12 +215,16 @@ void step(const Model& model, const Controller& controller, const Mission& missi
   if (hp.motion_noise.magnitude > 0.0)
     for (std::size_t i = 0; i < n; ++i) sheep_vel[i] += hp.motion_noise.magnitude * st->motion_x[i];
 
+  const bool walls = obstacles && hp.walls.response == WallResponse::kSlide;
+  if (walls) slide_along_walls(hp, *obstacles, st->sheep, &sheep_vel);
+
   for (std::size_t i = 0; i < n; ++i) st->sheep[i] += dt * sheep_vel[i];
   for (std::size_t j = 0; j < m; ++j) st->herders[j] += dt * herder_vel[j];
   if (dim == 2) {
     for (auto& s : st->sheep) s.z() = 0.0;
     for (auto& d : st->herders) d.z() = 0.0;
   }
+  if (walls) st->wall_corrections += keep_out_of_walls(hp, *obstacles, &st->sheep);
   strategy.advance(model, controller, st, dt);
   st->t += dt;
 }
@@ -314,7 +318,7 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
   std::string reason;
   for (; k < total_steps && status == RunStatus::kRunning; ++k) {
     prev_herders = st.herders;
-    step(model, controller, mission, &st, options.safety);
+    step(model, controller, mission, &st, options.safety, options.obstacles);
     ++out.steps;
     if (!finite_state(st)) {
       status = RunStatus::kDiverged;
@@ -354,6 +358,7 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
   out.status = status;
   out.reason = status == RunStatus::kReachedGoal ? "" : reason;
   out.time = st.t;
+  out.wall_corrections = st.wall_corrections;
   out.final_goal_distance = (herd_mean(st.sheep) - mission.goal).norm();
   out.final_offset_distance = offset_distance(st);
   out.final_all_in_goal = true;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "herd/control/controller.h"
+#include "herd/control/obstacles.h"
 #include "herd/control/params.h"
 #include "herd/control/random.h"
 
@@ -45,6 +46,7 @@ struct State {
   std::vector<Vec3> sheep_heading;     //!< unit heading H_i
   std::vector<Vec3> sheep_velocity;    //!< velocity held until the next tick [m/s]
   double herd_tick_at{0.0};            //!< next tick of the herd model [s]
+  std::size_t wall_corrections{0};     //!< sheep-steps moved out of a wall so far (herd.walls slide)
   //! Strategy state: what each herder does (0 = drive / formation, 1 = collect).
   std::vector<int> herder_mode;
   // Diagnostics of the last step.
@@ -75,8 +77,10 @@ class SafetyLayer {
 //! One explicit-Euler step of length model.sim.dt through the step chain (docs/strategies.md): herd estimates
 //! (eq. 26) -> route target -> herder strategy (slots) -> herder vehicle (tracking law) -> safety layer (when
 //! given) -> external command -> herd model (sheep velocities) -> integration.
+//! `obstacles` (when given and herd.walls.response is slide): the herd model's wall response
+//! (slide_along_walls on the sheep velocities, keep_out_of_walls after the integration; control/obstacles.h).
 void step(const Model& model, const Controller& controller, const Mission& mission, State* state,
-          const SafetyLayer* safety = nullptr);
+          const SafetyLayer* safety = nullptr, const ObstacleField* obstacles = nullptr);
 
 //! The point whose distance to the goal decides success under goal.success = center: the strategy's tracked
 //! point for herd position `herd` (point offset: herd + l b_x; Stroembom: the herd itself) [m].
@@ -116,6 +120,7 @@ struct Outcome {
   bool final_all_in_goal{false};           //!< every sheep within goal_tolerance of the goal at the end
   std::size_t collect_steps{0};             //!< herder-steps spent collecting (Stroembom strategy)
   std::size_t drive_steps{0};               //!< herder-steps spent driving (Stroembom strategy)
+  std::size_t wall_corrections{0};          //!< sheep-steps a sheep was moved out of a wall (herd.walls slide)
   Trajectory trajectory;
 };
 
@@ -131,6 +136,7 @@ struct SimulateOptions {
   StepMonitor* monitor{nullptr};
   std::function<void(double t)> progress;   //!< called now and then with the simulated time
   const SafetyLayer* safety{nullptr};       //!< the chain's safety link (none by default)
+  const ObstacleField* obstacles{nullptr};  //!< the world's obstacles, for the herd's wall response (herd.walls)
   //! When set and true, the run stops within 256 steps with status kCancelled (what was simulated is kept).
   const std::atomic<bool>* cancel{nullptr};
 };

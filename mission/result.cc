@@ -53,18 +53,25 @@ json rounded(const std::vector<double>& v) {
   return a;
 }
 
-// The sampled trajectory of the closed loop (every sample of every sheep and herder).
+// The sampled trajectory of the closed loop (every sample of every sheep and herder). A result read back from a file
+// may lack the optional per-sample arrays (herders, offset point, spread, target): each is written only when it holds
+// one entry per sample.
 json trajectory_json(const control::Trajectory& tr, double sample_interval, int dim) {
+  const std::size_t n = tr.t.size();
   json t = json::array(), herd = json::array(), herders = json::array(), target = json::array();
-  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+  for (std::size_t k = 0; k < n; ++k) {
     t.push_back(round6(tr.t[k]));
     herd.push_back(positions_json(tr.herd[k], dim));
-    herders.push_back(positions_json(tr.herders[k], dim));
-    target.push_back(tr.target[k]);
+    if (tr.herders.size() == n) herders.push_back(positions_json(tr.herders[k], dim));
+    if (tr.target.size() == n) target.push_back(tr.target[k]);
   }
-  return {{"sample_interval", sample_interval}, {"t", t}, {"herd", herd}, {"herders", herders},
-          {"offset_point", positions_json(tr.offset_point, dim)}, {"offset_distance", rounded(tr.offset_distance)},
-          {"spread", rounded(tr.spread)}, {"target", target}};
+  json out = {{"sample_interval", sample_interval}, {"t", t}, {"herd", herd}};
+  if (tr.herders.size() == n) out["herders"] = herders;
+  if (tr.offset_point.size() == n) out["offset_point"] = positions_json(tr.offset_point, dim);
+  if (tr.offset_distance.size() == n) out["offset_distance"] = rounded(tr.offset_distance);
+  if (tr.spread.size() == n) out["spread"] = rounded(tr.spread);
+  if (tr.target.size() == n) out["target"] = target;
+  return out;
 }
 
 // trajectory.herd_sampling, only when a subset was recorded (herd[k] holds the sheep `indices`, in order).
@@ -102,9 +109,11 @@ void add_monitor_json(const SimulationReport& s, const Scenario& sc, json* out) 
   for (const auto& e : s.approach) x["approach"].push_back(approach_json(e));
   x["route"] = positions_json(s.route, dim);
   if (x.contains("trajectory")) {
-    x["trajectory"]["herd_clearance"] = rounded(s.series.herd_clearance);
-    x["trajectory"]["herder_clearance"] = rounded(s.series.herder_clearance);
-    x["trajectory"]["route_deviation"] = rounded(s.series.route_deviation);
+    json& tr = x["trajectory"];
+    const std::size_t n = tr["t"].size();  // a series read back from a file may be absent: written when complete
+    if (s.series.herd_clearance.size() == n) tr["herd_clearance"] = rounded(s.series.herd_clearance);
+    if (s.series.herder_clearance.size() == n) tr["herder_clearance"] = rounded(s.series.herder_clearance);
+    if (s.series.route_deviation.size() == n) tr["route_deviation"] = rounded(s.series.route_deviation);
   }
 }
 
@@ -161,6 +170,7 @@ json to_json(const SimulationReport& s, const Scenario& sc) {
   j["max_spread"] = round6(o.max_spread);
   if (sc.model.controller.strategy == control::StrategyKind::kStrombom)
     j["strategy"] = {{"name", "strombom"}, {"collect_steps", o.collect_steps}, {"drive_steps", o.drive_steps}};
+  if (sc.model.herd.walls.response == control::WallResponse::kSlide) j["wall_corrections"] = o.wall_corrections;
   if (sc.model.sim.record_trajectory) {
     j["trajectory"] = trajectory_json(o.trajectory, sc.model.sim.sample_interval, sc.model.controller.dimension);
     add_herd_sampling(sc.model.sim.herd_sample, sc.sheep.size(), &j["trajectory"]);

@@ -350,6 +350,8 @@ std::optional<SimulationReport> read_simulation(const Reader& rd, const json& ro
   o.steps = static_cast<std::size_t>(rd.opt_integer(*sim, "steps", "simulation.steps", 0, 0));
   o.min_herder_separation = rd.metric(*sim, "min_herder_separation", "simulation.min_herder_separation");
   o.max_spread = rd.metric(*sim, "max_spread", "simulation.max_spread");
+  o.wall_corrections =
+      static_cast<std::size_t>(rd.opt_integer(*sim, "wall_corrections", "simulation.wall_corrections", 0, 0));
   if (const json* hd = Reader::present(*sim, "herder_distance"))
     o.herder_distance = rd.numbers(*hd, "simulation.herder_distance", true);
   read_collisions(rd, *sim, &s.collisions);

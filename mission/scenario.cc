@@ -316,6 +316,12 @@ void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
     else f->number("cutoff", 0.0);
     f->done();
   }
+  if (auto w = h.optional_object("walls")) {  // docs/large-herds.md
+    m.herd.walls.response = w->string("response", "none", {"none", "slide"}) == "slide" ? control::WallResponse::kSlide
+                                                                                      : control::WallResponse::kNone;
+    m.herd.walls.range = w->positive("range", m.herd.walls.range);
+    w->done();
+  }
   if (auto nz = h.optional_object("noise")) {
     m.herd.motion_noise.magnitude = nz->non_negative("motion", 0.0);
     m.herd.motion_noise.distribution = noise_distribution(nz->string("distribution", "uniform", kDistributions));
@@ -595,6 +601,9 @@ void add_large_herd_json(const Scenario& s, json* j) {
   if (h.flock_exact_below != def.flock_exact_below) f["exact_below"] = h.flock_exact_below;
   if (h.flock_tolerance != def.flock_tolerance) f["tolerance"] = h.flock_tolerance;
   if (h.flock_cutoff >= 0.0) f["cutoff"] = h.flock_cutoff;
+  if (h.walls.response != def.walls.response || h.walls.range != def.walls.range)
+    (*j)["herd"]["walls"] = {{"response", h.walls.response == control::WallResponse::kSlide ? "slide" : "none"},
+                             {"range", h.walls.range}};
   json& sim = (*j)["simulation"];
   if (s.model.sim.threads > 0) sim["threads"] = s.model.sim.threads;
   if (s.herd_sampling != "auto") sim["herd_sampling"] = s.herd_sampling;

@@ -1,4 +1,5 @@
 #include "herd/mission/internal/closed_loop.h"
+#include "herd/mission/internal/world_field.h"
 
 #include <algorithm>
 #include <cmath>
@@ -331,6 +332,8 @@ SimulationReport run_closed_loop(const Scenario& sc, const maps::World* world, c
     rep.outcome = control::simulate(model, ctrl, mission, st, opts);
     return rep;
   }
+  const WorldField field(*world);
+  opts.obstacles = &field;  // used by the herd's wall response only (herd.walls)
   ObstacleMonitor monitor(sc, *world, options.footprint > 0.0 ? options.footprint : scenario_footprint(sc),
                           options.planned_route);
   opts.monitor = &monitor;

@@ -674,6 +674,17 @@ TEST(RenderResultRead, MissingOptionalKeysAreDefaults) {
   EXPECT_EQ(back.simulation->series.herder_clearance.size(), 3u);
   EXPECT_EQ(back.failure.stage, m::Stage::kNone);
   EXPECT_FALSE(back.timing.has_value());
+  // What was read writes again without the absent per-sample arrays (no herders, no targets), reads back the same
+  // and draws (a fuzzer found to_json indexing the missing herders).
+  const json again = m::to_json(back);
+  EXPECT_FALSE(again["simulation"]["trajectory"].contains("herders"));
+  for (const char* k : {"target", "offset_point", "spread", "herd_clearance", "route_deviation"})
+    EXPECT_FALSE(again["simulation"]["trajectory"].contains(k)) << k;
+  EXPECT_EQ(again["simulation"]["trajectory"]["herd"], j["simulation"]["trajectory"]["herd"]);
+  EXPECT_EQ(m::to_json(m::result_from_json(again, "mem.json")), again);
+  herd::render::RenderOptions opt;
+  opt.map_clearance = false;
+  EXPECT_NE(herd::render::render_result_svg(back, opt).svg.find("<svg"), std::string::npos);
   // A start check that failed leaves only status and reason.
   json start = m::to_json(full_result());
   start["simulation"] = {{"status", "collision"}, {"reason", "sheep 0 starts inside an obstacle"}};
