@@ -10,3 +10,11 @@ target_compile_definitions(app_tests PRIVATE
   HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_dependencies(app_tests herd)
 gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The 10,000-sheep gate run (about a minute; label "heavy": the sanitized suite leaves it out, docs/reliability.md).
+if(TARGET herd_planning)
+  add_executable(large_herd_gate_tests large_herd_gate_test.cc)
+  target_link_libraries(large_herd_gate_tests PRIVATE herd::mission GTest::gtest_main herd_warnings)
+  target_compile_definitions(large_herd_gate_tests PRIVATE HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  gtest_discover_tests(large_herd_gate_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS heavy TIMEOUT 900)
+endif()

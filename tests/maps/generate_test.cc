@@ -92,7 +92,7 @@ TEST(ShippedMaps, DocumentedStartAndGoalAreFree) {
       {"room.yaml", {4.0, 15.0, 0.0}, {36.0, 15.0, 0.0}},     {"gate.yaml", {4.0, 15.0, 0.0}, {36.0, 15.0, 0.0}},
       {"forest.yaml", {3.5, 15.0, 0.0}, {36.5, 15.0, 0.0}},   {"maze.yaml", {3.5, 16.5, 0.0}, {36.0, 16.5, 0.0}},
       {"block3d.bt", {5.0, 15.0, 10.0}, {25.0, 15.0, 10.0}},  {"columns3d.bt", {3.5, 15.0, 10.0}, {26.5, 15.0, 10.0}},
-      {"floors3d.bt", {15.0, 15.0, 3.3}, {15.0, 15.0, 16.7}},
+      {"floors3d.bt", {15.0, 15.0, 3.3}, {15.0, 15.0, 16.7}},     {"gate-wide.yaml", {4.0, 30.0, 0.0}, {86.0, 30.0, 0.0}},
   };
   for (const Entry& e : entries) {
     const auto world = World::load(std::string(HERD_DATA_DIR) + "/maps/" + e.file);
