@@ -48,7 +48,53 @@ void validate_strombom(const Model& model) {
           "controller.strombom.drive_arc", "must be in [0, 2 pi]", s.drive_arc);
 }
 
+// herders.vehicle and the realism keys (docs/vehicles.md).
+void validate_vehicle(const Model& model) {
+  const HerderParams& d = model.herders;
+  const double dt = model.sim.dt;
+  require(!std::isnan(d.max_acceleration) && d.max_acceleration > 0.0, "herders.max_acceleration",
+          "must be > 0 (or absent for no limit)", d.max_acceleration);
+  require(!std::isnan(d.max_turn_rate) && d.max_turn_rate > 0.0, "herders.max_turn_rate",
+          "must be > 0 (or absent for no limit)", d.max_turn_rate);
+  positive("herders.unicycle_offset", d.unicycle_offset);
+  non_negative("herders.control_period", d.control_period);
+  if (d.control_period > 0.0) {
+    require(d.control_period >= dt * (1.0 - 1e-9), "herders.control_period", "must be 0 or >= simulation.dt",
+            d.control_period);
+    require(d.tracking_gain * d.control_period < 2.0, "herders.control_period",
+            "times herders.tracking_gain must be < 2 for a stable sampled tracking law (K_d T = " +
+                fmt(d.tracking_gain * d.control_period) + ")",
+            d.control_period);
+  }
+  non_negative("herders.measurement_delay", d.measurement_delay);
+  require(d.measurement_delay <= model.sim.duration, "herders.measurement_delay", "must be <= simulation.duration",
+          d.measurement_delay);
+  non_negative("herders.actuation_noise", d.actuation_noise);
+  const AvoidanceParams& a = d.avoidance;
+  positive("herders.avoidance.time_horizon", a.time_horizon);
+  non_negative("herders.avoidance.margin", a.margin);
+  positive("herders.avoidance.obstacle_range", a.obstacle_range);
+  non_negative("herders.avoidance.obstacle_push", a.obstacle_push);
+  if (a.enabled && model.controller.dimension != 2)
+    require(false, "herders.avoidance.enabled", "needs dimension 2 (ORCA in the plane), dimension is",
+            model.controller.dimension);
+  if (d.vehicle == VehicleKind::kUnicycle && model.controller.dimension != 2)
+    require(false, "herders.vehicle", "unicycle needs dimension 2, dimension is", model.controller.dimension);
+  if (d.perfect_tracking && vehicle_features_on(d))
+    require(false, "herders.perfect_tracking",
+            "must be false with a vehicle model or a realism option (herders.vehicle, limits, delay, noise, "
+            "avoidance); it is",
+            1.0);
+}
+
 }  // namespace
+
+bool vehicle_features_on(const HerderParams& d) {
+  const HerderParams def;
+  return d.vehicle != VehicleKind::kIntegrator || d.max_acceleration != def.max_acceleration ||
+         d.max_turn_rate != def.max_turn_rate || d.unicycle_offset != def.unicycle_offset ||
+         d.control_period != 0.0 || d.measurement_delay != 0.0 || d.actuation_noise != 0.0 || d.avoidance.enabled;
+}
 
 std::vector<std::string> validate(const Model& model) {
   std::vector<std::string> warnings;
@@ -78,6 +124,7 @@ std::vector<std::string> validate(const Model& model) {
   non_negative("herders.body_radius", model.herders.body_radius);
   non_negative("herders.measurement_noise", model.herders.measurement_noise.magnitude);
   non_negative("herders.measurement_noise_hold", model.herders.measurement_noise.hold);
+  validate_vehicle(model);
   const SimParams& s = model.sim;
   positive("simulation.dt", s.dt);
   positive("simulation.duration", s.duration);

@@ -96,6 +96,22 @@ struct HerdParams {
   WallParams walls;              //!< herd.walls: sheep and obstacles (off by default)
 };
 
+//! Which vehicle model moves each herder (`herders.vehicle`, docs/vehicles.md).
+enum class VehicleKind {
+  kIntegrator,        //!< d_dot = u: the commanded velocity is the velocity (the paper's, the default)
+  kDoubleIntegrator,  //!< v_dot = a, |a| <= max_acceleration, |v| <= max_speed (drones; 2-D and 3-D)
+  kUnicycle,          //!< differential drive (2-D): forward speed v and turn rate omega, point-offset tracking
+};
+
+//! The herders' collision-avoidance layer (`herders.avoidance`, docs/vehicles.md); off by default.
+struct AvoidanceParams {
+  bool enabled{false};          //!< ORCA between herders and a clearance push from obstacles
+  double time_horizon{1.0};     //!< tau: ORCA avoids herder-herder contact within this time [s]
+  double margin{0.02};          //!< added to the sum of the two body radii in ORCA [m]
+  double obstacle_range{0.2};   //!< body clearance below which the obstacle push acts [m]
+  double obstacle_push{0.2};    //!< outward speed added at zero body clearance (faded to 0 at the range) [m/s]
+};
+
 //! The robot herders ("dogs"): tracking law (corrected eqs. 13/25), limits, measurement noise (eq. 26).
 struct HerderParams {
   int count{4};                                                 //!< m
@@ -104,7 +120,20 @@ struct HerderParams {
   double body_radius{0.1};                                      //!< radius of a herder's body [m]
   NoiseParams measurement_noise;                                //!< K_n X_j on each herder's herd estimate [m]
   bool perfect_tracking{false};                                 //!< Assumption 1: herders sit exactly on d_j*
+  // Vehicles and realism (docs/vehicles.md); the defaults reproduce the integrator herders bit for bit.
+  VehicleKind vehicle{VehicleKind::kIntegrator};                //!< herders.vehicle
+  double max_acceleration{std::numeric_limits<double>::infinity()};  //!< [m/s^2] (double_integrator, unicycle)
+  double max_turn_rate{std::numeric_limits<double>::infinity()};     //!< omega limit [rad/s] (unicycle)
+  double unicycle_offset{0.05};                                 //!< e: tracked point ahead of the axle [m]
+  double control_period{0.0};                                   //!< herder controller period, zero-order hold [s]; 0 = every step
+  double measurement_delay{0.0};                                //!< age of the herd-centre measurement [s]
+  double actuation_noise{0.0};                                  //!< K_a: K_a U[-1,1] per component on the command [m/s]
+  AvoidanceParams avoidance;                                    //!< herders.avoidance
 };
+
+//! True when any vehicle or realism option (vehicle, limits but max_speed, control period, delay, actuation
+//! noise, avoidance) differs from the default: the result then carries the vehicle keys (docs/vehicles.md).
+bool vehicle_features_on(const HerderParams& herders);
 
 //! Which herder strategy places the herders (`controller.strategy`).
 enum class StrategyKind {

@@ -1,7 +1,9 @@
 #include "herd/control/simulation.h"
 
+#include "herd/control/avoidance.h"
 #include "herd/control/herd_model.h"
 #include "herd/control/strategy.h"
+#include "herd/control/vehicle.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -101,6 +103,29 @@ Vec3 lookahead_target(const Mission& mission, const Vec3& h, double lookahead, S
   return carrot;
 }
 
+// Contacts begun this step: herder pairs closer than two herder bodies, herder-sheep pairs closer than the sum of
+// their bodies (each pair counts again only after it has separated).
+void count_contacts(const Model& model, State* st) {
+  const std::size_t m = st->herders.size(), n = st->sheep.size();
+  const double rd = model.herders.body_radius, rs = model.herd.body_radius;
+  st->herder_touching.resize(m * m, 0);
+  st->sheep_touching.resize(m * n, 0);
+  for (std::size_t a = 0; a < m; ++a) {
+    for (std::size_t b = a + 1; b < m; ++b) {
+      const bool touch = (st->herders[a] - st->herders[b]).norm() < 2.0 * rd;
+      char& was = st->herder_touching[a * m + b];
+      st->herder_contacts += touch && !was;
+      was = touch;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool touch = (st->herders[a] - st->sheep[i]).norm() < rd + rs;
+      char& was = st->sheep_touching[a * n + i];
+      st->sheep_contacts += touch && !was;
+      was = touch;
+    }
+  }
+}
+
 std::string seconds(double t) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.2f", t);
@@ -108,6 +133,20 @@ std::string seconds(double t) {
 }
 
 }  // namespace
+
+// The herd centre as measured measurement_delay ago: the newest recorded centre at least that old (the first one
+// before the delay has elapsed). The history keeps one entry per step back to the delay.
+Vec3 delayed_herd_centre(double delay, const Vec3& now, State* st) {
+  auto& hist = st->herd_history;
+  hist.emplace_back(st->t, now);
+  const double due = st->t - delay + 1e-9 * std::max(1.0, delay);
+  while (st->history_head + 1 < hist.size() && hist[st->history_head + 1].first <= due) ++st->history_head;
+  if (st->history_head > 4096 && st->history_head * 2 > hist.size()) {  // compact now and then
+    hist.erase(hist.begin(), hist.begin() + static_cast<std::ptrdiff_t>(st->history_head));
+    st->history_head = 0;
+  }
+  return hist[st->history_head].second;
+}
 
 Vec3 herd_mean(const std::vector<Vec3>& sheep) {
   Vec3 m = Vec3::Zero();
@@ -142,6 +181,15 @@ State initial_state(const Model& model, const Controller& controller, const Miss
     s.control = controller.facing(h, aim);
   }
   s.current_target = first;
+  // Vehicles start at rest; a vehicle with a heading faces the herd centre.
+  const std::size_t m = s.herders.size();
+  s.herder_velocity.assign(m, Vec3::Zero());
+  s.herder_speed.assign(m, 0.0);
+  s.herder_heading.assign(m, 0.0);
+  for (std::size_t j = 0; j < m; ++j) {
+    const Vec3 to = h - s.herders[j];
+    if (to.head<2>().norm() > 1e-12) s.herder_heading[j] = std::atan2(to.y(), to.x());
+  }
   return s;
 }
 
@@ -150,7 +198,9 @@ void step(const Model& model, const Controller& controller, const Mission& missi
   const int dim = model.controller.dimension;
   const double dt = model.sim.dt;
   const std::size_t n = st->sheep.size(), m = st->herders.size();
-  const Vec3 mean = herd_mean(st->sheep);
+  const HerderParams& hd = model.herders;
+  const Vec3 mean = hd.measurement_delay > 0.0 ? delayed_herd_centre(hd.measurement_delay, herd_mean(st->sheep), st)
+                                               : herd_mean(st->sheep);
 
   // Each herder's estimate of the herd position, eq. 26; the shared controller state uses their average.
   thread_local std::vector<Vec3> estimates;
@@ -203,9 +253,29 @@ void step(const Model& model, const Controller& controller, const Mission& missi
       herder_vel[j] = v;
     }
   }
-  if (safety) safety->filter(model, *st, &herder_vel);
+  // Zero-order hold: the herder controller runs at its instants, the command is held in between.
+  if (hd.control_period > 0.0) {
+    if (st->t + 0.5 * dt >= st->control_at || st->held_command.size() != m) {
+      st->held_command = herder_vel;
+      st->control_at = st->t + hd.control_period;
+    } else {
+      herder_vel = st->held_command;
+    }
+  }
+  const HerderAvoidance builtin(obstacles);
+  if (!safety && hd.avoidance.enabled) safety = &builtin;
+  if (safety) {
+    thread_local std::vector<Vec3> asked;
+    asked = herder_vel;
+    if (st->herder_velocity.size() != m) st->herder_velocity.assign(m, Vec3::Zero());
+    safety->filter(model, *st, &herder_vel);
+    for (std::size_t j = 0; j < m; ++j) st->safety_interventions += (herder_vel[j] - asked[j]).norm() > 1e-12;
+  }
   for (std::size_t j = 0; j < st->herder_command.size() && j < m; ++j)
     if (st->herder_command[j]) herder_vel[j] = *st->herder_command[j];
+  if (hd.actuation_noise > 0.0)
+    for (std::size_t j = 0; j < m; ++j)
+      herder_vel[j] += hd.actuation_noise * draw_unit_noise(st->rng, NoiseDistribution::kUniformSymmetric, dim);
 
   // Herd model (eq. 2 and flocking, or Stroembom's agents), then motion noise (Sec. V-C).
   const HerdParams& hp = model.herd;
@@ -219,12 +289,29 @@ void step(const Model& model, const Controller& controller, const Mission& missi
   if (walls) slide_along_walls(hp, *obstacles, st->sheep, &sheep_vel);
 
   for (std::size_t i = 0; i < n; ++i) st->sheep[i] += dt * sheep_vel[i];
-  for (std::size_t j = 0; j < m; ++j) st->herders[j] += dt * herder_vel[j];
+  if (hd.vehicle == VehicleKind::kIntegrator || hd.perfect_tracking) {
+    for (std::size_t j = 0; j < m; ++j) st->herders[j] += dt * herder_vel[j];
+    st->herder_velocity.assign(herder_vel.begin(), herder_vel.end());
+  } else {
+    const HerderVehicle& vehicle = herder_vehicle(hd.vehicle);
+    st->herder_velocity.resize(m, Vec3::Zero());
+    st->herder_heading.resize(m, 0.0);
+    st->herder_speed.resize(m, 0.0);
+    for (std::size_t j = 0; j < m; ++j) {
+      VehicleState v{st->herders[j], st->herder_velocity[j], st->herder_heading[j], st->herder_speed[j]};
+      vehicle.advance(hd, dt, herder_vel[j], &v);
+      st->herders[j] = v.position;
+      st->herder_velocity[j] = v.velocity;
+      st->herder_heading[j] = v.heading;
+      st->herder_speed[j] = v.speed;
+    }
+  }
   if (dim == 2) {
     for (auto& s : st->sheep) s.z() = 0.0;
     for (auto& d : st->herders) d.z() = 0.0;
   }
   if (walls) st->wall_corrections += keep_out_of_walls(hp, *obstacles, &st->sheep);
+  if (vehicle_features_on(hd)) count_contacts(model, st);
   strategy.advance(model, controller, st, dt);
   st->t += dt;
 }
@@ -298,6 +385,7 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
   auto offset_distance = [&](const State& s) {
     return (tracked_point(model, controller, s, herd_mean(s.sheep)) - mission.goal).norm();
   };
+  const VehicleKind vehicle = model.herders.vehicle;
   auto sample = [&](const State& s) {
     if (!sp.record_trajectory) return;
     Trajectory& tr = out.trajectory;
@@ -309,6 +397,8 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
     tr.offset_distance.push_back((op - mission.goal).norm());
     tr.spread.push_back(herd_spread(s.sheep));
     tr.target.push_back(s.target);
+    if (vehicle != VehicleKind::kIntegrator) tr.herder_speed.push_back(s.herder_speed);
+    if (herder_vehicle(vehicle).has_heading()) tr.herder_heading.push_back(s.herder_heading);
   };
 
   sample(st);
@@ -359,6 +449,9 @@ Outcome simulate(const Model& model, const Controller& controller, Mission missi
   out.reason = status == RunStatus::kReachedGoal ? "" : reason;
   out.time = st.t;
   out.wall_corrections = st.wall_corrections;
+  out.safety_interventions = st.safety_interventions;
+  out.herder_contacts = st.herder_contacts;
+  out.sheep_contacts = st.sheep_contacts;
   out.final_goal_distance = (herd_mean(st.sheep) - mission.goal).norm();
   out.final_offset_distance = offset_distance(st);
   out.final_all_in_goal = true;

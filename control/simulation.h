@@ -49,6 +49,19 @@ struct State {
   std::size_t wall_corrections{0};     //!< sheep-steps moved out of a wall so far (herd.walls slide)
   //! Strategy state: what each herder does (0 = drive / formation, 1 = collect).
   std::vector<int> herder_mode;
+  // Herder vehicles and realism (docs/vehicles.md; control/vehicle.h).
+  std::vector<Vec3> herder_velocity;   //!< each herder's velocity over the last step [m/s]
+  std::vector<double> herder_heading;  //!< psi_j [rad] (unicycle)
+  std::vector<double> herder_speed;    //!< |v_j| or the unicycle's signed forward speed [m/s]
+  std::vector<Vec3> held_command;      //!< command u_j held between controller instants (control_period)
+  double control_at{0.0};              //!< next herder-controller instant [s]
+  std::vector<std::pair<double, Vec3>> herd_history;  //!< (t, herd centre) kept for measurement_delay
+  std::size_t history_head{0};         //!< first live entry of herd_history
+  std::size_t safety_interventions{0}; //!< herder-steps whose command the safety layer changed
+  std::size_t herder_contacts{0};      //!< herder-herder contacts begun (bodies overlapping)
+  std::size_t sheep_contacts{0};       //!< herder-sheep contacts begun (bodies overlapping)
+  std::vector<char> herder_touching;   //!< per herder pair: overlapping at the last step
+  std::vector<char> sheep_touching;    //!< per herder-sheep pair: overlapping at the last step
   // Diagnostics of the last step.
   Vec3 current_target{Vec3::Zero()};   //!< point the offset point was driven to [m]
   ControlOutput last_control;          //!< controller output of the last step
@@ -59,6 +72,10 @@ struct State {
 Vec3 herd_mean(const std::vector<Vec3>& sheep);
 //! Largest distance of a sheep from the herd mean [m].
 double herd_spread(const std::vector<Vec3>& sheep);
+
+//! herders.measurement_delay: records (state->t, now) and returns the newest recorded herd centre at least `delay`
+//! old (the oldest one while the delay has not elapsed yet) [m].
+Vec3 delayed_herd_centre(double delay, const Vec3& now, State* state);
 
 //! Initial state; orientation faces the first target unless given (2-D: psi = euler[2]; 3-D roll, pitch, yaw).
 State initial_state(const Model& model, const Controller& controller, const Mission& mission,
@@ -74,9 +91,11 @@ class SafetyLayer {
   virtual void filter(const Model& model, const State& state, std::vector<Vec3>* herder_velocity) const = 0;
 };
 
-//! One explicit-Euler step of length model.sim.dt through the step chain (docs/strategies.md): herd estimates
-//! (eq. 26) -> route target -> herder strategy (slots) -> herder vehicle (tracking law) -> safety layer (when
-//! given) -> external command -> herd model (sheep velocities) -> integration.
+//! One explicit-Euler step of length model.sim.dt through the step chain (docs/strategies.md, docs/vehicles.md):
+//! herd estimates (eq. 26, delayed by herders.measurement_delay) -> route target -> herder strategy (slots) ->
+//! tracking law u_j (held over herders.control_period) -> safety layer (the one given, else HerderAvoidance when
+//! herders.avoidance.enabled) -> external command -> actuation noise -> herd model (sheep velocities) ->
+//! integration (sheep: Euler; herders: their vehicle model, control/vehicle.h).
 //! `obstacles` (when given and herd.walls.response is slide): the herd model's wall response
 //! (slide_along_walls on the sheep velocities, keep_out_of_walls after the integration; control/obstacles.h).
 void step(const Model& model, const Controller& controller, const Mission& mission, State* state,
@@ -102,6 +121,8 @@ struct Trajectory {
   std::vector<double> offset_distance;             //!< |offset point - goal| [m]
   std::vector<double> spread;                      //!< herd spread [m]
   std::vector<std::size_t> target;                 //!< waypoint index
+  std::vector<std::vector<double>> herder_heading; //!< [k][j] psi [rad] (vehicles with a heading)
+  std::vector<std::vector<double>> herder_speed;   //!< [k][j] speed [m/s] (vehicle models other than integrator)
 };
 
 //! How a run ended and what it measured.
@@ -121,6 +142,9 @@ struct Outcome {
   std::size_t collect_steps{0};             //!< herder-steps spent collecting (Stroembom strategy)
   std::size_t drive_steps{0};               //!< herder-steps spent driving (Stroembom strategy)
   std::size_t wall_corrections{0};          //!< sheep-steps a sheep was moved out of a wall (herd.walls slide)
+  std::size_t safety_interventions{0};      //!< herder-steps whose command the safety layer changed
+  std::size_t herder_contacts{0};           //!< herder-herder contacts begun (counted with vehicle features on)
+  std::size_t sheep_contacts{0};            //!< herder-sheep contacts begun (counted with vehicle features on)
   Trajectory trajectory;
 };
 

@@ -71,6 +71,16 @@ json trajectory_json(const control::Trajectory& tr, double sample_interval, int 
   if (tr.offset_distance.size() == n) out["offset_distance"] = rounded(tr.offset_distance);
   if (tr.spread.size() == n) out["spread"] = rounded(tr.spread);
   if (tr.target.size() == n) out["target"] = target;
+  if (n > 0 && tr.herder_heading.size() == n) {  // vehicles with a heading (docs/vehicles.md)
+    json a = json::array();
+    for (const auto& row : tr.herder_heading) a.push_back(rounded(row));
+    out["herder_heading"] = a;
+  }
+  if (n > 0 && tr.herder_speed.size() == n) {
+    json a = json::array();
+    for (const auto& row : tr.herder_speed) a.push_back(rounded(row));
+    out["herder_speed"] = a;
+  }
   return out;
 }
 
@@ -171,6 +181,11 @@ json to_json(const SimulationReport& s, const Scenario& sc) {
   if (sc.model.controller.strategy == control::StrategyKind::kStrombom)
     j["strategy"] = {{"name", "strombom"}, {"collect_steps", o.collect_steps}, {"drive_steps", o.drive_steps}};
   if (sc.model.herd.walls.response == control::WallResponse::kSlide) j["wall_corrections"] = o.wall_corrections;
+  if (control::vehicle_features_on(sc.model.herders)) {  // docs/vehicles.md; absent otherwise (older results)
+    j["collisions"]["herder_herder"] = o.herder_contacts;
+    j["collisions"]["herder_sheep"] = o.sheep_contacts;
+    j["safety_interventions"] = o.safety_interventions;
+  }
   if (sc.model.sim.record_trajectory) {
     j["trajectory"] = trajectory_json(o.trajectory, sc.model.sim.sample_interval, sc.model.controller.dimension);
     add_herd_sampling(sc.model.sim.herd_sample, sc.sheep.size(), &j["trajectory"]);

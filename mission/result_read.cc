@@ -268,6 +268,12 @@ void read_trajectory(const Reader& rd, const json& tr, SimulationReport* s) {
   if (const json* tg = sampled(rd, tr, "target", base + ".target", n))
     for (std::size_t k = 0; k < n; ++k)
       out.target.push_back(static_cast<std::size_t>(rd.integer((*tg)[k], idx(base + ".target", k), 0)));
+  for (const char* key : {"herder_heading", "herder_speed"}) {  // per sample, one number per herder
+    const json* a = sampled(rd, tr, key, base + "." + key, n);
+    if (!a) continue;
+    auto& rows = std::string(key) == "herder_heading" ? out.herder_heading : out.herder_speed;
+    for (std::size_t k = 0; k < n; ++k) rows.push_back(rd.numbers((*a)[k], idx(base + "." + key, k), true));
+  }
   if (const json* c = sampled(rd, tr, "herd_clearance", base + ".herd_clearance", n))
     s->series.herd_clearance = rd.numbers(*c, base + ".herd_clearance", true);
   if (const json* c = sampled(rd, tr, "herder_clearance", base + ".herder_clearance", n))
@@ -355,6 +361,14 @@ std::optional<SimulationReport> read_simulation(const Reader& rd, const json& ro
   if (const json* hd = Reader::present(*sim, "herder_distance"))
     o.herder_distance = rd.numbers(*hd, "simulation.herder_distance", true);
   read_collisions(rd, *sim, &s.collisions);
+  if (const json* co = Reader::child(*sim, "collisions"); co && co->is_object()) {  // vehicle features (docs/vehicles.md)
+    o.herder_contacts = static_cast<std::size_t>(
+        rd.opt_integer(*co, "herder_herder", "simulation.collisions.herder_herder", 0, 0));
+    o.sheep_contacts = static_cast<std::size_t>(
+        rd.opt_integer(*co, "herder_sheep", "simulation.collisions.herder_sheep", 0, 0));
+  }
+  o.safety_interventions = static_cast<std::size_t>(
+      rd.opt_integer(*sim, "safety_interventions", "simulation.safety_interventions", 0, 0));
   read_monitor(rd, *sim, &s);
   if (const json* tr = rd.object(*sim, "trajectory", "simulation.trajectory")) read_trajectory(rd, *tr, &s);
   return s;

@@ -331,6 +331,40 @@ void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
   h.done();
 }
 
+// herders.vehicle and the realism keys (docs/vehicles.md); every key optional, limits absent = none.
+const std::vector<std::string> kVehicles{"integrator", "double_integrator", "unicycle"};
+control::VehicleKind vehicle_kind(const std::string& s) {
+  if (s == "double_integrator") return control::VehicleKind::kDoubleIntegrator;
+  if (s == "unicycle") return control::VehicleKind::kUnicycle;
+  return control::VehicleKind::kIntegrator;
+}
+const char* vehicle_name(control::VehicleKind k) {
+  switch (k) {
+    case control::VehicleKind::kDoubleIntegrator: return "double_integrator";
+    case control::VehicleKind::kUnicycle: return "unicycle";
+    default: return "integrator";
+  }
+}
+void read_vehicle(Obj& d, control::HerderParams* p) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  p->vehicle = vehicle_kind(d.string("vehicle", "integrator", kVehicles));
+  p->max_acceleration = d.has("max_acceleration") ? d.positive("max_acceleration", 1.0) : (d.number("max_acceleration", 0.0), kInf);
+  p->max_turn_rate = d.has("max_turn_rate") ? d.positive("max_turn_rate", 1.0) : (d.number("max_turn_rate", 0.0), kInf);
+  p->unicycle_offset = d.positive("unicycle_offset", p->unicycle_offset);
+  p->control_period = d.non_negative("control_period", p->control_period);
+  p->measurement_delay = d.non_negative("measurement_delay", p->measurement_delay);
+  p->actuation_noise = d.non_negative("actuation_noise", p->actuation_noise);
+  if (auto a = d.optional_object("avoidance")) {
+    control::AvoidanceParams& av = p->avoidance;
+    av.enabled = a->boolean("enabled", true);
+    av.time_horizon = a->positive("time_horizon", av.time_horizon);
+    av.margin = a->non_negative("margin", av.margin);
+    av.obstacle_range = a->positive("obstacle_range", av.obstacle_range);
+    av.obstacle_push = a->non_negative("obstacle_push", av.obstacle_push);
+    a->done();
+  }
+}
+
 // herders: count, tracking, noise, placement (formation placement is resolved in place_on_formation).
 void read_herders(Obj& root, Scenario& sc, int dim, control::Rng& herder_rng) {
   control::Model& m = sc.model;
@@ -345,6 +379,7 @@ void read_herders(Obj& root, Scenario& sc, int dim, control::Rng& herder_rng) {
       noise_distribution(d.string("measurement_noise_distribution", "uniform", kDistributions));
   m.herders.measurement_noise.hold = d.non_negative("measurement_noise_hold", 0.0);
   m.herders.perfect_tracking = d.boolean("perfect_tracking", false);
+  read_vehicle(d, &m.herders);
   // On a map, random placement would land herders in walls: they start on the ring unless told otherwise.
   const std::string placement = d.string("placement", root.has("map") ? "formation" : "random", {"random", "formation"});
   const double box = d.positive("spread", 10.0);
@@ -554,6 +589,25 @@ void add_strombom_herd_json(const control::HerdParams& h, json* herd) {
                          {"tick", p.tick},                   {"length_scale", p.length_scale}};
 }
 
+// Vehicle keys (docs/vehicles.md), written only when not the default so older results stay as they were.
+void add_vehicle_json(const control::HerderParams& d, json* j) {
+  const control::HerderParams def;
+  if (d.vehicle != def.vehicle) (*j)["vehicle"] = vehicle_name(d.vehicle);
+  if (std::isfinite(d.max_acceleration)) (*j)["max_acceleration"] = d.max_acceleration;
+  if (std::isfinite(d.max_turn_rate)) (*j)["max_turn_rate"] = d.max_turn_rate;
+  if (d.unicycle_offset != def.unicycle_offset) (*j)["unicycle_offset"] = d.unicycle_offset;
+  if (d.control_period != def.control_period) (*j)["control_period"] = d.control_period;
+  if (d.measurement_delay != def.measurement_delay) (*j)["measurement_delay"] = d.measurement_delay;
+  if (d.actuation_noise != def.actuation_noise) (*j)["actuation_noise"] = d.actuation_noise;
+  const control::AvoidanceParams& a = d.avoidance;
+  if (a.enabled)
+    (*j)["avoidance"] = {{"enabled", true},
+                         {"time_horizon", a.time_horizon},
+                         {"margin", a.margin},
+                         {"obstacle_range", a.obstacle_range},
+                         {"obstacle_push", a.obstacle_push}};
+}
+
 json herders_json(const Scenario& s, int dim) {
   const control::HerderParams& d = s.model.herders;
   json j = {{"count", d.count},
@@ -565,6 +619,7 @@ json herders_json(const Scenario& s, int dim) {
             {"measurement_noise_hold", d.measurement_noise.hold},
             {"perfect_tracking", d.perfect_tracking}};
   if (std::isfinite(d.max_speed)) j["max_speed"] = d.max_speed;
+  add_vehicle_json(d, &j);
   return j;
 }
 
