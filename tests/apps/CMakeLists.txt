@@ -18,3 +18,9 @@ if(TARGET herd_planning)
   target_compile_definitions(large_herd_gate_tests PRIVATE HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   gtest_discover_tests(large_herd_gate_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS heavy TIMEOUT 900)
 endif()
+
+# Herder vehicles off = main's results, byte for byte (docs/vehicles.md).
+add_test(NAME Vehicles.DefaultsReproduceMainResultsByteForByte
+  COMMAND ${CMAKE_COMMAND} -DHERD=$<TARGET_FILE:herd> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/defaults_golden -P ${CMAKE_CURRENT_SOURCE_DIR}/defaults_golden.cmake)
+set_tests_properties(Vehicles.DefaultsReproduceMainResultsByteForByte PROPERTIES TIMEOUT 300)
