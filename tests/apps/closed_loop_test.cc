@@ -107,6 +107,7 @@ TEST(ClosedLoop, RealWarehouseAisleToAisle) { run_and_verify({"warehouse-aisles"
 TEST(ClosedLoop, RealSmoothersWorld) { run_and_verify({"smoothers-crossing"}); }
 TEST(ClosedLoop, RealGeb079CorridorIn3D) { run_and_verify({"geb079-corridor"}); }
 TEST(ClosedLoop, MotionNoiseWithinTableIRangeReplansAndArrives) { run_and_verify({"room-noisy", true}); }
+TEST(ClosedLoop, M3piUnicyclesInTheWalledArena) { run_and_verify({"m3pi-experiment"}); }
 
 TEST(ClosedLoop, HerderBehindAWallIsRoutedThroughTheDoor) {
   run_and_verify({"gate-approach"});
