@@ -6,6 +6,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "herd/mission/result.h"
 #include "tests/apps/cli_support.h"
 
 namespace herd::test {
@@ -100,6 +101,15 @@ TEST(Vehicles, UnicycleTeamHerdsAlongAPlannedRouteThroughTheRoom) {
   EXPECT_EQ(sim["collisions"]["herder_herder"], 0);
   EXPECT_GT(sim["min_clearance"]["herders"].get<double>(), 0.0);
   expect_within_limits(res["scenario"]["herders"], sim["trajectory"]);
+}
+
+TEST(Vehicles, ResultWithVehicleKeysReadsBackAndWritesAgainTheSame) {
+  const json res = run(kScenarios + "m3pi-experiment.json", "m3pi-roundtrip");
+  ASSERT_TRUE(res["simulation"]["trajectory"].contains("herder_heading"));
+  const mission::Result back = mission::result_from_json(res, "m3pi.json");
+  EXPECT_EQ(back.scenario.model.herders.vehicle, control::VehicleKind::kUnicycle);
+  EXPECT_TRUE(back.scenario.model.herders.avoidance.enabled);
+  EXPECT_EQ(mission::to_json(back).dump(), res.dump());
 }
 
 TEST(Vehicles, BadVehicleKeysAreExitTwoNamingTheKey) {
