@@ -77,6 +77,8 @@ TEST(Vehicles, M3piExperimentReachesTheGoalInItsFiveSeededTrials) {
     if (lines++ == 0) continue;  // the header
     EXPECT_EQ(line["status"], "reached_goal") << "trial " << line["trial"];
     EXPECT_EQ(line["collisions"]["herders"], 0);
+    EXPECT_EQ(line["collisions"]["herder_herder"], 0);
+    EXPECT_GT(line["safety_interventions"].get<int>(), 0);
     EXPECT_LT(line["time_to_goal"].get<double>(), 60.0);
   }
   EXPECT_EQ(lines, 6u);
