@@ -1,6 +1,7 @@
 // `herd formation`: the sizing tool: speed range and herder offsets for m herders on radius r.
 #include <cmath>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "herd/apps/commands.h"
@@ -35,33 +36,23 @@ void add_formation_command(CLI::App& app, CommandRunner& runner) {
       if (a->branch != "full" && a->branch != "paper")
         throw InputError("--branch: must be full or paper, got " + a->branch);
       const auto branch = a->branch == "paper" ? control::SpeedBranch::kPaper : control::SpeedBranch::kFullMonotone;
-      std::unique_ptr<control::SpeedMap> map;
+      control::FormationSizing f;
       try {
-        map = std::make_unique<control::SpeedMap>(a->dim, a->herders, a->radius, a->gain, branch, a->spread_beta);
+        f = control::size_formation(a->dim, a->herders, a->radius, a->gain,
+                                    std::isnan(a->speed) ? std::nullopt : std::optional<double>(a->speed), branch,
+                                    a->spread_beta);
       } catch (const control::ConfigError& e) {
         // Name the command-line option rather than the scenario key.
         std::string option = e.key();
         for (auto [from, to] : {std::pair<std::string, std::string>{"herders.count", "--herders"},
                                 {"controller.radius", "--radius"}, {"herd.repulsion_gain", "--gain"},
-                                {"dimension", "--dim"}, {"controller.spread_beta", "--spread-beta"}})
+                                {"dimension", "--dim"}, {"controller.spread_beta", "--spread-beta"},
+                                {"speed", "--speed"}})
           if (option == from) option = to;
         throw InputError(option + ": " + e.rule());
       }
-      double v = map->max_speed();
-      if (!std::isnan(a->speed)) {
-        v = a->speed;
-        if (!std::isfinite(v) || v > map->max_speed() || v < map->min_speed()) {
-          std::ostringstream os;
-          os << "--speed: must be within the speed range [" << map->min_speed() << ", " << map->max_speed()
-             << "] m/s of m = " << a->herders << " herders at r = " << a->radius << " m, got " << a->speed;
-          throw InputError(os.str());
-        }
-      }
-      const double spread = map->spread(v);
-      std::vector<control::Vec3> offsets;
-      control::formation_offsets(a->herders, a->radius, spread, a->dim == 3 ? map->spread_beta() : 0.0, &offsets);
       nlohmann::json off = nlohmann::json::array();
-      for (const auto& o : offsets) {
+      for (const auto& o : f.offsets) {
         nlohmann::json p = nlohmann::json::array();
         for (int k = 0; k < a->dim; ++k) p.push_back(o[k]);
         off.push_back(p);
@@ -70,12 +61,12 @@ void add_formation_command(CLI::App& app, CommandRunner& runner) {
                             {"herders", a->herders},
                             {"radius", a->radius},
                             {"gain", a->gain},
-                            {"speed_range", {map->min_speed(), map->max_speed()}},
-                            {"speed", map->speed(spread)},
-                            {"spread", spread},
-                            {"spread_range", {0.0, map->branch_end()}},
+                            {"speed_range", {f.min_speed, f.max_speed}},
+                            {"speed", f.speed},
+                            {"spread", f.spread},
+                            {"spread_range", {0.0, f.branch_end}},
                             {"offsets", off}};
-      if (a->dim == 3) out["spread_beta"] = map->spread_beta();
+      if (a->dim == 3) out["spread_beta"] = f.spread_beta;
       write_atomic("-", out.dump(2) + "\n");
       return kOk;
     };

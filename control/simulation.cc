@@ -279,87 +279,110 @@ double min_separation(const std::vector<Vec3>& d) {
 }
 }  // namespace
 
-Outcome simulate(const Model& model, const Controller& controller, Mission mission, State st,
-                 const SimulateOptions& options) {
+Simulation::Simulation(const Model& model, const Controller& controller, Mission mission, State state,
+                       const SimulateOptions& options)
+    : model_(model), controller_(controller), mission_(std::move(mission)), st_(std::move(state)), options_(options) {
   const SimParams& sp = model.sim;
-  Outcome out;
-  const auto total_steps = static_cast<std::size_t>(std::llround(sp.duration / sp.dt));
-  const auto stride = static_cast<std::size_t>(std::max<long long>(1, std::llround(sp.sample_interval / sp.dt)));
-  const double d0 = (herd_mean(st.sheep) - mission.goal).norm();
-  const double diverge_at = sp.divergence_distance > 0.0 ? sp.divergence_distance : 100.0 + 10.0 * d0;
-  out.herder_distance.assign(st.herders.size(), 0.0);
-  out.min_herder_separation = min_separation(st.herders);
-  out.min_offset_distance = std::numeric_limits<double>::infinity();
+  total_steps_ = static_cast<std::size_t>(std::llround(sp.duration / sp.dt));
+  stride_ = static_cast<std::size_t>(std::max<long long>(1, std::llround(sp.sample_interval / sp.dt)));
+  const double d0 = (herd_mean(st_.sheep) - mission_.goal).norm();
+  diverge_at_ = sp.divergence_distance > 0.0 ? sp.divergence_distance : 100.0 + 10.0 * d0;
+  out_.herder_distance.assign(st_.herders.size(), 0.0);
+  out_.min_herder_separation = min_separation(st_.herders);
+  out_.min_offset_distance = std::numeric_limits<double>::infinity();
+  sample();
+  done_ = total_steps_ == 0;
+}
 
-  auto offset_distance = [&](const State& s) {
-    return (tracked_point(model, controller, s, herd_mean(s.sheep)) - mission.goal).norm();
-  };
-  auto sample = [&](const State& s) {
-    if (!sp.record_trajectory) return;
-    Trajectory& tr = out.trajectory;
-    const Vec3 op = tracked_point(model, controller, s, herd_mean(s.sheep));
-    tr.t.push_back(s.t);
-    tr.herd.push_back(sp.herd_sample.empty() ? s.sheep : subset(s.sheep, sp.herd_sample));
-    tr.herders.push_back(s.herders);
-    tr.offset_point.push_back(op);
-    tr.offset_distance.push_back((op - mission.goal).norm());
-    tr.spread.push_back(herd_spread(s.sheep));
-    tr.target.push_back(s.target);
-  };
+double Simulation::offset_distance() const {
+  return (tracked_point(model_, controller_, st_, herd_mean(st_.sheep)) - mission_.goal).norm();
+}
 
-  sample(st);
-  std::vector<Vec3> prev_herders;
-  std::size_t k = 0;
-  RunStatus status = RunStatus::kRunning;
-  std::string reason;
-  for (; k < total_steps && status == RunStatus::kRunning; ++k) {
-    prev_herders = st.herders;
-    step(model, controller, mission, &st, options.safety);
-    ++out.steps;
-    if (!finite_state(st)) {
-      status = RunStatus::kDiverged;
-      reason = "the state became non-finite at t = " + seconds(st.t) + " s";
-      break;
-    }
-    for (std::size_t j = 0; j < st.herders.size(); ++j) out.herder_distance[j] += (st.herders[j] - prev_herders[j]).norm();
-    out.min_herder_separation = std::min(out.min_herder_separation, min_separation(st.herders));
-    out.max_spread = std::max(out.max_spread, herd_spread(st.sheep));
-    const double od = offset_distance(st);
-    out.min_offset_distance = std::min(out.min_offset_distance, od);
-    const bool at_goal = control::at_goal(model, controller, mission, st);
-    if (at_goal && !out.time_to_goal) out.time_to_goal = st.t;
-    for (int mode : st.herder_mode) ++(mode == 1 ? out.collect_steps : out.drive_steps);
-    if (options.monitor) {
-      const RunStatus verdict = options.monitor->after_step(model, &mission, &st, &reason);
-      if (verdict != RunStatus::kRunning) status = verdict;
-    }
-    if (status == RunStatus::kRunning && at_goal && sp.stop_at_goal) status = RunStatus::kReachedGoal;
-    if (status == RunStatus::kRunning && (herd_mean(st.sheep) - mission.goal).norm() > diverge_at) {
-      status = RunStatus::kDiverged;
-      reason = "the herd went farther than " + seconds(diverge_at) + " m from the goal";
-    }
-    if ((k + 1) % stride == 0 && status == RunStatus::kRunning) sample(st);
-    if (options.progress && (k & 1023) == 0) options.progress(st.t);
-    if (options.cancel && (k & 255) == 0 && status == RunStatus::kRunning && options.cancel->load()) {
-      status = RunStatus::kCancelled;
-      reason = "cancelled at t = " + seconds(st.t) + " s";
-    }
+void Simulation::sample() {
+  if (!model_.sim.record_trajectory) return;
+  Trajectory& tr = out_.trajectory;
+  const Vec3 op = tracked_point(model_, controller_, st_, herd_mean(st_.sheep));
+  tr.t.push_back(st_.t);
+  tr.herd.push_back(model_.sim.herd_sample.empty() ? st_.sheep : subset(st_.sheep, model_.sim.herd_sample));
+  tr.herders.push_back(st_.herders);
+  tr.offset_point.push_back(op);
+  tr.offset_distance.push_back((op - mission_.goal).norm());
+  tr.spread.push_back(herd_spread(st_.sheep));
+  tr.target.push_back(st_.target);
+}
+
+// One pass of the loop of simulate(): step k_, its checks, sampling, progress and cancellation.
+void Simulation::step_once() {
+  const SimParams& sp = model_.sim;
+  const std::size_t k = k_;
+  prev_herders_ = st_.herders;
+  step(model_, controller_, mission_, &st_, options_.safety);
+  ++out_.steps;
+  ++k_;
+  if (!finite_state(st_)) {
+    status_ = RunStatus::kDiverged;
+    reason_ = "the state became non-finite at t = " + seconds(st_.t) + " s";
+    done_ = true;
+    return;
   }
-  if (status == RunStatus::kRunning) {
-    const bool held = control::at_goal(model, controller, mission, st);
-    status = held ? RunStatus::kReachedGoal : RunStatus::kTimeout;
-    if (!held) reason = "the goal was not reached within " + seconds(sp.duration) + " s";
+  for (std::size_t j = 0; j < st_.herders.size(); ++j)
+    out_.herder_distance[j] += (st_.herders[j] - prev_herders_[j]).norm();
+  out_.min_herder_separation = std::min(out_.min_herder_separation, min_separation(st_.herders));
+  out_.max_spread = std::max(out_.max_spread, herd_spread(st_.sheep));
+  out_.min_offset_distance = std::min(out_.min_offset_distance, offset_distance());
+  const bool at_goal = control::at_goal(model_, controller_, mission_, st_);
+  if (at_goal && !out_.time_to_goal) out_.time_to_goal = st_.t;
+  for (int mode : st_.herder_mode) ++(mode == 1 ? out_.collect_steps : out_.drive_steps);
+  if (options_.monitor) {
+    const RunStatus verdict = options_.monitor->after_step(model_, &mission_, &st_, &reason_);
+    if (verdict != RunStatus::kRunning) status_ = verdict;
   }
-  if (sp.record_trajectory && (out.trajectory.t.empty() || out.trajectory.t.back() < st.t)) sample(st);
-  out.status = status;
-  out.reason = status == RunStatus::kReachedGoal ? "" : reason;
-  out.time = st.t;
-  out.final_goal_distance = (herd_mean(st.sheep) - mission.goal).norm();
-  out.final_offset_distance = offset_distance(st);
+  if (status_ == RunStatus::kRunning && at_goal && sp.stop_at_goal) status_ = RunStatus::kReachedGoal;
+  if (status_ == RunStatus::kRunning && (herd_mean(st_.sheep) - mission_.goal).norm() > diverge_at_) {
+    status_ = RunStatus::kDiverged;
+    reason_ = "the herd went farther than " + seconds(diverge_at_) + " m from the goal";
+  }
+  if ((k + 1) % stride_ == 0 && status_ == RunStatus::kRunning) sample();
+  if (options_.progress && (k & 1023) == 0) options_.progress(st_.t);
+  if (options_.cancel && (k & 255) == 0 && status_ == RunStatus::kRunning && options_.cancel->load()) {
+    status_ = RunStatus::kCancelled;
+    reason_ = "cancelled at t = " + seconds(st_.t) + " s";
+  }
+  done_ = status_ != RunStatus::kRunning || k_ >= total_steps_;
+}
+
+std::size_t Simulation::advance(std::size_t steps) {
+  std::size_t ran = 0;
+  for (; ran < steps && !done_; ++ran) step_once();
+  return ran;
+}
+
+Outcome Simulation::finish() {
+  const SimParams& sp = model_.sim;
+  done_ = true;
+  if (status_ == RunStatus::kRunning) {
+    const bool held = control::at_goal(model_, controller_, mission_, st_);
+    status_ = held ? RunStatus::kReachedGoal : RunStatus::kTimeout;
+    if (!held) reason_ = "the goal was not reached within " + seconds(sp.duration) + " s";
+  }
+  if (sp.record_trajectory && (out_.trajectory.t.empty() || out_.trajectory.t.back() < st_.t)) sample();
+  Outcome out = std::move(out_);
+  out.status = status_;
+  out.reason = status_ == RunStatus::kReachedGoal ? "" : reason_;
+  out.time = st_.t;
+  out.final_goal_distance = (herd_mean(st_.sheep) - mission_.goal).norm();
+  out.final_offset_distance = offset_distance();
   out.final_all_in_goal = true;
-  for (const Vec3& s : st.sheep) out.final_all_in_goal = out.final_all_in_goal && (s - mission.goal).norm() <= sp.goal_tolerance;
+  for (const Vec3& s : st_.sheep) out.final_all_in_goal = out.final_all_in_goal && (s - mission_.goal).norm() <= sp.goal_tolerance;
   if (!std::isfinite(out.min_herder_separation)) out.min_herder_separation = 0.0;
   return out;
+}
+
+Outcome simulate(const Model& model, const Controller& controller, Mission mission, State state,
+                 const SimulateOptions& options) {
+  Simulation sim(model, controller, std::move(mission), std::move(state), options);
+  sim.run();
+  return sim.finish();
 }
 
 }  // namespace herd::control

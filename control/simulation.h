@@ -135,6 +135,51 @@ struct SimulateOptions {
   const std::atomic<bool>* cancel{nullptr};
 };
 
+//! A resumable closed loop: the loop of simulate() one call of advance() at a time (Python's Simulator, agents
+//! and learning loops). Stepping it in any chunks gives the Outcome of one simulate() call, bit for bit.
+//! The model, controller and options (and what they point to) must outlive it.
+class Simulation {
+ public:
+  Simulation(const Model& model, const Controller& controller, Mission mission, State state,
+             const SimulateOptions& options = {});
+  //! Runs up to `steps` steps (fewer when the run ends); returns the steps run.
+  std::size_t advance(std::size_t steps);
+  //! Runs to the end.
+  void run() { advance(static_cast<std::size_t>(-1)); }
+  //! The run has ended (goal, duration, divergence, monitor, cancel); finish() may be called.
+  bool done() const { return done_; }
+  //! kRunning until the run has ended; then how it ended.
+  RunStatus status() const { return status_; }
+  const State& state() const { return st_; }
+  //! The state, to set per-step inputs (State::herder_command) before advance().
+  State& mutable_state() { return st_; }
+  const Mission& mission() const { return mission_; }
+  //! Steps run so far and the step limit (sim.duration / sim.dt).
+  std::size_t steps() const { return k_; }
+  std::size_t total_steps() const { return total_steps_; }
+  //! Ends the run (a running one counts as ended now: reached goal when it holds, else timeout) and returns
+  //! its Outcome; call once.
+  Outcome finish();
+
+ private:
+  void sample();
+  void step_once();
+  double offset_distance() const;
+
+  const Model& model_;
+  const Controller& controller_;
+  Mission mission_;
+  State st_;
+  SimulateOptions options_;
+  Outcome out_;
+  std::size_t total_steps_{0}, stride_{1}, k_{0};
+  double diverge_at_{0.0};
+  RunStatus status_{RunStatus::kRunning};
+  std::string reason_;
+  bool done_{false};
+  std::vector<Vec3> prev_herders_;
+};
+
 //! Runs until the goal (sim.stop_at_goal), the duration, divergence or the monitor stops it.
 Outcome simulate(const Model& model, const Controller& controller, Mission mission, State state,
                  const SimulateOptions& options = {});

@@ -145,4 +145,32 @@ double SpeedMap::spread(double v) const {
   return x;
 }
 
+FormationSizing size_formation(int dimension, int herders, double radius, double gain, std::optional<double> speed,
+                               SpeedBranch branch, double spread_beta) {
+  const SpeedMap map(dimension, herders, radius, gain, branch, spread_beta);
+  double v = map.max_speed();
+  if (speed) {
+    v = *speed;
+    if (!std::isfinite(v) || v > map.max_speed() || v < map.min_speed()) {
+      std::ostringstream os;
+      os << "must be within the speed range [" << map.min_speed() << ", " << map.max_speed() << "] m/s of m = "
+         << herders << " herders at r = " << radius << " m, got " << *speed;
+      throw ConfigError("speed", os.str());
+    }
+  }
+  FormationSizing f;
+  f.dimension = dimension;
+  f.herders = herders;
+  f.radius = radius;
+  f.gain = gain;
+  f.min_speed = map.min_speed();
+  f.max_speed = map.max_speed();
+  f.spread = map.spread(v);
+  f.speed = map.speed(f.spread);
+  f.branch_end = map.branch_end();
+  f.spread_beta = map.spread_beta();
+  formation_offsets(herders, radius, f.spread, dimension == 3 ? map.spread_beta() : 0.0, &f.offsets);
+  return f;
+}
+
 }  // namespace herd::control

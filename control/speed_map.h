@@ -2,7 +2,10 @@
 // eq. 9 (2-D) and eq. 22 (3-D, Delta_beta fixed), with corrected signs (ERRATA rows 2, 3, 10, 11, 12).
 #pragma once
 
+#include <optional>
 #include <vector>
+
+#include "herd/control/formation.h"
 
 #include "herd/control/params.h"
 
@@ -42,5 +45,28 @@ class SpeedMap {
   std::vector<double> tab_v_, tab_dv_;
   double h_{0.0};
 };
+
+//! The sizing of `herd formation`: speed range, spread and herder offsets of m herders on radius r.
+struct FormationSizing {
+  int dimension{2};
+  int herders{0};
+  double radius{0.0};            //!< control radius r [m]
+  double gain{1.0};              //!< repulsion gain G
+  double min_speed{0.0};         //!< [m/s]
+  double max_speed{0.0};         //!< [m/s]
+  double speed{0.0};             //!< v(spread) [m/s]
+  double spread{0.0};            //!< Delta [rad]
+  double branch_end{0.0};        //!< end of the monotone branch [rad]
+  double spread_beta{0.0};       //!< Delta_beta [rad] (3-D)
+  std::vector<Vec3> offsets;     //!< body-frame offsets rho_j, heading +x [m]
+};
+
+//! Sizes a formation for the desired herd speed `speed` [m/s] (none: the largest). Throws ConfigError naming
+//! the scenario key (dimension, herders.count, controller.radius, herd.repulsion_gain, controller.spread_beta)
+//! or "speed" when the speed is outside the range.
+FormationSizing size_formation(int dimension, int herders, double radius, double gain = 1.0,
+                               std::optional<double> speed = std::nullopt,
+                               SpeedBranch branch = SpeedBranch::kFullMonotone,
+                               double spread_beta = 3.14159265358979323846);
 
 }  // namespace herd::control

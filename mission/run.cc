@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "herd/mission/internal/closed_loop.h"
 #include "herd/planning/planner.h"
@@ -190,36 +191,83 @@ std::string check_start(const Scenario& sc, const maps::World& world) {
   return sheep.empty() ? blocked("herder", sc.herders, m.herders.body_radius) : sheep;
 }
 
-Result run_mission(const Scenario& scenario, const maps::World* world, const RunOptions& opt) {
+struct MissionRun::Impl {
+  Result result;
+  RunOptions opt;
+  std::vector<Vec3> route;
+  internal::LoopOptions loop;
+  std::unique_ptr<internal::ClosedLoop> closed_loop;
+  std::chrono::steady_clock::time_point t0;
+  bool finished{false};
+};
+
+MissionRun::MissionRun(const Scenario& scenario, const maps::World* world, const RunOptions& opt)
+    : impl_(std::make_unique<Impl>()) {
   if (scenario.map && !world)
     throw InputError(scenario.file, "map.file", "run_mission needs the scenario's world (load it with a WorldCache)");
-  Result result;
+  Impl& im = *impl_;
+  im.opt = opt;
+  Result& result = im.result;
   result.scenario = scenario;
   if (opt.timing) result.timing = Timing{};
   const Scenario& sc = result.scenario;
-  std::vector<Vec3> route = given_route(sc);
+  im.route = given_route(sc);
   const bool planned = world && (opt.plan_only || (opt.plan && !sc.waypoints_given));
   if (planned) {
-    if (!plan_route(*world, opt, &result, &route)) return result;
+    if (!plan_route(*world, opt, &result, &im.route)) return;
   } else {
     result.plan = skipped_plan(sc, sc.waypoints_given ? "waypoints given"
                                    : !world           ? "no map: straight to the goal"
                                                       : "simulate does not plan");
   }
-  if (opt.plan_only) return result;
-  internal::LoopOptions loop;
-  if (world && !prepare_start(*world, &result, &loop.approach)) return result;
-  size_run(&result.scenario, route, planned);
-  loop.planned_route = planned;
-  loop.footprint = scenario_footprint(sc);
-  loop.cancel = opt.cancel;
+  if (opt.plan_only) return;
+  if (world && !prepare_start(*world, &result, &im.loop.approach)) return;
+  size_run(&result.scenario, im.route, planned);
+  im.loop.planned_route = planned;
+  im.loop.footprint = scenario_footprint(sc);
+  im.loop.cancel = opt.cancel;
   const double duration = sc.model.sim.duration;
-  if (opt.progress) loop.progress = [&opt, duration](double t) { opt.progress(t, duration); };
-  const auto t0 = std::chrono::steady_clock::now();
-  result.simulation = internal::run_closed_loop(sc, world, route, loop);
-  if (result.timing) result.timing->simulate = seconds_since(t0);
-  result.failure = loop_failure(*result.simulation);
-  return result;
+  const auto progress = opt.progress;
+  if (progress) im.loop.progress = [progress, duration](double t) { progress(t, duration); };
+  im.t0 = std::chrono::steady_clock::now();
+  im.closed_loop = std::make_unique<internal::ClosedLoop>(sc, world, im.route, im.loop);
+}
+
+MissionRun::~MissionRun() = default;
+MissionRun::MissionRun(MissionRun&&) noexcept = default;
+MissionRun& MissionRun::operator=(MissionRun&&) noexcept = default;
+
+bool MissionRun::looping() const { return impl_->closed_loop != nullptr; }
+
+bool MissionRun::done() const { return !impl_->closed_loop || impl_->closed_loop->simulation().done(); }
+
+std::size_t MissionRun::advance(std::size_t steps) {
+  return impl_->closed_loop ? impl_->closed_loop->simulation().advance(steps) : 0;
+}
+
+control::Simulation* MissionRun::simulation() {
+  return impl_->closed_loop ? &impl_->closed_loop->simulation() : nullptr;
+}
+
+const Scenario& MissionRun::scenario() const { return impl_->result.scenario; }
+
+Result MissionRun::finish() {
+  Impl& im = *impl_;
+  if (im.finished) throw std::logic_error("MissionRun::finish called twice");
+  im.finished = true;
+  if (im.closed_loop) {
+    im.result.simulation = im.closed_loop->finish();
+    if (im.result.timing) im.result.timing->simulate = seconds_since(im.t0);
+    im.result.failure = loop_failure(*im.result.simulation);
+    im.closed_loop.reset();
+  }
+  return std::move(im.result);
+}
+
+Result run_mission(const Scenario& scenario, const maps::World* world, const RunOptions& opt) {
+  MissionRun run(scenario, world, opt);
+  run.advance(static_cast<std::size_t>(-1));
+  return run.finish();
 }
 
 Result run_mission(const Scenario& scenario, WorldCache& cache, const RunOptions& options) {

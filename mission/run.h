@@ -55,6 +55,37 @@ struct RunOptions {
   const std::atomic<bool>* cancel{nullptr};
 };
 
+namespace internal { class ClosedLoop; }
+
+//! One mission stepped by the caller (Python's herd.Simulator, agents, learning loops): the constructor does
+//! what run_mission does before the closed loop (plan unless waypoints are given, start check, approach routes,
+//! run sizing), advance() steps the loop, finish() returns the Result. Running it to the end gives run_mission's
+//! Result exactly. `world` (and what `options` points to) must outlive it; it may be moved.
+class MissionRun {
+ public:
+  //! Throws like run_mission.
+  MissionRun(const Scenario& scenario, const maps::World* world, const RunOptions& options = {});
+  ~MissionRun();
+  MissionRun(MissionRun&&) noexcept;
+  MissionRun& operator=(MissionRun&&) noexcept;
+  //! The closed loop runs (false: the mission stopped before it, or plan_only, or finish() was called).
+  bool looping() const;
+  //! The loop has ended (or never ran): finish() is all that is left.
+  bool done() const;
+  //! Steps the loop up to `steps` steps; returns the steps run (0 when done()).
+  std::size_t advance(std::size_t steps);
+  //! The running loop (nullptr unless looping()): its state, and State::herder_command for the next steps.
+  control::Simulation* simulation();
+  //! The scenario as run (run sizing applied: simulation.duration, lookahead).
+  const Scenario& scenario() const;
+  //! Ends the mission (a running loop ends now) and returns its Result; call once.
+  Result finish();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 //! Runs one mission. `world` is the scenario's map (nullptr = free space; required when the scenario has a
 //! map). Expected failures (no route, blocked start, unreachable ring, timeout, collision) are values in the
 //! Result (failure.stage); bad input throws InputError.

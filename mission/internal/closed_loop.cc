@@ -147,6 +147,8 @@ class ApproachRouter {
   std::vector<int> attempts_;
 };
 
+}  // namespace
+
 //! Checks every body against the world after every step, measures the deviation from the route and replans
 //! when the herd leaves the corridor the planner cleared.
 class ObstacleMonitor : public control::StepMonitor {
@@ -263,7 +265,6 @@ class ObstacleMonitor : public control::StepMonitor {
   std::vector<double> t_, herd_series_, herder_series_, dev_series_;
 };
 
-}  // namespace
 
 double body_clearance(const maps::World& world, const Vec3& p, double body) {
   const double band = world.resolution() > 0.0 ? 2.0 * world.resolution() : 0.05;
@@ -314,32 +315,46 @@ std::string plan_approach(const Scenario& sc, const maps::World& world, std::vec
   return "";
 }
 
-SimulationReport run_closed_loop(const Scenario& sc, const maps::World* world, const std::vector<Vec3>& route,
-                                 const LoopOptions& options) {
+ClosedLoop::ClosedLoop(const Scenario& sc, const maps::World* world, const std::vector<Vec3>& route,
+                       const LoopOptions& options)
+    : controller_(sc.model) {
   const control::Model& model = sc.model;
   control::Mission mission;
   mission.goal = sc.mission.goal;
   mission.waypoints = route;
   if (!mission.waypoints.empty() && (mission.waypoints.back() - mission.goal).norm() < 1e-9) mission.waypoints.pop_back();
-  const control::Controller ctrl(model);
-  control::State st = control::initial_state(model, ctrl, mission, sc.sheep, sc.herders, sc.initial_orientation);
-  control::SimulateOptions opts;
-  opts.progress = options.progress;
-  opts.cancel = options.cancel;
-  if (!world) {
+  control::State st = control::initial_state(model, controller_, mission, sc.sheep, sc.herders, sc.initial_orientation);
+  opts_.progress = options.progress;
+  opts_.cancel = options.cancel;
+  if (world) {
+    monitor_ = std::make_unique<ObstacleMonitor>(sc, *world, options.footprint > 0.0 ? options.footprint : scenario_footprint(sc),
+                                                 options.planned_route);
+    opts_.monitor = monitor_.get();
+    monitor_->start(mission, &st, options.approach);
+    h0_ = min_clearance(*world, sc.sheep, model.herd.body_radius).first;
+    d0_ = min_clearance(*world, sc.herders, model.herders.body_radius).first;
+    dev0_ = polyline_distance(route_of(mission), control::herd_mean(sc.sheep));
+  }
+  sim_ = std::make_unique<control::Simulation>(model, controller_, std::move(mission), std::move(st), opts_);
+}
+
+ClosedLoop::~ClosedLoop() = default;
+
+SimulationReport ClosedLoop::finish() {
+  control::Outcome out = sim_->finish();
+  if (!monitor_) {
     SimulationReport rep;
-    rep.outcome = control::simulate(model, ctrl, mission, st, opts);
+    rep.outcome = std::move(out);
     return rep;
   }
-  ObstacleMonitor monitor(sc, *world, options.footprint > 0.0 ? options.footprint : scenario_footprint(sc),
-                          options.planned_route);
-  opts.monitor = &monitor;
-  monitor.start(mission, &st, options.approach);
-  const double h0 = min_clearance(*world, sc.sheep, model.herd.body_radius).first;
-  const double d0 = min_clearance(*world, sc.herders, model.herders.body_radius).first;
-  const double dev0 = polyline_distance(route_of(mission), control::herd_mean(sc.sheep));
-  control::Outcome out = control::simulate(model, ctrl, mission, st, opts);
-  return monitor.finish(std::move(out), h0, d0, dev0);
+  return monitor_->finish(std::move(out), h0_, d0_, dev0_);
+}
+
+SimulationReport run_closed_loop(const Scenario& sc, const maps::World* world, const std::vector<Vec3>& route,
+                                 const LoopOptions& options) {
+  ClosedLoop loop(sc, world, route, options);
+  loop.simulation().run();
+  return loop.finish();
 }
 
 }  // namespace herd::mission::internal

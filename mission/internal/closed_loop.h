@@ -2,6 +2,7 @@
 // routes). Not installed; mission/run.cc is its only caller.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,29 @@ struct LoopOptions {
   std::vector<std::vector<control::Vec3>> approach;  //!< per-herder approach routes (empty = straight)
   std::function<void(double t)> progress;            //!< simulated time [s]
   const std::atomic<bool>* cancel{nullptr};
+};
+
+class ObstacleMonitor;
+
+//! The closed loop of run_closed_loop, stepped by the caller: simulation() advances it, finish() reports.
+//! `scenario`, `world` and `options` must outlive it.
+class ClosedLoop {
+ public:
+  ClosedLoop(const Scenario& scenario, const maps::World* world, const std::vector<control::Vec3>& route,
+             const LoopOptions& options);
+  ~ClosedLoop();
+  ClosedLoop(const ClosedLoop&) = delete;
+  ClosedLoop& operator=(const ClosedLoop&) = delete;
+  control::Simulation& simulation() { return *sim_; }
+  //! Ends the loop and reports it; call once.
+  SimulationReport finish();
+
+ private:
+  control::Controller controller_;
+  control::SimulateOptions opts_;
+  std::unique_ptr<ObstacleMonitor> monitor_;
+  std::unique_ptr<control::Simulation> sim_;
+  double h0_{0.0}, d0_{0.0}, dev0_{0.0};  // clearances [m] and route deviation [m] at the start
 };
 
 //! Runs the closed loop along `route` (herd-centre waypoints, the goal last) on `world` (nullptr = free space):
