@@ -154,6 +154,8 @@ class Simulation {
   //! The state, to set per-step inputs (State::herder_command) before advance().
   State& mutable_state() { return st_; }
   const Mission& mission() const { return mission_; }
+  const Model& model() const { return model_; }
+  const Controller& controller() const { return controller_; }
   //! Steps run so far and the step limit (sim.duration / sim.dt).
   std::size_t steps() const { return k_; }
   std::size_t total_steps() const { return total_steps_; }
