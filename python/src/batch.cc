@@ -1,0 +1,72 @@
+// herd._batch: mission::run_batch into memory, on the library's own worker threads.
+#include "scenario.h"
+
+#include "herd/control/error.h"
+#include "herd/mission/batch.h"
+
+namespace herd::py_bind {
+namespace {
+
+// Sweeps as "KEY=V1,V2" strings (parse_sweep) or (key, [values]) pairs.
+std::vector<mission::SweepAxis> sweeps_from(const py::list& sweeps) {
+  std::vector<mission::SweepAxis> out;
+  for (const py::handle& s : sweeps) {
+    if (py::isinstance<py::str>(s)) {
+      out.push_back(mission::parse_sweep(s.cast<std::string>()));
+      continue;
+    }
+    const auto pair = s.cast<py::tuple>();
+    if (pair.size() != 2) throw py::type_error("sweep: expected 'KEY=V1,V2' or (key, values)");
+    mission::SweepAxis ax;
+    ax.key = pair[0].cast<std::string>();
+    const nlohmann::json v = from_py(pair[1]);
+    if (!v.is_array()) throw InputError("", "sweep " + ax.key, "values must be a list");
+    ax.values.assign(v.begin(), v.end());
+    out.push_back(std::move(ax));
+  }
+  return out;
+}
+
+py::tuple batch(const PyScenario& s, int trials, const py::list& sweeps, int jobs, std::pair<int, int> shard,
+                bool trajectory, bool success_flags) {
+  if (trials < 1) throw InputError("", "trials", "must be >= 1, got " + std::to_string(trials));
+  if (jobs < 0) throw InputError("", "jobs", "must be >= 0, got " + std::to_string(jobs));
+  if (shard.second < 1 || shard.first < 0 || shard.first >= shard.second)
+    throw InputError("", "shard", "must be (I, N) with 0 <= I < N, got (" + std::to_string(shard.first) + ", " +
+                                      std::to_string(shard.second) + ")");
+  mission::BatchSpec spec;
+  spec.scenario = s.source;
+  spec.scenario_file = s.file;
+  spec.trials = trials;
+  spec.sweeps = sweeps_from(sweeps);
+  spec.shard = {shard.first, shard.second};
+  spec.trajectory = trajectory;
+  spec.success_flags = success_flags;
+  mission::MemorySink sink;
+  const mission::BatchReport report = interruptible([&](const std::atomic<bool>* cancel) {
+    mission::BatchControl control;
+    control.jobs = jobs;
+    control.cancel = cancel;
+    return mission::run_batch(spec, sink, world_cache(), control);
+  });
+  py::list lines;
+  for (const auto& l : sink.lines) lines.append(to_py(l));
+  py::dict rep;
+  rep["tasks"] = report.tasks;
+  rep["in_shard"] = report.in_shard;
+  rep["ran"] = report.ran;
+  rep["warnings"] = report.warnings;
+  return py::make_tuple(to_py(sink.header), lines, rep);
+}
+
+}  // namespace
+
+void bind_batch(py::module_& m) {
+  m.def("_batch", &batch, py::arg("scenario"), py::arg("trials"), py::arg("sweeps"), py::arg("jobs"),
+        py::arg("shard"), py::arg("trajectory"), py::arg("success_flags"),
+        "run_batch into memory: (header, lines in completion order, report). Use herd.batch.");
+  m.def("trial_seed", &mission::trial_seed, py::arg("scenario_seed"), py::arg("trial"),
+        "Seed of trial `trial` of a batch (docs/batch.md).");
+}
+
+}  // namespace herd::py_bind

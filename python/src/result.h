@@ -1,0 +1,20 @@
+// herd.Result: a mission's typed result, with numpy views of its trajectory as copies.
+#pragma once
+
+#include "common.h"
+
+#include "herd/mission/result.h"
+
+namespace herd::py_bind {
+
+struct PyResult {
+  std::shared_ptr<const mission::Result> result;
+};
+
+//! The status of a result: simulation.status when the loop ran, else plan_failed / start_blocked /
+//! approach_failed, else (plan only) the plan's status.
+std::string result_status(const mission::Result& r);
+//! The world of `scenario`: `world` when given (checked against the scenario's dimension), else the cache's.
+std::shared_ptr<const maps::World> world_for(const mission::Scenario& scenario, py::handle world);
+
+}  // namespace herd::py_bind

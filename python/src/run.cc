@@ -1,0 +1,221 @@
+// herd.run / plan / simulate / formation and herd.Result.
+#include "result.h"
+#include "scenario.h"
+#include "world.h"
+
+#include <cmath>
+
+#include "herd/control/params.h"
+#include "herd/control/speed_map.h"
+#include "herd/mission/batch.h"
+
+namespace herd::py_bind {
+
+std::string result_status(const mission::Result& r) {
+  using mission::Stage;
+  switch (r.failure.stage) {
+    case Stage::kPlan: return "plan_failed";
+    case Stage::kStart: return "start_blocked";
+    case Stage::kApproach: return "approach_failed";
+    default: break;
+  }
+  if (r.simulation) return control::to_string(r.simulation->outcome.status);
+  return mission::to_string(r.plan.status);
+}
+
+std::shared_ptr<const maps::World> world_for(const mission::Scenario& sc, py::handle world) {
+  if (world.is_none()) return world_cache().get(sc);
+  const PyWorld& w = world.cast<const PyWorld&>();
+  if (w.world->dimension() != sc.model.controller.dimension)
+    throw InputError(sc.file, "world", "a " + std::to_string(w.world->dimension()) +
+                                           "-D world for a scenario of dimension " +
+                                           std::to_string(sc.model.controller.dimension));
+  return w.world;
+}
+
+namespace {
+
+using Traj = control::Trajectory;
+
+const Traj& trajectory(const PyResult& r) {
+  static const Traj empty;
+  return r.result->simulation ? r.result->simulation->outcome.trajectory : empty;
+}
+int dim(const PyResult& r) { return r.result->scenario.model.controller.dimension; }
+
+// (K, count, dim) array of per-sample position lists [m].
+Array series(const std::vector<std::vector<Vec3>>& s, int dim, std::size_t count) {
+  Array a({static_cast<py::ssize_t>(s.size()), static_cast<py::ssize_t>(count), static_cast<py::ssize_t>(dim)});
+  auto v = a.mutable_unchecked<3>();
+  for (std::size_t k = 0; k < s.size(); ++k)
+    for (std::size_t i = 0; i < count && i < s[k].size(); ++i)
+      for (int c = 0; c < dim; ++c) v(k, i, c) = s[k][i][c];
+  return a;
+}
+
+Array values(const std::vector<double>& x) {
+  Array a(static_cast<py::ssize_t>(x.size()));
+  std::copy(x.begin(), x.end(), a.mutable_data());
+  return a;
+}
+
+std::string to_json_text(const PyResult& r, bool timing) {
+  nlohmann::json j = mission::to_json(*r.result);
+  if (!timing) {
+    j.erase("timing");
+    if (j.contains("plan")) {
+      j["plan"].erase("planning_time");
+      j["plan"].erase("timing");
+    }
+  }
+  return mission::dump_result(j);
+}
+
+py::object outcome(const PyResult& r) {
+  if (!r.result->simulation) return py::none();
+  nlohmann::json j = mission::to_json(*r.result->simulation, r.result->scenario);
+  j.erase("trajectory");
+  return to_py(j);
+}
+
+std::string repr(const PyResult& r) {
+  std::string s = "Result(status='" + result_status(*r.result) + "', scenario='" + r.result->scenario.name + "'";
+  if (r.result->simulation) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, ", time=%.2f s, samples=%zu", r.result->simulation->outcome.time, trajectory(r).t.size());
+    s += buf;
+  }
+  return s + ")";
+}
+
+// run_mission with Ctrl-C; the world comes from `world` or the cache.
+PyResult mission_call(const PyScenario& s, py::handle world, mission::RunOptions opt) {
+  const auto w = world_for(*s.parsed, world);
+  const auto sc = s.parsed;
+  return PyResult{interruptible([&](const std::atomic<bool>* cancel) {
+    opt.cancel = cancel;
+    return std::make_shared<const mission::Result>(mission::run_mission(*sc, w.get(), opt));
+  })};
+}
+
+PyResult run(const PyScenario& s, py::handle world, bool timing) {
+  mission::RunOptions opt;
+  opt.timing = timing;
+  return mission_call(s, world, opt);
+}
+
+PyResult plan(const PyScenario& s, py::handle world, bool timing) {
+  if (!s.parsed->map) throw InputError(s.file, "map", "herd plan needs a map (free space needs no route)");
+  mission::RunOptions opt;
+  opt.plan_only = true;
+  opt.timing = timing;
+  return mission_call(s, world, opt);
+}
+
+PyResult simulate(const PyScenario& s, py::handle world) {
+  mission::RunOptions opt;
+  opt.plan = false;
+  return mission_call(s, world, opt);
+}
+
+// herd formation as a dict; ConfigError keys renamed to the argument names.
+py::dict formation(int dim, int herders, double radius, std::optional<double> speed, double gain,
+                   const std::string& branch, double spread_beta) {
+  if (branch != "full" && branch != "paper") throw InputError("", "branch", "must be \"full\" or \"paper\", got \"" + branch + "\"");
+  control::FormationSizing f;
+  try {
+    f = control::size_formation(dim, herders, radius, gain, speed,
+                                branch == "paper" ? control::SpeedBranch::kPaper : control::SpeedBranch::kFullMonotone,
+                                spread_beta);
+  } catch (const control::ConfigError& e) {
+    std::string key = e.key();
+    for (auto [from, to] : {std::pair<std::string, std::string>{"herders.count", "herders"}, {"controller.radius", "radius"},
+                            {"herd.repulsion_gain", "gain"}, {"dimension", "dim"}, {"controller.spread_beta", "spread_beta"}})
+      if (key == from) key = to;
+    throw InputError("", key, e.rule());
+  }
+  py::dict d;
+  d["dimension"] = f.dimension;
+  d["herders"] = f.herders;
+  d["radius"] = f.radius;
+  d["gain"] = f.gain;
+  d["speed_range"] = py::make_tuple(f.min_speed, f.max_speed);
+  d["speed"] = f.speed;
+  d["spread"] = f.spread;
+  d["spread_range"] = py::make_tuple(0.0, f.branch_end);
+  d["offsets"] = positions(f.offsets, f.dimension);
+  if (f.dimension == 3) d["spread_beta"] = f.spread_beta;
+  return d;
+}
+
+Array round6(const Array& a) {
+  Array out(py::array::ShapeContainer(a.shape(), a.shape() + a.ndim()));
+  const double* in = a.data();
+  double* o = out.mutable_data();
+  for (py::ssize_t i = 0; i < a.size(); ++i) o[i] = mission::round6(in[i]);
+  return out;
+}
+
+}  // namespace
+
+void bind_run(py::module_& m) {
+  py::class_<PyResult>(m, "Result", "What a mission produced (docs/cli.md, herd.result/1). Arrays are new copies.")
+      .def_property_readonly("status", [](const PyResult& r) { return result_status(*r.result); },
+                             "reached_goal, timeout, collision, diverged, cancelled; plan_failed, start_blocked, "
+                             "approach_failed; or the plan's status (herd.plan).")
+      .def_property_readonly("ok", [](const PyResult& r) { return r.result->ok(); })
+      .def_property_readonly("failure", [](const PyResult& r) -> py::object {
+        const auto& f = r.result->failure;
+        if (f.stage == mission::Stage::kNone) return py::none();
+        py::dict d;
+        d["stage"] = mission::to_string(f.stage);
+        d["reason"] = f.reason;
+        d["message"] = f.message;
+        return std::move(d);
+      }, "None on success, else {stage, reason, message}.")
+      .def_property_readonly("plan", [](const PyResult& r) { return to_py(mission::to_json(r.result->plan, dim(r))); },
+                             "The result's plan object (dict).")
+      .def_property_readonly("outcome", &outcome, "The result's simulation object without the trajectory (dict), or None.")
+      .def_property_readonly("scenario", [](const PyResult& r) { return to_py(mission::to_json(r.result->scenario)); },
+                             "The scenario as run (resolved, run sizing applied), as a dict.")
+      .def_property_readonly("t", [](const PyResult& r) { return values(trajectory(r).t); }, "Sample times (K,) [s].")
+      .def_property_readonly("herd", [](const PyResult& r) {
+        const Traj& t = trajectory(r);
+        return series(t.herd, dim(r), t.herd.empty() ? 0 : t.herd.front().size());
+      }, "Recorded sheep (K, n, dim) [m] (n: simulation.herd_sampling).")
+      .def_property_readonly("herders", [](const PyResult& r) {
+        const Traj& t = trajectory(r);
+        return series(t.herders, dim(r), t.herders.empty() ? 0 : t.herders.front().size());
+      }, "Herders (K, m, dim) [m].")
+      .def_property_readonly("offset_point", [](const PyResult& r) { return positions(trajectory(r).offset_point, dim(r)); },
+                             "The tracked point h + l b_x (K, dim) [m].")
+      .def_property_readonly("offset_distance", [](const PyResult& r) { return values(trajectory(r).offset_distance); },
+                             "|offset point - goal| (K,) [m].")
+      .def_property_readonly("spread", [](const PyResult& r) { return values(trajectory(r).spread); }, "Herd spread (K,) [m].")
+      .def("to_json", &to_json_text, py::arg("timing") = false,
+           "The herd.result/1 JSON text; timing=False is byte-equal to `herd run --no-timing`.")
+      .def("to_dict", [](const PyResult& r, bool timing) { return to_py(nlohmann::json::parse(to_json_text(r, timing))); },
+           py::arg("timing") = false)
+      .def("__repr__", &repr)
+      .def(py::pickle([](const PyResult& r) { return to_json_text(r, true); },
+                      [](const std::string& text) {
+                        return PyResult{std::make_shared<const mission::Result>(
+                            mission::result_from_json(nlohmann::json::parse(text), "<pickle>"))};
+                      }));
+
+  m.def("run", &run, py::arg("scenario"), py::arg("world") = py::none(), py::kw_only(), py::arg("timing") = false,
+        "Plans (unless waypoints are given), then runs the monitored closed loop: `herd run`. Releases the GIL; "
+        "Ctrl-C raises KeyboardInterrupt.");
+  m.def("plan", &plan, py::arg("scenario"), py::arg("world") = py::none(), py::kw_only(), py::arg("timing") = false,
+        "Plans the herd's route only: `herd plan` (needs a map).");
+  m.def("simulate", &simulate, py::arg("scenario"), py::arg("world") = py::none(),
+        "The closed loop only, straight to the goal or along the waypoints (on a map too): `herd simulate`.");
+  m.def("formation", &formation, py::arg("dim"), py::arg("herders"), py::arg("radius"), py::kw_only(),
+        py::arg("speed") = py::none(), py::arg("gain") = 1.0, py::arg("branch") = "full",
+        py::arg("spread_beta") = 3.14159265358979323846,
+        "Sizing (`herd formation`): speed range [m/s], spread [rad] and herder offsets (m, dim) [m] of `herders` "
+        "herders on radius `radius` [m] for herd speed `speed` [m/s] (default the largest).");
+  m.def("round6", &round6, py::arg("values"), "Rounds to 1e-6 as the result JSON does.");
+}
+
+}  // namespace herd::py_bind

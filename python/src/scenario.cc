@@ -1,0 +1,74 @@
+#include "scenario.h"
+
+#include "herd/control/error.h"
+#include "herd/mission/batch.h"
+#include "herd/mission/io.h"
+
+namespace herd::py_bind {
+
+PyScenario PyScenario::make(nlohmann::json source, std::string file) {
+  PyScenario s;
+  s.parsed = std::make_shared<const mission::Scenario>(mission::parse_scenario(source, file));
+  s.source = std::move(source);
+  s.file = std::move(file);
+  return s;
+}
+
+namespace {
+
+std::string repr(const PyScenario& s) {
+  const mission::Scenario& sc = *s.parsed;
+  std::string r = "Scenario(name='" + sc.name + "', file='" + s.file + "', dimension=" +
+                  std::to_string(sc.model.controller.dimension) + ", sheep=" + std::to_string(sc.sheep.size()) +
+                  ", herders=" + std::to_string(sc.herders.size());
+  if (sc.map) r += ", map='" + sc.map->file + "'";
+  return r + ")";
+}
+
+// The resolved section `name` of the scenario (docs/scenario.md), or AttributeError.
+py::object section(const PyScenario& s, const std::string& name) {
+  const nlohmann::json j = mission::to_json(*s.parsed);
+  if (name.empty() || name[0] == '_' || !j.contains(name)) throw py::attribute_error("Scenario has no section '" + name + "'");
+  return to_py(j.at(name));
+}
+
+PyScenario with_values(const PyScenario& s, const py::dict& values) {
+  nlohmann::json j = s.source;
+  for (const auto& [k, v] : values) mission::set_dotted(&j, py::str(k), from_py(v));
+  return PyScenario::make(std::move(j), s.file);
+}
+
+}  // namespace
+
+void bind_scenario(py::module_& m) {
+  py::class_<PyScenario>(m, "Scenario", "A scenario (docs/scenario.md): its source JSON, resolved and validated.")
+      .def_static("from_file", [](const std::string& path) { return PyScenario::make(mission::read_json_file(path), path); },
+                  py::arg("path"), "Reads a scenario JSON file; relative map paths resolve against its folder.")
+      .def_static("from_dict",
+                  [](const py::dict& d, const std::string& file) { return PyScenario::make(from_py(d), file); },
+                  py::arg("d"), py::arg("file") = "<dict>",
+                  "A scenario from a dict; `file` names it in errors and relative map paths resolve against its folder.")
+      .def("to_dict", [](const PyScenario& s, bool resolved) { return to_py(resolved ? mission::to_json(*s.parsed) : s.source); },
+           py::arg("resolved") = false, "The source JSON as a dict, or (resolved=True) with every default filled in.")
+      .def("with_values", &with_values, py::arg("values"),
+           "A copy with dotted keys set, e.g. {'herd.noise.motion': 1.5} (as `herd batch --sweep`).")
+      .def_property_readonly("name", [](const PyScenario& s) { return s.parsed->name; })
+      .def_property_readonly("file", [](const PyScenario& s) { return s.file; })
+      .def_property_readonly("dimension", [](const PyScenario& s) { return s.parsed->model.controller.dimension; })
+      .def_property_readonly("seed", [](const PyScenario& s) { return s.parsed->model.sim.seed; })
+      .def_property_readonly("herd_count", [](const PyScenario& s) { return s.parsed->sheep.size(); })
+      .def_property_readonly("herder_count", [](const PyScenario& s) { return s.parsed->herders.size(); })
+      .def_property_readonly("map_file", [](const PyScenario& s) -> py::object {
+        return s.parsed->map ? py::object(py::str(s.parsed->map->resolved_path)) : py::object(py::none());
+      }, "The map file resolved against the scenario's folder (None in free space).")
+      .def_property_readonly("warnings", [](const PyScenario& s) { return s.parsed->warnings; })
+      .def("__getattr__", &section, py::arg("name"), "A resolved section as a dict: herd, herders, controller, simulation, ...")
+      .def("__repr__", &repr)
+      .def(py::pickle([](const PyScenario& s) { return py::make_tuple(s.source.dump(), s.file); },
+                      [](const py::tuple& t) {
+                        if (t.size() != 2) throw py::value_error("bad Scenario pickle");
+                        return PyScenario::make(nlohmann::json::parse(t[0].cast<std::string>()), t[1].cast<std::string>());
+                      }));
+}
+
+}  // namespace herd::py_bind
