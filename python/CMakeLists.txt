@@ -2,7 +2,7 @@
 # herd::maps, herd::control) and the pure-Python layer, assembled in build/python/herd so that tests import it
 # straight from the build tree (PYTHONPATH=build/python).
 set(HERD_PY_DIR ${CMAKE_CURRENT_BINARY_DIR})
-pybind11_add_module(herd_python MODULE
+pybind11_add_module(herd_python MODULE NO_EXTRAS  # no LTO: the static libraries are not LTO objects
   src/module.cc src/convert.cc src/errors.cc src/scenario.cc src/world.cc src/run.cc src/batch.cc src/simulator.cc)
 set_target_properties(herd_python PROPERTIES OUTPUT_NAME _herd LIBRARY_OUTPUT_DIRECTORY ${HERD_PY_DIR}/herd)
 target_link_libraries(herd_python PRIVATE herd::mission herd_warnings)

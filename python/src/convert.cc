@@ -7,13 +7,13 @@
 namespace herd::py_bind {
 
 py::object to_py(const nlohmann::json& j) {
-  static py::object loads = py::module_::import("json").attr("loads");
-  return loads(j.dump());
+  static const auto* loads = new py::object(py::module_::import("json").attr("loads"));  // leaked: used until exit
+  return (*loads)(j.dump());
 }
 
 nlohmann::json from_py(py::handle obj) {
-  static py::object dumps = py::module_::import("json").attr("dumps");
-  const std::string text = py::str(dumps(obj, py::arg("allow_nan") = false));
+  static const auto* dumps = new py::object(py::module_::import("json").attr("dumps"));  // leaked: used until exit
+  const std::string text = py::str((*dumps)(obj, py::arg("allow_nan") = false));
   return nlohmann::json::parse(text);
 }
 

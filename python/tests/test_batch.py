@@ -1,0 +1,62 @@
+"""herd.batch: the lines of `herd batch`, locally, by shards and on a dask.distributed LocalCluster."""
+import json
+
+import numpy as np
+import pytest
+
+import herd
+from conftest import ROOT, cli
+
+TABLE1 = str(ROOT / "data" / "experiments" / "table1.json")
+SWEEP = {"herd.noise.motion": [1.866, 3.732]}
+
+
+def keyed(rows):
+    return {(json.dumps(r["parameters"], sort_keys=True), r["trial"]): r for r in rows}
+
+
+@pytest.fixture(scope="module")
+def table1():
+    s = herd.Scenario.from_file(TABLE1).with_values({"simulation.duration": 200.0})
+    return s, herd.batch(s, 3, SWEEP, jobs=2)
+
+
+def test_rows_are_the_cli_lines(table1, tmp_path):
+    s, b = table1
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(s.to_dict()))
+    out = tmp_path / "r.jsonl"
+    cli("batch", path, "--trials", 3, "--sweep", "herd.noise.motion=1.866,3.732", "--jobs", 2, "-q", "-o", out)
+    lines = [json.loads(l) for l in out.read_text().splitlines()]
+    header, trials = lines[0], lines[1:]
+    assert header["schema"] == "herd.batch/1" and b.header["fingerprint"] == header["fingerprint"]
+    assert len(b) == 6 and keyed(b.rows) == keyed(trials)
+
+
+def test_rows_are_in_task_order_and_columns_are_arrays(table1):
+    _, b = table1
+    assert [(r["parameters"]["herd.noise.motion"], r["trial"]) for r in b.rows] == \
+        [(v, i) for v in SWEEP["herd.noise.motion"] for i in range(3)]
+    c = b.columns
+    assert c["herd.noise.motion"].dtype == np.float64 and c["trial"].dtype == np.int64
+    assert c["status"].dtype.kind == "U" and c["final_offset_distance"].shape == (6,)
+    assert list(c["seed"]) == [herd.trial_seed(1001, i) for i in range(3)] * 2
+    rates = b.success_rate("herd.noise.motion")
+    for v in SWEEP["herd.noise.motion"]:
+        sel = c["herd.noise.motion"] == v
+        assert rates[v] == np.mean(c["status"][sel] == "reached_goal")
+
+
+def test_shards_and_sweep_strings_give_the_same_rows(table1):
+    s, b = table1
+    parts = [herd.batch(s, 3, ["herd.noise.motion=1.866,3.732"], jobs=1, shard=(i, 2)).rows for i in range(2)]
+    assert len(parts[0]) == 3 and keyed(parts[0] + parts[1]) == keyed(b.rows)
+
+
+def test_dask_local_cluster_gives_the_local_rows(table1):
+    distributed = pytest.importorskip("distributed")
+    s, b = table1
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        rows = herd.batch(s, 3, SWEEP, client=client).rows
+    assert rows == b.rows
