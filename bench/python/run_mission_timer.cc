@@ -1,0 +1,32 @@
+// Times mission::run_mission on a scenario in-process (world loaded once, as herd.run's cache does): prints the
+// median wall time of N runs [s] and the trajectory samples of the last run. Usage: run_mission_timer SCENARIO.json [N]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "herd/mission/run.h"
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: run_mission_timer SCENARIO.json [N]\n");
+    return 2;
+  }
+  const int n = argc > 2 ? std::max(1, std::stoi(argv[2])) : 9;
+  namespace hm = herd::mission;
+  const hm::Scenario sc = hm::load_scenario(argv[1]);
+  hm::WorldCache worlds;
+  const auto world = worlds.get(sc);
+  std::vector<double> t;
+  std::size_t samples = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const hm::Result r = hm::run_mission(sc, world.get());
+    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    samples = r.simulation ? r.simulation->outcome.trajectory.t.size() : 0;
+  }
+  std::sort(t.begin(), t.end());
+  std::printf("%.9f %zu\n", t[t.size() / 2], samples);
+  return 0;
+}
