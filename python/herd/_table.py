@@ -20,6 +20,8 @@ def columns(rows, sweep_keys=()):
 
 def _array(values):
     present = [v for v in values if v is not None]
+    if not present:
+        return np.full(len(values), np.nan)
     if present and all(isinstance(v, bool) for v in present) and len(present) == len(values):
         return np.array(values, dtype=bool)
     if present and all(isinstance(v, int) and not isinstance(v, bool) for v in present) and len(present) == len(values):

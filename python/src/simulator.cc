@@ -87,7 +87,10 @@ class PySimulator {
   int dimension() const { return scenario_->model.controller.dimension; }
   double dt() const { return run_->scenario().model.sim.dt; }
   double duration() const { return run_->scenario().model.sim.duration; }
-  std::size_t steps() const { return run_->simulation() ? run_->simulation()->steps() : 0; }
+  std::size_t steps() const {
+    if (const control::Simulation* sim = run_->simulation()) return sim->steps();
+    return result_ && result_->result->simulation ? result_->result->simulation->outcome.steps : 0;
+  }
   std::size_t herders() const { return scenario_->herders.size(); }
   std::size_t sheep() const { return scenario_->sheep.size(); }
 
