@@ -30,4 +30,4 @@ while not sim.done and sim.state["t"] < 200.0:
 result = sim.result()
 print(result)
 print(f"herd at {np.round(sim.state['herd'].mean(axis=0), 3)}, goal {goal}, "
-      f"final |h - g| {result.outcome['final_goal_distance']:.3f} m after {sim.steps} steps")
+      f"final |p| {result.outcome['final_offset_distance']:.3f} m after {sim.steps} steps")

@@ -129,5 +129,44 @@ TEST(ClosedLoop, SameSeedSameTrajectory) {
   EXPECT_NE(a.trajectory.herd[5][0], c.trajectory.herd[5][0]);
 }
 
+// control::Simulation stepped in chunks gives simulate()'s Outcome exactly (noise on, so the RNG stream counts).
+TEST(ClosedLoop, SimulationSteppedInChunksIsSimulate) {
+  Model model = paper_model(2, 4, 1.0);
+  model.herd.motion_noise.magnitude = 0.5;
+  model.sim.sample_interval = 0.1;
+  const Controller ctrl(model);
+  Mission mission;
+  const std::vector<Vec3> dogs{Vec3(-2, 1, 0), Vec3(-2, -1, 0), Vec3(-3, 0, 0), Vec3(1, 2, 0)};
+  const State st = initial_state(model, ctrl, mission, {Vec3(6, 6, 0)}, dogs);
+  const Outcome whole = simulate(model, ctrl, mission, st);
+  for (std::size_t chunk : {std::size_t{1}, std::size_t{7}, std::size_t{1000}}) {
+    Simulation sim(model, ctrl, mission, st);
+    std::size_t ran = 0;
+    while (!sim.done()) ran += sim.advance(chunk);
+    EXPECT_EQ(sim.advance(5), 0u);
+    const Outcome part = sim.finish();
+    EXPECT_EQ(ran, whole.steps);
+    EXPECT_EQ(part.status, whole.status);
+    EXPECT_EQ(part.time, whole.time);
+    EXPECT_EQ(part.herder_distance, whole.herder_distance);
+    ASSERT_EQ(part.trajectory.t, whole.trajectory.t);
+    EXPECT_EQ(part.trajectory.herders.back(), whole.trajectory.herders.back());
+  }
+}
+
+// An external command replaces the vehicle's velocity: the herder moves by command * dt.
+TEST(ClosedLoop, ExternalHerderCommandIsHonoured) {
+  const Model model = paper_model(2, 4, 1.0);
+  const Controller ctrl(model);
+  Mission mission;
+  const std::vector<Vec3> dogs{Vec3(-2, 1, 0), Vec3(-2, -1, 0), Vec3(-3, 0, 0), Vec3(1, 2, 0)};
+  Simulation sim(model, ctrl, mission, initial_state(model, ctrl, mission, {Vec3(6, 6, 0)}, dogs));
+  sim.mutable_state().herder_command.assign(4, std::nullopt);
+  sim.mutable_state().herder_command[2] = Vec3(0.5, -1.0, 0.0);
+  EXPECT_EQ(sim.advance(10), 10u);
+  EXPECT_LT((sim.state().herders[2] - (dogs[2] + 10 * model.sim.dt * Vec3(0.5, -1.0, 0.0))).norm(), 1e-12);
+  EXPECT_GT((sim.state().herders[0] - dogs[0]).norm(), 0.01);  // the others follow their strategy
+}
+
 }  // namespace
 }  // namespace herd::control
