@@ -33,11 +33,17 @@ void formation_offsets(int m, double r, double spread, double spread_beta, std::
   const double c0 = -0.5, dc = 1.0 / (m - 1);
   double zr = std::cos(spread * c0), zi = std::sin(spread * c0);
   const double wr = std::cos(spread * dc), wi = std::sin(spread * dc);
-  // cos/sin of the polar angles depend on (m, spread_beta) only: computed once per thread, not every step.
-  thread_local int cached_m = -1;
-  thread_local double cached_beta = 0.0;
-  thread_local std::vector<double> cos_b, sin_b;
-  if (cached_m != m || cached_beta != spread_beta) {
+  // cos/sin of the polar angles depend on (m, spread_beta) only: computed once per thread, not every step (one
+  // thread-local object: one TLS lookup per call, which is a function call inside a shared library).
+  struct PolarCache {
+    int m{-1};
+    double beta{0.0};
+    std::vector<double> cos_b, sin_b;
+  };
+  thread_local PolarCache cache;
+  std::vector<double>& cos_b = cache.cos_b;
+  std::vector<double>& sin_b = cache.sin_b;
+  if (cache.m != m || cache.beta != spread_beta) {
     cos_b.resize(m);
     sin_b.resize(m);
     for (int j = 0; j < m; ++j) {
@@ -45,8 +51,8 @@ void formation_offsets(int m, double r, double spread, double spread_beta, std::
       cos_b[j] = std::cos(b);
       sin_b[j] = std::sin(b);
     }
-    cached_m = m;
-    cached_beta = spread_beta;
+    cache.m = m;
+    cache.beta = spread_beta;
   }
   for (int j = 0; j < m; ++j) {
     const double cb = cos_b[j], sb = sin_b[j];

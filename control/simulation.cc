@@ -36,6 +36,15 @@ void redraw_if_due(const NoiseParams& noise, double t, double dt, int dim, Rng& 
   *redraw_at = noise.hold > 0.0 ? t + noise.hold : t;
 }
 
+// Per-thread scratch buffers of step() (one thread-local object: one TLS lookup per step in a shared library).
+struct StepScratch {
+  std::vector<Vec3> route, estimates, herder_vel, sheep_vel;
+};
+StepScratch& scratch() {
+  thread_local StepScratch s;
+  return s;
+}
+
 // The route as a polyline: waypoints, then the goal (unless it repeats the last waypoint).
 void route_points(const Mission& mission, std::vector<Vec3>* pts) {
   *pts = mission.waypoints;
@@ -44,7 +53,7 @@ void route_points(const Mission& mission, std::vector<Vec3>* pts) {
 
 // Lookahead target: project h on the polyline (forward only), then walk `lookahead` further along it.
 Vec3 lookahead_target(const Mission& mission, const Vec3& h, double lookahead, State* state) {
-  thread_local std::vector<Vec3> pts;
+  std::vector<Vec3>& pts = scratch().route;
   route_points(mission, &pts);
   if (pts.size() == 1) {
     state->target = mission.waypoints.size();
@@ -151,9 +160,10 @@ void step(const Model& model, const Controller& controller, const Mission& missi
   const double dt = model.sim.dt;
   const std::size_t n = st->sheep.size(), m = st->herders.size();
   const Vec3 mean = herd_mean(st->sheep);
+  StepScratch& buffers = scratch();
 
   // Each herder's estimate of the herd position, eq. 26; the shared controller state uses their average.
-  thread_local std::vector<Vec3> estimates;
+  std::vector<Vec3>& estimates = buffers.estimates;
   const NoiseParams& meas = model.herders.measurement_noise;
   Vec3 h = mean;
   if (meas.magnitude > 0.0) {
@@ -190,7 +200,7 @@ void step(const Model& model, const Controller& controller, const Mission& missi
 
   // Vehicle: corrected tracking law d_dot = K_d (d* - d) (eqs. 13/25, ERRATA row 5), speed-limited; then the
   // external command, when one is given.
-  thread_local std::vector<Vec3> herder_vel;
+  std::vector<Vec3>& herder_vel = buffers.herder_vel;
   herder_vel.resize(m);
   if (model.herders.perfect_tracking) {
     st->herders = st->desired;
@@ -210,7 +220,7 @@ void step(const Model& model, const Controller& controller, const Mission& missi
   // Herd model (eq. 2 and flocking, or Stroembom's agents), then motion noise (Sec. V-C).
   const HerdParams& hp = model.herd;
   redraw_if_due(hp.motion_noise, st->t, dt, dim, st->rng, &st->motion_redraw_at, &st->motion_x);
-  thread_local std::vector<Vec3> sheep_vel;
+  std::vector<Vec3>& sheep_vel = buffers.sheep_vel;
   herd_model(hp.model).velocities(model, st, &sheep_vel);
   if (hp.motion_noise.magnitude > 0.0)
     for (std::size_t i = 0; i < n; ++i) sheep_vel[i] += hp.motion_noise.magnitude * st->motion_x[i];

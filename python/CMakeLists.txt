@@ -6,6 +6,8 @@ pybind11_add_module(herd_python MODULE NO_EXTRAS  # no LTO: the static libraries
   src/module.cc src/convert.cc src/errors.cc src/scenario.cc src/world.cc src/run.cc src/batch.cc src/simulator.cc)
 set_target_properties(herd_python PROPERTIES OUTPUT_NAME _herd LIBRARY_OUTPUT_DIRECTORY ${HERD_PY_DIR}/herd)
 target_link_libraries(herd_python PRIVATE herd::mission herd_warnings)
+# The static libraries stay inside the module: their symbols hidden, calls between them bound directly (no PLT).
+target_link_options(herd_python PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)
 
 # The pure-Python files, copied next to the module (re-copied when they change).
 set(HERD_PY_FILES __init__.py __init__.pyi py.typed _table.py dask.py plot.py errors.py)

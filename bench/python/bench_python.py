@@ -1,56 +1,66 @@
-"""Overhead of the Python package (docs/python.md): herd.run against the same run_mission call in C++
-(bench/python/run_mission_timer, built as build/bench/python/run_mission_timer), and sim.step(1) per call.
-Usage: PYTHONPATH=build/python /usr/bin/python3 bench/python/bench_python.py [BUILD_DIR] [N]"""
+"""Overhead of the Python package (docs/python.md): herd.run against the same run_mission call in C++, made in
+the same process (herd._herd._bench_run_mission) and in a C++ program (bench/python/run_mission_timer, built as
+build/bench/python/run_mission_timer); and sim.step(1) per call. Wall and CPU medians of N runs, interleaved R
+times, the smallest median kept.
+Usage: PYTHONPATH=build/python /usr/bin/python3 bench/python/bench_python.py [BUILD_DIR] [N] [R]"""
 import statistics
 import subprocess
 import sys
 import time
 
 import herd
+from herd._herd import _bench_run_mission
 
 SCENARIOS = ["data/scenarios/fig6b.json", "data/scenarios/depot-crossing.json", "data/scenarios/fig5.json"]
 
 
-def median_run(scenario, n):
-    herd.run(scenario)  # warm the world cache
-    times = []
+def medians(scenario, n):
+    """Median wall and process CPU time of herd.run [s] (the world cached, as in the C++ timer)."""
+    herd.run(scenario)
+    wall, cpu = [], []
     for _ in range(n):
-        t0 = time.perf_counter()
-        r = herd.run(scenario)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), r
+        t0, c0 = time.perf_counter(), time.process_time()
+        herd.run(scenario)
+        cpu.append(time.process_time() - c0)
+        wall.append(time.perf_counter() - t0)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def step_cost(scenario, steps):
+    """CPU time per sim.step(1) call, and per step inside one sim.step(steps) [s]."""
     sim = herd.Simulator(scenario)
-    t0 = time.perf_counter()
+    c0 = time.process_time()
     for _ in range(steps):
         sim.step(1)
-    per_call = (time.perf_counter() - t0) / steps
+    per_call = (time.process_time() - c0) / steps
     sim = herd.Simulator(scenario)
-    t0 = time.perf_counter()
+    c0 = time.process_time()
     sim.step(steps)
-    return per_call, (time.perf_counter() - t0) / steps
+    return per_call, (time.process_time() - c0) / steps
 
 
 def main():
     build = sys.argv[1] if len(sys.argv) > 1 else "build"
-    n = int(sys.argv[2]) if len(sys.argv) > 2 else 9
-    print("| scenario | C++ run_mission | herd.run | overhead |")
+    n = int(sys.argv[2]) if len(sys.argv) > 2 else 15
+    rounds = int(sys.argv[3]) if len(sys.argv) > 3 else 3
+    print("| scenario | run_mission in C++ (program / in-process) | herd.run | overhead vs program / in-process |")
     print("|---|---:|---:|---:|")
     for path in SCENARIOS:
         s = herd.Scenario.from_file(path)
-        # Interleave: C++ process, then Python, twice; keep the smaller median of each.
-        cxx, py = [], []
-        for _ in range(2):
+        prog, inproc, py = [], [], []
+        for _ in range(rounds):
             out = subprocess.run([f"{build}/bench/python/run_mission_timer", path, str(n)], check=True,
                                  capture_output=True, text=True).stdout.split()
-            cxx.append(float(out[0]))
-            py.append(median_run(s, n)[0])
-        c, p = min(cxx), min(py)
-        print(f"| {s.name} | {1e3 * c:.2f} ms | {1e3 * p:.2f} ms | {100 * (p - c) / c:+.1f} % |")
+            prog.append((float(out[0]), float(out[1])))
+            inproc.append(_bench_run_mission(s, n))
+            py.append(medians(s, n))
+        best = [tuple(min(x[k] for x in v) for k in (0, 1)) for v in (prog, inproc, py)]
+        (gw, gc), (iw, ic), (pw, pc) = best
+        print(f"| {s.name} | {1e3 * gw:.2f} / {1e3 * iw:.2f} ms wall, {1e3 * gc:.2f} / {1e3 * ic:.2f} ms CPU | "
+              f"{1e3 * pw:.2f} ms wall, {1e3 * pc:.2f} ms CPU | wall {100 * (pw - gw) / gw:+.1f} / "
+              f"{100 * (pw - iw) / iw:+.1f} %, CPU {100 * (pc - gc) / gc:+.1f} / {100 * (pc - ic) / ic:+.1f} % |")
     per_call, in_loop = step_cost(herd.Scenario.from_file("data/scenarios/fig5.json"), 4000)
-    print(f"\nsim.step(1) per call (fig5, m = 4, n = 1): {1e6 * per_call:.2f} us; "
+    print(f"\nsim.step(1) per call (fig5, m = 4, n = 1, CPU): {1e6 * per_call:.2f} us; "
           f"inside one sim.step(4000): {1e6 * in_loop:.2f} us per step")
 
 

@@ -1,8 +1,10 @@
 // Times mission::run_mission on a scenario in-process (world loaded once, as herd.run's cache does): prints the
-// median wall time of N runs [s] and the trajectory samples of the last run. Usage: run_mission_timer SCENARIO.json [N]
+// median wall time and the median process CPU time of N runs [s], and the trajectory samples of the last run.
+// Usage: run_mission_timer SCENARIO.json [N]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -18,15 +20,18 @@ int main(int argc, char** argv) {
   const hm::Scenario sc = hm::load_scenario(argv[1]);
   hm::WorldCache worlds;
   const auto world = worlds.get(sc);
-  std::vector<double> t;
+  std::vector<double> t, cpu;
   std::size_t samples = 0;
   for (int i = 0; i < n; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     const hm::Result r = hm::run_mission(sc, world.get());
+    cpu.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
     t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     samples = r.simulation ? r.simulation->outcome.trajectory.t.size() : 0;
   }
   std::sort(t.begin(), t.end());
-  std::printf("%.9f %zu\n", t[t.size() / 2], samples);
+  std::sort(cpu.begin(), cpu.end());
+  std::printf("%.9f %.9f %zu\n", t[t.size() / 2], cpu[cpu.size() / 2], samples);
   return 0;
 }

@@ -3,7 +3,10 @@
 #include "scenario.h"
 #include "world.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include "herd/control/params.h"
 #include "herd/control/speed_map.h"
@@ -157,6 +160,27 @@ Array round6(const Array& a) {
   return out;
 }
 
+// For bench/python: median wall and process CPU time [s] of n run_mission calls made here in C++ (the world from
+// the cache, the GIL released), to set against herd.run in the same process.
+py::tuple bench_run_mission(const PyScenario& s, int n) {
+  const auto w = world_for(*s.parsed, py::none());
+  std::vector<double> wall, cpu;
+  {
+    py::gil_scoped_release release;
+    for (int i = 0; i < n; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::clock_t c0 = std::clock();
+      const mission::Result r = mission::run_mission(*s.parsed, w.get());
+      cpu.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+      wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+  }
+  if (wall.empty()) throw InputError("", "n", "must be >= 1");
+  std::sort(wall.begin(), wall.end());
+  std::sort(cpu.begin(), cpu.end());
+  return py::make_tuple(wall[wall.size() / 2], cpu[cpu.size() / 2]);
+}
+
 }  // namespace
 
 void bind_run(py::module_& m) {
@@ -216,6 +240,7 @@ void bind_run(py::module_& m) {
         py::arg("spread_beta") = 3.14159265358979323846,
         "Sizing (`herd formation`): speed range [m/s], spread [rad] and herder offsets (m, dim) [m] of `herders` "
         "herders on radius `radius` [m] for herd speed `speed` [m/s] (default the largest).");
+  m.def("_bench_run_mission", &bench_run_mission, py::arg("scenario"), py::arg("n"));
   m.def("round6", &round6, py::arg("values"), "Rounds to 1e-6 as the result JSON does.");
 }
 
