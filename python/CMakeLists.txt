@@ -35,3 +35,11 @@ if(HERD_BUILD_TESTS)
       ENVIRONMENT "PYTHONPATH=${HERD_PY_DIR};HERD_BIN=$<TARGET_FILE:herd>;PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()
+
+if(HERD_BUILD_TESTS)
+  # cmake --install of the python component into a scratch prefix, imported from there by the pinned interpreter.
+  add_test(NAME python.install
+    COMMAND bash -c "rm -rf \"$1\" && \"$2\" --install \"$3\" --component python --prefix \"$1\" >/dev/null && cd / && PYTHONPATH=\"$1/${HERD_PYTHON_INSTALL_DIR}\" \"$4\" -c 'import herd, sys; assert herd.__file__.startswith(sys.argv[1]), herd.__file__; assert herd.formation(2, 4, 1.0)[\"speed\"] == 4.0' \"$1\""
+      bash ${CMAKE_CURRENT_BINARY_DIR}/install-test ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR} ${HERD_PYTHON_EXECUTABLE})
+  set_tests_properties(python.install PROPERTIES LABELS python TIMEOUT 120)
+endif()

@@ -90,3 +90,25 @@ def test_bad_herder_commands():
     with pytest.raises(herd.InputError):
         sim.step(-1)
     assert sim.steps == 0 and sim.status == "running"
+
+
+def test_mutated_scenarios_never_crash():
+    """Every value of the scenario replaced by values of other types: a herd.Error or a valid scenario, never
+    another exception (SystemError, RuntimeError) or a crash."""
+    rng = np.random.default_rng(1)
+    odd = [None, True, -1, 0, 1e308, -1e-300, "x", "", [], [1, 2, 3], {}, {"a": 1}, [[1, 2], [3]], 2 ** 70]
+    leaves = []
+
+    def walk(node, path):
+        for k, v in node.items():
+            (walk(v, path + (k,)) if isinstance(v, dict) else leaves.append(path + (k,)))
+
+    walk(FIG5, ())
+    for path in leaves:
+        for value in rng.choice(np.array(odd, dtype=object), size=5, replace=False):
+            try:
+                s = herd.Scenario.from_dict(with_value(path, value))
+            except herd.Error as e:
+                assert e.key, (path, value, e)
+                continue
+            assert s.dimension in (2, 3)

@@ -77,7 +77,9 @@ def test_commanded_herder_into_a_wall_is_a_collision():
 def test_ctrl_c_interrupts_long_calls():
     s = herd.Scenario.from_file(str(SCENARIOS / "fig5.json")).with_values(
         {"simulation.duration": 1e6, "simulation.stop_at_goal": False, "simulation.record_trajectory": False})
-    for call in (lambda: herd.run(s), lambda: herd.Simulator(s).step(10 ** 8)):
+    batch = herd.Scenario.from_file(str(SCENARIOS.parent / "experiments" / "table1.json")).with_values(
+        {"simulation.duration": 1e6})
+    for call in (lambda: herd.run(s), lambda: herd.Simulator(s).step(10 ** 8), lambda: herd.batch(batch, 4, jobs=2)):
         threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()
         t0 = time.monotonic()
         with pytest.raises(KeyboardInterrupt):
