@@ -65,6 +65,10 @@ if(HERD_BUILD_PYTHON AND NOT HERD_SANITIZE AND NOT HERD_BUILD_FUZZ AND NOT "pyth
   set(PYBIND11_FINDPYTHON ON)
   if(HERD_BUILD_PYTHON STREQUAL "AUTO")
     find_package(pybind11 2.6 CONFIG QUIET)
+    execute_process(COMMAND ${HERD_PYTHON_EXECUTABLE} -c "import numpy" RESULT_VARIABLE herd_no_numpy OUTPUT_QUIET ERROR_QUIET)
+    if(herd_no_numpy)
+      set(pybind11_FOUND FALSE)  # the package's arrays and tests need numpy in that interpreter
+    endif()
   else()
     find_package(pybind11 2.6 CONFIG REQUIRED)
   endif()
@@ -72,7 +76,7 @@ if(HERD_BUILD_PYTHON AND NOT HERD_SANITIZE AND NOT HERD_BUILD_FUZZ AND NOT "pyth
     message(STATUS "herd: Python package for ${HERD_PYTHON_EXECUTABLE} (pybind11 ${pybind11_VERSION})")
     add_subdirectory(python)
   else()
-    message(STATUS "herd: no Python package (pybind11 not found)")
+    message(STATUS "herd: no Python package (pybind11, or numpy for ${HERD_PYTHON_EXECUTABLE}, not found)")
   endif()
 endif()
 
