@@ -1,9 +1,8 @@
 """Overhead of the Python package (docs/python.md): herd.run against the same run_mission call in C++, made in
 the same process (herd._herd._bench_run_mission) and in a C++ program (bench/python/run_mission_timer, built as
-build/bench/python/run_mission_timer); and sim.step(1) per call. Wall and CPU medians of N runs, interleaved R
-times, the smallest median kept.
+build/bench/python/run_mission_timer); and sim.step(1) per call. Wall and CPU times of N runs, interleaved R
+times; the smallest of all runs is kept (the machine is shared: the minimum is the least disturbed).
 Usage: PYTHONPATH=build/python /usr/bin/python3 bench/python/bench_python.py [BUILD_DIR] [N] [R]"""
-import statistics
 import subprocess
 import sys
 import time
@@ -14,8 +13,8 @@ from herd._herd import _bench_run_mission
 SCENARIOS = ["data/scenarios/fig6b.json", "data/scenarios/depot-crossing.json", "data/scenarios/fig5.json"]
 
 
-def medians(scenario, n):
-    """Median wall and process CPU time of herd.run [s] (the world cached, as in the C++ timer)."""
+def fastest(scenario, n):
+    """Smallest wall and process CPU time of n herd.run calls [s] (the world cached, as in the C++ timer)."""
     herd.run(scenario)
     wall, cpu = [], []
     for _ in range(n):
@@ -23,7 +22,7 @@ def medians(scenario, n):
         herd.run(scenario)
         cpu.append(time.process_time() - c0)
         wall.append(time.perf_counter() - t0)
-    return statistics.median(wall), statistics.median(cpu)
+    return min(wall), min(cpu)
 
 
 def step_cost(scenario, steps):
@@ -53,14 +52,17 @@ def main():
                                  capture_output=True, text=True).stdout.split()
             prog.append((float(out[0]), float(out[1])))
             inproc.append(_bench_run_mission(s, n))
-            py.append(medians(s, n))
+            py.append(fastest(s, n))
         best = [tuple(min(x[k] for x in v) for k in (0, 1)) for v in (prog, inproc, py)]
         (gw, gc), (iw, ic), (pw, pc) = best
         print(f"| {s.name} | {1e3 * gw:.2f} / {1e3 * iw:.2f} ms wall, {1e3 * gc:.2f} / {1e3 * ic:.2f} ms CPU | "
               f"{1e3 * pw:.2f} ms wall, {1e3 * pc:.2f} ms CPU | wall {100 * (pw - gw) / gw:+.1f} / "
               f"{100 * (pw - iw) / iw:+.1f} %, CPU {100 * (pc - gc) / gc:+.1f} / {100 * (pc - ic) / ic:+.1f} % |")
+    one = herd.Scenario.from_file("data/scenarios/fig5.json").with_values({"simulation.duration": 0.01})
+    fixed = min(fastest(one, 200)[0] - _bench_run_mission(one, 200)[0] for _ in range(rounds))
+    print(f"\nfixed cost of herd.run over run_mission (a one-step mission, in-process, wall): {1e6 * fixed:.1f} us")
     per_call, in_loop = step_cost(herd.Scenario.from_file("data/scenarios/fig5.json"), 4000)
-    print(f"\nsim.step(1) per call (fig5, m = 4, n = 1, CPU): {1e6 * per_call:.2f} us; "
+    print(f"sim.step(1) per call (fig5, m = 4, n = 1, CPU): {1e6 * per_call:.2f} us; "
           f"inside one sim.step(4000): {1e6 * in_loop:.2f} us per step")
 
 

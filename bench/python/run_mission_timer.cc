@@ -1,5 +1,5 @@
 // Times mission::run_mission on a scenario in-process (world loaded once, as herd.run's cache does): prints the
-// median wall time and the median process CPU time of N runs [s], and the trajectory samples of the last run.
+// smallest wall time and the smallest process CPU time of N runs [s], and the trajectory samples of the last run.
 // Usage: run_mission_timer SCENARIO.json [N]
 #include <algorithm>
 #include <chrono>
@@ -32,6 +32,6 @@ int main(int argc, char** argv) {
   }
   std::sort(t.begin(), t.end());
   std::sort(cpu.begin(), cpu.end());
-  std::printf("%.9f %.9f %zu\n", t[t.size() / 2], cpu[cpu.size() / 2], samples);
+  std::printf("%.9f %.9f %zu\n", t.front(), cpu.front(), samples);
   return 0;
 }

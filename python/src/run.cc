@@ -160,7 +160,7 @@ Array round6(const Array& a) {
   return out;
 }
 
-// For bench/python: median wall and process CPU time [s] of n run_mission calls made here in C++ (the world from
+// For bench/python: smallest wall and process CPU time [s] of n run_mission calls made here in C++ (the world from
 // the cache, the GIL released), to set against herd.run in the same process.
 py::tuple bench_run_mission(const PyScenario& s, int n) {
   const auto w = world_for(*s.parsed, py::none());
@@ -178,7 +178,7 @@ py::tuple bench_run_mission(const PyScenario& s, int n) {
   if (wall.empty()) throw InputError("", "n", "must be >= 1");
   std::sort(wall.begin(), wall.end());
   std::sort(cpu.begin(), cpu.end());
-  return py::make_tuple(wall[wall.size() / 2], cpu[cpu.size() / 2]);
+  return py::make_tuple(wall.front(), cpu.front());
 }
 
 }  // namespace
