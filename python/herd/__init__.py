@@ -69,16 +69,11 @@ def _sweeps(sweep: Sweep) -> list:
     return list(sweep)
 
 
-def _order(rows: List[Dict[str, Any]], sweeps: list) -> List[Dict[str, Any]]:
-    """Rows in task order: sweep combination (first axis slowest), then trial."""
-    axes = [(s.split("=", 1)[0], None) if isinstance(s, str) else (s[0], list(s[1])) for s in sweeps]
+def _order(rows: List[Dict[str, Any]], axes: list) -> List[Dict[str, Any]]:
+    """Rows in task order: sweep combination (first axis slowest), then trial; `axes` are (key, values)."""
 
     def key(row):
-        idx = []
-        for name, values in axes:
-            v = row["parameters"].get(name)
-            idx.append(values.index(v) if values is not None and v in values else repr(v))
-        return (tuple(idx), row["trial"])
+        return tuple(values.index(row["parameters"][name]) for name, values in axes) + (row["trial"],)
 
     return sorted(rows, key=key)
 
@@ -94,6 +89,5 @@ def batch(scenario: Scenario, trials: int, sweep: Sweep = None, *, jobs: int = 0
     if client is not None:
         from . import dask as _dask
         return _dask.batch(scenario, trials, sweep, client=client, shards=shards, trajectory=trajectory)
-    sweeps = _sweeps(sweep)
-    header, lines, report = _batch(scenario, trials, sweeps, jobs, tuple(shard), trajectory, False)
-    return BatchResult(header, _order(lines, sweeps), report)
+    header, lines, report, axes = _batch(scenario, trials, _sweeps(sweep), jobs, tuple(shard), trajectory, False)
+    return BatchResult(header, _order(lines, axes), report)

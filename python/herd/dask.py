@@ -6,8 +6,8 @@ from typing import Any, Optional
 
 def _shard(scenario, trials, sweeps, index, count, trajectory):
     from . import _batch
-    header, lines, report = _batch(scenario, trials, sweeps, 1, (index, count), trajectory, False)
-    return header, lines
+    header, lines, _, axes = _batch(scenario, trials, sweeps, 1, (index, count), trajectory, False)
+    return header, lines, axes
 
 
 def batch(scenario, trials: int, sweep=None, *, client: Any, shards: Optional[int] = None,
@@ -21,5 +21,5 @@ def batch(scenario, trials: int, sweep=None, *, client: Any, shards: Optional[in
     futures = [client.submit(_shard, scenario, trials, sweeps, i, shards, trajectory, pure=False)
                for i in range(shards)]
     parts = client.gather(futures)
-    rows = [line for _, lines in parts for line in lines]
-    return BatchResult(parts[0][0], _order(rows, sweeps), {"shards": shards})
+    rows = [line for _, lines, _ in parts for line in lines]
+    return BatchResult(parts[0][0], _order(rows, parts[0][2]), {"shards": shards})

@@ -7,22 +7,33 @@
 namespace herd::py_bind {
 namespace {
 
-// Sweeps as "KEY=V1,V2" strings (parse_sweep) or (key, [values]) pairs.
+// One sweep through parse_sweep (its rules for keys and values); errors that name no key name the argument.
+mission::SweepAxis parsed(const std::string& spec) {
+  try {
+    return mission::parse_sweep(spec);
+  } catch (const herd::Error& e) {
+    if (!e.key().empty()) throw;
+    throw InputError("", "sweep", e.rule());
+  }
+}
+
+// Sweeps as "KEY=V1,V2" strings or (key, [values]) pairs (given to parse_sweep as the same string).
 std::vector<mission::SweepAxis> sweeps_from(const py::list& sweeps) {
   std::vector<mission::SweepAxis> out;
   for (const py::handle& s : sweeps) {
     if (py::isinstance<py::str>(s)) {
-      out.push_back(mission::parse_sweep(s.cast<std::string>()));
+      out.push_back(parsed(s.cast<std::string>()));
       continue;
     }
     const auto pair = s.cast<py::tuple>();
     if (pair.size() != 2) throw py::type_error("sweep: expected 'KEY=V1,V2' or (key, values)");
-    mission::SweepAxis ax;
-    ax.key = pair[0].cast<std::string>();
+    const std::string key = pair[0].cast<std::string>();
     const nlohmann::json v = from_py(pair[1]);
-    if (!v.is_array()) throw InputError("", "sweep " + ax.key, "values must be a list");
-    ax.values.assign(v.begin(), v.end());
-    out.push_back(std::move(ax));
+    if (!v.is_array()) throw InputError("", "sweep " + key, "values must be a list");
+    if (v.empty()) throw InputError("", "--sweep " + key, "no values");
+    std::string spec = key + "=";
+    for (std::size_t i = 0; i < v.size(); ++i) spec += (i ? "," : "") + v[i].dump();
+    out.push_back(parsed(spec));
   }
   return out;
 }
@@ -56,7 +67,9 @@ py::tuple batch(const PyScenario& s, int trials, const py::list& sweeps, int job
   rep["in_shard"] = report.in_shard;
   rep["ran"] = report.ran;
   rep["warnings"] = report.warnings;
-  return py::make_tuple(to_py(sink.header), lines, rep);
+  py::list axes;  // the sweeps as parsed: (key, [values]), for the task order
+  for (const auto& ax : spec.sweeps) axes.append(py::make_tuple(ax.key, to_py(nlohmann::json(ax.values))));
+  return py::make_tuple(to_py(sink.header), lines, rep, axes);
 }
 
 }  // namespace
@@ -64,7 +77,7 @@ py::tuple batch(const PyScenario& s, int trials, const py::list& sweeps, int job
 void bind_batch(py::module_& m) {
   m.def("_batch", &batch, py::arg("scenario"), py::arg("trials"), py::arg("sweeps"), py::arg("jobs"),
         py::arg("shard"), py::arg("trajectory"), py::arg("success_flags"),
-        "run_batch into memory: (header, lines in completion order, report). Use herd.batch.");
+        "run_batch into memory: (header, lines in completion order, report, sweeps as (key, values)). Use herd.batch.");
   m.def("trial_seed", &mission::trial_seed, py::arg("scenario_seed"), py::arg("trial"),
         "Seed of trial `trial` of a batch (docs/batch.md).");
 }

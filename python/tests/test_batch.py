@@ -51,6 +51,9 @@ def test_shards_and_sweep_strings_give_the_same_rows(table1):
     s, b = table1
     parts = [herd.batch(s, 3, ["herd.noise.motion=1.866,3.732"], jobs=1, shard=(i, 2)).rows for i in range(2)]
     assert len(parts[0]) == 3 and keyed(parts[0] + parts[1]) == keyed(b.rows)
+    # String sweeps are ordered by their parsed values (9 before 10), not as text.
+    rows = herd.batch(s.with_values({"simulation.duration": 1.0}), 1, ["herders.count=9,10,7"], jobs=2).rows
+    assert [r["parameters"]["herders.count"] for r in rows] == [9, 10, 7]
 
 
 def test_dask_local_cluster_gives_the_local_rows(table1):

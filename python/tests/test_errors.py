@@ -63,6 +63,8 @@ def test_bad_arguments_name_the_argument():
                       (lambda: herd.batch(herd.Scenario.from_dict(FIG5), 0), "trials"),
                       (lambda: herd.batch(herd.Scenario.from_dict(FIG5), 1, {"herd.noise.motion": []}),
                        "--sweep herd.noise.motion"),
+                      (lambda: herd.batch(herd.Scenario.from_dict(FIG5), 1, {"simulation.seed": [1, 2]}), "sweep"),
+                      (lambda: herd.batch(herd.Scenario.from_dict(FIG5), 1, ["herd..x=1"]), "sweep"),
                       (lambda: herd.plan(herd.Scenario.from_dict(FIG5)), "map"),
                       (lambda: herd.Scenario.from_dict(FIG5).with_values({"dimension.x": 1}), "dimension.x")]:
         with pytest.raises(herd.InputError) as e:

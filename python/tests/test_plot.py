@@ -19,7 +19,7 @@ def test_run_figure_has_the_route_and_every_path():
 
 def test_batch_chart_has_one_bar_per_level():
     s = herd.Scenario.from_file(str(ROOT / "data" / "experiments" / "fig5.json"))
-    b = herd.batch(s, 2, {"simulation.seed": [1, 2, 3]}, jobs=2)
-    ax = herd.plot.batch(b, "simulation.seed")
+    b = herd.batch(s, 2, {"herders.count": [3, 4, 6]}, jobs=2)
+    ax = herd.plot.batch(b, "herders.count")
     heights = [p.get_height() for p in ax.patches]
-    assert heights == [100.0 * v for v in b.success_rate("simulation.seed").values()] and len(heights) == 3
+    assert heights == [100.0 * v for v in b.success_rate("herders.count").values()] and len(heights) == 3
