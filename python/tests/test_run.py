@@ -94,6 +94,15 @@ def test_results_and_scenarios_pickle():
     assert s2.seed == 9 and s2.file == s.file and herd.run(s2).to_json() != r.to_json()
 
 
+def test_a_dict_scenario_resolves_its_map_against_file():
+    path = SCENARIOS / "depot-crossing.json"
+    d = json.loads(path.read_text())
+    assert herd.run(herd.Scenario.from_dict(d, file=str(path))).to_json() == \
+        herd.run(herd.Scenario.from_file(str(path))).to_json()
+    with pytest.raises(herd.MapError):
+        herd.run(herd.Scenario.from_dict(d, file="elsewhere/x.json"))
+
+
 def test_scenario_sections_and_overrides():
     s = herd.Scenario.from_file(str(SCENARIOS / "fig5.json"))
     assert s.simulation["dt"] == 0.01 and s.herders["count"] == 4 and s.dimension == 2
