@@ -1,19 +1,37 @@
-# herd::planning: OMPL routes for the herd centre over a herd::maps::World. OMPL stays PRIVATE: no OMPL type
-# appears in planning/planner.h (internal/ holds the OMPL glue and is not installed).
+# herd::planning: routes for the herd centre over a herd::maps::World. OMPL stays out of the library: its glue
+# (internal/ompl_problem.cc, internal/ompl_plugin.cc) is the plugin libherd_ompl.so, loaded on first use
+# (internal/ompl_loader.cc, docs/planning.md), so runs that never fall back to OMPL never load it.
 add_library(herd_planning STATIC
-  planner.cc benchmark.cc internal/ompl_problem.cc internal/clearance_grid.cc internal/route.cc
-  internal/shortest.cc)
+  planner.cc benchmark.cc internal/clearance_grid.cc internal/route.cc internal/shortest.cc internal/ompl_loader.cc)
 add_library(herd::planning ALIAS herd_planning)
 set_target_properties(herd_planning PROPERTIES EXPORT_NAME planning OUTPUT_NAME herd_planning)
 target_compile_features(herd_planning PUBLIC cxx_std_17)
 target_include_directories(herd_planning PUBLIC
   $<BUILD_INTERFACE:${HERD_BUILD_INCLUDE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# OMPL 1.5.2 has no CMake target; SYSTEM keeps its headers' warnings out of ours.
-target_include_directories(herd_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(herd_planning
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE ${OMPL_LIBRARIES} Threads::Threads $<BUILD_INTERFACE:herd_warnings>)
+  PRIVATE ${CMAKE_DL_LIBS} Threads::Threads $<BUILD_INTERFACE:herd_warnings>)
+
+# The OMPL glue, as objects for the plugin and for bench/planning (which drives OMPL directly). OMPL 1.5.2 has no
+# CMake target; SYSTEM keeps its headers' warnings out of ours.
+add_library(herd_ompl_objects OBJECT internal/ompl_problem.cc)
+target_include_directories(herd_ompl_objects PUBLIC $<BUILD_INTERFACE:${HERD_BUILD_INCLUDE_DIR}>)
+target_include_directories(herd_ompl_objects SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
+target_link_libraries(herd_ompl_objects PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${OMPL_LIBRARIES}
+  PRIVATE $<BUILD_INTERFACE:herd_warnings>)
+add_library(herd_ompl MODULE internal/ompl_plugin.cc)
+target_link_libraries(herd_ompl PRIVATE herd_ompl_objects ${OMPL_LIBRARIES} $<BUILD_INTERFACE:herd_warnings>)
+if(NOT HERD_SANITIZE AND NOT HERD_BUILD_FUZZ)  # (sanitizer runtimes come from the process)
+  target_link_options(herd_ompl PRIVATE -Wl,--no-undefined)  # the plugin needs nothing from the process
+endif()
+set_target_properties(herd_ompl PROPERTIES OUTPUT_NAME herd_ompl)
+add_dependencies(herd_planning herd_ompl)
+target_compile_definitions(herd_planning PRIVATE
+  HERD_OMPL_PLUGIN_BUILD="$<TARGET_FILE:herd_ompl>"
+  HERD_OMPL_PLUGIN_INSTALL="${CMAKE_INSTALL_FULL_LIBDIR}/herd/$<TARGET_FILE_NAME:herd_ompl>")
+install(TARGETS herd_ompl LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/herd)
+
 # planning only needs the World interface (maps/world.h); link the library once it exists.
 if(TARGET herd_maps)
   target_link_libraries(herd_planning PUBLIC herd::maps)

@@ -1,20 +1,15 @@
-// benchmark_planners(): OMPL's own benchmark tooling over the planning problem of plan().
+// benchmark_planners(): OMPL's own benchmark tooling over the planning problem of plan(), run by the OMPL plugin.
 #include <cmath>
 #include <fstream>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 
-#include <ompl/tools/benchmark/Benchmark.h>
-
-#include "herd/planning/internal/ompl_problem.h"
+#include "herd/planning/internal/ompl_backend.h"
 #include "herd/planning/internal/route.h"
 #include "herd/planning/planner.h"
 
 namespace herd::planning {
-
-namespace ob = ompl::base;
-namespace og = ompl::geometric;
 
 std::mutex& planning_mutex_for_benchmark();
 
@@ -43,42 +38,32 @@ void benchmark_planners(const maps::World& world, const PlanRequest& request, co
   Eigen::Vector3d start = request.start, goal = request.goal;
   if (dim == 2) start.z() = goal.z() = 0.0;
 
-  auto c = std::make_shared<internal::Clearance>();
-  c->world = &world;
-  c->dimension = dim;
+  internal::OmplBenchmark b;
+  internal::OmplQuery& q = b.query;
+  q.world = &world;
+  q.dimension = dim;
   const double pad = request.params.discretization_margin.value_or(
       world.resolution() > 0.0 ? world.resolution() / 4.0 : f / 200.0);
-  c->radius = f + std::max(0.0, pad);
-  c->step = request.params.check_resolution > 0.0
-                ? request.params.check_resolution
-                : (world.resolution() > 0.0 ? world.resolution() / 2.0 : f / 20.0);
-  c->lipschitz = std::sqrt(static_cast<double>(dim));
-
-  internal::seed_ompl(request.params.seed);
-  auto ss = internal::make_setup(c, request.params.clearance_weight, start, goal);
-  const ob::SpaceInformationPtr si = ss->getSpaceInformation();
-  ompl::tools::Benchmark bench(*ss, "herd");
-  bench.addExperimentParameter("footprint_radius", "REAL", std::to_string(f));
-  bench.addExperimentParameter("clearance_weight", "REAL", std::to_string(request.params.clearance_weight));
-  bench.addExperimentParameter("map_resolution", "REAL", std::to_string(world.resolution()));
-  for (const auto& p : planners) bench.addPlanner(internal::make_planner(p, si));
+  q.radius = f + std::max(0.0, pad);
+  q.step = request.params.check_resolution > 0.0
+               ? request.params.check_resolution
+               : (world.resolution() > 0.0 ? world.resolution() / 2.0 : f / 20.0);
+  q.lipschitz = std::sqrt(static_cast<double>(dim));
+  q.clearance_weight = request.params.clearance_weight;
+  q.seed = request.params.seed;
+  q.time_limit = time_limit;
+  q.start = start;
+  q.goal = goal;
+  b.planners = planners;
+  b.runs = runs;
+  b.footprint = f;
+  b.log_path = log_path;
   // Per run: the clearance of the solution as the facade measures it (fast field, every resolution / 4).
-  const double step = world.resolution() > 0.0 ? world.resolution() / 4.0 : c->step / 2.0;
-  bench.setPostRunEvent([&](const ob::PlannerPtr&, ompl::tools::Benchmark::RunProperties& run) {
-    const auto& pdef = ss->getProblemDefinition();
-    double min_clearance = std::nan("");
-    if (pdef->hasSolution()) {
-      auto path = std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
-      if (path) {
-        min_clearance = internal::verify_route(world, internal::to_points(*path, dim), f, step, 0.0, 0).min_fast;
-      }
-    }
-    run["route min clearance REAL"] = std::to_string(min_clearance);
-  });
-  ompl::tools::Benchmark::Request req(time_limit, 4096.0, static_cast<unsigned int>(runs), 0.05,
-                                      /*displayProgress=*/false, /*saveConsoleOutput=*/false, /*simplify=*/true);
-  bench.benchmark(req);
-  if (!bench.saveResultsToFile(log_path.c_str())) throw std::runtime_error("benchmark: cannot write " + log_path);
+  const double step = world.resolution() > 0.0 ? world.resolution() / 4.0 : q.step / 2.0;
+  b.route_min_clearance = [&world, f, step](const std::vector<Eigen::Vector3d>& route) {
+    return internal::verify_route(world, route, f, step, 0.0, 0).min_fast;
+  };
+  internal::ompl_backend().benchmark(b);
 }
 
 }  // namespace herd::planning

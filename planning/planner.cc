@@ -6,20 +6,17 @@
 #include <cstdarg>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <utility>
 
 #include "herd/planning/internal/clearance_grid.h"
-#include "herd/planning/internal/ompl_problem.h"
+#include "herd/planning/internal/ompl_backend.h"
 #include "herd/planning/internal/route.h"
 #include "herd/planning/internal/shortest.h"
 
 namespace herd::planning {
-
-namespace ob = ompl::base;
-namespace og = ompl::geometric;
-using internal::Clearance;
 
 namespace {
 
@@ -110,12 +107,11 @@ double footprint_radius(const FootprintParams& p) {
 }
 
 void validate(const PlannerParams& p) {
-  internal::known_planners();
   bool known = false;
-  for (const auto& n : internal::known_planners()) known = known || n == p.algorithm;
+  for (const auto& n : internal::planner_names_list()) known = known || n == p.algorithm;
   if (!known) {
     std::string allowed;
-    for (const auto& n : internal::known_planners()) allowed += (allowed.empty() ? "" : ", ") + n;
+    for (const auto& n : internal::planner_names_list()) allowed += (allowed.empty() ? "" : ", ") + n;
     throw std::invalid_argument("planner.algorithm: unknown planner \"" + p.algorithm + "\"; allowed: " + allowed);
   }
   require(std::isfinite(p.time_limit) && p.time_limit > 0.0,
@@ -141,7 +137,7 @@ std::string to_string(PlanStatus status) {
   return "failed";
 }
 
-std::vector<std::string> planner_names() { return internal::known_planners(); }
+std::vector<std::string> planner_names() { return internal::planner_names_list(); }
 
 // One pipeline over shared state (the OMPL setup, the clearance grid, the route verifier and the result being
 // filled): endpoint checks, the OMPL solve with smoothing and verification, the grid fallback, the failure
@@ -213,15 +209,22 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
   // start or goal themselves have less room than that.
   double pad = params.discretization_margin.value_or(auto_margin(world, f));
   pad = std::clamp(pad, 0.0, std::min(r.start_clearance, r.goal_clearance) - f);
-  auto clearance = std::make_shared<Clearance>();
-  clearance->world = &world;
-  clearance->dimension = dim;
-  clearance->radius = f + pad;
-  clearance->step = params.check_resolution > 0.0
-                        ? params.check_resolution
-                        : (world.resolution() > 0.0 ? world.resolution() / 2.0 : f / 20.0);
-  clearance->lipschitz = std::sqrt(static_cast<double>(dim));
-  const double verify_step = world.resolution() > 0.0 ? world.resolution() / 4.0 : clearance->step / 2.0;
+  internal::OmplQuery query;  // also the checkers' radius and step for the shortest-route search
+  query.world = &world;
+  query.dimension = dim;
+  query.radius = f + pad;
+  query.step = params.check_resolution > 0.0 ? params.check_resolution
+                                             : (world.resolution() > 0.0 ? world.resolution() / 2.0 : f / 20.0);
+  query.lipschitz = std::sqrt(static_cast<double>(dim));
+  query.clearance_weight = params.clearance_weight;
+  query.algorithm = params.algorithm;
+  query.seed = params.seed;
+  query.time_limit = params.time_limit;
+  query.iterations = params.iterations;
+  query.simplify = params.simplify;
+  query.start = start;
+  query.goal = goal;
+  const double verify_step = world.resolution() > 0.0 ? world.resolution() / 4.0 : query.step / 2.0;
   const double band = world.resolution() > 0.0 ? 2.0 * world.resolution() : 0.05 * f;
   constexpr std::size_t kMaxExact = 2000;
 
@@ -259,7 +262,7 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
   bool infeasible = false;
   if (params.shortest) {
     const auto t_search = Clock::now();
-    const internal::SegmentCheck check(world, clearance->radius, clearance->step);
+    const internal::SegmentCheck check(world, query.radius, query.step);
     internal::SearchStats stats;
     const auto chain = internal::grid_shortest(grid, check, start, goal, &stats);
     r.cells_expanded = stats.expanded;
@@ -271,11 +274,11 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
       const double room = std::min(r.start_clearance, r.goal_clearance);
       const double field_error =
           world.resolution() > 0.0 ? world.resolution() * std::sqrt(static_cast<double>(dim)) / 2.0 : f / 200.0;
-      const double radii[2] = {clearance->radius, std::min(room, clearance->radius + field_error)};
+      const double radii[2] = {query.radius, std::min(room, query.radius + field_error)};
       for (int attempt = 0; attempt < 2; ++attempt) {
         if (attempt == 1 && !(radii[1] > radii[0])) break;
         const auto t_improve = Clock::now();
-        const internal::SegmentCheck taut(world, radii[attempt], clearance->step);
+        const internal::SegmentCheck taut(world, radii[attempt], query.step);
         std::vector<Eigen::Vector3d> route = internal::tighten(internal::shortcut(*chain, taut), taut, f);
         route.front() = start;
         route.back() = goal;
@@ -287,7 +290,7 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
       }
     } else if (!stats.direct) {
       const internal::Bottleneck& b = analysis();
-      infeasible = !b.connected || b.value < clearance->radius;
+      infeasible = !b.connected || b.value < query.radius;
     }
   }
 
@@ -295,50 +298,16 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
   if (!infeasible) {
     const auto t_ompl = Clock::now();
     const double verify_before = r.timing.verify;
-    internal::seed_ompl(params.seed);
-    const double weight = internal::weighs_clearance(params.algorithm) ? params.clearance_weight : 0.0;
-    auto ss = internal::make_setup(clearance, weight, start, goal);
-    const ob::SpaceInformationPtr si = ss->getSpaceInformation();
-    ss->setPlanner(internal::make_planner(params.algorithm, si));
-    ss->setup();
-
-    ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(params.time_limit);
-    if (params.iterations > 0) {
-      auto count = std::make_shared<std::atomic<std::uint64_t>>(0);
-      const std::uint64_t n = params.iterations;
-      ptc = ob::plannerOrTerminationCondition(
-          ptc, ob::PlannerTerminationCondition([count, n] { return count->fetch_add(1) + 1 > n; }));
-    }
-    const auto t_solve = Clock::now();
-    const ob::PlannerStatus status = ss->solve(ptc);
-    r.solve_time = seconds_since(t_solve);
+    const std::unique_ptr<internal::OmplSession> session = internal::ompl_backend().session(query);
+    const internal::OmplSolution sol = session->solve();
+    r.solve_time = sol.solve_time;
     r.ompl_solves = 1;
-    r.validity_checks = clearance->checks.load();
+    r.validity_checks = sol.checks;
     auto ompl_time = [&] { r.timing.solve = seconds_since(t_ompl) - (r.timing.verify - verify_before); };
-
-    const bool exact = status == ob::PlannerStatus::EXACT_SOLUTION && ss->haveExactSolutionPath();
-    bool done = false;
-    if (ss->haveSolutionPath()) {
-      og::PathGeometric raw = ss->getSolutionPath();
-      std::vector<Eigen::Vector3d> raw_points = internal::to_points(raw, dim);
-      if (exact) {
-        raw_points.front() = start;
-        raw_points.back() = goal;
-        if (params.simplify) {
-          og::PathGeometric smooth = internal::to_path(si, raw_points);
-          internal::simplify(si, ss->getProblemDefinition(), smooth);
-          std::vector<Eigen::Vector3d> pts = internal::to_points(smooth, dim);
-          pts.front() = start;
-          pts.back() = goal;
-          done = accept(pts, PlanStatus::kExact);
-        }
-        // Smoothing can graze an obstacle between its checks: fall back to the unsmoothed route.
-        if (!done) done = accept(raw_points, PlanStatus::kExact);
-      } else {
-        raw_points.front() = start;
-        partial = std::move(raw_points);
-      }
-    }
+    // Smoothing can graze an obstacle between its checks: then the unsmoothed route.
+    const bool done = sol.exact && ((!sol.smooth.empty() && accept(sol.smooth, PlanStatus::kExact)) ||
+                                    accept(sol.raw, PlanStatus::kExact));
+    if (sol.have_path && !sol.exact) partial = sol.raw;
     if (done) {
       ompl_time();
       return succeed();
@@ -346,11 +315,9 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
 
     // No verified exact route from OMPL: ask the distance field whether one exists at all.
     const internal::Bottleneck& b = analysis();
-    if (b.connected && b.value >= clearance->radius && params.grid_fallback) {
-      if (auto route = internal::grid_route(grid, start, goal, clearance->radius)) {
-        og::PathGeometric path = internal::to_path(si, *route);
-        if (params.simplify) internal::simplify(si, ss->getProblemDefinition(), path);
-        std::vector<Eigen::Vector3d> pts = internal::to_points(path, dim);
+    if (b.connected && b.value >= query.radius && params.grid_fallback) {
+      if (auto route = internal::grid_route(grid, start, goal, query.radius)) {
+        std::vector<Eigen::Vector3d> pts = params.simplify ? session->simplify(*route) : *route;
         pts.front() = start;
         pts.back() = goal;
         if (accept(pts, PlanStatus::kExact) || accept(*route, PlanStatus::kExact)) {

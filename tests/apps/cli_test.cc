@@ -254,5 +254,30 @@ TEST(Cli, SummaryReadsAResult) {
   EXPECT_EQ(run_herd("summary '" + write_file("notresult.json", "{}") + "'").code, 2);
 }
 
+// OMPL is a plugin loaded on first use (docs/planning.md): the default route never loads it, so `herd plan` works
+// with the plugin missing; a plan that needs OMPL then stops with exit 3 naming the file it tried.
+TEST(CliOmplPlugin, DefaultRouteNeverLoadsOmplAndAMissingPluginIsExitThree) {
+  const std::string missing = temp_dir("plugin") + "/libherd_ompl_missing.so";
+  const std::string scenario = std::string(HERD_DATA_DIR) + "/scenarios/depot-crossing.json";
+  json sc = json::parse(slurp(scenario));
+  sc["map"]["file"] = std::string(HERD_DATA_DIR) + "/maps/depot.yaml";
+  sc["planner"]["shortest"] = false;
+  const std::string ompl_scenario = write_file("depot_ompl.json", sc.dump());
+  const CliResult with = run_herd("plan '" + ompl_scenario + "' --no-timing -o -", "ompl_with");
+  ASSERT_EQ(with.code, 0) << with.err;
+  EXPECT_EQ(json::parse(with.out)["plan"]["status"], "exact");
+
+  ::setenv("HERD_OMPL_PLUGIN", missing.c_str(), 1);
+  const CliResult shortest = run_herd("plan '" + scenario + "' --no-timing -o -", "ompl_default");
+  const CliResult needs = run_herd("plan '" + ompl_scenario + "' --no-timing -o -", "ompl_missing");
+  ::unsetenv("HERD_OMPL_PLUGIN");
+  ASSERT_EQ(shortest.code, 0) << shortest.err;
+  EXPECT_EQ(json::parse(shortest.out)["plan"]["algorithm"], "shortest");
+  EXPECT_EQ(needs.code, 3) << needs.err;
+  EXPECT_EQ(count_lines(needs.err), 1) << needs.err;
+  EXPECT_NE(needs.err.find(missing), std::string::npos) << needs.err;
+  EXPECT_NE(needs.err.find("OMPL planner plugin"), std::string::npos) << needs.err;
+}
+
 }  // namespace
 }  // namespace herd::test

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "herd/planning/internal/ompl_backend.h"
 #include "herd/planning/planner.h"
 #include "tests/planning/analytic_world.h"
 
@@ -240,6 +241,11 @@ TEST(Plan, EveryPlannerGivesAValidRoute) {
     EXPECT_EQ(r.ompl_solves, 1u);
     EXPECT_EQ(r.algorithm.rfind(name, 0), 0u) << r.algorithm;
   }
+}
+
+// The names herd validates without loading OMPL are exactly those the plugin's registry makes, in order.
+TEST(OmplPlugin, PluginMakesExactlyThePlannersHerdAccepts) {
+  EXPECT_EQ(internal::ompl_backend().planners(), planner_names());
 }
 
 TEST(Plan, ClearanceWeightKeepsRoutesAwayFromObstacles) {

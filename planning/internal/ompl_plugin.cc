@@ -1,0 +1,117 @@
+// The OMPL plugin (libherd_ompl.so): OmplBackend over ompl_problem.{h,cc}. Built as a CMake MODULE and loaded by
+// ompl_loader.cc the first time a plan falls back to OMPL or a benchmark runs.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include <ompl/tools/benchmark/Benchmark.h>
+
+#include "herd/planning/internal/ompl_backend.h"
+#include "herd/planning/internal/ompl_problem.h"
+
+namespace herd::planning::internal {
+namespace {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+std::shared_ptr<Clearance> clearance_of(const OmplQuery& q) {
+  auto c = std::make_shared<Clearance>();
+  c->world = q.world;
+  c->dimension = q.dimension;
+  c->radius = q.radius;
+  c->step = q.step;
+  c->lipschitz = q.lipschitz;
+  return c;
+}
+
+class Session final : public OmplSession {
+ public:
+  explicit Session(const OmplQuery& q) : q_(q), c_(clearance_of(q)) {
+    seed_ompl(q.seed);
+    ss_ = make_setup(c_, weighs_clearance(q.algorithm) ? q.clearance_weight : 0.0, q.start, q.goal);
+    ss_->setPlanner(make_planner(q.algorithm, ss_->getSpaceInformation()));
+    ss_->setup();
+  }
+
+  OmplSolution solve() override {
+    ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(q_.time_limit);
+    if (q_.iterations > 0) {
+      auto count = std::make_shared<std::atomic<std::uint64_t>>(0);
+      const std::uint64_t n = q_.iterations;
+      ptc = ob::plannerOrTerminationCondition(
+          ptc, ob::PlannerTerminationCondition([count, n] { return count->fetch_add(1) + 1 > n; }));
+    }
+    OmplSolution out;
+    const auto t0 = std::chrono::steady_clock::now();
+    const ob::PlannerStatus status = ss_->solve(ptc);
+    out.solve_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.checks = c_->checks.load();
+    out.exact = status == ob::PlannerStatus::EXACT_SOLUTION && ss_->haveExactSolutionPath();
+    out.have_path = ss_->haveSolutionPath();
+    if (!out.have_path) return out;
+    out.raw = to_points(ss_->getSolutionPath(), q_.dimension);
+    out.raw.front() = q_.start;
+    if (!out.exact) return out;
+    out.raw.back() = q_.goal;
+    if (q_.simplify) out.smooth = simplify(out.raw);
+    return out;
+  }
+
+  std::vector<Eigen::Vector3d> simplify(const std::vector<Eigen::Vector3d>& points) override {
+    og::PathGeometric path = to_path(ss_->getSpaceInformation(), points);
+    internal::simplify(ss_->getSpaceInformation(), ss_->getProblemDefinition(), path);
+    std::vector<Eigen::Vector3d> pts = to_points(path, q_.dimension);
+    pts.front() = q_.start;
+    pts.back() = q_.goal;
+    return pts;
+  }
+
+ private:
+  OmplQuery q_;
+  std::shared_ptr<Clearance> c_;
+  std::unique_ptr<og::SimpleSetup> ss_;
+};
+
+class Backend final : public OmplBackend {
+ public:
+  std::unique_ptr<OmplSession> session(const OmplQuery& q) const override { return std::make_unique<Session>(q); }
+  std::vector<std::string> planners() const override { return known_planners(); }
+  void benchmark(const OmplBenchmark& b) const override;
+};
+
+void Backend::benchmark(const OmplBenchmark& b) const {
+  const OmplQuery& q = b.query;
+  auto c = clearance_of(q);
+  seed_ompl(q.seed);
+  auto ss = make_setup(c, q.clearance_weight, q.start, q.goal);
+  const ob::SpaceInformationPtr si = ss->getSpaceInformation();
+  ompl::tools::Benchmark bench(*ss, "herd");
+  bench.addExperimentParameter("footprint_radius", "REAL", std::to_string(b.footprint));
+  bench.addExperimentParameter("clearance_weight", "REAL", std::to_string(q.clearance_weight));
+  bench.addExperimentParameter("map_resolution", "REAL", std::to_string(q.world->resolution()));
+  for (const auto& p : b.planners) bench.addPlanner(make_planner(p, si));
+  bench.setPostRunEvent([&](const ob::PlannerPtr&, ompl::tools::Benchmark::RunProperties& run) {
+    const auto& pdef = ss->getProblemDefinition();
+    double min_clearance = std::nan("");
+    if (pdef->hasSolution()) {
+      auto path = std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
+      if (path) min_clearance = b.route_min_clearance(to_points(*path, q.dimension));
+    }
+    run["route min clearance REAL"] = std::to_string(min_clearance);
+  });
+  ompl::tools::Benchmark::Request req(q.time_limit, 4096.0, static_cast<unsigned int>(b.runs), 0.05,
+                                      /*displayProgress=*/false, /*saveConsoleOutput=*/false, /*simplify=*/true);
+  bench.benchmark(req);
+  if (!bench.saveResultsToFile(b.log_path.c_str())) throw std::runtime_error("benchmark: cannot write " + b.log_path);
+}
+
+}  // namespace
+}  // namespace herd::planning::internal
+
+extern "C" const herd::planning::internal::OmplBackend* herd_ompl_backend() {
+  static const herd::planning::internal::Backend backend;
+  return &backend;
+}
