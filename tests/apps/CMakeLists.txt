@@ -11,10 +11,11 @@ target_compile_definitions(app_tests PRIVATE
 add_dependencies(app_tests herd)
 gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
-# The 10,000-sheep gate run (about a minute; label "heavy": the sanitized suite leaves it out, docs/reliability.md).
+# Closed loops too long for the sanitized suite (label "heavy", docs/reliability.md): the 10,000-sheep gate run (about
+# a minute) and 2 x 60 noisy room trials.
 if(TARGET herd_planning)
-  add_executable(large_herd_gate_tests large_herd_gate_test.cc)
-  target_link_libraries(large_herd_gate_tests PRIVATE herd::mission GTest::gtest_main herd_warnings)
-  target_compile_definitions(large_herd_gate_tests PRIVATE HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-  gtest_discover_tests(large_herd_gate_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS heavy TIMEOUT 900)
+  add_executable(heavy_tests large_herd_gate_test.cc noisy_room_test.cc)
+  target_link_libraries(heavy_tests PRIVATE herd::mission GTest::gtest_main herd_warnings)
+  target_compile_definitions(heavy_tests PRIVATE HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  gtest_discover_tests(heavy_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS heavy TIMEOUT 900)
 endif()
