@@ -155,7 +155,7 @@ State initial_state(const Model& model, const Controller& controller, const Miss
 }
 
 void step(const Model& model, const Controller& controller, const Mission& mission, State* st,
-          const SafetyLayer* safety) {
+          const SafetyLayer* safety, const ObstacleField* obstacles) {
   const int dim = model.controller.dimension;
   const double dt = model.sim.dt;
   const std::size_t n = st->sheep.size(), m = st->herders.size();
@@ -225,12 +225,16 @@ void step(const Model& model, const Controller& controller, const Mission& missi
   if (hp.motion_noise.magnitude > 0.0)
     for (std::size_t i = 0; i < n; ++i) sheep_vel[i] += hp.motion_noise.magnitude * st->motion_x[i];
 
+  const bool walls = obstacles && hp.walls.response == WallResponse::kSlide;
+  if (walls) slide_along_walls(hp, *obstacles, st->sheep, &sheep_vel);
+
   for (std::size_t i = 0; i < n; ++i) st->sheep[i] += dt * sheep_vel[i];
   for (std::size_t j = 0; j < m; ++j) st->herders[j] += dt * herder_vel[j];
   if (dim == 2) {
     for (auto& s : st->sheep) s.z() = 0.0;
     for (auto& d : st->herders) d.z() = 0.0;
   }
+  if (walls) st->wall_corrections += keep_out_of_walls(hp, *obstacles, &st->sheep);
   strategy.advance(model, controller, st, dt);
   st->t += dt;
 }
@@ -326,7 +330,7 @@ void Simulation::step_once() {
   const SimParams& sp = model_.sim;
   const std::size_t k = k_;
   prev_herders_ = st_.herders;
-  step(model_, controller_, mission_, &st_, options_.safety);
+  step(model_, controller_, mission_, &st_, options_.safety, options_.obstacles);
   ++out_.steps;
   ++k_;
   if (!finite_state(st_)) {
@@ -380,6 +384,7 @@ Outcome Simulation::finish() {
   out.status = status_;
   out.reason = status_ == RunStatus::kReachedGoal ? "" : reason_;
   out.time = st_.t;
+  out.wall_corrections = st_.wall_corrections;
   out.final_goal_distance = (herd_mean(st_.sheep) - mission_.goal).norm();
   out.final_offset_distance = offset_distance();
   out.final_all_in_goal = true;

@@ -1,4 +1,5 @@
 #include "herd/mission/internal/closed_loop.h"
+#include "herd/mission/internal/world_field.h"
 
 #include <algorithm>
 #include <cmath>
@@ -327,6 +328,8 @@ ClosedLoop::ClosedLoop(const Scenario& sc, const maps::World* world, const std::
   opts_.progress = options.progress;
   opts_.cancel = options.cancel;
   if (world) {
+    field_ = std::make_unique<WorldField>(*world);
+    opts_.obstacles = field_.get();  // used by the herd's wall response only (herd.walls)
     monitor_ = std::make_unique<ObstacleMonitor>(sc, *world, options.footprint > 0.0 ? options.footprint : scenario_footprint(sc),
                                                  options.planned_route);
     opts_.monitor = monitor_.get();

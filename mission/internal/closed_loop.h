@@ -40,6 +40,7 @@ struct LoopOptions {
 };
 
 class ObstacleMonitor;
+class WorldField;
 
 //! The closed loop of run_closed_loop, stepped by the caller: simulation() advances it, finish() reports.
 //! `scenario`, `world` and `options` must outlive it.
@@ -57,6 +58,7 @@ class ClosedLoop {
  private:
   control::Controller controller_;
   control::SimulateOptions opts_;
+  std::unique_ptr<WorldField> field_;  // the world as the herd's wall response sees it
   std::unique_ptr<ObstacleMonitor> monitor_;
   std::unique_ptr<control::Simulation> sim_;
   double h0_{0.0}, d0_{0.0}, dev0_{0.0};  // clearances [m] and route deviation [m] at the start
