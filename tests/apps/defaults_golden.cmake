@@ -1,8 +1,12 @@
 # With every vehicle and realism option at its default, `herd run --no-timing` of each shipped scenario (the large
-# herds left out: slow) prints exactly what main printed before herder vehicles existed (commit 7a4fdf5): the SHA-256
-# of each result is in data/results-main-7a4fdf5.sha256. Run from the source folder so that scenario_file matches.
+# herds left out: slow) prints exactly what main printed before herder vehicles existed (7a4fdf5; room-noisy as of
+# 712e1ec, which raised its planner margin): the SHA-256 of each result is in data/results-defaults.sha256. Run from
+# the source folder so that scenario_file matches. A change meant to alter these results regenerates the file:
+#   names=$(cut -c67- tests/apps/data/results-defaults.sha256)   # in SRC
+#   for f in $names; do build/apps/herd run --no-timing data/scenarios/$f > /tmp/$f; done
+#   (cd /tmp && sha256sum $names) > tests/apps/data/results-defaults.sha256
 # -DHERD=<herd binary> -DSRC=<source folder> -DOUT=<scratch folder>
-file(STRINGS ${CMAKE_CURRENT_LIST_DIR}/data/results-main-7a4fdf5.sha256 lines)
+file(STRINGS ${CMAKE_CURRENT_LIST_DIR}/data/results-defaults.sha256 lines)
 file(MAKE_DIRECTORY ${OUT})
 set(failed "")
 foreach(line IN LISTS lines)
@@ -17,5 +21,5 @@ foreach(line IN LISTS lines)
   endif()
 endforeach()
 if(failed)
-  message(FATAL_ERROR "results differ from main's (7a4fdf5): ${failed} (outputs in ${OUT})")
+  message(FATAL_ERROR "results with the options off differ from data/results-defaults.sha256: ${failed} (outputs in ${OUT})")
 endif()
