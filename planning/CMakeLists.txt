@@ -25,6 +25,11 @@ target_link_libraries(herd_ompl PRIVATE herd_ompl_objects ${OMPL_LIBRARIES} $<BU
 if(NOT HERD_SANITIZE AND NOT HERD_BUILD_FUZZ)  # (sanitizer runtimes come from the process)
   target_link_options(herd_ompl PRIVATE -Wl,--no-undefined)  # the plugin needs nothing from the process
 endif()
+# UBSan's vptr check would make the plugin need maps::World's typeinfo, which lives in the process's static herd_maps.
+if("undefined" IN_LIST HERD_SANITIZE)
+  target_compile_options(herd_ompl_objects PRIVATE -fno-sanitize=vptr)
+  target_compile_options(herd_ompl PRIVATE -fno-sanitize=vptr)
+endif()
 set_target_properties(herd_ompl PROPERTIES OUTPUT_NAME herd_ompl)
 add_dependencies(herd_planning herd_ompl)
 target_compile_definitions(herd_planning PRIVATE
