@@ -40,7 +40,7 @@ void redraw_if_due(const NoiseParams& noise, double t, double dt, int dim, Rng& 
 
 // Per-thread scratch buffers of step() (one thread-local object: one TLS lookup per step in a shared library).
 struct StepScratch {
-  std::vector<Vec3> route, estimates, herder_vel, sheep_vel;
+  std::vector<Vec3> route, estimates, herder_vel, sheep_vel, asked;
 };
 StepScratch& scratch() {
   thread_local StepScratch s;
@@ -275,7 +275,7 @@ void step(const Model& model, const Controller& controller, const Mission& missi
   const HerderAvoidance builtin(obstacles);
   if (!safety && hd.avoidance.enabled) safety = &builtin;
   if (safety) {
-    thread_local std::vector<Vec3> asked;
+    std::vector<Vec3>& asked = buffers.asked;  // the commands before the safety layer, to count its interventions
     asked = herder_vel;
     if (st->herder_velocity.size() != m) st->herder_velocity.assign(m, Vec3::Zero());
     safety->filter(model, *st, &herder_vel);
