@@ -1,6 +1,7 @@
 #include "herd/control/simulation.h"
 
 #include "herd/control/avoidance.h"
+#include "herd/control/corridor.h"
 #include "herd/control/herd_model.h"
 #include "herd/control/strategy.h"
 #include "herd/control/vehicle.h"
@@ -40,7 +41,7 @@ void redraw_if_due(const NoiseParams& noise, double t, double dt, int dim, Rng& 
 
 // Per-thread scratch buffers of step() (one thread-local object: one TLS lookup per step in a shared library).
 struct StepScratch {
-  std::vector<Vec3> route, estimates, herder_vel, sheep_vel, asked;
+  std::vector<Vec3> route, estimates, herder_vel, sheep_vel, asked, herders0, sheep0, rollout;
 };
 StepScratch& scratch() {
   thread_local StepScratch s;
@@ -54,7 +55,8 @@ void route_points(const Mission& mission, std::vector<Vec3>* pts) {
 }
 
 // Lookahead target: project h on the polyline (forward only), then walk `lookahead` further along it.
-Vec3 lookahead_target(const Mission& mission, const Vec3& h, double lookahead, State* state) {
+Vec3 lookahead_target(const Mission& mission, const Vec3& h, double lookahead, State* state,
+                      double* s_out = nullptr) {
   std::vector<Vec3>& pts = scratch().route;
   route_points(mission, &pts);
   if (pts.size() == 1) {
@@ -92,6 +94,7 @@ Vec3 lookahead_target(const Mission& mission, const Vec3& h, double lookahead, S
   for (;;) {
     if (s_target >= total) {
       state->target = mission.waypoints.size();
+      if (s_out) *s_out = total;
       return pts.back();
     }
     acc = 0.0;
@@ -109,25 +112,116 @@ Vec3 lookahead_target(const Mission& mission, const Vec3& h, double lookahead, S
     s_target += step;
   }
   state->target = std::min(seg, mission.waypoints.size());
+  if (s_out) *s_out = s_target;
   return carrot;
+}
+
+// The route point at arc length s [m] and the index of its segment.
+Vec3 route_point(const std::vector<Vec3>& pts, double s, std::size_t* seg) {
+  double acc = 0.0;
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    const double len = (pts[i + 1] - pts[i]).norm();
+    if (acc + len >= s && len > 0.0) {
+      *seg = i;
+      return pts[i] + std::clamp((s - acc) / len, 0.0, 1.0) * (pts[i + 1] - pts[i]);
+    }
+    acc += len;
+  }
+  *seg = pts.size() >= 2 ? pts.size() - 2 : 0;
+  return pts.back();
+}
+
+// Certified carrot (control/corridor.h): the farthest route point up to the nominal lookahead carrot whose
+// nominal rollout keeps the herd centre at the corridor clearance; the carrot never moves back along the route.
+// Re-chosen when the offset point has moved half a sampling step; in between the held rollout stays certified.
+Vec3 certified_carrot(const Mission& mission, const Corridor& cor, const Controller& controller, const Vec3& h,
+                      const Vec3& p, double lookahead, int dim, State* st) {
+  CorridorState& cs = st->corridor;
+  double s_nom = 0.0;
+  const Vec3 nominal = lookahead_target(mission, h, lookahead, st, &s_nom);
+  const std::vector<Vec3>& pts = scratch().route;  // filled by lookahead_target
+  const bool first = cs.carrot_s < 0.0;
+  if (!first) {
+    cs.deviation = std::max(polyline_distance(cs.path, h), cor.clearance - cor.field->clearance(h));
+    cs.max_deviation = std::max(cs.max_deviation, cs.deviation);
+    if ((p - cs.checked_at).norm() < 0.5 * cor.step) {
+      if (cs.carrot_s < s_nom) st->target = std::min(st->target, cs.target);
+      return cs.carrot;
+    }
+  }
+  cs.checked_at = p;
+  std::vector<Vec3>& trial = scratch().rollout;
+  auto at = [&](double s, std::size_t* seg) { return s >= s_nom ? nominal : route_point(pts, s, seg); };
+  auto ok = [&](double s) {
+    std::size_t seg = 0;
+    ++cs.checks;
+    return certify_carrot(cor, controller, st->control, h, at(s, &seg), dim, &trial);
+  };
+  const double lo0 = first ? st->route_progress : std::max(cs.carrot_s, st->route_progress);
+  double s = s_nom;
+  if (!ok(s_nom)) {
+    if (!ok(lo0)) {
+      // Nothing ahead certifies (the herd has left its nominal path): hold the carrot; the herd slows down.
+      ++cs.holds;
+      if (first) {
+        std::size_t seg = 0;
+        cs.carrot_s = lo0;
+        cs.carrot = at(lo0, &seg);
+        cs.target = std::min(seg, mission.waypoints.size());
+        cs.path = {h};
+      }
+      st->target = std::min(st->target, cs.target);
+      return cs.carrot;
+    }
+    std::vector<Vec3> best = trial;
+    double lo = lo0, hi = s_nom;
+    for (int k = 0; k < 8 && hi - lo > cor.step; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      if (ok(mid)) {
+        lo = mid;
+        best = trial;
+      } else {
+        hi = mid;
+      }
+    }
+    s = lo;
+    trial.swap(best);
+  }
+  std::size_t seg = 0;
+  cs.carrot = at(s, &seg);
+  cs.carrot_s = s;
+  cs.target = s >= s_nom ? st->target : std::min(seg, mission.waypoints.size());
+  st->target = cs.target;
+  cs.path.swap(trial);
+  cs.deviation = 0.0;
+  return cs.carrot;
 }
 
 // Contacts begun this step: herder pairs closer than two herder bodies, herder-sheep pairs closer than the sum of
 // their bodies (each pair counts again only after it has separated).
-void count_contacts(const Model& model, State* st) {
+// Smallest distance between two bodies moving linearly over the step from (a0, b0) to (a1, b1) [m].
+double swept_distance(const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1) {
+  const Vec3 d0 = b0 - a0, dd = (b1 - a1) - d0;
+  const double l2 = dd.squaredNorm();
+  const double u = l2 > 0.0 ? std::clamp(-d0.dot(dd) / l2, 0.0, 1.0) : 0.0;
+  return (d0 + u * dd).norm();
+}
+
+void count_contacts(const Model& model, const std::vector<Vec3>& herders0, const std::vector<Vec3>& sheep0,
+                    State* st) {
   const std::size_t m = st->herders.size(), n = st->sheep.size();
   const double rd = model.herders.body_radius, rs = model.herd.body_radius;
   st->herder_touching.resize(m * m, 0);
   st->sheep_touching.resize(m * n, 0);
   for (std::size_t a = 0; a < m; ++a) {
     for (std::size_t b = a + 1; b < m; ++b) {
-      const bool touch = (st->herders[a] - st->herders[b]).norm() < 2.0 * rd;
+      const bool touch = swept_distance(herders0[a], st->herders[a], herders0[b], st->herders[b]) < 2.0 * rd;
       char& was = st->herder_touching[a * m + b];
       st->herder_contacts += touch && !was;
       was = touch;
     }
     for (std::size_t i = 0; i < n; ++i) {
-      const bool touch = (st->herders[a] - st->sheep[i]).norm() < rd + rs;
+      const bool touch = swept_distance(herders0[a], st->herders[a], sheep0[i], st->sheep[i]) < rd + rs;
       char& was = st->sheep_touching[a * n + i];
       st->sheep_contacts += touch && !was;
       was = touch;
@@ -203,7 +297,7 @@ State initial_state(const Model& model, const Controller& controller, const Miss
 }
 
 void step(const Model& model, const Controller& controller, const Mission& mission, State* st,
-          const SafetyLayer* safety, const ObstacleField* obstacles) {
+          const SafetyLayer* safety, const ObstacleField* obstacles, const Corridor* corridor) {
   const int dim = model.controller.dimension;
   const double dt = model.sim.dt;
   const std::size_t n = st->sheep.size(), m = st->herders.size();
@@ -232,7 +326,12 @@ void step(const Model& model, const Controller& controller, const Mission& missi
   // Route target: waypoint switching on the tracked point, or a lookahead carrot along the route.
   const HerderStrategy& strategy = herder_strategy(model.controller.strategy);
   Vec3 target;
-  if (model.sim.lookahead > 0.0) {
+  const bool certified = corridor && corridor->field && corridor->clearance > 0.0 &&
+                         model.controller.strategy == StrategyKind::kPointOffset;
+  if (model.sim.lookahead > 0.0 && certified) {
+    const Vec3 p = strategy.tracked_point(model, controller, *st, h);
+    target = certified_carrot(mission, *corridor, controller, h, p, model.sim.lookahead, dim, st);
+  } else if (model.sim.lookahead > 0.0) {
     target = lookahead_target(mission, h, model.sim.lookahead, st);
   } else {
     const Vec3 tracked = strategy.tracked_point(model, controller, *st, h);
@@ -298,6 +397,8 @@ void step(const Model& model, const Controller& controller, const Mission& missi
   const bool walls = obstacles && hp.walls.response == WallResponse::kSlide;
   if (walls) slide_along_walls(hp, *obstacles, st->sheep, &sheep_vel);
 
+  buffers.herders0 = st->herders;  // positions at the start of the step: contacts are checked along the sweep
+  buffers.sheep0 = st->sheep;
   for (std::size_t i = 0; i < n; ++i) st->sheep[i] += dt * sheep_vel[i];
   if (hd.vehicle == VehicleKind::kIntegrator || hd.perfect_tracking) {
     for (std::size_t j = 0; j < m; ++j) st->herders[j] += dt * herder_vel[j];
@@ -321,7 +422,7 @@ void step(const Model& model, const Controller& controller, const Mission& missi
     for (auto& d : st->herders) d.z() = 0.0;
   }
   if (walls) st->wall_corrections += keep_out_of_walls(hp, *obstacles, &st->sheep);
-  if (vehicle_features_on(hd)) count_contacts(model, st);
+  count_contacts(model, buffers.herders0, buffers.sheep0, st);
   strategy.advance(model, controller, st, dt);
   st->t += dt;
 }
@@ -334,6 +435,7 @@ const char* to_string(RunStatus s) {
     case RunStatus::kCollision: return "collision";
     case RunStatus::kDiverged: return "diverged";
     case RunStatus::kCancelled: return "cancelled";
+    case RunStatus::kStalled: return "stalled";
   }
   return "unknown";
 }
@@ -420,7 +522,8 @@ void Simulation::step_once() {
   const SimParams& sp = model_.sim;
   const std::size_t k = k_;
   prev_herders_ = st_.herders;
-  step(model_, controller_, mission_, &st_, options_.safety, options_.obstacles);
+  step(model_, controller_, mission_, &st_, options_.safety, options_.obstacles,
+       options_.corridor.field ? &options_.corridor : nullptr);
   ++out_.steps;
   ++k_;
   if (!finite_state(st_)) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "herd/control/controller.h"
+#include "herd/control/corridor.h"
 #include "herd/control/obstacles.h"
 #include "herd/control/params.h"
 #include "herd/control/random.h"
@@ -62,6 +63,7 @@ struct State {
   std::size_t sheep_contacts{0};       //!< herder-sheep contacts begun (bodies overlapping)
   std::vector<char> herder_touching;   //!< per herder pair: overlapping at the last step
   std::vector<char> sheep_touching;    //!< per herder-sheep pair: overlapping at the last step
+  CorridorState corridor;              //!< certified route following (control/corridor.h)
   // Diagnostics of the last step.
   Vec3 current_target{Vec3::Zero()};   //!< point the offset point was driven to [m]
   ControlOutput last_control;          //!< controller output of the last step
@@ -99,7 +101,8 @@ class SafetyLayer {
 //! `obstacles` (when given and herd.walls.response is slide): the herd model's wall response
 //! (slide_along_walls on the sheep velocities, keep_out_of_walls after the integration; control/obstacles.h).
 void step(const Model& model, const Controller& controller, const Mission& mission, State* state,
-          const SafetyLayer* safety = nullptr, const ObstacleField* obstacles = nullptr);
+          const SafetyLayer* safety = nullptr, const ObstacleField* obstacles = nullptr,
+          const Corridor* corridor = nullptr);
 
 //! The point whose distance to the goal decides success under goal.success = center: the strategy's tracked
 //! point for herd position `herd` (point offset: herd + l b_x; Stroembom: the herd itself) [m].
@@ -109,7 +112,8 @@ Vec3 tracked_point(const Model& model, const Controller& controller, const State
 bool at_goal(const Model& model, const Controller& controller, const Mission& mission, const State& state);
 
 //! How a run ends; to_string gives the result's simulation.status ("cancelled" when SimulateOptions::cancel).
-enum class RunStatus { kRunning, kReachedGoal, kTimeout, kCollision, kDiverged, kCancelled };
+//! kStalled: no progress along the route for the stall time (a StepMonitor decides; docs/closed_loop.md).
+enum class RunStatus { kRunning, kReachedGoal, kTimeout, kCollision, kDiverged, kCancelled, kStalled };
 const char* to_string(RunStatus status);
 
 //! Sampled trajectory (every sim.sample_interval, plus the first and last instant).
@@ -163,6 +167,8 @@ struct SimulateOptions {
   const ObstacleField* obstacles{nullptr};  //!< the world's obstacles, for the herd's wall response (herd.walls)
   //! When set and true, the run stops within 256 steps with status kCancelled (what was simulated is kept).
   const std::atomic<bool>* cancel{nullptr};
+  //! When corridor.field is set: the lookahead carrot is certified against it (control/corridor.h).
+  Corridor corridor;
 };
 
 //! A resumable closed loop: the loop of simulate() one call of advance() at a time (Python's Simulator, agents

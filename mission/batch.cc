@@ -234,10 +234,11 @@ json batch_line(const Result& r, int trial, std::uint64_t seed, const json& para
                           {"herders", c.herder_clearance ? json(round6(*c.herder_clearance)) : json(nullptr)}};
   }
   if (control::vehicle_features_on(r.scenario.model.herders)) {  // docs/vehicles.md; absent otherwise
-    l["collisions"]["herder_herder"] = o.herder_contacts;
-    l["collisions"]["herder_sheep"] = o.sheep_contacts;
     l["safety_interventions"] = o.safety_interventions;
   }
+  // Body contacts between herders and with sheep are counted in every run (docs/closed_loop.md).
+  l["collisions"]["herder_herder"] = o.herder_contacts;
+  l["collisions"]["herder_sheep"] = o.sheep_contacts;
   if (trajectory) {
     json t = json::array(), od = json::array();
     for (std::size_t k = 0; k < o.trajectory.t.size(); ++k) {

@@ -118,6 +118,13 @@ void add_monitor_json(const SimulationReport& s, const Scenario& sc, json* out) 
   x["approach"] = json::array();
   for (const auto& e : s.approach) x["approach"].push_back(approach_json(e));
   x["route"] = positions_json(s.route, dim);
+  if (s.tracking) {
+    const TrackingReport& t = *s.tracking;
+    x["tracking"] = {{"bound", round6(t.bound)},           {"corridor_clearance", round6(t.corridor_clearance)},
+                     {"lookahead", round6(t.lookahead)},   {"max_deviation", round6(t.max_deviation)},
+                     {"holds", t.holds},                    {"lag_bound", round6(t.lag_bound)},
+                     {"max_lag", round6(t.max_lag)}};
+  }
   if (x.contains("trajectory")) {
     json& tr = x["trajectory"];
     const std::size_t n = tr["t"].size();  // a series read back from a file may be absent: written when complete
@@ -182,10 +189,11 @@ json to_json(const SimulationReport& s, const Scenario& sc) {
     j["strategy"] = {{"name", "strombom"}, {"collect_steps", o.collect_steps}, {"drive_steps", o.drive_steps}};
   if (sc.model.herd.walls.response == control::WallResponse::kSlide) j["wall_corrections"] = o.wall_corrections;
   if (control::vehicle_features_on(sc.model.herders)) {  // docs/vehicles.md; absent otherwise (older results)
-    j["collisions"]["herder_herder"] = o.herder_contacts;
-    j["collisions"]["herder_sheep"] = o.sheep_contacts;
     j["safety_interventions"] = o.safety_interventions;
   }
+  // Body contacts between herders and with sheep are counted in every run (docs/closed_loop.md).
+  j["collisions"]["herder_herder"] = o.herder_contacts;
+  j["collisions"]["herder_sheep"] = o.sheep_contacts;
   if (sc.model.sim.record_trajectory) {
     j["trajectory"] = trajectory_json(o.trajectory, sc.model.sim.sample_interval, sc.model.controller.dimension);
     add_herd_sampling(sc.model.sim.herd_sample, sc.sheep.size(), &j["trajectory"]);

@@ -109,6 +109,17 @@ struct ClearanceSeries {
   std::vector<double> route_deviation;   //!< herd centre to route [m]
 };
 
+//! Certified route following (simulation.tracking; docs/closed_loop.md "Tracking guarantee").
+struct TrackingReport {
+  double bound{0.0};               //!< deviation bound the footprint adds for the tracker [m]
+  double corridor_clearance{0.0};  //!< field clearance every certified triangle h, p, carrot keeps [m]
+  double lookahead{0.0};           //!< L [m]
+  double max_deviation{0.0};       //!< largest distance of the herd centre from its last certified triangle [m]
+  std::size_t holds{0};            //!< carrot updates where no carrot ahead could be certified
+  double lag_bound{0.0};           //!< the budget's bound on a herder's distance from its slot [m]
+  double max_lag{0.0};             //!< largest distance of a herder from its slot [m]
+};
+
 //! The result's "simulation" object.
 struct SimulationReport {
   control::Outcome outcome;          //!< status, metrics and the sampled trajectory
@@ -120,6 +131,7 @@ struct SimulationReport {
   std::vector<ApproachEvent> approach;
   std::vector<control::Vec3> route;  //!< the route followed at the end (after replans) [m]
   ClearanceSeries series;            //!< per sample (when the trajectory is recorded)
+  std::optional<TrackingReport> tracking;  //!< planned routes followed by the certified carrot
 };
 
 //! Wall-clock figures of a run [s] (left out of the JSON unless asked for).

@@ -212,10 +212,10 @@ control::RunStatus run_status(const Reader& rd, const json& sim) {
   if (!Reader::present(sim, "status")) rd.fail("simulation.status", "is required");
   const std::string s = rd.string(sim, "status", "simulation.status");
   for (RunStatus v : {RunStatus::kRunning, RunStatus::kReachedGoal, RunStatus::kTimeout, RunStatus::kCollision,
-                      RunStatus::kDiverged})
+                      RunStatus::kDiverged, RunStatus::kStalled, RunStatus::kCancelled})
     if (s == control::to_string(v)) return v;
   rd.fail("simulation.status",
-          "expected one of reached_goal, timeout, collision, diverged, running, got \"" + s + "\"");
+          "expected one of reached_goal, timeout, collision, diverged, stalled, cancelled, running, got \"" + s + "\"");
 }
 
 //! A per-sample array of the trajectory: absent = empty; else exactly n entries.
@@ -323,6 +323,18 @@ void read_monitor(const Reader& rd, const json& sim, SimulationReport* s) {
     for (std::size_t i = 0; i < ap->size(); ++i)
       s->approach.push_back(read_approach(rd, (*ap)[i], idx("simulation.approach", i)));
   if (const json* r = Reader::present(sim, "route")) s->route = rd.positions(*r, "simulation.route");
+  if (const json* t = rd.object(sim, "tracking", "simulation.tracking")) {
+    TrackingReport tr;
+    tr.bound = rd.opt_number(*t, "bound", "simulation.tracking.bound").value_or(0.0);
+    tr.corridor_clearance =
+        rd.opt_number(*t, "corridor_clearance", "simulation.tracking.corridor_clearance").value_or(0.0);
+    tr.lookahead = rd.opt_number(*t, "lookahead", "simulation.tracking.lookahead").value_or(0.0);
+    tr.max_deviation = rd.opt_number(*t, "max_deviation", "simulation.tracking.max_deviation").value_or(0.0);
+    tr.holds = static_cast<std::size_t>(rd.opt_integer(*t, "holds", "simulation.tracking.holds", 0, 0));
+    tr.lag_bound = rd.opt_number(*t, "lag_bound", "simulation.tracking.lag_bound").value_or(0.0);
+    tr.max_lag = rd.opt_number(*t, "max_lag", "simulation.tracking.max_lag").value_or(0.0);
+    s->tracking = tr;
+  }
 }
 
 //! Collision counts and smallest clearances.

@@ -59,12 +59,24 @@ PlanReport plan_report(const planning::PlanResult& r, bool timing) {
   return p;
 }
 
+// Fraction of L by which the herd centre leaves the certified triangle (the multi-sheep herd and the lagging
+// herders realise the commanded unicycle only approximately): the largest measured over the stress worlds
+// (tests/apps/stress_test.cc) with a factor of 2 (docs/closed_loop.md).
+constexpr double kResponseFraction = 0.02;
+
+// The herd centre trails the offset point by l and cuts inside a bend: at most 0.52 l at one corner of any angle,
+// 0.64 l over chains of corners, for an offset point on the route (docs/planning.md); 0.7 l keeps a little over.
+constexpr double kCutFactor = 0.7;
+
+// L = l + 3 r: the carrot's nominal distance along the route; cruise speed about k (L - l) = 3 k r.
+double default_lookahead(const control::Model& m) { return m.controller.offset + 3.0 * m.controller.radius; }
+
 // Sizes the run to the route before it starts (so that the echoed scenario shows what ran): a planned route is
 // followed with a lookahead carrot (simulation.lookahead = l + 1.5 m unless given); without a given
 // simulation.duration the time limit becomes max(duration, 150 s + 2 x length / (k (L - l))).
 void size_run(Scenario* sc, const std::vector<Vec3>& route, bool planned_route) {
   control::Model& model = sc->model;
-  if (planned_route && model.sim.lookahead == 0.0) model.sim.lookahead = model.controller.offset + 1.5;
+  if (planned_route && model.sim.lookahead == 0.0) model.sim.lookahead = default_lookahead(model);
   if (!sc->duration_given && model.sim.lookahead > 0.0) {
     // Cruise speed along a route with a carrot L ahead is about k (L - l); allow twice that time plus settling.
     const bool shepherd = model.controller.strategy == control::StrategyKind::kStrombom;
@@ -79,7 +91,27 @@ void size_run(Scenario* sc, const std::vector<Vec3>& route, bool planned_route) 
 bool plan_route(const maps::World& world, const RunOptions& opt, Result* result, std::vector<Vec3>* route) {
   const Scenario& sc = result->scenario;
   const auto t0 = std::chrono::steady_clock::now();
-  const planning::PlanResult res = planning::plan(world, herd_plan_request(sc));
+  planning::PlanResult res = planning::plan(world, herd_plan_request(sc, world.resolution()));
+  if (res.status != planning::PlanStatus::kExact) {
+    // The bend allowance does not fit: the largest footprint that does, down to the certificate's own minimum
+    // (safety still holds; the herd may stall at a bend too tight for its trailing centre, docs/closed_loop.md).
+    const double full = res.footprint_radius, least = scenario_footprint(sc, world.resolution(), 0.0);
+    double fit = std::min(res.start_clearance, res.goal_clearance);
+    if (res.max_feasible_footprint) fit = std::min(fit, *res.max_feasible_footprint);
+    for (double f : {fit - 0.25 * world.resolution(), least}) {
+      if (!(f >= least && f < full)) continue;
+      planning::PlanRequest req = herd_plan_request(sc, world.resolution());
+      req.footprint_radius = f;
+      planning::PlanResult retry = planning::plan(world, req);
+      if (retry.status != planning::PlanStatus::kExact) continue;
+      retry.planning_time += res.planning_time;
+      result->scenario.warnings.push_back(
+          "planner: the footprint with the bend allowance (" + std::to_string(full) + " m) has no route; planned for " +
+          std::to_string(f) + " m: the route is safe to follow but the herd may stall at a tight bend");
+      res = std::move(retry);
+      break;
+    }
+  }
   result->plan = plan_report(res, opt.timing);
   if (opt.timing) {
     const maps::LoadTimes load = world.load_times();
@@ -155,23 +187,53 @@ std::size_t WorldCache::size() const {
   return worlds_.size();
 }
 
-double scenario_footprint(const Scenario& sc) {
+double scenario_footprint(const Scenario& sc, double resolution, double cut_factor) {
   if (sc.model.controller.strategy == control::StrategyKind::kStrombom) {
     // Stroembom: the collected herd (f(N)) plus the driving distance r_a sqrt(N) behind it, plus a herder body.
     const double r_a = sc.model.controller.strombom.agent_radius * sc.model.herd.strombom.length_scale;
     const double n = static_cast<double>(sc.sheep.size());
     return r_a * std::pow(n, 2.0 / 3.0) + r_a * std::sqrt(n) + sc.model.herders.body_radius + sc.planner.margin;
   }
+  const TrackingBudget b = tracking_budget(sc, resolution);
   planning::FootprintParams fp;
-  fp.control_radius = std::max(sc.model.controller.radius, control::herd_spread(sc.sheep) + sc.model.herd.body_radius);
+  fp.control_radius = b.ring - sc.model.herders.body_radius;
   fp.herder_body_radius = sc.model.herders.body_radius;
   fp.margin = sc.planner.margin;
   fp.offset = sc.model.controller.offset;
+  // Safety is the certificate's (rho); the trailing herd centre's cut inside a bend (<= 0.64 l behind an offset
+  // point on the route) is slack the route keeps so that a carrot ahead always certifies (progress).
+  fp.offset_factor = cut_factor >= 0.0 ? cut_factor : kCutFactor;
+  fp.tracking = b.tracking() + b.grid;
   return planning::footprint_radius(fp);
 }
 
-planning::PlanRequest herd_plan_request(const Scenario& sc) {
-  return internal::plan_request(sc, control::herd_mean(sc.sheep), sc.mission.goal, scenario_footprint(sc));
+TrackingBudget tracking_budget(const Scenario& sc, double resolution) {
+  const control::Model& m = sc.model;
+  const double k = m.controller.gain, l = m.controller.offset;
+  TrackingBudget b;
+  b.ring = std::max(m.controller.radius, control::herd_spread(sc.sheep) + m.herd.body_radius) + m.herders.body_radius;
+  const double r = b.ring - m.herders.body_radius;
+  b.lookahead = m.sim.lookahead > 0.0 ? m.sim.lookahead : default_lookahead(m);
+  // Offset point speed <= k |p - c| <= k (L + l); heading rate <= that / l; a slot on the ring moves at most
+  // v + r omega; a first-order herder (eq. 13) lags a slot moving at speed u by u / K_d.
+  const double v_p = k * (b.lookahead + l);
+  const double slot_speed = v_p * (1.0 + r / l);
+  b.lag = slot_speed / m.herders.tracking_gain;
+  const control::HerderParams& hd = m.herders;
+  if (hd.vehicle != control::VehicleKind::kIntegrator && std::isfinite(hd.max_acceleration) && hd.max_acceleration > 0.0)
+    b.lag += slot_speed * slot_speed / (2.0 * hd.max_acceleration);  // braking distance at the slot's speed
+  if (hd.vehicle == control::VehicleKind::kUnicycle) b.lag += hd.unicycle_offset;
+  if (hd.control_period > 0.0) b.lag += slot_speed * hd.control_period;
+  b.response = kResponseFraction * b.lookahead;
+  const int dim = m.controller.dimension;
+  b.step = resolution > 0.0 ? 0.5 * resolution : 0.01 * r;
+  b.field_error = resolution > 0.0 ? 0.5 * resolution * std::sqrt(static_cast<double>(dim)) : 0.0;
+  b.grid = 2.0 * b.field_error + 0.5 * b.step;
+  return b;
+}
+
+planning::PlanRequest herd_plan_request(const Scenario& sc, double resolution) {
+  return internal::plan_request(sc, control::herd_mean(sc.sheep), sc.mission.goal, scenario_footprint(sc, resolution));
 }
 
 std::string check_start(const Scenario& sc, const maps::World& world) {
@@ -224,7 +286,8 @@ MissionRun::MissionRun(const Scenario& scenario, const maps::World* world, const
   if (world && !prepare_start(*world, &result, &im.loop.approach)) return;
   size_run(&result.scenario, im.route, planned);
   im.loop.planned_route = planned;
-  im.loop.footprint = scenario_footprint(sc);
+  im.loop.footprint = planned && result.plan.footprint_radius ? *result.plan.footprint_radius
+                                                              : scenario_footprint(sc, world ? world->resolution() : 0.0);
   im.loop.cancel = opt.cancel;
   const double duration = sc.model.sim.duration;
   const auto progress = opt.progress;

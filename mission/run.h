@@ -94,13 +94,31 @@ Result run_mission(const Scenario& scenario, const maps::World* world, const Run
 //! The same, loading the world through `cache`.
 Result run_mission(const Scenario& scenario, WorldCache& cache, const RunOptions& options = {});
 
-//! Footprint radius of the scenario [m]: planning::footprint_radius of controller.radius (or the herd's own
-//! spread plus body when larger), herders.body_radius, planner.margin and controller.offset.
-double scenario_footprint(const Scenario& scenario);
+//! What the certified route following needs beyond the ring (docs/closed_loop.md, "Tracking guarantee") [m].
+struct TrackingBudget {
+  double ring{0.0};        //!< R = max(r, herd spread + sheep body) + herder body: the herd centre's needed clearance
+  double lookahead{0.0};   //!< L: the carrot's nominal distance along the route (simulation.lookahead)
+  double lag{0.0};         //!< herders behind their slots: slot speed bound / K_d (+ vehicle terms)
+  double response{0.0};    //!< herd's departure from the ideal unicycle: measured bound, a fraction of L
+  double grid{0.0};        //!< field error and sampling of the certificate: 2 e_f + step / 2
+  double step{0.0};        //!< sampling step of the certificate (half a cell) [m]
+  double field_error{0.0}; //!< e_f, bound of the interpolated distance field's error [m]
+  double tracking() const { return lag + response; }  //!< the tracker's deviation bound [m]
+  //! Field clearance the triangle herd-offset-carrot keeps: R + tracking + e_f + step / 2 [m].
+  double corridor_level() const { return ring + tracking() + field_error + 0.5 * step; }
+};
+
+//! The budget of `scenario` on a map of cell edge `resolution` [m] (0: exact geometry).
+TrackingBudget tracking_budget(const Scenario& scenario, double resolution);
+
+//! Footprint radius of the scenario [m]: R + planner.margin + tracking + grid (TrackingBudget) + cut_factor l
+//! (the bend allowance; < 0: the default 0.7) for the point offset; the Stroembom shepherd's collected herd and
+//! driving distance for strombom.
+double scenario_footprint(const Scenario& scenario, double resolution = 0.0, double cut_factor = -1.0);
 
 //! The planning request of the herd's route: from the herd's mean to the goal, for scenario_footprint, with the
 //! scenario's planner settings and seed. Throws InputError naming the planner key when the settings are invalid.
-planning::PlanRequest herd_plan_request(const Scenario& scenario);
+planning::PlanRequest herd_plan_request(const Scenario& scenario, double resolution = 0.0);
 
 //! Why the start is blocked ("" when every sheep and herder body is clear of obstacles).
 std::string check_start(const Scenario& scenario, const maps::World& world);

@@ -103,7 +103,8 @@ double footprint_radius(const FootprintParams& p) {
   check(p.margin, "margin");
   check(p.offset, "offset");
   check(p.offset_factor, "offset_factor");
-  return p.control_radius + p.herder_body_radius + p.margin + p.offset_factor * p.offset;
+  check(p.tracking, "tracking");
+  return p.control_radius + p.herder_body_radius + p.margin + p.offset_factor * p.offset + p.tracking;
 }
 
 void validate(const PlannerParams& p) {

@@ -24,9 +24,11 @@ struct FootprintParams {
   //! follows it (ideal tracking: 0.52 l at a single corner of any angle, <= 0.64 l over chains of corners;
   //! never more than 1.0 l). See docs/planning.md.
   double offset_factor{0.7};
+  //! Deviation bound of the route follower beyond the ring (herd's certified tracking, docs/closed_loop.md) [m].
+  double tracking{0.0};
 };
 
-//! Footprint radius [m] = control_radius + herder_body_radius + margin + offset_factor * offset.
+//! Footprint radius [m] = control_radius + herder_body_radius + margin + offset_factor * offset + tracking.
 //! Throws std::invalid_argument if a field is negative or not finite.
 double footprint_radius(const FootprintParams& params);
 

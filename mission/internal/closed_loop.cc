@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "herd/control/error.h"
@@ -154,11 +155,24 @@ class ApproachRouter {
 //! when the herd leaves the corridor the planner cleared.
 class ObstacleMonitor : public control::StepMonitor {
  public:
-  ObstacleMonitor(const Scenario& sc, const maps::World& world, double footprint, bool may_replan)
+  ObstacleMonitor(const Scenario& sc, const maps::World& world, double footprint, bool may_replan,
+                  const TrackingBudget* certified)
       : sc_(sc), world_(world), footprint_(footprint), may_replan_(may_replan), router_(sc, world) {
     const double ring = sc.model.controller.radius + sc.model.herders.body_radius;
-    tolerance_ = sc.planner.corridor_tolerance > 0.0 ? sc.planner.corridor_tolerance : std::max(0.1, footprint - ring);
+    if (certified) {
+      budget_ = *certified;
+      // Certified following: replan when the herd is farther from its certified triangle than the tracker's bound.
+      tolerance_ = sc.planner.corridor_tolerance > 0.0 ? sc.planner.corridor_tolerance : budget_->tracking();
+    } else {
+      tolerance_ = sc.planner.corridor_tolerance > 0.0 ? sc.planner.corridor_tolerance : std::max(0.1, footprint - ring);
+    }
+    const control::Model& m = sc.model;
+    const double L = std::max(m.sim.lookahead, 1.5 * m.controller.offset);
+    stall_time_ = (10.0 + 4.0 * L / std::max(1e-3, L - m.controller.offset)) / m.controller.gain;
+    stall_progress_ = 0.1 * m.controller.offset;
   }
+
+  double stall_time() const { return stall_time_; }
 
   void start(const control::Mission& mission, control::State* st, const std::vector<std::vector<Vec3>>& routes) {
     route_ = route_of(mission);
@@ -168,8 +182,12 @@ class ObstacleMonitor : public control::StepMonitor {
   control::RunStatus after_step(const control::Model& model, control::Mission* mission, control::State* st,
                                 std::string* reason) override {
     router_.update(model, st, &report_.approach);
-    const auto [herd_c, herd_hit] = min_clearance(world_, st->sheep, model.herd.body_radius);
-    const auto [herder_c, herder_hit] = min_clearance(world_, st->herders, model.herders.body_radius);
+    auto [herd_c, herd_hit] = min_clearance(world_, st->sheep, model.herd.body_radius);
+    auto [herder_c, herder_hit] = min_clearance(world_, st->herders, model.herders.body_radius);
+    if (herd_hit < 0) herd_hit = swept_hit(prev_sheep_, st->sheep, model.herd.body_radius, &herd_c);
+    if (herder_hit < 0) herder_hit = swept_hit(prev_herders_, st->herders, model.herders.body_radius, &herder_c);
+    prev_sheep_ = st->sheep;
+    prev_herders_ = st->herders;
     min_herd_ = std::min(min_herd_, herd_c);
     min_herder_ = std::min(min_herder_, herder_c);
     const Vec3 mean = control::herd_mean(st->sheep);
@@ -189,11 +207,21 @@ class ObstacleMonitor : public control::StepMonitor {
                 " m)";
       return control::RunStatus::kCollision;
     }
-    // Left the corridor the planner cleared: replan from where the herd is (bounded, at most once per 5 s).
-    if (may_replan_ && dev > tolerance_ && static_cast<int>(report_.replans.size()) < sc_.planner.max_replans &&
+    // Certified following: how far the herd is from its last certified triangle (the tracker's deviation).
+    const control::CorridorState& cs = st->corridor;
+    const double off = budget_ ? cs.deviation : dev;
+    max_tracking_ = std::max(max_tracking_, budget_ ? cs.max_deviation : 0.0);
+    // Herders behind their slots, from the step when every herder has first reached its slot (the ring formed).
+    double lag = 0.0;
+    for (std::size_t j = 0; j < st->herders.size() && j < st->desired.size(); ++j)
+      lag = std::max(lag, (st->herders[j] - st->desired[j]).norm());
+    if (budget_ && !ring_formed_) ring_formed_ = lag <= budget_->lag;
+    if (ring_formed_) max_lag_ = std::max(max_lag_, lag);
+    // Left the corridor: replan from where the herd is (bounded, at most once per 5 s).
+    if (may_replan_ && off > tolerance_ && static_cast<int>(report_.replans.size()) < sc_.planner.max_replans &&
         st->t - last_replan_ >= 5.0)
-      replan(model, mission, st, mean, dev);
-    return control::RunStatus::kRunning;
+      replan(model, mission, st, mean, off);
+    return stalled(*st, reason) ? control::RunStatus::kStalled : control::RunStatus::kRunning;
   }
 
   //! The report of the run, with the series aligned to the sampled trajectory times.
@@ -204,6 +232,17 @@ class ObstacleMonitor : public control::StepMonitor {
     rep.collisions.herder_clearance = std::min(min_herder_, first_herder);
     rep.route_deviation = {std::max(max_dev_, first_dev), t_.empty() ? first_dev : sum_dev_ / t_.size(), tolerance_};
     rep.route = route_;
+    if (budget_) {
+      TrackingReport tr;
+      tr.bound = budget_->tracking();
+      tr.corridor_clearance = budget_->corridor_level();
+      tr.lookahead = budget_->lookahead;
+      tr.max_deviation = max_tracking_;
+      tr.lag_bound = budget_->lag;
+      tr.max_lag = max_lag_;
+      tr.holds = last_holds_;
+      rep.tracking = tr;
+    }
     if (sc_.model.sim.record_trajectory) {
       const double dt = sc_.model.sim.dt;
       for (double t : outcome.trajectory.t) {
@@ -223,16 +262,19 @@ class ObstacleMonitor : public control::StepMonitor {
   void replan(const control::Model& model, control::Mission* mission, control::State* st, const Vec3& mean,
               double dev) {
     last_replan_ = st->t;
+    (void)model;
     const double here = world_.clearance(mean);
-    const double ring = model.controller.radius + model.herders.body_radius;
-    const double fp = std::min(footprint_, here - 1e-3);
+    const double fp = footprint_;  // a replan never spends the safety the tracker needs
     ReplanEvent e;
     e.t = st->t;
     e.position = mean;
     e.deviation = dev;
-    if (fp < ring) {
-      e.status = "failed";
-      e.reason = "the herd is too close to an obstacle to replan for its ring (clearance " + fmt(here) + " m)";
+    if (here < fp) {
+      // Too close to an obstacle for a route with the full footprint: keep the certified carrot (the herd slows
+      // and moves back into the corridor) and try again later.
+      e.status = "deferred";
+      e.reason = "the herd's clearance " + fmt(here) + " m is below the footprint " + fmt(fp) +
+                 " m: holding the current route until it is back in its corridor";
     } else {
       planning::PlanRequest req = plan_request(sc_, mean, sc_.mission.goal, fp);
       req.params.seed = sc_.model.sim.seed + 1000003ULL * (report_.replans.size() + 1);
@@ -245,6 +287,7 @@ class ObstacleMonitor : public control::StepMonitor {
         route_ = route_of(*mission);
         st->route_progress = 0.0;
         st->target = 0;
+        st->corridor = control::CorridorState{};  // a new carrot is certified on the new route
         e.length = res.length;
       } else {
         e.reason = res.message;
@@ -253,9 +296,53 @@ class ObstacleMonitor : public control::StepMonitor {
     report_.replans.push_back(e);
   }
 
+  // A body that moved farther than its clearance in one step is checked along its swept segment: the index of
+  // the first that touched on the way (-1 if none); lowers *c_min to the clearance found there.
+  int swept_hit(const std::vector<Vec3>& before, const std::vector<Vec3>& after, double body, double* c_min) const {
+    if (before.size() != after.size()) return -1;
+    for (std::size_t i = 0; i < after.size(); ++i) {
+      const double moved = (after[i] - before[i]).norm();
+      if (moved <= 0.0 || moved < body_clearance(world_, before[i], body)) continue;
+      const double step = world_.resolution() > 0.0 ? 0.5 * world_.resolution() : 0.02;
+      const int n = std::max(1, static_cast<int>(std::ceil(moved / step)));
+      for (int k = 1; k < n; ++k) {
+        const double c = body_clearance(world_, before[i] + (after[i] - before[i]) * (double(k) / n), body);
+        if (c < 0.0) {
+          *c_min = std::min(*c_min, c);
+          return static_cast<int>(i);
+        }
+      }
+    }
+    return -1;
+  }
+
+  // No progress along the route (carrot or herd projection) by stall_progress_ within stall_time_.
+  bool stalled(const control::State& st, std::string* reason) {
+    last_holds_ = st.corridor.holds;
+    const double progress = std::max(st.route_progress, st.corridor.carrot_s);
+    if (progress > best_progress_ + stall_progress_ || route_ != last_route_) {
+      best_progress_ = progress;
+      progress_at_ = st.t;
+      last_route_ = route_;
+      return false;
+    }
+    if (st.t - progress_at_ < stall_time_) return false;
+    const Vec3 mean = control::herd_mean(st.sheep);
+    *reason = "no progress along the route for " + fmt(stall_time_, 1) + " s (herd at " +
+              position_json(mean, sc_.model.controller.dimension).dump() + ", " + fmt(progress, 2) + " m along a " +
+              fmt(polyline_length(route_), 2) + " m route, clearance " + fmt(world_.clearance(mean)) + " m)";
+    return true;
+  }
+
   const Scenario& sc_;
   const maps::World& world_;
   double footprint_, tolerance_{0.0};
+  std::optional<TrackingBudget> budget_;  // set when the carrot is certified
+  double max_tracking_{0.0}, max_lag_{0.0};
+  bool ring_formed_{false};
+  std::size_t last_holds_{0};
+  double stall_time_{0.0}, stall_progress_{0.0}, best_progress_{-1.0}, progress_at_{0.0};
+  std::vector<Vec3> last_route_, prev_sheep_, prev_herders_;
   bool may_replan_;
   ApproachRouter router_;
   SimulationReport report_;
@@ -330,8 +417,17 @@ ClosedLoop::ClosedLoop(const Scenario& sc, const maps::World* world, const std::
   if (world) {
     field_ = std::make_unique<WorldField>(*world);
     opts_.obstacles = field_.get();  // used by the herd's wall response only (herd.walls)
-    monitor_ = std::make_unique<ObstacleMonitor>(sc, *world, options.footprint > 0.0 ? options.footprint : scenario_footprint(sc),
-                                                 options.planned_route);
+    const TrackingBudget budget = tracking_budget(sc, world->resolution());
+    const bool certified = options.planned_route && model.controller.strategy == control::StrategyKind::kPointOffset &&
+                           model.sim.lookahead > 0.0;
+    if (certified) {
+      opts_.corridor.field = field_.get();
+      opts_.corridor.clearance = budget.corridor_level();
+      opts_.corridor.step = budget.step;
+      opts_.corridor.lipschitz = world->resolution() > 0.0 ? std::sqrt(static_cast<double>(world->dimension())) : 1.0;
+    }
+    const double fp = options.footprint > 0.0 ? options.footprint : scenario_footprint(sc, world->resolution());
+    monitor_ = std::make_unique<ObstacleMonitor>(sc, *world, fp, options.planned_route, certified ? &budget : nullptr);
     opts_.monitor = monitor_.get();
     monitor_->start(mission, &st, options.approach);
     h0_ = min_clearance(*world, sc.sheep, model.herd.body_radius).first;

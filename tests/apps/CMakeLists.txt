@@ -1,6 +1,6 @@
 set(HERD_APP_TESTS cli_test.cc scenario_test.cc strategies_test.cc large_herd_scenario_test.cc)
 if(TARGET herd_planning)
-  list(APPEND HERD_APP_TESTS closed_loop_test.cc vehicles_test.cc)
+  list(APPEND HERD_APP_TESTS closed_loop_test.cc vehicles_test.cc stress_test.cc)
 endif()
 add_executable(app_tests ${HERD_APP_TESTS})
 target_link_libraries(app_tests PRIVATE herd::mission GTest::gtest_main herd_warnings)
@@ -14,9 +14,9 @@ gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 # Closed loops too long for the sanitized suite (label "heavy", docs/reliability.md): the 10,000-sheep gate run (about
 # a minute) and 2 x 60 noisy room trials.
 if(TARGET herd_planning)
-  add_executable(heavy_tests large_herd_gate_test.cc noisy_room_test.cc)
+  add_executable(heavy_tests large_herd_gate_test.cc noisy_room_test.cc stress_test.cc)
   target_link_libraries(heavy_tests PRIVATE herd::mission GTest::gtest_main herd_warnings)
-  target_compile_definitions(heavy_tests PRIVATE HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  target_compile_definitions(heavy_tests PRIVATE HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data" HERD_STRESS_HEAVY=1)
   gtest_discover_tests(heavy_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS heavy TIMEOUT 900)
 endif()
 
