@@ -22,6 +22,9 @@ struct Corridor {
   double step{0.025};                   //!< largest distance between checked points of a rollout (half a cell) [m]
   //! Bound on |grad clearance| of the field (1 for an exact distance, sqrt(dim) for the interpolated field).
   double lipschitz{1.0};
+  //! Start-up time [s]: the carrot's reach grows from l to L over it, so that the herders move from the ring at
+  //! rest to the moving formation at a speed they can track (0 = none).
+  double ramp{0.0};
 };
 
 //! Certified-corridor state of one run (part of State).
@@ -29,6 +32,7 @@ struct CorridorState {
   double carrot_s{-1.0};            //!< arc length of the carrot along the route; < 0: not yet chosen [m]
   Vec3 carrot{Vec3::Zero()};        //!< the certified carrot [m]
   std::size_t target{0};            //!< waypoint index of the carrot's route segment
+  bool blocked{false};              //!< the last choice stopped short of the nominal carrot
   Vec3 checked_at{Vec3::Zero()};    //!< offset point when the carrot was last re-chosen [m]
   std::vector<Vec3> path;           //!< the certified nominal path of the herd centre to the held carrot [m]
   //! The herd centre's departure from its certified nominal: the larger of its distance from `path` and how far

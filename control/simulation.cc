@@ -144,7 +144,9 @@ Vec3 certified_carrot(const Mission& mission, const Corridor& cor, const Control
   if (!first) {
     cs.deviation = std::max(polyline_distance(cs.path, h), cor.clearance - cor.field->clearance(h));
     cs.max_deviation = std::max(cs.max_deviation, cs.deviation);
-    if ((p - cs.checked_at).norm() < 0.5 * cor.step) {
+    // Re-chosen when p has moved half a step, or when the nominal carrot has moved on from an unblocked one.
+    const bool moved = (p - cs.checked_at).norm() >= 0.5 * cor.step;
+    if (!moved && (cs.blocked || s_nom < cs.carrot_s + cor.step)) {
       if (cs.carrot_s < s_nom) st->target = std::min(st->target, cs.target);
       return cs.carrot;
     }
@@ -163,6 +165,7 @@ Vec3 certified_carrot(const Mission& mission, const Corridor& cor, const Control
     if (!ok(lo0)) {
       // Nothing ahead certifies (the herd has left its nominal path): hold the carrot; the herd slows down.
       ++cs.holds;
+      cs.blocked = true;
       if (first) {
         std::size_t seg = 0;
         cs.carrot_s = lo0;
@@ -190,6 +193,7 @@ Vec3 certified_carrot(const Mission& mission, const Corridor& cor, const Control
   std::size_t seg = 0;
   cs.carrot = at(s, &seg);
   cs.carrot_s = s;
+  cs.blocked = s < s_nom;
   cs.target = s >= s_nom ? st->target : std::min(seg, mission.waypoints.size());
   st->target = cs.target;
   cs.path.swap(trial);
@@ -330,7 +334,9 @@ void step(const Model& model, const Controller& controller, const Mission& missi
                          model.controller.strategy == StrategyKind::kPointOffset;
   if (model.sim.lookahead > 0.0 && certified) {
     const Vec3 p = strategy.tracked_point(model, controller, *st, h);
-    target = certified_carrot(mission, *corridor, controller, h, p, model.sim.lookahead, dim, st);
+    const double l = model.controller.offset, grow = corridor->ramp > 0.0 ? std::min(1.0, st->t / corridor->ramp) : 1.0;
+    const double reach = l + (std::max(model.sim.lookahead, l) - l) * grow;
+    target = certified_carrot(mission, *corridor, controller, h, p, reach, dim, st);
   } else if (model.sim.lookahead > 0.0) {
     target = lookahead_target(mission, h, model.sim.lookahead, st);
   } else {

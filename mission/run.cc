@@ -283,6 +283,9 @@ MissionRun::MissionRun(const Scenario& scenario, const maps::World* world, const
                                                       : "simulate does not plan");
   }
   if (opt.plan_only) return;
+  // Herders the scenario put on the formation at rest face the route's first leg, not the straight line to the goal.
+  if (planned && result.scenario.herders_on_formation && result.scenario.initial_orientation == std::nullopt)
+    place_on_formation(&result.scenario, im.route);
   if (world && !prepare_start(*world, &result, &im.loop.approach)) return;
   size_run(&result.scenario, im.route, planned);
   im.loop.planned_route = planned;

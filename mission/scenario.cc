@@ -475,10 +475,11 @@ void read_map_and_planner(Obj& root, Scenario& sc, const std::string& file) {
 }
 
 // placement "formation": start on the formation at rest (the spread of v* = 0).
-void place_on_formation(Scenario& sc, int dim) {
+void place_on_formation(Scenario& sc, int dim, const control::Mission& mission) {
   const control::Model& m = sc.model;
   const control::Controller ctrl(m);
-  const control::State st = control::initial_state(m, ctrl, sc.mission, sc.sheep,
+  sc.herders_on_formation = true;
+  const control::State st = control::initial_state(m, ctrl, mission, sc.sheep,
                                                     std::vector<Vec3>(m.herders.count, Vec3::Zero()),
                                                     sc.initial_orientation);
   control::ControlOutput out;
@@ -488,6 +489,17 @@ void place_on_formation(Scenario& sc, int dim) {
   if (dim == 2)
     for (auto& p : sc.herders) p.z() = 0.0;
 }
+
+}  // namespace
+
+void place_on_formation(Scenario* sc, const std::vector<Vec3>& route) {
+  control::Mission mission = sc->mission;
+  mission.waypoints = route;
+  if (!mission.waypoints.empty() && (mission.waypoints.back() - mission.goal).norm() < 1e-9) mission.waypoints.pop_back();
+  place_on_formation(*sc, sc->model.controller.dimension, mission);
+}
+
+namespace {
 
 // simulation.herd_sampling: the recorded sheep, evenly spread over the herd's indices (empty = all).
 void resolve_herd_sampling(Scenario* sc) {
@@ -554,7 +566,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   }
   resolve_herd_sampling(&sc);
   check_trajectory_size(sc, file);
-  if (sc.herders.empty()) place_on_formation(sc, dim);
+  if (sc.herders.empty()) place_on_formation(sc, dim, sc.mission);
   sc.herders.resize(static_cast<std::size_t>(sc.model.herders.count), sc.herders.empty() ? Vec3::Zero() : sc.herders.back());
   return sc;
 }

@@ -53,6 +53,7 @@ struct Scenario {
   bool radius_from_footprint{false};         //!< controller.radius was chosen by the paper's rule
   bool waypoints_given{false};
   bool duration_given{false};                //!< simulation.duration was given (else `herd run` sizes it to the route)
+  bool herders_on_formation{false};          //!< herders were placed on the formation at rest (not given)
   std::optional<MapSpec> map;
   PlannerSpec planner;
   std::vector<std::string> warnings;
@@ -64,6 +65,9 @@ struct Scenario {
 Scenario parse_scenario(const nlohmann::json& j, const std::string& file);
 //! Reads FILE and parses it.
 Scenario load_scenario(const std::string& file);
+//! Places the herders on the formation at rest facing the first leg of `route` (herd-centre waypoints, the goal
+//! last): a run re-places herders the scenario placed on the formation once its route is planned.
+void place_on_formation(Scenario* scenario, const std::vector<control::Vec3>& route);
 //! The resolved scenario as JSON (what the result echoes under "scenario"); parse_scenario() accepts it.
 nlohmann::json to_json(const Scenario& s);
 

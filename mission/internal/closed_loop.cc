@@ -425,6 +425,7 @@ ClosedLoop::ClosedLoop(const Scenario& sc, const maps::World* world, const std::
       opts_.corridor.clearance = budget.corridor_level();
       opts_.corridor.step = budget.step;
       opts_.corridor.lipschitz = world->resolution() > 0.0 ? std::sqrt(static_cast<double>(world->dimension())) : 1.0;
+      opts_.corridor.ramp = 1.0 / model.controller.gain;  // the controller's time constant [s]
     }
     const double fp = options.footprint > 0.0 ? options.footprint : scenario_footprint(sc, world->resolution());
     monitor_ = std::make_unique<ObstacleMonitor>(sc, *world, fp, options.planned_route, certified ? &budget : nullptr);

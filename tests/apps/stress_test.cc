@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <fstream>
 
+#include "herd/mission/result.h"
 #include "herd/mission/run.h"
 #include "tests/apps/stress_worlds.h"
 
@@ -43,6 +45,9 @@ void check_case(std::uint64_t seed, const std::vector<std::string>& real, Tally*
   mission::RunOptions opt;
   opt.timing = false;
   const mission::Result r = mission::run_mission(c.scenario, c.world.get(), opt);
+  if (const char* dump = std::getenv("HERD_STRESS_DUMP")) {  // the result JSON of the case, for herd render/view
+    std::ofstream(std::string(dump) + "/stress-" + std::to_string(seed) + ".json") << mission::to_json(r).dump();
+  }
   if (r.plan.status != mission::PlanStatus::kExact) return;  // the property is conditional on an exact route
   ++tally->exact;
   ASSERT_TRUE(r.simulation.has_value());

@@ -148,11 +148,13 @@ inline nlohmann::json scenario_json(Gen& gen, int dim, std::uint64_t seed) {
     herders["vehicle"] = "unicycle";
     herders["max_acceleration"] = gen.uniform(2.0, 6.0);
   }
-  const int n = gen.integer(1, dim == 2 ? 3 : 1);
+  // Several sheep only with a ring well above their flocking spacing (~0.4 m): the unicycle model's domain.
+  const int n = dim == 2 && r >= 0.9 ? gen.integer(1, 3) : 1;
+  const nlohmann::json origin = dim == 2 ? nlohmann::json{0.0, 0.0} : nlohmann::json{0.0, 0.0, 0.0};
   return {{"name", "stress-" + std::to_string(seed)},
           {"dimension", dim},
-          {"goal", {{"position", {0.0, 0.0}}}},
-          {"herd", {{"count", n}, {"center", {0.0, 0.0}}, {"spread", 0.05 * r}}},
+          {"goal", {{"position", origin}}},
+          {"herd", {{"count", n}, {"center", origin}, {"spread", 0.2 * r}}},
           {"herders", herders},
           {"controller", {{"radius", r}, {"offset", l}}},
           {"planner", {{"margin", gen.uniform(0.0, 0.1)}}},
