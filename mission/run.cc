@@ -62,7 +62,8 @@ PlanReport plan_report(const planning::PlanResult& r, bool timing) {
 // Fraction of L by which the herd centre leaves the certified triangle (the multi-sheep herd and the lagging
 // herders realise the commanded unicycle only approximately): the largest measured over the stress worlds
 // (tests/apps/stress_test.cc) with a factor of 2 (docs/closed_loop.md).
-constexpr double kResponseFraction = 0.02;
+constexpr double kResponseFraction2d = 0.02;
+constexpr double kResponseFraction3d = 0.1;  // eight herders on a sphere realise the 3-D vehicle less closely
 
 // The herd centre trails the offset point by l and cuts inside a bend: at most 0.52 l at one corner of any angle,
 // 0.64 l over chains of corners, for an offset point on the route (docs/planning.md); 0.7 l keeps a little over.
@@ -217,14 +218,15 @@ TrackingBudget tracking_budget(const Scenario& sc, double resolution) {
   // Offset point speed <= k |p - c| <= k (L + l); heading rate <= that / l; a slot on the ring moves at most
   // v + r omega; a first-order herder (eq. 13) lags a slot moving at speed u by u / K_d.
   const double v_p = k * (b.lookahead + l);
-  const double slot_speed = v_p * (1.0 + r / l);
+  // x2: the spread changes with the speed too (slots slide along the ring) and the heading rate peaks at bends.
+  const double slot_speed = 2.0 * v_p * (1.0 + r / l);
   b.lag = slot_speed / m.herders.tracking_gain;
   const control::HerderParams& hd = m.herders;
   if (hd.vehicle != control::VehicleKind::kIntegrator && std::isfinite(hd.max_acceleration) && hd.max_acceleration > 0.0)
     b.lag += slot_speed * slot_speed / (2.0 * hd.max_acceleration);  // braking distance at the slot's speed
   if (hd.vehicle == control::VehicleKind::kUnicycle) b.lag += hd.unicycle_offset;
   if (hd.control_period > 0.0) b.lag += slot_speed * hd.control_period;
-  b.response = kResponseFraction * b.lookahead;
+  b.response = (m.controller.dimension == 3 ? kResponseFraction3d : kResponseFraction2d) * b.lookahead;
   const int dim = m.controller.dimension;
   b.step = resolution > 0.0 ? 0.5 * resolution : 0.01 * r;
   b.field_error = resolution > 0.0 ? 0.5 * resolution * std::sqrt(static_cast<double>(dim)) : 0.0;

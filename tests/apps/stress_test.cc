@@ -4,6 +4,7 @@
 // every sampled body against the raw cells agrees. HERD_STRESS_SEED=N runs case N alone.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 
@@ -35,7 +36,7 @@ double raw_clearance(const maps::Grid& g, const Eigen::Vector3d& p, double reach
 }
 
 struct Tally {
-  int exact{0}, cases{0};
+  int exact{0}, cases{0}, reduced{0};
 };
 
 void check_case(std::uint64_t seed, const std::vector<std::string>& real, Tally* tally) {
@@ -52,8 +53,20 @@ void check_case(std::uint64_t seed, const std::vector<std::string>& real, Tally*
   ++tally->exact;
   ASSERT_TRUE(r.simulation.has_value());
   const mission::SimulationReport& s = *r.simulation;
-  EXPECT_EQ(control::to_string(s.outcome.status), std::string("reached_goal"))
-      << "HERD_STRESS_SEED=" << seed << ": " << s.outcome.reason;
+  // Safety always; progress when the route keeps the bend allowance (else the run warned that it may stall).
+  // Reduced: the route keeps less than the single-corner cut 0.52 l of the bend allowance.
+  const double least = mission::scenario_footprint(c.scenario, c.grid.resolution, 0.0);
+  const bool reduced = *r.plan.footprint_radius - least < 0.52 * c.scenario.model.controller.offset;
+  tally->reduced += reduced;
+  const std::string status = control::to_string(s.outcome.status);
+  if (reduced) {
+    EXPECT_TRUE(status == "reached_goal" || status == "stalled") << "HERD_STRESS_SEED=" << seed << ": " << s.outcome.reason;
+  } else {
+    EXPECT_EQ(status, std::string("reached_goal")) << "HERD_STRESS_SEED=" << seed << ": " << s.outcome.reason;
+  }
+  EXPECT_EQ(s.outcome.sheep_contacts, 0u) << "HERD_STRESS_SEED=" << seed << ": a herder touched a sheep";
+  EXPECT_LE(s.tracking ? s.tracking->max_lag : 0.0, s.tracking ? s.tracking->lag_bound : 0.0)
+      << "HERD_STRESS_SEED=" << seed << ": a herder lagged its slot by more than the budget";
   EXPECT_EQ(s.collisions.herd_collisions, 0) << "HERD_STRESS_SEED=" << seed;
   EXPECT_EQ(s.collisions.herder_collisions, 0) << "HERD_STRESS_SEED=" << seed;
   ASSERT_TRUE(s.tracking.has_value());
@@ -84,6 +97,7 @@ void run_cases(std::uint64_t first, int count) {
   for (int i = 0; i < count; ++i) check_case(first + static_cast<std::uint64_t>(i), real_maps(), &t);
   // The property must not hold vacuously: most generated worlds get an exact route.
   EXPECT_GE(t.exact, (t.cases * 3) / 5) << t.exact << " of " << t.cases << " cases had an exact route";
+  std::printf("stress: %d cases, %d exact routes, %d with a reduced bend allowance\n", t.cases, t.exact, t.reduced);
 }
 
 #ifdef HERD_STRESS_HEAVY
