@@ -65,17 +65,29 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// The largest footprint whose planner radius (footprint + auto margin, the margin shrunk to the room at start and
+// goal) is at most `value`, the widest route's bottleneck: exactly the footprints for which the shortest-route
+// search finds a chain of cells (it searches with that radius and the same cells and links).
+double largest_footprint(const maps::World& world, double value, double room, const Eigen::Vector3d& start,
+                         const Eigen::Vector3d& goal) {
+  if (value >= static_cast<double>(static_cast<float>(room))) {
+    // The start or goal itself limits: its clearance, by the exact geometry too (which verification applies).
+    if (world.resolution() <= 0.0) return room;
+    // (Less a hair: the exact check counts touching as a collision.)
+    const double c = std::min({room, world.clearance_exact(start), world.clearance_exact(goal)});
+    return std::max(0.0, c - 1e-9 * std::max(1.0, c));
+  }
+  const double f = world.resolution() > 0.0 ? value - world.resolution() / 4.0 : value / (1.0 + 1.0 / 200.0);
+  return std::max(0.0, f);
+}
+
 // The maximin analysis: fills max_feasible_footprint and bottleneck.
 internal::Bottleneck analyse(const maps::World& world, const internal::ClearanceGrid& grid, PlanResult& r,
                              const Eigen::Vector3d& start, const Eigen::Vector3d& goal) {
   const internal::Bottleneck b = internal::widest_route(grid, start, goal, r.start_clearance, r.goal_clearance);
-  double feasible = 0.0;
-  if (b.connected) {
-    // Round down by what the planner keeps beyond the footprint (its margin) and by a quarter cell for the
-    // segments between cell centres, so that this radius really has a route.
-    feasible = std::max(0.0, b.value - auto_margin(world, b.value) - grid.cell() / 4.0);
-  }
-  r.max_feasible_footprint = feasible;
+  r.max_feasible_footprint =
+      b.connected ? largest_footprint(world, b.value, std::min(r.start_clearance, r.goal_clearance), start, goal)
+                  : 0.0;
   r.bottleneck = b.where;
   return b;
 }
@@ -188,9 +200,22 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
                ? format("the largest footprint with a route is %.2f m", *r.max_feasible_footprint)
                : std::string("no footprint has a route");
   };
-  if (r.start_clearance < f || r.goal_clearance < f) {
-    const bool at_start = r.start_clearance < f;
-    const double c = at_start ? r.start_clearance : r.goal_clearance;
+  // The fast field can be optimistic by its interpolation error: an endpoint that fits by the field but not by
+  // the exact geometry cannot start or end a verified route (its vertex check would refuse every one), so it is
+  // blocked too, with its exact clearance.
+  const double field_error =
+      world.resolution() > 0.0 ? world.resolution() * std::sqrt(static_cast<double>(dim)) / 2.0 : 0.0;
+  auto exact_short = [&](const Eigen::Vector3d& p, double fast, double* c) {
+    if (fast < f || fast - f >= field_error || !world.collides_exact(p, f)) return false;
+    *c = world.clearance_exact(p);
+    return true;
+  };
+  double start_exact = r.start_clearance, goal_exact = r.goal_clearance;
+  const bool start_short = r.start_clearance < f || exact_short(start, r.start_clearance, &start_exact);
+  const bool goal_short = !start_short && (r.goal_clearance < f || exact_short(goal, r.goal_clearance, &goal_exact));
+  if (start_short || goal_short) {
+    const bool at_start = start_short;
+    const double c = at_start ? std::min(r.start_clearance, start_exact) : std::min(r.goal_clearance, goal_exact);
     if (std::min(r.start_clearance, r.goal_clearance) > 0.0) {
       analyse(world, grid, r, start, goal);
     } else {
@@ -253,7 +278,11 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
     return *bottleneck;
   };
   auto succeed = [&]() -> PlanResult {
-    if (params.analyze_on_success) analysis();
+    if (params.analyze_on_success) {
+      analysis();
+      // The route just verified has this footprint, whatever the grid's sampling says.
+      r.max_feasible_footprint = std::max(*r.max_feasible_footprint, f);
+    }
     return finish(r);
   };
 
@@ -272,9 +301,8 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
       // (by at most resolution * sqrt(dim) / 2) the verification can refuse one: then once more with that
       // error as extra margin.
       const double room = std::min(r.start_clearance, r.goal_clearance);
-      const double field_error =
-          world.resolution() > 0.0 ? world.resolution() * std::sqrt(static_cast<double>(dim)) / 2.0 : f / 200.0;
-      const double radii[2] = {query.radius, std::min(room, query.radius + field_error)};
+      const double radii[2] = {query.radius,
+                               std::min(room, query.radius + (world.resolution() > 0.0 ? field_error : f / 200.0))};
       for (int attempt = 0; attempt < 2; ++attempt) {
         if (attempt == 1 && !(radii[1] > radii[0])) break;
         const auto t_improve = Clock::now();
@@ -288,9 +316,26 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
           return succeed();
         }
       }
-    } else if (!stats.direct) {
-      const internal::Bottleneck& b = analysis();
-      infeasible = !b.connected || b.value < query.radius;
+      // Near a bottleneck neither taut route may verify (they touch the radius at every bend, where the field
+      // can be optimistic) and the larger radius may have no chain at all. The chain itself is clear (its
+      // moves stay inside squares/cubes of open cells, and the cells' clearance is exact), so before OMPL:
+      // the chain shortcut by line of sight, then the chain as it is.
+      {
+        const auto t_improve = Clock::now();
+        const internal::SegmentCheck plain(world, query.radius, query.step);
+        std::vector<Eigen::Vector3d> route = internal::shortcut(*chain, plain);
+        route.front() = start;
+        route.back() = goal;
+        r.timing.improve += seconds_since(t_improve);
+        if (accept(route, PlanStatus::kExact) || accept(*chain, PlanStatus::kExact)) {
+          r.algorithm = "shortest";
+          return succeed();
+        }
+      }
+    } else {
+      // No chain of cells fits (the search's goal-side flood or its exhaustion proved it): the widest route has
+      // a smaller bottleneck, so no OMPL solve can find a route either.
+      infeasible = true;
     }
   }
 
@@ -335,7 +380,7 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
     fail(r, "no_route",
          "start " + point_str(start, dim) + " and goal " + point_str(goal, dim) +
              " are not connected through free space at any footprint");
-  } else if (b.value < f + pad) {
+  } else if (infeasible || b.value < f + pad) {
     fail(r, "narrow_passage",
          std::string("the narrowest passage between start and goal, at ") + point_str(b.where, dim) +
              format(", leaves room for a footprint of at most %.2f m but %.2f m is needed: use a smaller ring or "

@@ -7,6 +7,7 @@
 #include <new>
 #include <queue>
 #include <tuple>
+#include <unordered_map>
 #include <utility>
 
 namespace herd::planning::internal {
@@ -71,56 +72,159 @@ double ClearanceGrid::clearance(std::uint32_t index) const {
   return c;
 }
 
+std::vector<EndpointLink> endpoint_links(const ClearanceGrid& grid, const Eigen::Vector3d& p) {
+  std::vector<EndpointLink> out;
+  const auto own = grid.index_of(p);
+  if (!own) return out;
+  int c[3];
+  grid.coords(*own, c);
+  const int dim = grid.dimension();
+  const int kz = dim == 3 ? 2 : 0;
+  const maps::World& world = grid.world();
+  const double p_value = world.clearance(p);
+  for (int dk = -kz; dk <= kz; ++dk)
+    for (int dj = -2; dj <= 2; ++dj)
+      for (int di = -2; di <= 2; ++di) {
+        const int a = c[0] + di, b = c[1] + dj, e = c[2] + dk;
+        if (a < 0 || b < 0 || e < 0 || a >= grid.count(0) || b >= grid.count(1) || e >= grid.count(2)) continue;
+        const std::uint32_t i = grid.index(a, b, e);
+        double v = std::min(p_value, grid.clearance(i));
+        if (!(v > 0.0)) continue;
+        const Eigen::Vector3d q = grid.center(i);
+        const int n = static_cast<int>(std::ceil((q - p).norm() / (0.25 * grid.cell())));
+        for (int k = 1; k < n && v > 0.0; ++k) v = std::min(v, world.clearance(p + (q - p) * (double(k) / n)));
+        if (v > 0.0) out.push_back({i, static_cast<float>(v)});
+      }
+  return out;
+}
+
+namespace {
+
+// One side of the widest-route search: a maximin Dijkstra from the links of one endpoint to those of the other.
+// Cells come off the queue by value (in steps of cell / 256, largest first), then nearest the target first, so
+// that past the bottleneck the chain heads for the target instead of flooding everything at that value.
+class Maximin {
+ public:
+  Maximin(const ClearanceGrid& grid, const std::vector<EndpointLink>& from, const std::vector<EndpointLink>& to,
+          const Eigen::Vector3d& target)
+      : grid_(grid), target_(target), quantum_(grid.cell() / 256.0), best_(grid.size()), parent_(grid.size()),
+        closed_(grid.size()) {
+    for (const EndpointLink& l : to) to_[l.cell] = l.value;
+    for (const EndpointLink& l : from) {
+      if (l.value > best_[l.cell]) {
+        best_[l.cell] = l.value;
+        parent_[l.cell] = l.cell + 1;
+        from_[l.cell] = l.value;
+        push(l.value, l.cell);
+      }
+    }
+    exhausted_ = open_.empty();
+  }
+  bool finished() const { return done_ || exhausted_; }
+  bool done() const { return done_; }
+  // One cell off the queue.
+  void step() {
+    while (!open_.empty()) {
+      const std::uint32_t i = open_.top().second;
+      open_.pop();
+      if (i == kTarget) {
+        done_ = true;
+        return;
+      }
+      if (closed_[i]) continue;
+      closed_[i] = 1;
+      const float v = best_[i];
+      const auto t = to_.find(i);
+      if (t != to_.end()) {
+        const float tv = std::min(v, t->second);
+        if (tv > target_value_) {
+          target_value_ = tv;
+          last_ = i;
+          open_.push({key(tv, 0.0), kTarget});
+        }
+      }
+      grid_.for_each_face_neighbour(i, [&](std::uint32_t n) {
+        if (closed_[n]) return;
+        const float nv = std::min(v, static_cast<float>(grid_.clearance(n)));
+        if (nv > 0.0f && nv > best_[n]) {
+          best_[n] = nv;
+          parent_[n] = i + 1;
+          push(nv, n);
+        }
+      });
+      return;
+    }
+    exhausted_ = true;
+  }
+  // The chain found, from a link of `from` to a link of `to`, and the value of each end's link.
+  std::vector<std::uint32_t> chain(float* from_value, float* to_value) const {
+    std::vector<std::uint32_t> c;
+    for (std::uint32_t i = last_;; i = parent_[i] - 1) {
+      c.push_back(i);
+      if (parent_[i] == i + 1) break;
+    }
+    std::reverse(c.begin(), c.end());
+    *from_value = from_.at(c.front());
+    *to_value = to_.at(c.back());
+    return c;
+  }
+
+ private:
+  static constexpr std::uint32_t kTarget = std::numeric_limits<std::uint32_t>::max();
+  std::uint64_t key(float v, double distance) const {
+    const double qv = std::min(4.0e9, std::max(0.0, static_cast<double>(v) / quantum_));
+    const double qd = std::min(4.0e9, distance / grid_.cell() * 16.0);
+    return (static_cast<std::uint64_t>(qv) << 32) | (0xFFFFFFFFull - static_cast<std::uint64_t>(qd));
+  }
+  void push(float v, std::uint32_t i) { open_.push({key(v, (grid_.center(i) - target_).norm()), i}); }
+
+  const ClearanceGrid& grid_;
+  Eigen::Vector3d target_;
+  double quantum_;
+  maps::BigBuffer<float> best_;             // 0: not reached (only positive values are stored)
+  maps::BigBuffer<std::uint32_t> parent_;   // parent + 1; a link cell is its own parent
+  maps::BigBuffer<std::uint8_t> closed_;
+  std::unordered_map<std::uint32_t, float> from_, to_;
+  std::priority_queue<std::pair<std::uint64_t, std::uint32_t>> open_;
+  float target_value_{0.0f};
+  std::uint32_t last_{0};
+  bool done_{false}, exhausted_{false};
+};
+
+}  // namespace
+
 Bottleneck widest_route(const ClearanceGrid& grid, const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
                         double start_clearance, double goal_clearance) {
   Bottleneck out;
-  const auto s = grid.index_of(start), g = grid.index_of(goal);
-  if (!s || !g) return out;
-  std::vector<float> best(grid.size(), -std::numeric_limits<float>::infinity());
-  std::vector<std::uint32_t> parent(grid.size(), std::numeric_limits<std::uint32_t>::max());
-  // Largest bottleneck first; among equal bottlenecks the cell nearest the goal, so that the chain heads for the
-  // goal once past the narrowest passage and the reported bottleneck is that passage, not a detour's.
-  const Eigen::Vector3d goal_center = grid.center(*g);
-  using Item = std::tuple<float, float, std::uint32_t>;
-  std::priority_queue<Item> open;
-  auto push = [&](float v, std::uint32_t i) {
-    open.push({v, -static_cast<float>((grid.center(i) - goal_center).norm()), i});
-  };
-  const float v0 = static_cast<float>(std::min(start_clearance, grid.clearance(*s)));
-  if (!(v0 > 0.0f)) return out;
-  best[*s] = v0;
-  parent[*s] = *s;
-  push(v0, *s);
-  while (!open.empty()) {
-    const auto [v, unused, i] = open.top();
-    (void)unused;
-    open.pop();
-    if (v < best[i]) continue;
-    if (i == *g) break;
-    grid.for_each_neighbour(i, [&, v = v, i = i](std::uint32_t n, double) {
-      const float nv = std::min(v, static_cast<float>(grid.clearance(n)));
-      if (nv > 0.0f && nv > best[n]) {
-        best[n] = nv;
-        parent[n] = i;
-        push(nv, n);
-      }
-    });
+  if (!(start_clearance > 0.0) || !(goal_clearance > 0.0)) return out;
+  const std::vector<EndpointLink> s_links = endpoint_links(grid, start), g_links = endpoint_links(grid, goal);
+  if (s_links.empty() || g_links.empty()) return out;
+  Maximin forward(grid, s_links, g_links, goal), backward(grid, g_links, s_links, start);
+  while (!forward.finished() && !backward.finished()) {
+    forward.step();
+    if (!forward.finished()) backward.step();
   }
-  if (!(best[*g] > 0.0f)) return out;
+  const bool fwd = forward.done();
+  if (!fwd && !backward.done()) return out;  // one side ran out of cells: not connected at any radius
+  float first = 0.0f, last = 0.0f;
+  std::vector<std::uint32_t> chain = fwd ? forward.chain(&first, &last) : backward.chain(&first, &last);
+  if (!fwd) {
+    std::reverse(chain.begin(), chain.end());
+    std::swap(first, last);
+  }
   out.connected = true;
-  // The tightest point: the smallest of the start, the goal and the cells on the widest chain.
-  out.value = start_clearance;
+  // The tightest point: the smallest of the two links and the cells of the chain.
+  out.value = first;
   out.where = start;
-  if (goal_clearance < out.value) {
-    out.value = goal_clearance;
+  if (last < out.value) {
+    out.value = last;
     out.where = goal;
   }
-  for (std::uint32_t i = *g;; i = parent[i]) {
+  for (const std::uint32_t i : chain) {
     if (grid.clearance(i) < out.value) {
       out.value = grid.clearance(i);
       out.where = grid.center(i);
     }
-    if (i == *s) break;
   }
   return out;
 }

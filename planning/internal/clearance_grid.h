@@ -54,6 +54,9 @@ class ClearanceGrid {
   //! Calls f(neighbour_index, step_length) for the 8 (2-D) or 26 (3-D) neighbours inside the grid.
   template <typename F>
   void for_each_neighbour(std::uint32_t index, F&& f) const;
+  //! Calls f(neighbour_index) for the 4 (2-D) or 6 (3-D) face neighbours inside the grid.
+  template <typename F>
+  void for_each_face_neighbour(std::uint32_t index, F&& f) const;
 
  private:
   const maps::World& world_;
@@ -71,8 +74,24 @@ class ClearanceGrid {
   mutable maps::BigBuffer<float> cache_;
 };
 
-//! The widest route between two points: the largest r such that a chain of 8/26-connected cells with clearance
-//! >= r joins the start's cell to the goal's cell, capped by the clearance at start and goal themselves.
+//! A cell that an endpoint (start or goal) may join directly: one of the cells within two cells of it (the 5 x 5
+//! or 5 x 5 x 5 block around its own cell), with `value` the smallest clearance sampled along the segment from the
+//! endpoint to the cell centre (both ends included, every cell / 4).
+struct EndpointLink {
+  std::uint32_t cell{0};
+  float value{0.0f};  //!< [m]
+};
+//! The links of p with positive value. The shortest-route search joins p to the links whose value is at least
+//! its radius (and whose cell is open); the widest route starts and ends with them. Both use this one function,
+//! so that they agree on which radii connect start and goal.
+std::vector<EndpointLink> endpoint_links(const ClearanceGrid& grid, const Eigen::Vector3d& p);
+
+//! The widest route between two points: the largest r such that a chain of face-adjacent cells (4-connected in
+//! 2-D, 6 in 3-D: the connectivity of the shortest-route search, whose diagonal and knight moves need the cells
+//! they cross) with clearance >= r joins a link of the start to a link of the goal, the links counting with
+//! their value. Two searches, one from each end, run in turns and the first to finish answers, so the cost is
+//! about twice the smaller side of the bottleneck. Values are ordered in steps of cell / 256 (the value reported
+//! is the exact minimum along the chain found, at most that much below the true widest one).
 struct Bottleneck {
   double value{0.0};                        //!< maximin clearance [m]; 0 or less if not connected at all
   Eigen::Vector3d where{Eigen::Vector3d::Zero()};  //!< point where the value is attained [m]
@@ -100,6 +119,20 @@ void ClearanceGrid::for_each_neighbour(std::uint32_t index, F&& f) const {
         const double step = cell_ * std::sqrt(static_cast<double>(di * di + dj * dj + dk * dk));
         f(this->index(a, b, e), step);
       }
+    }
+  }
+}
+
+template <typename F>
+void ClearanceGrid::for_each_face_neighbour(std::uint32_t index, F&& f) const {
+  int c[3];
+  coords(index, c);
+  for (int a = 0; a < dim_; ++a) {
+    for (int d = -1; d <= 1; d += 2) {
+      int e[3] = {c[0], c[1], c[2]};
+      e[a] += d;
+      if (e[a] < 0 || e[a] >= n_[a]) continue;
+      f(this->index(e[0], e[1], e[2]));
     }
   }
 }

@@ -158,10 +158,66 @@ struct SearchSpec {
   const ClearanceGrid* coarse{nullptr};
   int ratio{1};
   const std::vector<std::uint8_t>* corridor{nullptr};
+  // Not linking by sight (the coarse search): the 3 x 3 (x 3) blocks of cells around the start's and the goal's
+  // cell count as open, so that the optimistic search cannot miss the fine links (within two fine cells).
+  bool open_near_endpoints{false};
+  // The goal-side flood that runs in turns with the search (fine searches); may prove that there is no chain.
+  class GoalFlood* flood{nullptr};
+};
+
+// Breadth-first flood of the open cells (clearance >= radius, face-adjacent: the search's connectivity) from the
+// goal's links, one cell a step, run in turns with the A*. When it runs out of cells before it reaches a link of
+// the start, the goal's side holds no chain to the start: the search stops at once instead of exhausting the start's
+// side (on a refusal the cost is about twice the smaller side, not the whole reachable map).
+class GoalFlood {
+ public:
+  GoalFlood(const ClearanceGrid& grid, const std::vector<EndpointLink>& goal_links,
+            const std::vector<EndpointLink>& start_links, double radius)
+      : grid_(grid), radius_(radius), state_(grid.size()) {
+    for (const EndpointLink& l : start_links)
+      if (l.value >= radius_ && grid_.clearance(l.cell) >= radius_) state_[l.cell] = 2;
+    for (const EndpointLink& l : goal_links) {
+      if (!(l.value >= radius_) || !(grid_.clearance(l.cell) >= radius_)) continue;
+      visit(l.cell);
+    }
+    if (queue_.empty()) exhausted_ = true;
+  }
+  bool exhausted() const { return exhausted_; }  // true: no chain joins the start's links to the goal's
+  bool met() const { return met_; }              // true: the flood reached a link of the start
+  void step() {
+    if (exhausted_ || met_) return;
+    if (head_ == queue_.size()) {
+      exhausted_ = true;
+      return;
+    }
+    const std::uint32_t i = queue_[head_++];
+    grid_.for_each_face_neighbour(i, [&](std::uint32_t n) {
+      if (met_ || state_[n] == 1 || state_[n] == 3) return;
+      if (grid_.clearance(n) >= radius_) {
+        visit(n);
+      } else if (state_[n] == 0) {
+        state_[n] = 3;  // blocked
+      }
+    });
+    if (!met_ && head_ == queue_.size()) exhausted_ = true;
+  }
+
+ private:
+  void visit(std::uint32_t i) {
+    if (state_[i] == 2) met_ = true;
+    state_[i] = 1;
+    queue_.push_back(i);
+  }
+  const ClearanceGrid& grid_;
+  double radius_;
+  Zeroed<std::uint8_t> state_;  // 0 unseen, 1 visited, 2 a start link not yet visited, 3 blocked
+  std::vector<std::uint32_t> queue_;
+  std::size_t head_{0};
+  bool exhausted_{false}, met_{false};
 };
 
 // The A*: the chain of cell indices from the start's side to the goal's, or empty if none.
-std::vector<std::uint32_t> search_cells(const ClearanceGrid& grid, const SegmentCheck& check,
+std::vector<std::uint32_t> search_cells(const ClearanceGrid& grid,
                                         const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
                                         const SearchSpec& spec, SearchStats& st) {
   const auto s_cell = grid.index_of(start), g_cell = grid.index_of(goal);
@@ -177,8 +233,19 @@ std::vector<std::uint32_t> search_cells(const ClearanceGrid& grid, const Segment
   };
   // 0 unknown, 1 open, 2 blocked (or outside the corridor), 3 closed (expanded).
   Zeroed<std::uint8_t> state(grid.size());
+  int sc[3], gc[3];
+  coords(*s_cell, sc);
+  coords(*g_cell, gc);
+  auto near_endpoint = [&](const int c[3]) {
+    if (!spec.open_near_endpoints) return false;
+    auto near = [&](const int e[3]) {
+      return std::abs(c[0] - e[0]) <= 1 && std::abs(c[1] - e[1]) <= 1 && std::abs(c[2] - e[2]) <= 1;
+    };
+    return near(sc) || near(gc);
+  };
   auto open_at = [&](std::uint32_t i, const int c[3]) {
-    if (state[i] == 0) state[i] = in_corridor(c) && grid.clearance(i) >= spec.open_clearance ? 1 : 2;
+    if (state[i] == 0)
+      state[i] = in_corridor(c) && (near_endpoint(c) || grid.clearance(i) >= spec.open_clearance) ? 1 : 2;
     return state[i] != 2;
   };
   auto open_cell = [&](std::uint32_t i) {
@@ -203,9 +270,6 @@ std::vector<std::uint32_t> search_cells(const ClearanceGrid& grid, const Segment
   auto better = [&](std::uint32_t i, float g) { return parent[i] == 0 || g < cost[i]; };
   BucketQueue open((start - goal).norm() - 4.0 * cell, 0.25 * cell);
 
-  int sc[3], gc[3];
-  coords(*s_cell, sc);
-  coords(*g_cell, gc);
   std::unordered_map<std::uint32_t, float> terminal;
   auto seed = [&](std::uint32_t c) {
     const float g0 = static_cast<float>((grid.center(c) - start).norm());
@@ -216,19 +280,11 @@ std::vector<std::uint32_t> search_cells(const ClearanceGrid& grid, const Segment
     }
   };
   if (spec.link_by_sight) {
-    const int kz = dim == 3 ? 2 : 0;
-    for (int dk = -kz; dk <= kz; ++dk)
-      for (int dj = -2; dj <= 2; ++dj)
-        for (int di = -2; di <= 2; ++di) {
-          if (inside(sc[0] + di, sc[1] + dj, sc[2] + dk)) {
-            const std::uint32_t c = grid.index(sc[0] + di, sc[1] + dj, sc[2] + dk);
-            if (open_cell(c) && check.clear(start, grid.center(c))) seed(c);
-          }
-          if (inside(gc[0] + di, gc[1] + dj, gc[2] + dk)) {
-            const std::uint32_t c = grid.index(gc[0] + di, gc[1] + dj, gc[2] + dk);
-            if (open_cell(c) && check.clear(grid.center(c), goal)) terminal[c] = h(c);
-          }
-        }
+    // The same links as the widest route (endpoint_links), so that both agree on which radii connect.
+    for (const EndpointLink& l : endpoint_links(grid, start))
+      if (l.value >= spec.open_clearance && open_cell(l.cell)) seed(l.cell);
+    for (const EndpointLink& l : endpoint_links(grid, goal))
+      if (l.value >= spec.open_clearance && open_cell(l.cell)) terminal[l.cell] = h(l.cell);
   } else {
     if (open_cell(*s_cell)) seed(*s_cell);
     if (open_cell(*g_cell)) terminal[*g_cell] = h(*g_cell);
@@ -248,6 +304,13 @@ std::vector<std::uint32_t> search_cells(const ClearanceGrid& grid, const Segment
     if (state[i] == 3) continue;
     state[i] = 3;
     ++st.expanded;
+    if (spec.flood != nullptr && !spec.flood->met()) {
+      spec.flood->step();
+      if (spec.flood->exhausted()) {
+        st.proven_none = true;
+        return {};
+      }
+    }
     int c[3];
     coords(i, c);
     if (std::abs(c[0] - gc[0]) <= 2 && std::abs(c[1] - gc[1]) <= 2 && std::abs(c[2] - gc[2]) <= 2) {
@@ -300,8 +363,15 @@ std::optional<std::vector<Eigen::Vector3d>> grid_shortest(const ClearanceGrid& g
   }
   const int dim = grid.dimension();
   const double radius = check.radius();
+  // Cell values and link values are floats: the threshold is the largest float not above the radius, so that a
+  // value equal to the radius (a radius shrunk to the room at start or goal) counts as open, as in the widest route.
+  float threshold = static_cast<float>(radius);
+  if (static_cast<double>(threshold) > radius) threshold = std::nextafter(threshold, -1.0f);
   SearchSpec fine;
-  fine.open_clearance = radius;
+  fine.open_clearance = threshold;
+  GoalFlood flood(grid, endpoint_links(grid, goal), endpoint_links(grid, start), threshold);
+  if (flood.exhausted()) return std::nullopt;  // the goal joins no open cell
+  fine.flood = &flood;
   std::vector<std::uint32_t> chain;
   // Coarse to fine: an optimistic search on cells `ratio` times larger picks the way round the obstacles (a
   // coarse cell is open if any point of it might keep the radius clear, so it misses no passage), then the
@@ -317,8 +387,9 @@ std::optional<std::vector<Eigen::Vector3d>> grid_shortest(const ClearanceGrid& g
       SearchSpec optimistic;
       optimistic.open_clearance = radius - coarse.cell() * std::sqrt(static_cast<double>(dim)) / 2.0 - field_error;
       optimistic.link_by_sight = false;
+      optimistic.open_near_endpoints = true;
       SearchStats coarse_stats;
-      const std::vector<std::uint32_t> rough = search_cells(coarse, check, start, goal, optimistic, coarse_stats);
+      const std::vector<std::uint32_t> rough = search_cells(coarse, start, goal, optimistic, coarse_stats);
       st.expanded += coarse_stats.expanded;
       if (rough.empty()) return std::nullopt;  // not even the optimistic grid connects start and goal
       corridor.assign(coarse.size(), 0);
@@ -339,10 +410,12 @@ std::optional<std::vector<Eigen::Vector3d>> grid_shortest(const ClearanceGrid& g
       narrow.coarse = &coarse;
       narrow.ratio = ratio;
       narrow.corridor = &corridor;
-      chain = search_cells(grid, check, start, goal, narrow, st);
+      chain = search_cells(grid, start, goal, narrow, st);
+      if (st.proven_none) return std::nullopt;
     }
   }
-  if (chain.empty()) chain = search_cells(grid, check, start, goal, fine, st);
+  if (chain.empty()) chain = search_cells(grid, start, goal, fine, st);
+  st.proven_none = st.proven_none || chain.empty();
   if (chain.empty()) return std::nullopt;
   std::vector<Eigen::Vector3d> route{start};
   for (const std::uint32_t c : chain) route.push_back(grid.center(c));

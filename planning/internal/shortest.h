@@ -40,6 +40,9 @@ class SegmentCheck {
 struct SearchStats {
   std::uint64_t expanded{0};  //!< cells taken off the open list
   bool direct{false};         //!< start and goal see each other: no search was needed
+  //! No chain of open cells joins the start's links to the goal's: no route at this radius as far as the grid
+  //! knows (the widest route then has a smaller value; the planner refuses without OMPL).
+  bool proven_none{false};
 };
 
 //! Shortest chain through grid cells whose clearance is >= check.radius(), framed by the exact start and goal
