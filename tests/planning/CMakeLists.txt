@@ -27,3 +27,9 @@ target_link_libraries(planning_map_shortest_tests PRIVATE herd::planning herd::m
   $<BUILD_INTERFACE:herd_warnings>)
 target_compile_definitions(planning_map_shortest_tests PRIVATE HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(planning_map_shortest_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+# Bottleneck consistency: footprints swept across generated passages of known exact width (2-D and 3-D, raster and
+# exact worlds); the refusal boundary, max_feasible_footprint and the absence of OMPL solves against an analytic oracle.
+add_executable(planning_bottleneck_tests bottleneck_test.cc)
+target_link_libraries(planning_bottleneck_tests PRIVATE herd::planning herd::maps GTest::gtest_main
+  $<BUILD_INTERFACE:herd_warnings>)
+gtest_discover_tests(planning_bottleneck_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
