@@ -37,6 +37,16 @@ const Scene kScenes[] = {
     {"warehouse", "warehouse.yaml", herd::maps::UnknownPolicy::kObstacle, V(-12.4, -20, 0), V(10.4, 14, 0), 1.0},
     {"geb079", "geb079.bt", herd::maps::UnknownPolicy::kFree, V(-4, 0, 1.2), V(25, 0, 1.2), 0.3},
 };
+// Refusals: footprints wider than the narrowest passage between start and goal (narrow_passage), on the office
+// scan (3-D, 3.5 M voxels: a refusal must take at most a quarter of planner.time_limit, 0.5 s of the 2 s here)
+// and on a 2-D map. Pairs found by sweeping random queries; the largest feasible footprints are 0.34 m (office a),
+// 0.39 m (office b) and 0.63 m (smoothers).
+const Scene kRefusals[] = {
+    {"geb079_a", "geb079.bt", herd::maps::UnknownPolicy::kFree, V(1.59, -0.26, 1.44), V(16.78, -0.65, 1.93), 0.36},
+    {"geb079_b", "geb079.bt", herd::maps::UnknownPolicy::kFree, V(14.46, 6.11, 0.40), V(30.45, 3.90, 2.02), 0.42},
+    {"smoothers", "smoothers_world.yaml", herd::maps::UnknownPolicy::kObstacle, V(8.34, 1.34, 0), V(9.72, 10.42, 0),
+     0.66},
+};
 const char* kPlanners[] = {"RRTConnect", "RRTstar", "InformedRRTstar", "BITstar", "PRMstar", "LazyPRMstar"};
 
 const World& world(const Scene& s) {
@@ -133,6 +143,27 @@ void BM_Plan(benchmark::State& st, const Scene* s, std::string planner, double b
   st.counters["solve_s"] = benchmark::Counter(solve, benchmark::Counter::kAvgIterations);
 }
 
+// A refusal: the whole plan() call (after the map is loaded), the reason and the OMPL solves it ran.
+void BM_Refusal(benchmark::State& st, const Scene* s) {
+  const World& w = world(*s);
+  PlanRequest req;
+  req.start = s->start;
+  req.goal = s->goal;
+  req.footprint_radius = s->footprint;
+  req.params.time_limit = 2.0;
+  int refused = 0;
+  double solves = 0.0, fits = 0.0;
+  for (auto _ : st) {
+    const PlanResult r = plan(w, req);
+    refused += r.reason == "narrow_passage";
+    solves += r.ompl_solves;
+    fits = r.max_feasible_footprint.value_or(-1.0);
+  }
+  st.counters["narrow_passage"] = benchmark::Counter(refused, benchmark::Counter::kAvgIterations);
+  st.counters["ompl_solves"] = benchmark::Counter(solves, benchmark::Counter::kAvgIterations);
+  st.counters["max_feasible_m"] = fits;
+}
+
 // State validity checks (fast clearance against the footprint) per second.
 void BM_ValidityChecks(benchmark::State& st, const Scene* s) {
   const World& w = world(*s);
@@ -155,6 +186,11 @@ void BM_ValidityChecks(benchmark::State& st, const Scene* s) {
 }
 
 int register_all() {
+  for (const Scene& s : kRefusals) {
+    benchmark::RegisterBenchmark((std::string("PlanRefusal/") + s.name).c_str(), BM_Refusal, &s)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(5);
+  }
   for (const Scene& s : kScenes) {
     benchmark::RegisterBenchmark((std::string("ValidityChecks/") + s.name).c_str(), BM_ValidityChecks, &s);
     benchmark::RegisterBenchmark((std::string("PlanShortest/") + s.name).c_str(), BM_Plan, &s,

@@ -101,57 +101,77 @@ std::vector<EndpointLink> endpoint_links(const ClearanceGrid& grid, const Eigen:
 namespace {
 
 // One side of the widest-route search: a maximin Dijkstra from the links of one endpoint to those of the other.
-// Cells come off the queue by value (in steps of cell / 256, largest first), then nearest the target first, so
-// that past the bottleneck the chain heads for the target instead of flooding everything at that value.
+// Cells come off the queue by value (in steps of cell / 256, largest first: one bucket per step, and values only
+// fall along a chain, so the current bucket only moves down), then nearest the target first (a heap inside each
+// bucket), so that past the bottleneck the chain heads for the target instead of flooding everything at that value.
 class Maximin {
  public:
   Maximin(const ClearanceGrid& grid, const std::vector<EndpointLink>& from, const std::vector<EndpointLink>& to,
           const Eigen::Vector3d& target)
-      : grid_(grid), target_(target), quantum_(grid.cell() / 256.0), best_(grid.size()), parent_(grid.size()),
-        closed_(grid.size()) {
-    for (const EndpointLink& l : to) to_[l.cell] = l.value;
+      : grid_(grid), inv_quantum_(256.0 / grid.cell()), best_(grid.size()), parent_(grid.size()),
+        flags_(grid.size()) {
+    const Eigen::Vector3d t = (target - grid.center(0)) / grid.cell();
+    for (int a = 0; a < 3; ++a) target_cells_[a] = static_cast<float>(a < grid.dimension() ? t[a] : 0.0);
+    for (const EndpointLink& l : to) {
+      to_[l.cell] = l.value;
+      flags_[l.cell] |= kToLink;
+    }
     for (const EndpointLink& l : from) {
       if (l.value > best_[l.cell]) {
         best_[l.cell] = l.value;
         parent_[l.cell] = l.cell + 1;
         from_[l.cell] = l.value;
-        push(l.value, l.cell);
+        int c[3];
+        grid_.coords(l.cell, c);
+        push(l.value, l.cell, c);
       }
     }
-    exhausted_ = open_.empty();
+    exhausted_ = queued_ == 0;
   }
   bool finished() const { return done_ || exhausted_; }
   bool done() const { return done_; }
   // One cell off the queue.
   void step() {
-    while (!open_.empty()) {
-      const std::uint32_t i = open_.top().second;
-      open_.pop();
+    while (queued_ > 0) {
+      while (buckets_[current_].empty()) --current_;
+      std::vector<Entry>& b = buckets_[current_];
+      std::pop_heap(b.begin(), b.end(), later);
+      const std::uint32_t i = b.back().cell;
+      b.pop_back();
+      --queued_;
       if (i == kTarget) {
         done_ = true;
         return;
       }
-      if (closed_[i]) continue;
-      closed_[i] = 1;
+      if (flags_[i] & kClosed) continue;
+      flags_[i] |= kClosed;
       const float v = best_[i];
-      const auto t = to_.find(i);
-      if (t != to_.end()) {
-        const float tv = std::min(v, t->second);
+      if (flags_[i] & kToLink) {
+        const float tv = std::min(v, to_.at(i));
         if (tv > target_value_) {
           target_value_ = tv;
           last_ = i;
-          open_.push({key(tv, 0.0), kTarget});
+          const int none[3] = {0, 0, 0};
+          push(tv, kTarget, none);
         }
       }
-      grid_.for_each_face_neighbour(i, [&](std::uint32_t n) {
-        if (closed_[n]) return;
-        const float nv = std::min(v, static_cast<float>(grid_.clearance(n)));
-        if (nv > 0.0f && nv > best_[n]) {
-          best_[n] = nv;
-          parent_[n] = i + 1;
-          push(nv, n);
+      int c[3];
+      grid_.coords(i, c);
+      for (int a = 0; a < grid_.dimension(); ++a) {
+        for (int d = -1; d <= 1; d += 2) {
+          int e[3] = {c[0], c[1], c[2]};
+          e[a] += d;
+          if (e[a] < 0 || e[a] >= grid_.count(a)) continue;
+          const std::uint32_t n = grid_.index(e[0], e[1], e[2]);
+          if (flags_[n] & kClosed) continue;
+          const float nv = std::min(v, static_cast<float>(grid_.clearance(n)));
+          if (nv > 0.0f && nv > best_[n]) {
+            best_[n] = nv;
+            parent_[n] = i + 1;
+            push(nv, n, e);
+          }
         }
-      });
+      }
       return;
     }
     exhausted_ = true;
@@ -171,21 +191,34 @@ class Maximin {
 
  private:
   static constexpr std::uint32_t kTarget = std::numeric_limits<std::uint32_t>::max();
-  std::uint64_t key(float v, double distance) const {
-    const double qv = std::min(4.0e9, std::max(0.0, static_cast<double>(v) / quantum_));
-    const double qd = std::min(4.0e9, distance / grid_.cell() * 16.0);
-    return (static_cast<std::uint64_t>(qv) << 32) | (0xFFFFFFFFull - static_cast<std::uint64_t>(qd));
+  static constexpr std::uint8_t kClosed = 1, kToLink = 2;
+  struct Entry {
+    std::uint32_t distance;  // squared distance to the target [quarter cells^2], capped
+    std::uint32_t cell;
+  };
+  static bool later(const Entry& a, const Entry& b) { return a.distance > b.distance; }
+  void push(float v, std::uint32_t i, const int c[3]) {
+    const std::size_t q = static_cast<std::size_t>(std::max(0.0, static_cast<double>(v) * inv_quantum_));
+    if (q >= buckets_.size()) buckets_.resize(q + 1);
+    current_ = std::max(current_, q);
+    double d2 = 0.0;
+    if (i != kTarget)
+      for (int a = 0; a < 3; ++a) d2 += (c[a] - target_cells_[a]) * (c[a] - target_cells_[a]);
+    const std::uint32_t d = static_cast<std::uint32_t>(std::min(4.0e9, 16.0 * d2));
+    buckets_[q].push_back({d, i});
+    std::push_heap(buckets_[q].begin(), buckets_[q].end(), later);
+    ++queued_;
   }
-  void push(float v, std::uint32_t i) { open_.push({key(v, (grid_.center(i) - target_).norm()), i}); }
 
   const ClearanceGrid& grid_;
-  Eigen::Vector3d target_;
-  double quantum_;
+  float target_cells_[3];
+  double inv_quantum_;
   maps::BigBuffer<float> best_;             // 0: not reached (only positive values are stored)
   maps::BigBuffer<std::uint32_t> parent_;   // parent + 1; a link cell is its own parent
-  maps::BigBuffer<std::uint8_t> closed_;
+  maps::BigBuffer<std::uint8_t> flags_;     // kClosed, kToLink
   std::unordered_map<std::uint32_t, float> from_, to_;
-  std::priority_queue<std::pair<std::uint64_t, std::uint32_t>> open_;
+  std::vector<std::vector<Entry>> buckets_;
+  std::size_t current_{0}, queued_{0};
   float target_value_{0.0f};
   std::uint32_t last_{0};
   bool done_{false}, exhausted_{false};
