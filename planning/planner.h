@@ -109,9 +109,10 @@ struct PlanResult {
   double planning_time{0.0};                //!< wall-clock time of the whole call [s]
   double solve_time{0.0};                   //!< wall-clock time spent in OMPL's solve [s]
   //! Largest footprint radius [m] for which a route between start and goal exists, from a maximin
-  //! (bottleneck) search on the distance field at the map resolution, rounded down by the discretisation
-  //! margin; 0 if start and goal are not connected at all. Set on failure (and on success when
-  //! params.analyze_on_success).
+  //! (bottleneck) search over the cells the shortest-route search uses: exactly the footprints for which that
+  //! search finds a route (within one cell of the true width, docs/planning.md); 0 if start and goal are not
+  //! connected at all. Set on failure (below the footprint asked for) and on success when
+  //! params.analyze_on_success (then at least the footprint of the route returned).
   std::optional<double> max_feasible_footprint;
   //! Centre of the tightest point of the widest route (the bottleneck) [m], with max_feasible_footprint.
   std::optional<Eigen::Vector3d> bottleneck;
