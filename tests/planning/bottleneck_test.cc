@@ -209,10 +209,14 @@ void report(const char* what, const SweepStats& s) {
 }
 
 TEST(BottleneckConsistency, DoorInAWall2d) {
-  SweepStats raster, exact;
+  SweepStats raster, fine, exact;
   for (std::uint64_t seed = 1; seed <= 5; ++seed) sweep(door2d(seed, 0.05), true, raster);
+  // 0.02 m cells: the footprint spans about 25 cells, so the search runs coarse to fine (an optimistic search on
+  // cells 3 times larger first), and a refusal can come from the coarse search alone.
+  for (std::uint64_t seed = 6; seed <= 7; ++seed) sweep(door2d(seed, 0.02), true, fine);
   sweep(door2d(2, 0.05), false, exact);  // an exact world
   report("raster", raster);
+  report("raster 0.02 m", fine);
   report("exact", exact);
 }
 
