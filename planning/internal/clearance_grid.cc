@@ -198,7 +198,9 @@ class Maximin {
   };
   static bool later(const Entry& a, const Entry& b) { return a.distance > b.distance; }
   void push(float v, std::uint32_t i, const int c[3]) {
-    const std::size_t q = static_cast<std::size_t>(std::max(0.0, static_cast<double>(v) * inv_quantum_));
+    // (Capped: no clearance in a grid of at most 16 M cells comes near 4096 cells, and the bounds count as walls.)
+    const std::size_t q =
+        static_cast<std::size_t>(std::clamp(static_cast<double>(v) * inv_quantum_, 0.0, double(1 << 20)));
     if (q >= buckets_.size()) buckets_.resize(q + 1);
     current_ = std::max(current_, q);
     double d2 = 0.0;
