@@ -64,6 +64,7 @@ void add_batch_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bar and no closing report");
   cmd->callback([&runner, a] {
     runner = [a] {
+      refuse_output_over_input(a->output, a->inputs);
       if (a->merge) {
         if (a->trials != 0 || !a->sweeps.empty())
           throw InputError("--merge: takes results files and -o only (no --trials or --sweep)");

@@ -27,19 +27,25 @@ void add_formation_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--dim", a->dim, "Dimension, 2 or 3")->required();
   cmd->add_option("--herders", a->herders, "Number of herders m")->required();
   cmd->add_option("--radius", a->radius, "Control radius r [m]")->required();
-  cmd->add_option("--speed", a->speed, "Desired herd speed [m/s] (default: the largest)");
+  auto* speed = cmd->add_option("--speed", a->speed, "Desired herd speed [m/s] (default: the largest)");
   cmd->add_option("--gain", a->gain, "Repulsion gain G of the herd (default 1)");
   cmd->add_option("--branch", a->branch, "3-D inverse branch: full (default) or paper (0, 3 pi)");
   cmd->add_option("--spread-beta", a->spread_beta, "3-D polar spread Delta_beta [rad] (default pi)");
-  cmd->callback([&runner, a] {
-    runner = [a] {
+  cmd->callback([&runner, a, speed] {
+    const bool speed_given = speed->count() > 0;
+    runner = [a, speed_given] {
+      if (speed_given && !std::isfinite(a->speed))
+        throw InputError("--speed", "", "must be a finite number of m/s, got " + std::to_string(a->speed));
+      for (const auto& [name, v] : {std::pair<const char*, double>{"--radius", a->radius}, {"--gain", a->gain},
+                                    {"--spread-beta", a->spread_beta}})
+        if (!std::isfinite(v)) throw InputError(name, "", "must be a finite number, got " + std::to_string(v));
       if (a->branch != "full" && a->branch != "paper")
         throw InputError("--branch: must be full or paper, got " + a->branch);
       const auto branch = a->branch == "paper" ? control::SpeedBranch::kPaper : control::SpeedBranch::kFullMonotone;
       control::FormationSizing f;
       try {
         f = control::size_formation(a->dim, a->herders, a->radius, a->gain,
-                                    std::isnan(a->speed) ? std::nullopt : std::optional<double>(a->speed), branch,
+                                    !speed_given ? std::nullopt : std::optional<double>(a->speed), branch,
                                     a->spread_beta);
       } catch (const control::ConfigError& e) {
         // Name the command-line option rather than the scenario key.

@@ -37,9 +37,15 @@ int write_video(const std::string& input, const std::string& path, render::Video
   const mission::Result result = mission::result_from_json(mission::read_json_file(input), input);
   Progress progress("video", 1.0);
   video_progress = &progress;
+  install_interrupt_handler();
+  video.cancel = interrupt_flag();
   const render::VideoPlan plan = render::write_video_file(result, input, path, video, &on_frame);
   video_progress = nullptr;
   progress.finish();
+  if (plan.cancelled) {
+    std::cerr << "herd: interrupted: the video was not written\n";
+    return kInterrupted;
+  }
   for (const auto& w : plan.warnings) std::cerr << "herd: warning: " << input << ": " << w << "\n";
   return kOk;
 }
@@ -82,6 +88,8 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--width", video->width, "Video width [px]; the height follows the map")->capture_default_str();
   cmd->callback([&runner, input, output, options, video_path, video, span] {
     runner = [input, output, options, video_path, video, span]() -> int {
+      refuse_output_over_input(*output, {*input});
+      refuse_output_over_input(*video_path, {*input}, "--video");
       if (!video_path->empty()) {
         video->map_path = options->map_path;
         return write_video(*input, *video_path, *video, *span);

@@ -37,6 +37,7 @@ void add_summarize_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("-o,--output", a->output, "Output path (default: stdout)");
   cmd->callback([&runner, a] {
     runner = [a] {
+      refuse_output_over_input(a->output, a->inputs);
       SummaryOptions opt;
       opt.by = a->by;
       opt.success = parse_success_rule(a->success);

@@ -30,6 +30,7 @@ void add_view_command(CLI::App& app, CommandRunner& runner) {
       ->capture_default_str();
   cmd->callback([&runner, input, output, options] {
     runner = [input, output, options] {
+      refuse_output_over_input(*output, {*input});
       const render::ViewPage page = render::view_file_html(*input, *options);
       for (const auto& w : page.warnings) std::cerr << "herd: warning: " << *input << ": " << w << "\n";
       write_atomic(*output, page.html);

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "herd/control/error.h"
 #include "herd/mission/io.h"
@@ -23,6 +24,18 @@ enum ExitCode : int { kOk = 0, kMissionFailed = 1, kBadInput = 2, kEnvironment =
 //! Set by SIGINT/SIGTERM once install_interrupt_handler() ran: long work stops cleanly and keeps what it did.
 const std::atomic<bool>* interrupt_flag();
 void install_interrupt_handler();
+
+//! Refuses (InputError naming `option` and the file) an output that is one of the inputs (the same file, through
+//! any path, link or hard link): writing it would replace the input. "-" and "" (stdout) are never an input.
+void refuse_output_over_input(const std::string& output, const std::vector<std::string>& inputs,
+                              const std::string& option = "-o");
+
+//! `s` safe to print on a terminal: control characters (C0, DEL, C1: escape sequences) and bytes that are not
+//! UTF-8 shown as '?'. Every error message goes through it.
+std::string printable(const std::string& s);
+
+//! The index of the first command-line argument that is not valid UTF-8, 0 when all are.
+int first_non_utf8_argument(int argc, char** argv);
 
 //! True when stderr is a terminal (progress is shown only then).
 bool stderr_is_terminal();

@@ -24,6 +24,11 @@ int main(int argc, char** argv) {
   add_render_command(app, runner);
   add_view_command(app, runner);
 #endif
+  if (const int bad = first_non_utf8_argument(argc, argv)) {
+    std::cerr << "herd: error: argument " << bad << " ('" << printable(argv[bad])
+              << "') is not valid UTF-8: herd records paths and values in JSON, which must be UTF-8\n";
+    return kBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -34,16 +39,16 @@ int main(int argc, char** argv) {
     return runner ? runner() : kBadInput;
   } catch (const herd::Error& e) {
     const bool env = e.kind() == herd::Error::Kind::kEnvironment;
-    std::cerr << "herd: error: " << e.what() << "\n";
+    std::cerr << "herd: error: " << printable(e.what()) << "\n";
     return env ? kEnvironment : kBadInput;
   } catch (const std::invalid_argument& e) {  // the planning library's parameter checks
-    std::cerr << "herd: error: " << e.what() << "\n";
+    std::cerr << "herd: error: " << printable(e.what()) << "\n";
     return kBadInput;
   } catch (const std::bad_alloc&) {
     std::cerr << "herd: error: out of memory\n";
     return kEnvironment;
   } catch (const std::exception& e) {
-    std::cerr << "herd: internal error (a bug; please report it): " << e.what() << "\n";
+    std::cerr << "herd: internal error (a bug; please report it): " << printable(e.what()) << "\n";
     return kInternal;
   } catch (...) {
     std::cerr << "herd: internal error (a bug; please report it): unknown exception\n";

@@ -6,6 +6,7 @@ namespace herd::app {
 
 int run_mission_command(const std::string& scenario_file, const std::string& output, RunOptions options,
                         const char* label) {
+  refuse_output_over_input(output, {scenario_file});
   const Scenario sc = load_scenario(scenario_file);
   for (const auto& w : sc.warnings) std::cerr << "herd: warning: " << w << "\n";
   if (options.plan_only && !sc.map)

@@ -11,6 +11,7 @@
 
 #include "herd/control/error.h"
 #include "herd/control/random.h"
+#include "herd/mission/io.h"
 
 namespace herd::mission {
 using nlohmann::json;
@@ -91,6 +92,9 @@ SweepAxis parse_sweep(const std::string& spec) {
   for (const auto& raw : tokens) {
     const std::string t = trim(raw);
     if (t.empty()) throw InputError("--sweep '" + spec + "': empty value in the list for key '" + axis.key + "'");
+    if (json_depth(t) > kMaxJsonDepth)
+      throw InputError("--sweep '" + spec.substr(0, 60) + "': a value for key '" + axis.key +
+                       "' is JSON nested deeper than the limit of " + std::to_string(kMaxJsonDepth) + " levels");
     json v = json::parse(t, nullptr, false);
     if (v.is_discarded()) v = t;  // a bare word such as uniform01
     for (const auto& prev : axis.values)

@@ -6,8 +6,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -195,13 +197,60 @@ std::string read_text_file(const std::string& path, const std::string& expected)
   return text;
 }
 
-nlohmann::json read_json_file(const std::string& path) {
-  const std::string text = read_text_file(path, "a JSON file");
+bool valid_utf8(const std::string& s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    const std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (n == 0 || i + n > s.size() || (n == 2 && c < 0xC2)) return false;
+    std::uint32_t cp = n == 1 ? c : c & (0x7F >> n);
+    for (std::size_t k = 1; k < n; ++k) {
+      const auto d = static_cast<unsigned char>(s[i + k]);
+      if ((d & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    if ((n == 3 && (cp < 0x800 || (cp >= 0xD800 && cp <= 0xDFFF))) || (n == 4 && (cp < 0x10000 || cp > 0x10FFFF)))
+      return false;
+    i += n;
+  }
+  return true;
+}
+
+std::size_t json_depth(const std::string& text, std::size_t limit, std::size_t* line) {
+  std::size_t depth = 0, deepest = 0, no = 1;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    if (c == '\n') ++no;
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') in_string = true;
+    else if (c == '[' || c == '{') deepest = std::max(deepest, ++depth);
+    else if ((c == ']' || c == '}') && depth > 0) --depth;
+    if (deepest > limit) {
+      if (line) *line = no;
+      break;
+    }
+  }
+  return deepest;
+}
+
+nlohmann::json parse_json_text(const std::string& text, const std::string& source) {
+  std::size_t line = 0;
+  if (json_depth(text, kMaxJsonDepth, &line) > kMaxJsonDepth)
+    throw InputError(source, "", "JSON nested deeper than the limit of " + std::to_string(kMaxJsonDepth) +
+                                     " levels (at line " + std::to_string(line) + ")");
   try {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, "", "malformed JSON (" + std::string(e.what()) + ")");
+    throw InputError(source, "", "malformed JSON (" + std::string(e.what()) + ")");
   }
+}
+
+nlohmann::json read_json_file(const std::string& path) {
+  return parse_json_text(read_text_file(path, "a JSON file"), path);
 }
 
 void write_atomic(const std::string& path, const std::string& content) {

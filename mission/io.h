@@ -18,7 +18,25 @@ constexpr std::size_t kMaxInputBytes = std::size_t{1} << 28;
 //! (`expected` says what was wanted), unreadable (with the OS error) or larger than the cap.
 std::string read_text_file(const std::string& path, const std::string& expected);
 
-//! Reads a JSON file; throws InputError naming the file (and line/column) when unreadable or malformed.
+//! Deepest nesting of arrays and objects a JSON input may have. herd's own files nest at most ~12 deep; the cap
+//! keeps every later walk of a document (copies, comparisons, dump) from deep recursion.
+constexpr std::size_t kMaxJsonDepth = 100;
+
+//! The nesting depth of JSON text: the most '[' and '{' open at once outside strings (a linear scan; a malformed
+//! text is left to the parser). `line` (if given) is set to the 1-based line where that depth is first exceeded
+//! past `limit`; the scan stops there.
+std::size_t json_depth(const std::string& text, std::size_t limit = kMaxJsonDepth, std::size_t* line = nullptr);
+
+//! Parses JSON text of `source` (a file, "FILE:LINE", an option). Throws InputError naming it when the text is
+//! nested deeper than kMaxJsonDepth ("nested N deep at line L, the limit is 100") or malformed.
+nlohmann::json parse_json_text(const std::string& text, const std::string& source);
+
+//! True when `s` is well-formed UTF-8 (no overlong forms, surrogates or code points above U+10FFFF). JSON text,
+//! and so every file herd writes, is UTF-8: command-line values that are not are refused at input.
+bool valid_utf8(const std::string& s);
+
+//! Reads a JSON file; throws InputError naming the file (and line/column) when unreadable, nested deeper than
+//! kMaxJsonDepth or malformed.
 nlohmann::json read_json_file(const std::string& path);
 
 //! Writes an output. A regular file (or a new one) is replaced atomically: a temporary file in the same folder,

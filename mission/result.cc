@@ -6,6 +6,9 @@ namespace herd::mission {
 using nlohmann::json;
 
 double round6(double v) {
+  // From 1e15 on a double has no digit after the sixth decimal to round (and v * 1e6 could overflow to inf, which
+  // JSON cannot hold): kept as it is, so every finite value herd writes reads back.
+  if (!(std::abs(v) < 1e15)) return v;
   const double r = std::round(v * 1e6) / 1e6;
   return r == 0.0 ? 0.0 : r;  // no "-0.0"
 }

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <optional>
 
 #include "herd/control/error.h"
@@ -79,6 +80,49 @@ void check_headers(const std::vector<json>& headers, const std::string& path, co
   }
 }
 
+// The lock a writing batch holds (JsonlFileSink::open: flock LOCK_EX), taken without waiting by a merge on each
+// of its files (shared on inputs, exclusive on an existing output), so a merge never reads a file half written
+// nor replaces one a batch still appends to. Released when it goes out of scope.
+class MergeLock {
+ public:
+  MergeLock(const std::string& path, bool exclusive) {
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    if (fd_ < 0) return;  // missing or unreadable: the read that follows names it
+    struct stat st {};
+    if (::fstat(fd_, &st) == 0 && S_ISREG(st.st_mode) && ::flock(fd_, (exclusive ? LOCK_EX : LOCK_SH) | LOCK_NB) != 0)
+      throw InputError(path + ": a herd batch is writing this file; merge once it has ended");
+  }
+  ~MergeLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  MergeLock(const MergeLock&) = delete;
+  MergeLock& operator=(const MergeLock&) = delete;
+
+ private:
+  int fd_{-1};
+};
+
+// The keys of a line read by herd, typed: a wrong type is an InputError naming FILE:LINE and the key.
+void check_types(const json& j, const std::string& where) {
+  const auto need = [&](const char* key, bool ok, const char* rule) {
+    if (j.contains(key) && !ok) throw InputError(where, key, rule);
+  };
+  const auto strings = [](const json& v) {
+    return v.is_array() && std::all_of(v.begin(), v.end(), [](const json& k) { return k.is_string(); });
+  };
+  if (j.contains("schema")) {
+    need("fingerprint", j["fingerprint"].is_string(), "must be a string");
+    need("scenario_file", j["scenario_file"].is_string(), "must be a string");
+    need("scenario", j["scenario"].is_object(), "must be an object");
+    need("sweep_keys", strings(j["sweep_keys"]), "must be an array of strings");
+    return;
+  }
+  need("trial", j["trial"].is_number_unsigned(), "must be a non-negative integer");
+  need("seed", j["seed"].is_number_unsigned(), "must be a non-negative integer");
+  need("status", j["status"].is_string(), "must be a string");
+  need("parameters", j["parameters"].is_object(), "must be an object");
+}
+
 }  // namespace
 
 ResultsFile read_results(const std::string& path) {
@@ -99,10 +143,13 @@ ResultsFile parse_results(const std::string& text, const std::string& path) {
       if (complete) rf.valid_bytes = end;
       continue;
     }
+    if (json_depth(line) > kMaxJsonDepth)
+      throw InputError(path + ":" + std::to_string(line_no), "",
+                       "JSON nested deeper than the limit of " + std::to_string(kMaxJsonDepth) + " levels");
     json j = json::parse(line, nullptr, false);
     const bool ok = !j.is_discarded() && j.is_object() &&
                     ((j.contains("schema") && j["schema"] == kBatchSchema) ||
-                     (j.contains("trial") && j["trial"].is_number_integer()));
+                     j.contains("trial"));
     if (!ok) {
       if (!complete) {  // a line cut short by a killed run
         rf.partial_last_line = true;
@@ -111,6 +158,7 @@ ResultsFile parse_results(const std::string& text, const std::string& path) {
       throw InputError(path + ":" + std::to_string(line_no) + ": not a herd batch results line (" +
                        (j.is_discarded() ? std::string("malformed JSON") : std::string("no 'trial' or 'schema'")) + ")");
     }
+    check_types(j, path + ":" + std::to_string(line_no));
     if (j.contains("schema")) rf.headers.push_back(std::move(j));
     else rf.trials.push_back(std::move(j));
     if (!complete) rf.missing_final_newline = true;
@@ -136,6 +184,10 @@ std::set<std::string> JsonlFileSink::open(const json& header) {
     check_headers(rf->headers, path_, fingerprint, sweep_keys, "this batch");
     if (rf->headers.empty() && !rf->trials.empty())
       throw InputError(path_ + ": has trial lines but no herd.batch/1 header; use another results file");
+    // A last line cut short is repaired only in a file herd wrote (with its header): anything else is kept.
+    if (rf->headers.empty() && rf->partial_last_line)
+      throw InputError(path_ + ": is not a herd batch results file (no herd.batch/1 header; it would be cut): "
+                       "use another results file");
   };
   // Batches append to their file and read it back to resume: a device or a FIFO cannot be either.
   struct stat target {};
@@ -178,7 +230,10 @@ std::size_t merge_results(const std::vector<std::string>& inputs, const std::str
   std::optional<json> header;
   std::map<std::string, json> lines;  // sorted by key
   std::size_t conflicts = 0;
+  std::vector<std::unique_ptr<MergeLock>> locks;
+  locks.push_back(std::make_unique<MergeLock>(output, true));
   for (const auto& path : inputs) {
+    locks.push_back(std::make_unique<MergeLock>(path, false));
     const ResultsFile rf = read_results(path);
     if (rf.partial_last_line) std::cerr << "herd: warning: " << path << ": discarding a partial last line\n";
     if (rf.headers.empty() && !rf.trials.empty()) throw InputError(path + ": has trial lines but no herd.batch/1 header");

@@ -465,6 +465,7 @@ void read_map_and_planner(Obj& root, Scenario& sc, const std::string& file) {
     ps.shortest = pl->boolean("shortest", ps.shortest);
     ps.algorithm = pl->string("algorithm", ps.algorithm);
     ps.time_limit = pl->positive("time_limit", ps.time_limit);
+    if (ps.time_limit > 3600.0) pl->fail(pl->key("time_limit"), "must be at most 3600 s (docs/cli.md)", json(ps.time_limit));
     ps.margin = pl->non_negative("margin", ps.margin);
     ps.clearance_weight = pl->non_negative("clearance_weight", ps.clearance_weight);
     ps.waypoint_spacing = pl->positive("waypoint_spacing", ps.waypoint_spacing);

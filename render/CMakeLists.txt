@@ -13,7 +13,7 @@ add_custom_command(OUTPUT ${HERD_VIEW_ASSETS_H}
 find_package(ZLIB REQUIRED)
 add_library(herd_render STATIC
   batch_data.cc charts.cc compare_chart.cc map_layers.cc panels.cc render.cc run_view.cc svg_writer.cc
-  raster.cc view_data.cc html_view.cc video.cc ${HERD_VIEW_ASSETS_H})
+  raster.cc view_data.cc html.cc html_view.cc video.cc ${HERD_VIEW_ASSETS_H})
 add_library(herd::render ALIAS herd_render)
 set_target_properties(herd_render PROPERTIES EXPORT_NAME render OUTPUT_NAME herd_render)
 target_compile_features(herd_render PUBLIC cxx_std_17)

@@ -1,6 +1,8 @@
 // Batch lines into trials and groups.
 #include "herd/render/batch_data.h"
 
+#include "herd/mission/io.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -200,7 +202,8 @@ BatchData read_batch(const std::vector<json>& lines, const std::string& source) 
   return b;
 }
 
-std::vector<json> parse_lines(const std::string& text, const std::string& path, std::size_t* partial) {
+std::vector<json> parse_lines(const std::string& text, const std::string& path, std::size_t* partial,
+                              std::vector<std::size_t>* line_numbers) {
   std::vector<json> lines;
   std::istringstream ls(text);
   std::string line;
@@ -209,7 +212,11 @@ std::vector<json> parse_lines(const std::string& text, const std::string& path, 
     ++no;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     try {
+      if (mission::json_depth(line) > mission::kMaxJsonDepth)
+        throw InputError(path + ":" + std::to_string(no), "", "JSON nested deeper than the limit of " +
+                                                                  std::to_string(mission::kMaxJsonDepth) + " levels");
       lines.push_back(json::parse(line));
+      if (line_numbers) line_numbers->push_back(no);
     } catch (const json::exception& e) {
       if (ls.eof() && !text.empty() && text.back() != '\n') {
         if (partial) *partial = no;

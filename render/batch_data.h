@@ -52,7 +52,9 @@ struct BatchData {
 //! One JSON object per non-blank line of a results file. A last line cut short (a batch killed half way, no
 //! newline at the end) is skipped and its number returned in `partial` (when given); any other malformed line
 //! throws InputError naming `path` and the line.
-std::vector<nlohmann::json> parse_lines(const std::string& text, const std::string& path, std::size_t* partial = nullptr);
+//! `line_numbers` (if given) receives the 1-based line of each JSON value returned.
+std::vector<nlohmann::json> parse_lines(const std::string& text, const std::string& path, std::size_t* partial = nullptr,
+                                        std::vector<std::size_t>* line_numbers = nullptr);
 
 //! Reads the lines (header lines skipped); throws InputError naming `source`, the line and the key.
 BatchData read_batch(const std::vector<nlohmann::json>& lines, const std::string& source);

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <sstream>
 
@@ -10,6 +11,7 @@
 #include "herd/mission/io.h"
 #include "herd/mission/run.h"
 #include "herd/render/batch_data.h"
+#include "herd/render/html.h"
 #include "herd/render/map_layers.h"
 #include "herd/render/run_view.h"
 #include "herd/render/svg_writer.h"
@@ -24,17 +26,7 @@ using namespace detail;
 
 namespace {
 
-//! JSON inside <script>: "</" cannot end the element early.
-std::string script_json(const json& j) {
-  std::string s = j.dump();
-  std::string out;
-  out.reserve(s.size());
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    out.push_back(s[i]);
-    if (s[i] == '<' && i + 1 < s.size() && s[i + 1] == '/') out.push_back('\\');
-  }
-  return out;
-}
+using H = Html;
 
 std::string summary_line(const RunView& r) {
   std::string s = "simulation: " + (r.has_sim ? (r.sim_status.empty() ? std::string("?") : r.sim_status) : "none");
@@ -57,30 +49,34 @@ double default_speed(const RunView& r) {
   return best;
 }
 
-std::string controls(const RunView& r) {
-  std::string speeds;
+Html controls(const RunView& r) {
+  Html speeds;
   const double d = default_speed(r);
   for (double s : {0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0})
-    speeds += "<option value=\"" + num(s, 2) + "\"" + (s == d ? " selected" : "") + ">" + num(s, 2) + "&#215;</option>";
-  return "<div class=\"herd-controls\"><button id=\"herd-play\">play</button>"
-         "<button id=\"herd-back\" title=\"previous frame (left arrow)\">&#9664; frame</button>"
-         "<button id=\"herd-fwd\" title=\"next frame (right arrow)\">frame &#9654;</button>"
-         "<input id=\"herd-slider\" type=\"range\" aria-label=\"time\"><span id=\"herd-time\"></span>"
-         "<label>speed <select id=\"herd-speed\">" + speeds + "</select></label>"
-         "<select id=\"herd-mode\" aria-label=\"view\"></select>"
-         "<button id=\"herd-link\" title=\"put this moment in the address (#t=SECONDS)\">link to this moment</button>"
-         "</div>\n";
+    speeds += H::literal("<option value=\"{}\"{}>{}&#215;</option>")
+                  .fill({H::text(num(s, 2)), s == d ? H::literal(" selected") : H(), H::text(num(s, 2))});
+  return H::literal("<div class=\"herd-controls\"><button id=\"herd-play\">play</button>"
+                    "<button id=\"herd-back\" title=\"previous frame (left arrow)\">&#9664; frame</button>"
+                    "<button id=\"herd-fwd\" title=\"next frame (right arrow)\">frame &#9654;</button>"
+                    "<input id=\"herd-slider\" type=\"range\" aria-label=\"time\"><span id=\"herd-time\"></span>"
+                    "<label>speed <select id=\"herd-speed\">{}</select></label>"
+                    "<select id=\"herd-mode\" aria-label=\"view\"></select>"
+                    "<button id=\"herd-link\" title=\"put this moment in the address (#t=SECONDS)\">link to this "
+                    "moment</button></div>\n")
+      .fill({speeds});
 }
 
-std::string legend() {
-  std::string s = "<div class=\"herd-legend\">";
-  const std::pair<const RenderColor*, const char*> items[] = {
+//! The colour key; the dots are SVG circles (presentation attributes: the page's policy allows no inline style).
+Html legend() {
+  Html items;
+  const std::pair<const RenderColor*, const char*> entries[] = {
       {&render_colors::kHerd, "sheep"},         {&render_colors::kHerders, "herders"},
       {&render_colors::kOffset, "offset point (cross)"}, {&render_colors::kRoute, "route, replans (diamonds), collisions (crosses)"},
       {&render_colors::kCorridor, "corridor (footprint)"}, {&render_colors::kGoal, "goal"}};
-  for (const auto& [c, label] : items)
-    s += std::string("<span><i style=\"background:") + c->hex + "\"></i>" + label + "</span>";
-  return s + "</div>\n";
+  for (const auto& [c, label] : entries)
+    items += H::literal("<span><svg width=\"12\" height=\"12\"><circle cx=\"6\" cy=\"6\" r=\"6\" fill=\"{}\"/></svg>{}</span>")
+                 .fill({H::text(c->hex), H::text(label)});
+  return H::literal("<div class=\"herd-legend\">{}</div>\n").fill({items});
 }
 
 //! Canvas size: 900 px wide, the height from the framed region's aspect (3-D: fixed).
@@ -92,38 +88,43 @@ int canvas_height(const RunView& r, const json& data) {
   return static_cast<int>(std::clamp(std::round(900.0 * aspect), 300.0, 760.0));
 }
 
-std::string run_section(const RunView& r, const MapData& map, const ViewOptions& opt, const std::string& title) {
+Html run_section(const RunView& r, const MapData& map, const ViewOptions& opt, const std::string& title) {
   std::vector<ViewImage> images;
   const json data = view_data(r, map, opt, &images);
   const std::size_t rows = data["series"].size();
-  std::string s = "<h1>" + xml_escape(title) + " (" + std::to_string(r.dim) + "-D)</h1>\n";
-  s += "<p class=\"herd-summary\">" + xml_escape(summary_line(r)) + "</p>\n";
-  s += "<p class=\"herd-note\">" + std::to_string(r.t.size()) + " samples shown as " +
-       std::to_string(data["t"].size()) + " frames (linear between them); map: " +
-       xml_escape(map.loaded ? fs::path(map.path).filename().string() : r.map_file.empty() ? "none" : "not found") +
-       "</p>\n";
+  const std::string map_name =
+      map.loaded ? fs::path(map.path).filename().string() : r.map_file.empty() ? "none" : "not found";
+  Html s = H::literal("<h1>{} ({}-D)</h1>\n<p class=\"herd-summary\">{}</p>\n"
+                      "<p class=\"herd-note\">{} samples shown as {} frames (linear between them); map: {}</p>\n")
+               .fill({H::text(title), H::number(r.dim), H::text(summary_line(r)),
+                      H::number(static_cast<long long>(r.t.size())), H::number(static_cast<long long>(data["t"].size())),
+                      H::text(map_name)});
   s += controls(r);
-  s += "<canvas id=\"herd-map\" width=\"900\" height=\"" + std::to_string(canvas_height(r, data)) + "\"></canvas>\n";
+  s += H::literal("<canvas id=\"herd-map\" width=\"900\" height=\"{}\"></canvas>\n").fill({H::number(canvas_height(r, data))});
   s += legend();
-  s += "<canvas id=\"herd-chart\" width=\"900\" height=\"" + std::to_string(std::max<std::size_t>(rows, 1) * 64) +
-       "\"></canvas>\n<div id=\"herd-tip\"></div>\n";
+  s += H::literal("<canvas id=\"herd-chart\" width=\"900\" height=\"{}\"></canvas>\n<div id=\"herd-tip\"></div>\n")
+           .fill({H::number(static_cast<long long>(std::max<std::size_t>(rows, 1) * 64))});
   for (const auto& im : images)
-    s += "<img id=\"herd-img-" + im.name + "\" class=\"herd-hidden\" alt=\"\" src=\"" + im.data_uri + "\">\n";
-  s += "<pre id=\"herd-state\" class=\"herd-hidden\"></pre><pre id=\"herd-errors\" class=\"herd-hidden\"></pre>\n";
-  s += "<script id=\"herd-data\" type=\"application/json\">" + script_json(data) + "</script>\n";
-  s += std::string("<script>") + kViewJs + "</script>\n";
+    s += H::literal("<img id=\"herd-img-{}\" class=\"herd-hidden\" alt=\"\" src=\"{}\">\n")
+             .fill({H::text(im.name), H::text(im.data_uri)});
+  s += H::literal("<pre id=\"herd-state\" class=\"herd-hidden\"></pre><pre id=\"herd-errors\" class=\"herd-hidden\"></pre>\n"
+                  "<script id=\"herd-data\" type=\"application/json\">{}</script>\n<script>{}</script>\n")
+           .fill({script_json_text(data.dump(-1, ' ', false, json::error_handler_t::replace)), H::trusted(kViewJs)});
   return s;
 }
 
-std::string page(const std::string& title, const std::string& body) {
-  return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-         "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; script-src 'unsafe-inline'; "
-         "style-src 'unsafe-inline'; img-src data:\">\n<title>herd view: " +
-         xml_escape(title) + "</title>\n<style>" + kViewCss + "</style>\n</head>\n<body>\n" + body +
-         "</body>\n</html>\n";
+//! The page: its policy allows exactly the page's own script and style (by hash), images from data: and nothing
+//! else (no inline handler, no injected element, no request).
+Html page(const std::string& title, const Html& body) {
+  const std::string policy = "default-src 'none'; script-src " + csp_hash(kViewJs) + "; style-src " +
+                             csp_hash(kViewCss) + "; img-src data:; base-uri 'none'; form-action 'none'";
+  return H::literal("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+                    "<meta http-equiv=\"Content-Security-Policy\" content=\"{}\">\n<title>herd view: {}</title>\n"
+                    "<style>{}</style>\n</head>\n<body>\n{}</body>\n</html>\n")
+      .fill({H::text(policy), H::text(title), H::trusted(kViewCss), body});
 }
 
-ViewPage result_page(const RunView& r, const std::string& source, const ViewOptions& opt, const std::string& head) {
+ViewPage result_page(const RunView& r, const std::string& source, const ViewOptions& opt, const Html& head) {
   ViewPage out;
   MapData map;
   RenderOptions ro;
@@ -136,14 +137,14 @@ ViewPage result_page(const RunView& r, const std::string& source, const ViewOpti
     out.warnings.push_back(e.what());
   }
   const std::string title = r.name.empty() ? fs::path(source).filename().string() : r.name;
-  out.html = page(title, head + run_section(r, map, opt, title));
+  out.html = page(title, head + run_section(r, map, opt, title)).str();
   return out;
 }
 
 }  // namespace
 
 ViewPage view_result_html(const mission::Result& result, const std::string& source, const ViewOptions& opt) {
-  return result_page(make_run_view(result), source, opt, "");
+  return result_page(make_run_view(result), source, opt, Html());
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -160,6 +161,39 @@ double num_or(const json& l, const char* key, double dflt) {
   return l.contains(key) && l[key].is_number() ? l[key].get<double>() : dflt;
 }
 
+//! `--trial`: worst, best or a trial index (digits only).
+void check_trial_option(const std::string& which) {
+  const bool digits = !which.empty() && which.size() <= 18 &&
+                      std::all_of(which.begin(), which.end(), [](char c) { return c >= '0' && c <= '9'; });
+  if (which != "worst" && which != "best" && !digits)
+    throw InputError("--trial", "", "must be a trial index (a non-negative integer), worst or best");
+}
+
+//! A line's key read as a type: exit 2 naming FILE:LINE and the key otherwise.
+void require(bool ok, const std::string& path, std::size_t line, const char* key, const char* rule) {
+  if (!ok) throw InputError(path + ":" + std::to_string(line), key, rule);
+}
+
+//! The typed keys of a trial line the page uses: an integer trial and seed, a string status, an object of
+//! parameters (anything else is not a line herd wrote).
+void check_trial_line(const json& l, const std::string& path, std::size_t line) {
+  require(l["trial"].is_number_unsigned(), path, line, "trial", "must be a non-negative integer");
+  require(!l.contains("seed") || l["seed"].is_number_unsigned(), path, line, "seed", "must be a non-negative integer");
+  require(!l.contains("status") || l["status"].is_string(), path, line, "status", "must be a string");
+  require(!l.contains("parameters") || l["parameters"].is_object(), path, line, "parameters", "must be an object");
+}
+
+//! The header's keys the page uses: the scenario an object, its file and fingerprint strings, the fingerprint the
+//! scenario's (an edited header would re-run another scenario than the one its trials ran).
+void check_header(const json& h, const std::string& path, std::size_t line) {
+  require(!h.contains("scenario_file") || h["scenario_file"].is_string(), path, line, "scenario_file", "must be a string");
+  require(!h.contains("fingerprint") || h["fingerprint"].is_string(), path, line, "fingerprint", "must be a string");
+  require(!h.contains("scenario") || h["scenario"].is_object(), path, line, "scenario", "must be an object");
+  require(!h.contains("fingerprint") || !h.contains("scenario") ||
+              h["fingerprint"] == mission::scenario_fingerprint(h["scenario"]),
+          path, line, "fingerprint", "is not the fingerprint of the header's scenario (was the file edited?)");
+}
+
 //! The trial line chosen: by index, or the worst (a failure farthest from the goal, else the slowest success),
 //! or the best (the fastest success, else the failure nearest to the goal). Sets `why`.
 const json& choose_trial(const std::vector<const json*>& trials, const std::string& which, const std::string& path,
@@ -167,7 +201,7 @@ const json& choose_trial(const std::vector<const json*>& trials, const std::stri
   if (trials.empty()) throw InputError(path, "trial", "the file has no trial lines to re-run");
   if (which != "worst" && which != "best") {
     for (const json* t : trials)
-      if ((*t)["trial"].is_number_integer() && std::to_string((*t)["trial"].get<long long>()) == which) {
+      if (std::to_string((*t)["trial"].get<std::uint64_t>()) == which) {
         *why = "chosen with --trial " + which;
         return *t;
       }
@@ -208,26 +242,34 @@ mission::Result rerun(const json& header, const json& line, const std::string& p
 }
 
 ViewPage batch_page(const std::string& text, const std::string& path, const ViewOptions& opt) {
-  const std::vector<json> lines = detail::parse_lines(text, path);
+  std::vector<std::size_t> numbers;
+  const std::vector<json> lines = detail::parse_lines(text, path, nullptr, &numbers);
   const json* header = nullptr;
   std::vector<const json*> trials;
-  for (const auto& l : lines) {
-    if (is_header(l)) header = header ? header : &l;
-    else if (l.is_object() && l.contains("trial")) trials.push_back(&l);
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const json& l = lines[i];
+    if (is_header(l)) {
+      check_header(l, path, numbers[i]);
+      header = header ? header : &l;
+    } else if (l.is_object() && l.contains("trial")) {
+      check_trial_line(l, path, numbers[i]);
+      trials.push_back(&l);
+    }
   }
   const RenderedSvg charts = render_batch_svg(lines, path);
   if (!header || !(*header).contains("scenario") || !(*header)["scenario"].is_object())
     throw InputError(path, "scenario", "no herd.batch/1 header line with the scenario: the trial cannot be re-run");
   std::string why;
   const json& line = choose_trial(trials, opt.trial, path, &why);
-  if (!line.contains("seed") || !line["seed"].is_number_unsigned())
+  if (!line.contains("seed"))
     throw InputError(path + ": trial " + line["trial"].dump(), "seed", "missing or not a non-negative integer");
   const mission::Result result = rerun(*header, line, path);
   const std::string status = result.simulation ? control::to_string(result.simulation->outcome.status) : "";
-  std::string head = "<div class=\"herd-batch\">" + charts.svg.substr(charts.svg.find("<svg")) + "</div>\n";
-  head += "<p class=\"herd-summary\">Re-run below: trial " + line["trial"].dump() + " (seed " + line["seed"].dump() +
-          ", parameters " + xml_escape(line.value("parameters", json::object()).dump()) + "), " + xml_escape(why) +
-          "; its line says " + xml_escape(line.value("status", "?")) + ".</p>\n";
+  Html head = H::literal("<div class=\"herd-batch\">{}</div>\n").fill({H::trusted(charts.svg.substr(charts.svg.find("<svg")))});
+  head += H::literal("<p class=\"herd-summary\">Re-run below: trial {} (seed {}, parameters {}), {}; its line says {}.</p>\n")
+              .fill({H::text(line["trial"].dump()), H::text(line["seed"].dump()),
+                     H::text(line.value("parameters", json::object()).dump(-1, ' ', false, json::error_handler_t::replace)),
+                     H::text(why), H::text(line.value("status", "?"))});
   ViewPage out = result_page(make_run_view(result), path, opt, head);
   out.warnings.insert(out.warnings.begin(), charts.warnings.begin(), charts.warnings.end());
   if (!status.empty() && status != line.value("status", status))
@@ -239,13 +281,15 @@ ViewPage batch_page(const std::string& text, const std::string& path, const View
 }  // namespace
 
 ViewPage view_file_html(const std::string& path, const ViewOptions& opt) {
+  check_trial_option(opt.trial);
   const std::string text = mission::read_text_file(path, "a result JSON or batch JSONL");
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (ext == ".jsonl" || ext == ".ndjson") return batch_page(text, path, opt);
   json j;
   try {
-    j = json::parse(text);
+    if (mission::json_depth(text) <= mission::kMaxJsonDepth) j = json::parse(text);
+    else j = mission::parse_json_text(text, path);  // throws, naming the depth
   } catch (const json::exception& e) {
     throw InputError(path, "", std::string("malformed JSON (") + e.what() + "); a batch needs the .jsonl extension");
   }

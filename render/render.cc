@@ -229,7 +229,8 @@ RenderedSvg render_file_svg(const std::string& path, const RenderOptions& opt) {
   if (ext == ".jsonl" || ext == ".ndjson") return render_batch_text(text, path, opt);
   json j;
   try {
-    j = json::parse(text);
+    if (mission::json_depth(text) <= mission::kMaxJsonDepth) j = json::parse(text);
+    else j = mission::parse_json_text(text, path);  // throws, naming the depth
   } catch (const json::exception& e) {
     if (looks_like_lines(text)) return render_batch_text(text, path, opt);
     throw InputError(path, "", std::string("malformed JSON (") + e.what() + ")");

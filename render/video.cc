@@ -1,4 +1,5 @@
 // herd render --video: frames drawn directly into RGB rasters and piped to ffmpeg (MP4 or GIF).
+#include <stdlib.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -67,7 +68,12 @@ Prepared prepare(const mission::Result& result, const std::string& source, Video
                                        std::to_string(r.t.back()) + " s)");
   v.fps = o.fps;
   v.speedup = o.speedup;
-  v.frames = static_cast<std::size_t>(std::floor((v.t1 - v.t0) / o.speedup * o.fps + 1e-9)) + 1;
+  const double frames = std::floor((v.t1 - v.t0) / o.speedup * o.fps + 1e-9) + 1.0;
+  if (!(frames <= static_cast<double>(kMaxVideoFrames)))
+    throw InputError("--speedup", "", "the video would have " + std::to_string(frames) + " frames, more than the " +
+                                          "limit of " + std::to_string(kMaxVideoFrames) +
+                                          " (raise --speedup, lower --fps or shorten --span)");
+  v.frames = static_cast<std::size_t>(frames);
   const Extent e = panel_extent(r, p.map, ro);
   PanelTransform& T = v.panel;
   T.name = r.dim == 2 ? "map" : "top";
@@ -177,13 +183,28 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
-//! Removes the temporary video when it goes out of scope.
-struct TempFile {
-  std::string path;
-  ~TempFile() {
+//! A private folder for ffmpeg's output, made by mkdtemp (mode 0700, a fresh name: nobody else can plant a file
+//! or a link in it), removed with its content when it goes out of scope.
+class TempDir {
+ public:
+  TempDir() {
     std::error_code ec;
-    fs::remove(path, ec);
+    fs::path base = fs::temp_directory_path(ec);
+    if (ec) base = "/tmp";
+    std::string tmpl = (base / "herd-video-XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) throw EnvironmentError(tmpl, std::string("cannot create a private folder: ") + std::strerror(errno));
+    path_ = tmpl;
   }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
 };
 
 std::string ffmpeg_command(const VideoPlan& v, bool gif, const std::string& out) {
@@ -196,7 +217,9 @@ std::string ffmpeg_command(const VideoPlan& v, bool gif, const std::string& out)
   return c.str();
 }
 
-void encode(const Prepared& p, bool gif, const std::string& tmp, void (*progress)(std::size_t, std::size_t)) {
+//! Returns false when `cancel` stopped it.
+bool encode(const Prepared& p, bool gif, const std::string& tmp, const std::atomic<bool>* cancel,
+            void (*progress)(std::size_t, std::size_t)) {
   if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0)
     throw EnvironmentError("ffmpeg", "not found on PATH (install Debian's ffmpeg: scripts/deps.sh)");
   const VideoPlan& v = p.plan;
@@ -211,7 +234,8 @@ void encode(const Prepared& p, bool gif, const std::string& tmp, void (*progress
   Raster trail = background(p);
   std::size_t next = 0;
   bool ok = true;
-  for (std::size_t k = 0; k < v.frames && ok; ++k) {
+  const auto cancelled = [cancel] { return cancel && cancel->load(); };
+  for (std::size_t k = 0; k < v.frames && ok && !cancelled(); ++k) {
     const double t = v.t0 + static_cast<double>(k) * v.speedup / v.fps;
     extend_trail(p, t, &trail, &next);
     Raster img = trail;
@@ -221,7 +245,9 @@ void encode(const Prepared& p, bool gif, const std::string& tmp, void (*progress
   }
   const int status = pclose(pipe);
   sigaction(SIGPIPE, &old, nullptr);
+  if (cancelled()) return false;  // ffmpeg may have had the same Ctrl-C: its status does not matter
   if (!ok || status != 0) throw EnvironmentError("ffmpeg", "encoding failed (exit status " + std::to_string(status) + ")");
+  return true;
 }
 
 }  // namespace
@@ -237,15 +263,17 @@ VideoPlan write_video_file(const mission::Result& result, const std::string& sou
   options.gif = ext == ".gif";
   if (!options.gif && ext != ".mp4" && output != "-")
     throw InputError(output, "", "the video's extension must be .mp4 or .gif");
-  const Prepared p = prepare(result, source, options);
-  static std::atomic<int> counter{0};
-  TempFile tmp{(fs::temp_directory_path() / ("herd-video-" + std::to_string(::getpid()) + "-" +
-                                             std::to_string(counter++) + (options.gif ? ".gif" : ".mp4")))
-                   .string()};
-  encode(p, options.gif, tmp.path, progress);
-  std::ifstream in(tmp.path, std::ios::binary);
+  Prepared p = prepare(result, source, options);
+  const TempDir dir;
+  const std::string tmp = dir.path() + (options.gif ? "/video.gif" : "/video.mp4");
+  if (!encode(p, options.gif, tmp, options.cancel, progress)) {
+    p.plan.cancelled = true;
+    return p.plan;
+  }
+  std::ifstream in(tmp, std::ios::binary);
   std::stringstream bytes;
   bytes << in.rdbuf();
+  if (!in && !in.eof()) throw EnvironmentError(tmp, "cannot read the encoded video back");
   mission::write_atomic(output, bytes.str());
   return p.plan;
 }

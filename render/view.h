@@ -2,6 +2,7 @@
 // encoded by ffmpeg (herd render --video). docs/viewer.md: the page, its controls, its size limits.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <limits>
 #include <string>
@@ -46,7 +47,13 @@ struct VideoOptions {
   double t_end{std::numeric_limits<double>::infinity()};
   int width{960};         //!< frame width [px] (even); the height follows the map's aspect
   bool gif{false};        //!< GIF instead of MP4 (set from the output's extension by write_video_file)
+  //! Stops the encoding when set (Ctrl-C, SIGTERM): nothing is written, the temporary files are removed.
+  const std::atomic<bool>* cancel{nullptr};
 };
+
+//! Most frames of a video (an hour at 25 fps, 4 GB of raw frames at the default width): more is an InputError
+//! naming --speedup, --fps and --span.
+constexpr std::size_t kMaxVideoFrames = 90000;
 
 //! What a video shows where: frame k is the run at t0 + k * speedup / fps, drawn through `panel`.
 struct VideoPlan {
@@ -57,13 +64,15 @@ struct VideoPlan {
   double speedup{1.0};
   PanelTransform panel;     //!< world -> pixel of every frame
   std::vector<std::string> warnings;
+  bool cancelled{false};    //!< write_video_file stopped by VideoOptions::cancel: no output written
 };
 
 //! The plan of a video of `result` (no encoding). Throws InputError for bad options or a run without samples.
 VideoPlan plan_video(const mission::Result& result, const std::string& source, const VideoOptions& options);
 
 //! Draws the frames and encodes them with ffmpeg into `output` (.gif: GIF, else MP4), written atomically (or in
-//! place for FIFOs and devices). `progress(done, total)` is called after each frame. Throws InputError for bad
+//! place for FIFOs and devices). ffmpeg writes into a private folder made by mkdtemp (mode 0700) under $TMPDIR,
+//! removed on every way out (errors, exceptions, cancellation). `progress(done, total)` is called after each frame. Throws InputError for bad
 //! options, EnvironmentError when ffmpeg is missing or fails.
 VideoPlan write_video_file(const mission::Result& result, const std::string& source, const std::string& output,
                            VideoOptions options, void (*progress)(std::size_t, std::size_t) = nullptr);

@@ -4,14 +4,20 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 #include "herd/control/error.h"
+#include "herd/mission/io.h"
 #include "herd/mission/result.h"
 #include "herd/render/render.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const auto j = nlohmann::json::parse(data, data + size, nullptr, false);
-  if (j.is_discarded()) return 0;
+  nlohmann::json j;  // through the readers' parse: its depth limit (deep seeds) and errors
+  try {
+    j = herd::mission::parse_json_text(std::string(reinterpret_cast<const char*>(data), size), "fuzz/result.json");
+  } catch (const herd::Error&) {
+    return 0;
+  }
   try {
     const herd::mission::Result r = herd::mission::result_from_json(j, "fuzz/result.json");
     (void)herd::mission::dump_result(herd::mission::to_json(r));

@@ -4,14 +4,20 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <cstdlib>
 
 #include "herd/control/error.h"
+#include "herd/mission/io.h"
 #include "herd/mission/scenario.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const auto j = nlohmann::json::parse(data, data + size, nullptr, false);
-  if (j.is_discarded()) return 0;
+  nlohmann::json j;  // through the readers' parse: its depth limit (deep seeds) and errors
+  try {
+    j = herd::mission::parse_json_text(std::string(reinterpret_cast<const char*>(data), size), "fuzz/scenario.json");
+  } catch (const herd::Error&) {
+    return 0;
+  }
   herd::mission::Scenario sc;
   try {
     sc = herd::mission::parse_scenario(j, "fuzz/scenario.json");

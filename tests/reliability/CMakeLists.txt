@@ -20,3 +20,11 @@ add_executable(limits_tests limits_test.cc)
 target_link_libraries(limits_tests PRIVATE herd::mission GTest::gtest_main herd_warnings)
 target_compile_definitions(limits_tests PRIVATE HERD_BIN="$<TARGET_FILE:herd>" HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(limits_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Hostile input through the command line (deep JSON, bytes that are not UTF-8, mistyped results files, an output
+# that is an input, a merge racing a batch): a few seconds, single-threaded but for the batch the merge races.
+add_executable(hostile_tests hostile_test.cc)
+target_link_libraries(hostile_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json herd_warnings)
+target_compile_definitions(hostile_tests PRIVATE HERD_BIN="$<TARGET_FILE:herd>" HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+add_dependencies(hostile_tests herd)
+gtest_discover_tests(hostile_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -19,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "herd/mission/batch.h"
 #include "herd/mission/result.h"
 #include "herd/render/palette.h"
 #include "herd/render/view.h"
@@ -417,6 +418,97 @@ TEST(ViewPage, WarehousePageStaysSmallAndNoRequestLeavesTheFile) {
   EXPECT_NE(slurp(dir + "/leak.json").find("\"initiator\":\"null\""), std::string::npos);
 }
 
+void expect_refused(const Proc& p, const std::string& what, const std::string& rule, const std::string& output);
+
+// ---- hostile input -------------------------------------------------------------------------------------------
+
+//! Markup that would run script if any part of it reached the page unescaped: it sets window.herdPwned.
+const std::string kPoison =
+    "<!--<script>x</script><script>window.herdPwned=1</script><img src=x onerror=\"window.herdPwned=2\">"
+    "\"'><svg onload=\"window.herdPwned=3\"></svg>]]><style>body{display:none}</style>";
+
+//! The page opened: no script of the input ran, the page's own script ran under its policy (the state reads
+//! back), the title and heading show the poison as text, nothing is blanked, no policy violation is logged.
+void expect_inert(herd_test::Browser& b, const std::string& html, const std::string& dir) {
+  const PageState s = page_state(b, html, -1.0, dir);
+  EXPECT_TRUE(b.eval("typeof window.herdPwned === 'undefined'").get<bool>()) << "a script of the input ran";
+  EXPECT_TRUE(s.state.is_object()) << "the page's own script did not run";
+  EXPECT_NE(b.eval("document.title").get<std::string>().find(kPoison), std::string::npos) << "the title is not the name";
+  EXPECT_NE(b.eval("document.querySelector('h1').textContent").get<std::string>().find(kPoison), std::string::npos);
+  EXPECT_EQ(b.eval("document.querySelectorAll('script').length").get<int>(), 2) << "an element of the input was parsed";
+  EXPECT_EQ(b.eval("document.querySelectorAll('img[onerror], svg[onload], body style').length").get<int>(), 0);
+  EXPECT_TRUE(b.eval("getComputedStyle(document.body).display !== 'none'").get<bool>());
+  EXPECT_EQ(s.errors, "");
+  EXPECT_EQ(console_lines(s.log), "");
+}
+
+TEST(ViewHostile, PoisonedNamesStatusAndParametersNeverRunScript) {
+  NEED(HERD_CHROMIUM);
+  const std::string dir = test_dir();
+  const DirGuard guard{dir};
+  // A result whose scenario is named with the poison.
+  json r = json::parse(slurp(shared_run("simulate", "fig5")));
+  r["scenario"]["name"] = kPoison;
+  write(dir + "/poison.json", r.dump());
+  Proc p = herd("view poison.json -o result.html", dir);
+  ASSERT_EQ(p.code, 0) << p.err;
+  // A batch whose header, trial status and parameters carry it (the re-run takes the name from the parameters).
+  p = herd(std::string("batch '") + HERD_DATA_DIR + "/scenarios/fig5.json' -n 1 -q -o b.jsonl", dir);
+  ASSERT_EQ(p.code, 0) << p.err;
+  std::istringstream in(slurp(dir + "/b.jsonl"));
+  std::string text;
+  for (std::string l; std::getline(in, l);) {
+    json j = json::parse(l);
+    if (j.contains("schema")) {
+      j["scenario"]["name"] = kPoison;
+      j["fingerprint"] = herd::mission::scenario_fingerprint(j["scenario"]);
+    } else j["status"] = kPoison, j["parameters"] = {{"name", kPoison}};
+    text += j.dump() + "\n";
+  }
+  write(dir + "/poison.jsonl", text);
+  p = herd("view poison.jsonl --trial 0 -o batch.html", dir);
+  ASSERT_EQ(p.code, 0) << p.err;
+  const std::string page = slurp(dir + "/batch.html");
+  EXPECT_EQ(page.find("'unsafe-inline'"), std::string::npos);
+  EXPECT_NE(page.find("script-src 'sha256-"), std::string::npos);
+  // The same page with a script, a handler and a style planted in it: the policy stops all three.
+  std::string planted = page;
+  planted.insert(planted.find("<body>") + 6, "<script>window.herdPwned=4</script><img src=x onerror=\"window.herdPwned=5\">"
+                                             "<style>body{display:none}</style>");
+  write(dir + "/planted.html", planted);
+  herd_test::Browser browser(HERD_CHROMIUM, dir);
+  expect_inert(browser, dir + "/result.html", dir);
+  expect_inert(browser, dir + "/batch.html", dir);
+  browser.open(file_url(dir + "/planted.html", -1));
+  EXPECT_TRUE(browser.eval("typeof window.herdPwned === 'undefined'").get<bool>()) << "the policy let a script run";
+  EXPECT_TRUE(browser.eval("getComputedStyle(document.body).display !== 'none'").get<bool>()) << "a planted style applied";
+  EXPECT_TRUE(browser.eval("herdView.state()").is_object()) << "the page's own script is blocked";
+}
+
+TEST(ViewHostile, ATrialThatIsNotAnIntegerIsRefused) {
+  const std::string dir = test_dir();
+  const DirGuard guard{dir};
+  Proc p = herd(std::string("batch '") + HERD_DATA_DIR + "/scenarios/fig5.json' -n 1 -q -o b.jsonl", dir);
+  ASSERT_EQ(p.code, 0) << p.err;
+  const std::string text = slurp(dir + "/b.jsonl");
+  const auto nl = text.find('\n');
+  json line = json::parse(text.substr(nl + 1));
+  line["trial"] = "<img src=x onerror=alert(1)>";
+  line["status"] = "timeout";
+  write(dir + "/bad.jsonl", text.substr(0, nl + 1) + line.dump() + "\n");
+  for (const char* which : {"worst", "best", "0"})
+    expect_refused(herd(std::string("view bad.jsonl --trial ") + which + " -o out.html", dir), "bad.jsonl:2",
+                   "key 'trial': must be a non-negative integer", dir + "/out.html");
+  expect_refused(herd("view b.jsonl --trial '<b>' -o out.html", dir), "--trial", "must be a trial index",
+                 dir + "/out.html");
+  // A header whose scenario was edited after the batch: its trials ran another scenario.
+  json header = json::parse(text.substr(0, nl));
+  header["scenario"]["controller"]["gain"] = 7.0;
+  write(dir + "/edited.jsonl", header.dump() + "\n" + text.substr(nl + 1));
+  expect_refused(herd("view edited.jsonl -o out.html", dir), "edited.jsonl:1",
+                 "key 'fingerprint': is not the fingerprint of the header's scenario", dir + "/out.html");
+}
+
 // ---- video ---------------------------------------------------------------------------------------------------
 
 json ffprobe(const std::string& video, const std::string& dir) {
@@ -484,6 +576,37 @@ TEST(Video, GifKeepsItsSpanFrameRateAndSpeedUp) {
   EXPECT_EQ(std::stoul(info["nb_read_frames"].get<std::string>()),
             static_cast<std::size_t>(std::floor((end - 10.0) / 20.0 * 5.0 + 1e-9)) + 1);
   EXPECT_EQ(info["width"], 320);
+}
+
+//! ffmpeg writes into a private folder (mkdtemp, mode 0700) under $TMPDIR, gone after a success, an error, Ctrl-C
+//! and SIGTERM; a video of more frames than the cap is refused before any is drawn.
+TEST(Video, TemporaryFilesArePrivateAndRemovedOnEveryExit) {
+  NEED(HERD_FFMPEG);
+  const std::string dir = test_dir();
+  const DirGuard guard{dir};
+  fs::create_directories(dir + "/tmp");
+  const std::string res = shared_run("run", "depot-crossing");
+  const auto tmp_empty = [&] { return fs::is_empty(dir + "/tmp"); };
+  const std::string env = "TMPDIR='" + dir + "/tmp' '" + HERD_EXE + "' render '" + res + "' --video ";
+  Proc p = sh(env + "ok.gif --width 64 --fps 2 --speedup 50", dir);
+  EXPECT_EQ(p.code, 0) << p.err;
+  EXPECT_TRUE(fs::exists(dir + "/ok.gif"));
+  EXPECT_TRUE(tmp_empty());
+  p = sh(env + "cap.mp4 --speedup 1e-9", dir);
+  expect_refused(p, "--speedup", "more than the limit of 90000", dir + "/cap.mp4");
+  EXPECT_TRUE(tmp_empty());
+  for (const char* sig : {"INT", "TERM"}) {
+    SCOPED_TRACE(sig);
+    // Started in the background, signalled once its folder exists (the folder's mode printed first).
+    p = sh("{ " + env + "slow.mp4 --width 64 --speedup 0.02 & pid=$!; for i in $(seq 1 400); do "
+                 "d=$(ls -d tmp/herd-video-* 2>/dev/null) && [ -n \"$d\" ] && break; sleep 0.02; done; "
+                 "stat -c %a $d; sleep 0.3; kill -" + std::string(sig) + " $pid; wait $pid; echo exit $?; }",
+           dir);
+    EXPECT_NE(p.out.find("700\nexit 130"), std::string::npos) << p.out << p.err;
+    EXPECT_NE(p.err.find("interrupted"), std::string::npos) << p.err;
+    EXPECT_FALSE(fs::exists(dir + "/slow.mp4"));
+    EXPECT_TRUE(tmp_empty());
+  }
 }
 
 // ---- bad input -----------------------------------------------------------------------------------------------

@@ -1,0 +1,177 @@
+// Hostile input through the command line (docs/reliability.md, "Hostile input"): deep JSON, bytes that are not
+// UTF-8, mistyped keys of results files, an output that is an input, a file that is not a results file, a merge
+// racing a batch. Each is exit 2 with one stderr line naming the file (and line and key), nothing written and the
+// input unchanged. Deep inputs are generated here, not stored.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <signal.h>
+
+#include <string>
+#include <vector>
+
+#include "tests/reliability/support.h"
+
+namespace herd::reliability_test {
+namespace {
+
+using nlohmann::json;
+
+//! Exit 2, one line on stderr holding every one of `words`, `output` not written, `input` unchanged.
+void expect_refused(const CommandResult& r, const std::vector<std::string>& words, const std::string& output,
+                    const std::string& input = "", const std::string& input_before = "") {
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  for (const auto& w : words) EXPECT_NE(r.err.find(w), std::string::npos) << "'" << w << "' not in: " << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  if (!output.empty()) EXPECT_FALSE(fs::exists(output)) << output << " was written";
+  if (!input.empty()) EXPECT_EQ(read_file(input), input_before) << input << " was changed";
+}
+
+//! A small batch of 2 trials: its header and lines.
+std::string small_batch(const TempDir& dir) {
+  write_file(dir.file("sc.json"), small_scenario(5.0));
+  const auto r = run_herd("batch " + q(dir.file("sc.json")) + " -n 2 -j 1 -q -o " + q(dir.file("b.jsonl")), dir, "b");
+  EXPECT_EQ(r.code, 0) << r.err;
+  return read_file(dir.file("b.jsonl"));
+}
+
+TEST(Hostile, HundredThousandNestedBracketsAreExitTwoNamingFileAndDepthInEveryReader) {
+  const TempDir dir("deep");
+  const std::string deep(100000, '[');
+  const std::string batch = small_batch(dir), header = batch.substr(0, batch.find('\n'));
+  write_file(dir.file("deep.json"), deep);
+  write_file(dir.file("deepline.jsonl"), header + "\n" + deep + "\n");
+  const std::string out = dir.file("out");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"run deep.json -o out", "deep.json"},
+      {"simulate deep.json -o out", "deep.json"},
+      {"summary deep.json", "deep.json"},
+      {"render deep.json -o out", "deep.json"},
+      {"view deep.json -o out", "deep.json"},
+      {"render deep.json --video out.mp4", "deep.json"},
+      {"compare deep.json -o outdir", "deep.json"},
+      {"batch deep.json -n 1 -o out", "deep.json"},
+      {"summarize deepline.jsonl -o out", "deepline.jsonl:2"},
+      {"render deepline.jsonl -o out", "deepline.jsonl:2"},
+      {"view deepline.jsonl -o out", "deepline.jsonl:2"},
+      {"batch --merge deepline.jsonl -o out", "deepline.jsonl:2"},
+      {"batch sc.json -n 2 -q -o deepline.jsonl", "deepline.jsonl:2"},
+  };
+  const std::string before = read_file(dir.file("deepline.jsonl"));
+  for (const auto& [args, where] : cases) {
+    SCOPED_TRACE(args);
+    const auto r = run_shell("cd " + q(dir.path()) + " && " + q(HERD_BIN) + " " + args, dir);
+    expect_refused(r, {where, "nested deeper than the limit of 100"}, out, dir.file("deepline.jsonl"), before);
+    EXPECT_FALSE(fs::exists(dir.file("outdir")));
+  }
+  // A sweep value on the command line too.
+  const auto r = run_herd("batch " + q(dir.file("sc.json")) + " -n 1 -q --sweep " + q("controller.gain=" + deep.substr(0, 1000)) +
+                              " -o " + q(out), dir);
+  expect_refused(r, {"--sweep", "nested deeper"}, out);
+}
+
+TEST(Hostile, ArgumentsThatAreNotUtf8AreExitTwoNamingTheArgument) {
+  const TempDir dir("utf8");
+  write_file(dir.file("sc.json"), small_scenario(5.0));
+  write_file(dir.file("sc\xff.json"), small_scenario(5.0));
+  const std::string out = dir.file("out.json");
+  for (const std::string& args :
+       {"run " + q(dir.file("sc\xff.json")) + " -o " + q(out), "simulate " + q(dir.file("sc\xff.json")) + " -o " + q(out),
+        "batch " + q(dir.file("sc.json")) + " -n 1 --sweep " + q("name=a\xc3(") + " -o " + q(out),
+        "view " + q(dir.file("sc\xff.json")) + " -o " + q(out)}) {
+    SCOPED_TRACE(args);
+    expect_refused(run_herd(args, dir), {"is not valid UTF-8", "argument"}, out);
+  }
+}
+
+TEST(Hostile, MistypedKeysOfAResultsFileAreExitTwoWithFileLineAndKey) {
+  const TempDir dir("types");
+  const std::string text = small_batch(dir);
+  const auto nl = text.find('\n');
+  json header = json::parse(text.substr(0, nl));
+  const std::string rest = text.substr(nl + 1);
+  json first = json::parse(rest.substr(0, rest.find('\n')));
+  const std::string out = dir.file("out");
+  struct Case {
+    std::string key;
+    int line;
+    std::string file_text;
+  };
+  auto with = [](json j, const std::string& key, const json& v) {
+    j[key] = v;
+    return j.dump() + "\n";
+  };
+  const std::vector<Case> cases = {
+      {"fingerprint", 1, with(header, "fingerprint", 12345) + rest},
+      {"scenario_file", 1, with(header, "scenario_file", json::array({1, 2})) + rest},
+      {"status", 2, header.dump() + "\n" + with(first, "status", 3)},
+      {"trial", 2, header.dump() + "\n" + with(first, "trial", "<img src=x onerror=alert(1)>")},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.key);
+    write_file(dir.file("t.jsonl"), c.file_text);
+    const std::string where = "t.jsonl:" + std::to_string(c.line);
+    for (const std::string& args : {"summarize t.jsonl -o out", "view t.jsonl -o out", "batch --merge t.jsonl -o out",
+                                    "batch sc.json -n 3 -q -o t.jsonl"}) {
+      SCOPED_TRACE(args);
+      const auto r = run_shell("cd " + q(dir.path()) + " && " + q(HERD_BIN) + " " + args, dir);
+      expect_refused(r, {where, "key '" + c.key + "'", "must be"}, out, dir.file("t.jsonl"), c.file_text);
+    }
+  }
+}
+
+TEST(Hostile, AnOutputThatIsAnInputIsExitTwoAndTheInputStays) {
+  const TempDir dir("same");
+  const std::string text = small_batch(dir);
+  const std::string b = dir.file("b.jsonl"), sc = dir.file("sc.json"), sc_text = read_file(sc);
+  ASSERT_LE(run_herd("simulate " + q(sc) + " -o " + q(dir.file("r.json")), dir).code, 1);
+  const std::string r = dir.file("r.json"), r_text = read_file(r);
+  ::symlink(b.c_str(), dir.file("link.jsonl").c_str());
+  const std::vector<std::pair<std::string, std::pair<std::string, std::string>>> cases = {
+      {"view " + q(r) + " -o " + q(r), {r, r_text}},
+      {"render " + q(r) + " -o " + q(r), {r, r_text}},
+      {"render " + q(r) + " --video " + q(r), {r, r_text}},
+      {"summarize " + q(b) + " -o " + q(dir.file("link.jsonl")), {b, text}},
+      {"batch --merge " + q(b) + " " + q(dir.file("other.jsonl")) + " -o " + q(b), {b, text}},
+      {"batch " + q(sc) + " -n 1 -o " + q(sc), {sc, sc_text}},
+      {"run " + q(sc) + " -o " + q(sc), {sc, sc_text}},
+  };
+  for (const auto& [args, input] : cases) {
+    SCOPED_TRACE(args);
+    expect_refused(run_herd(args, dir), {"is the input file", "choose another output"}, "", input.first, input.second);
+  }
+}
+
+TEST(Hostile, ABatchNeverCutsAFileWithoutAHerdBatchHeader) {
+  const TempDir dir("repair");
+  write_file(dir.file("sc.json"), small_scenario(5.0));
+  const std::string cfg = dir.file("cfg.json"), text = R"({"some": "config", "of": "another tool"})";
+  write_file(cfg, text);  // one line, no final newline: it looks like a cut last line
+  expect_refused(run_herd("batch " + q(dir.file("sc.json")) + " -n 1 -q -o " + q(cfg), dir),
+                 {"cfg.json", "not a herd batch results file"}, "", cfg, text);
+}
+
+TEST(Hostile, MergeRefusesAFileABatchIsWriting) {
+  const TempDir dir("mergelock");
+  const std::string sc = dir.file("slow.json"), out = dir.file("live.jsonl");
+  write_file(sc, slow_scenario());
+  Spawned batch({"batch", sc, "--trials", "400", "-j", "1", "-q", "-o", out}, dir.file("err"));
+  ASSERT_TRUE(batch.ok());
+  wait_for_lines(out, 1);
+  const auto as_input = run_herd("batch --merge " + q(out) + " -o " + q(dir.file("m.jsonl")), dir, "m1");
+  write_file(dir.file("other.jsonl"), "");
+  const auto as_output = run_herd("batch --merge " + q(dir.file("other.jsonl")) + " -o " + q(out), dir, "m2");
+  const bool running = !batch.finished();
+  batch.signal(SIGINT);
+  const int code = batch.wait();
+  if (!running) GTEST_SKIP() << "the batch ended before the merges";
+  expect_refused(as_input, {"live.jsonl", "a herd batch is writing this file"}, dir.file("m.jsonl"));
+  EXPECT_EQ(as_output.code, 2) << as_output.err;
+  EXPECT_NE(as_output.err.find("a herd batch is writing this file"), std::string::npos) << as_output.err;
+  EXPECT_EQ(code, 130);
+  EXPECT_FALSE(sorted_trial_lines(out).empty());
+}
+
+}  // namespace
+}  // namespace herd::reliability_test
