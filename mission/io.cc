@@ -97,6 +97,7 @@ Target resolve_output(const std::string& path) {
     if (::lstat(p.c_str(), &st) != 0) {
       const int err = errno;
       if (err == ENOENT) return {Target::Mode::kAtomic, p};  // a new file (its folder is checked when created)
+      if (err == ENOTDIR) throw InputError(path, "", "a folder on the path is not a folder (a regular file?)");
       throw EnvironmentError(path, "cannot inspect " + (p == path ? std::string("the path") : p) + ": " + os_error(err));
     }
     if (S_ISLNK(st.st_mode)) {
@@ -154,7 +155,15 @@ void write_replacing(const std::string& path, const Target& t, const std::string
     throw InputError(path, "", "the symbolic link points into a folder that does not exist: " + dir.string());
   }
   static std::atomic<unsigned> counter{0};
-  const fs::path tmp = dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
+  // The temporary name stays within NAME_MAX (255 bytes) whatever the output's name: at most 200 bytes of it
+  // (cut at a character boundary), then ".tmp.PID.N".
+  std::string stem = target.filename().string();
+  if (stem.size() > 200) {
+    std::size_t cut = 200;
+    while (cut > 0 && (static_cast<unsigned char>(stem[cut]) & 0xC0) == 0x80) --cut;
+    stem.resize(cut);
+  }
+  const fs::path tmp = dir / ("." + stem + ".tmp." + std::to_string(::getpid()) + "." +
                               std::to_string(counter.fetch_add(1)));
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOCTTY | O_CLOEXEC, t.exists ? 0600 : 0666);
   if (fd < 0)

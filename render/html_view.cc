@@ -121,7 +121,7 @@ Html page(const std::string& title, const Html& body) {
   return H::literal("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
                     "<meta http-equiv=\"Content-Security-Policy\" content=\"{}\">\n<title>herd view: {}</title>\n"
                     "<style>{}</style>\n</head>\n<body>\n{}</body>\n</html>\n")
-      .fill({H::text(policy), H::text(title), H::trusted(kViewCss), body});
+      .fill({H::trusted(policy), H::text(title), H::trusted(kViewCss), body});  // policy: constants and base64
 }
 
 ViewPage result_page(const RunView& r, const std::string& source, const ViewOptions& opt, const Html& head) {

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 #include "herd/control/error.h"
@@ -35,6 +36,14 @@ struct Prepared {
   RunView run;
   MapData map;
 };
+
+//! A whole number of any size as digits ("224463", "1e+30" beyond 1e18).
+std::string whole(double v) {
+  std::ostringstream os;
+  if (std::abs(v) < 1e18) os << std::fixed << std::setprecision(0);
+  os << v;
+  return os.str();
+}
 
 void check_options(const VideoOptions& o) {
   if (!(o.fps > 0.0 && o.fps <= 120.0)) throw InputError("--fps", "", "must be in (0, 120], got " + std::to_string(o.fps));
@@ -70,7 +79,7 @@ Prepared prepare(const mission::Result& result, const std::string& source, Video
   v.speedup = o.speedup;
   const double frames = std::floor((v.t1 - v.t0) / o.speedup * o.fps + 1e-9) + 1.0;
   if (!(frames <= static_cast<double>(kMaxVideoFrames)))
-    throw InputError("--speedup", "", "the video would have " + std::to_string(frames) + " frames, more than the " +
+    throw InputError("--speedup", "", "the video would have " + whole(frames) + " frames, more than the " +
                                           "limit of " + std::to_string(kMaxVideoFrames) +
                                           " (raise --speedup, lower --fps or shorten --span)");
   v.frames = static_cast<std::size_t>(frames);

@@ -598,7 +598,7 @@ TEST(Video, TemporaryFilesArePrivateAndRemovedOnEveryExit) {
   for (const char* sig : {"INT", "TERM"}) {
     SCOPED_TRACE(sig);
     // Started in the background, signalled once its folder exists (the folder's mode printed first).
-    p = sh("{ " + env + "slow.mp4 --width 64 --speedup 0.02 & pid=$!; for i in $(seq 1 400); do "
+    p = sh("{ " + env + "slow.mp4 --width 64 --speedup 0.1 & pid=$!; for i in $(seq 1 400); do "
                  "d=$(ls -d tmp/herd-video-* 2>/dev/null) && [ -n \"$d\" ] && break; sleep 0.02; done; "
                  "stat -c %a $d; sleep 0.3; kill -" + std::string(sig) + " $pid; wait $pid; echo exit $?; }",
            dir);
