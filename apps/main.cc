@@ -1,11 +1,33 @@
 // The `herd` command: parses the command line, dispatches, and turns every error into an exit code.
+#include <cstdlib>
 #include <iostream>
+#include <new>
 
 #include "herd/apps/commands.h"
 #include "herd/apps/common.h"
 
+namespace {
+
+// Out of memory is exit 3, never an abort: a reserve taken at start (address space only, never touched) is
+// released when an allocation first fails, and that allocation throws std::bad_alloc. The unwinding that follows
+// frees what was built, and destructors that allocate (nlohmann-json frees a document through a heap stack) find
+// room in the reserve instead of terminating the process.
+constexpr std::size_t kOutOfMemoryReserve = std::size_t{64} << 20;
+void* g_reserve = nullptr;
+
+void on_out_of_memory() {
+  std::free(g_reserve);
+  g_reserve = nullptr;
+  std::set_new_handler(nullptr);
+  throw std::bad_alloc();
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace herd::app;
+  g_reserve = std::malloc(kOutOfMemoryReserve);
+  std::set_new_handler(on_out_of_memory);
   CLI::App app{"herd: robotic herding with planned routes (Pierson & Schwager, T-RO 2018)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "herd " HERD_VERSION);

@@ -173,5 +173,42 @@ TEST(Hostile, MergeRefusesAFileABatchIsWriting) {
   EXPECT_FALSE(sorted_trial_lines(out).empty());
 }
 
+//! Under a 300 MB address-space limit a reader that runs out of memory is exit 3 ("out of memory"), never an abort
+//! or a signal: a result of 1.5 million samples (a 60 MB file, generated here) needs more than that to read.
+TEST(Hostile, OutOfMemoryUnderUlimitIsExitThreeNeverASignal) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "a sanitizer reserves terabytes of address space: ulimit -v cannot apply";
+#else
+  const TempDir dir("oom");
+  write_file(dir.file("sc.json"), small_scenario(5.0));
+  ASSERT_LE(run_herd("simulate " + q(dir.file("sc.json")) + " -o " + q(dir.file("r.json")), dir).code, 1);
+  json r = json::parse(read_file(dir.file("r.json")));
+  json& tr = r["simulation"]["trajectory"];
+  // Small numbers in nested arrays: about 10 bytes of parsed document per byte of text.
+  const std::size_t n = 1500000;
+  std::string t, herd, herders;
+  t.reserve(8 * n), herd.reserve(8 * n), herders.reserve(26 * n);
+  for (std::size_t k = 0; k < n; ++k) {
+    t += (k ? "," : "") + std::to_string(k);
+    herd += k ? ",[[0,1]]" : "[[0,1]]";
+    herders += k ? ",[[0,0],[1,0],[0,1],[1,1]]" : "[[0,0],[1,0],[0,1],[1,1]]";
+  }
+  tr = json::object();
+  std::string text = r.dump();
+  const std::string traj = "{\"sample_interval\":1,\"t\":[" + t + "],\"herd\":[" + herd + "],\"herders\":[" +
+                           herders + "]}";
+  text.replace(text.find("\"trajectory\":{}") + 13, 2, traj);
+  write_file(dir.file("big.json"), text);
+  RecordProperty("big_result_bytes", std::to_string(text.size()));
+  for (const std::string& args : {"summary big.json", "view big.json -o out.html"}) {
+    SCOPED_TRACE(args);
+    const auto res = run_shell("cd " + q(dir.path()) + " && ulimit -v 300000 && " + q(HERD_BIN) + " " + args, dir);
+    EXPECT_EQ(res.code, 3) << res.err;
+    EXPECT_NE(res.err.find("herd: error: out of memory"), std::string::npos) << res.err;
+    EXPECT_EQ(count_lines(res.err), 1) << res.err;
+  }
+#endif
+}
+
 }  // namespace
 }  // namespace herd::reliability_test
