@@ -173,6 +173,44 @@ TEST(Hostile, MergeRefusesAFileABatchIsWriting) {
   EXPECT_FALSE(sorted_trial_lines(out).empty());
 }
 
+TEST(Hostile, SmallerItemsAreRefusedOrReadBack) {
+  const TempDir dir("small");
+  // A value beyond the rounding range (1.8e302 once overflowed to null) is written as it is and reads back.
+  json sc = json::parse(small_scenario(5.0));
+  sc["goal"]["tolerance"] = 1e303;
+  write_file(dir.file("big_tol.json"), sc.dump());
+  ASSERT_LE(run_herd("simulate " + q(dir.file("big_tol.json")) + " -o " + q(dir.file("r.json")), dir).code, 1);
+  EXPECT_EQ(json::parse(read_file(dir.file("r.json")))["scenario"]["goal"]["tolerance"], 1e303);
+  EXPECT_EQ(run_herd("summary " + q(dir.file("r.json")), dir).code, 0);
+  // A checked stdout: summary on /dev/full.
+  const auto full = run_shell(q(HERD_BIN) + " summary " + q(dir.file("r.json")) + " >/dev/full", dir);
+  EXPECT_EQ(full.code, 3) << full.err;
+  EXPECT_NE(full.err.find("No space left on device"), std::string::npos) << full.err;
+  // Values that are not numbers, and a time limit without end.
+  expect_refused(run_herd("formation --dim 2 --herders 4 --radius 1 --speed nan", dir), {"--speed", "finite"}, "");
+  expect_refused(run_herd("formation --dim 2 --herders 4 --radius inf", dir), {"--radius", "finite"}, "");
+  sc = json::parse(small_scenario(5.0));
+  sc["planner"] = {{"time_limit", 1e9}};
+  write_file(dir.file("tl.json"), sc.dump());
+  expect_refused(run_herd("run " + q(dir.file("tl.json")) + " -o " + q(dir.file("tl.out")), dir),
+                 {"planner.time_limit", "at most 3600"}, dir.file("tl.out"));
+  // Output names of 255 bytes (the temporary name stays within NAME_MAX); a path under a regular file is usage.
+  const std::string long_name = dir.file(std::string(250, 'n') + ".json");
+  const auto long_out = run_herd("simulate " + q(dir.file("big_tol.json")) + " -o " + q(long_name), dir);
+  EXPECT_LE(long_out.code, 1) << long_out.err;
+  EXPECT_TRUE(fs::exists(long_name));
+  expect_refused(run_herd("simulate " + q(dir.file("big_tol.json")) + " -o " + q(dir.file("r.json") + "/x.json"), dir),
+                 {"r.json/x.json", "not a folder"}, "");
+  // Terminal escapes of the input reach stderr as '?'.
+  sc = json::parse(small_scenario(5.0));
+  sc["\x1b[2J\xc2\x9b"] = 1;  // an unknown key: ESC [ 2 J (clear screen), then the C1 CSI
+  write_file(dir.file("esc.json"), sc.dump());
+  const auto esc = run_herd("run " + q(dir.file("esc.json")) + " -o " + q(dir.file("esc.out")), dir);
+  EXPECT_EQ(esc.code, 2) << esc.err;
+  EXPECT_EQ(esc.err.find('\x1b'), std::string::npos) << esc.err;
+  EXPECT_NE(esc.err.find("?[2J?"), std::string::npos) << esc.err;
+}
+
 //! Under a 300 MB address-space limit a reader that runs out of memory is exit 3 ("out of memory"), never an abort
 //! or a signal: a result of 1.5 million samples (a 60 MB file, generated here) needs more than that to read.
 TEST(Hostile, OutOfMemoryUnderUlimitIsExitThreeNeverASignal) {
