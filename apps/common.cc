@@ -33,6 +33,10 @@ void install_interrupt_handler() {
   sigemptyset(&sa.sa_mask);
   ::sigaction(SIGINT, &sa, nullptr);
   ::sigaction(SIGTERM, &sa, nullptr);
+  // A closed terminal (SIGHUP) stops like Ctrl-C, unless the caller ignores it on purpose (nohup): then it stays
+  // ignored and the work goes on.
+  struct sigaction hup {};
+  if (::sigaction(SIGHUP, nullptr, &hup) == 0 && hup.sa_handler != SIG_IGN) ::sigaction(SIGHUP, &sa, nullptr);
 }
 
 void refuse_output_over_input(const std::string& output, const std::vector<std::string>& inputs,

@@ -161,6 +161,26 @@ json run_compare(const CompareSpec& spec, WorldCache& worlds, const BatchControl
   return table;
 }
 
+namespace {
+
+//! Text of a Markdown table cell: '|' cannot split the cell, markup is shown as text, a newline cannot end the row.
+std::string md_cell(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '|': o += "\\|"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '&': o += "&amp;"; break;
+      case '\n': case '\r': o += ' '; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+}  // namespace
+
 std::string compare_markdown(const json& t) {
   auto pct = [](const json& r) {
     std::ostringstream os;
@@ -178,8 +198,8 @@ std::string compare_markdown(const json& t) {
   os << "| scenario | strategy | herd model | trials | success (centre) | success (all) | time to goal [s] | herder distance [m] | largest spread [m] | min clearance [m] |\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const json& r : t["rows"])
-    os << "| " << r["scenario"].get<std::string>() << " | " << r["strategy"].get<std::string>() << " | "
-       << r["herd_model"].get<std::string>() << " | " << r["trials"] << " | " << pct(r["success_center"]) << " | "
+    os << "| " << md_cell(r["scenario"].get<std::string>()) << " | " << md_cell(r["strategy"].get<std::string>())
+       << " | " << md_cell(r["herd_model"].get<std::string>()) << " | " << r["trials"] << " | " << pct(r["success_center"]) << " | "
        << pct(r["success_all"]) << " | " << num(r["time_to_goal_median"]) << " | " << num(r["herder_distance_mean"])
        << " | " << num(r["max_spread_median"]) << " | " << num(r["min_clearance_herd"]) << " |\n";
   return os.str();

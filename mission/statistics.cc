@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <iomanip>
 #include <map>
 #include <set>
@@ -107,8 +108,19 @@ std::string num(const json& s, const char* key, int precision = 3) {
   return os.str();
 }
 
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+//! True when all of s is one number (strtod): "-1.5" is data, "-1+1" or "=A1" is not.
+bool is_number_text(const std::string& s) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  (void)std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size();
+}
+
+//! A CSV field: quoted when it holds a comma, quote or line break; a text starting with = + - @, a tab or a
+//! carriage return (a formula to a spreadsheet) is prefixed with ' so that it stays text. Numbers are kept.
+std::string csv_field(std::string s) {
+  if (!s.empty() && std::string("=+-@\t\r").find(s[0]) != std::string::npos && !is_number_text(s)) s = "'" + s;
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string q = "\"";
   for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
   return q + "\"";

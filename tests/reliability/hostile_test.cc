@@ -24,8 +24,12 @@ void expect_refused(const CommandResult& r, const std::vector<std::string>& word
   EXPECT_EQ(count_lines(r.err), 1) << r.err;
   for (const auto& w : words) EXPECT_NE(r.err.find(w), std::string::npos) << "'" << w << "' not in: " << r.err;
   EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
-  if (!output.empty()) EXPECT_FALSE(fs::exists(output)) << output << " was written";
-  if (!input.empty()) EXPECT_EQ(read_file(input), input_before) << input << " was changed";
+  if (!output.empty()) {
+    EXPECT_FALSE(fs::exists(output)) << output << " was written";
+  }
+  if (!input.empty()) {
+    EXPECT_EQ(read_file(input), input_before) << input << " was changed";
+  }
 }
 
 //! A small batch of 2 trials: its header and lines.
@@ -112,8 +116,8 @@ TEST(Hostile, MistypedKeysOfAResultsFileAreExitTwoWithFileLineAndKey) {
     SCOPED_TRACE(c.key);
     write_file(dir.file("t.jsonl"), c.file_text);
     const std::string where = "t.jsonl:" + std::to_string(c.line);
-    for (const std::string& args : {"summarize t.jsonl -o out", "view t.jsonl -o out", "batch --merge t.jsonl -o out",
-                                    "batch sc.json -n 3 -q -o t.jsonl"}) {
+    for (const char* args : {"summarize t.jsonl -o out", "view t.jsonl -o out", "batch --merge t.jsonl -o out",
+                             "batch sc.json -n 3 -q -o t.jsonl"}) {
       SCOPED_TRACE(args);
       const auto r = run_shell("cd " + q(dir.path()) + " && " + q(HERD_BIN) + " " + args, dir);
       expect_refused(r, {where, "key '" + c.key + "'", "must be"}, out, dir.file("t.jsonl"), c.file_text);
@@ -211,6 +215,43 @@ TEST(Hostile, SmallerItemsAreRefusedOrReadBack) {
   EXPECT_NE(esc.err.find("?[2J?"), std::string::npos) << esc.err;
 }
 
+TEST(Hostile, SpreadsheetFormulasAndXmlNoncharactersStayText) {
+  const TempDir dir("text");
+  write_file(dir.file("sc.json"), small_scenario(2.0));
+  const auto b = run_herd("batch " + q(dir.file("sc.json")) + " -n 1 -q --sweep " + q("name==HYPERLINK(1),-x,@x") +
+                              " -o " + q(dir.file("b.jsonl")), dir);
+  ASSERT_EQ(b.code, 0) << b.err;
+  const auto csv = run_herd("summarize " + q(dir.file("b.jsonl")) + " --format csv", dir);
+  ASSERT_EQ(csv.code, 0) << csv.err;
+  EXPECT_NE(csv.out.find("\n'=HYPERLINK(1),"), std::string::npos) << csv.out;
+  EXPECT_NE(csv.out.find("\n'@x,"), std::string::npos) << csv.out;
+  EXPECT_NE(csv.out.find("\n'-x,"), std::string::npos) << csv.out;
+  EXPECT_EQ(csv.out.find("\n=HYPERLINK"), std::string::npos) << csv.out;
+  json sc = json::parse(small_scenario(2.0));
+  sc["name"] = "a\xef\xbf\xbf" "b\xef\xbf\xbe";  // U+FFFF, U+FFFE
+  write_file(dir.file("nc.json"), sc.dump());
+  ASSERT_LE(run_herd("simulate " + q(dir.file("nc.json")) + " -o " + q(dir.file("nc.result.json")), dir).code, 1);
+  const auto svg = run_herd("render " + q(dir.file("nc.result.json")), dir);
+  ASSERT_EQ(svg.code, 0) << svg.err;
+  EXPECT_EQ(svg.out.find("\xef\xbf\xbf"), std::string::npos);
+  EXPECT_EQ(svg.out.find("\xef\xbf\xbe"), std::string::npos);
+  EXPECT_NE(svg.out.find("a\xef\xbf\xbd" "b"), std::string::npos);
+}
+
+TEST(Hostile, SighupStopsABatchLikeCtrlC) {
+  const TempDir dir("hup");
+  const std::string sc = dir.file("slow.json"), out = dir.file("b.jsonl");
+  write_file(sc, slow_scenario());
+  Spawned batch({"batch", sc, "--trials", "400", "-j", "1", "-q", "-o", out}, dir.file("err"));
+  ASSERT_TRUE(batch.ok());
+  wait_for_lines(out, 1);
+  batch.signal(SIGHUP);
+  const int code = batch.wait();
+  if (code == 0) GTEST_SKIP() << "the batch ended before the signal";
+  EXPECT_EQ(code, 130) << read_file(dir.file("err"));
+  EXPECT_NE(read_file(dir.file("err")).find("resume"), std::string::npos);
+}
+
 //! Under a 300 MB address-space limit a reader that runs out of memory is exit 3 ("out of memory"), never an abort
 //! or a signal: a result of 1.5 million samples (a 60 MB file, generated here) needs more than that to read.
 TEST(Hostile, OutOfMemoryUnderUlimitIsExitThreeNeverASignal) {
@@ -238,7 +279,7 @@ TEST(Hostile, OutOfMemoryUnderUlimitIsExitThreeNeverASignal) {
   text.replace(text.find("\"trajectory\":{}") + 13, 2, traj);
   write_file(dir.file("big.json"), text);
   RecordProperty("big_result_bytes", std::to_string(text.size()));
-  for (const std::string& args : {"summary big.json", "view big.json -o out.html"}) {
+  for (const char* args : {"summary big.json", "view big.json -o out.html"}) {
     SCOPED_TRACE(args);
     const auto res = run_shell("cd " + q(dir.path()) + " && ulimit -v 300000 && " + q(HERD_BIN) + " " + args, dir);
     EXPECT_EQ(res.code, 3) << res.err;
