@@ -28,6 +28,9 @@ void add_compare_command(CLI::App& app, CommandRunner& runner) {
                   "without --shard merges the shares and writes the table");
   cmd->callback([&runner, a] {
     runner = [a] {
+      const std::string table_base = (std::filesystem::path(a->dir) / "compare").string();
+      refuse_output_over_input(table_base + ".json", {a->experiment});
+      refuse_output_over_input(table_base + ".md", {a->experiment});
       CompareSpec spec;
       spec.experiment = read_json_file(a->experiment);
       spec.file = a->experiment;
