@@ -102,8 +102,9 @@ class MergeLock {
   int fd_{-1};
 };
 
-// The keys of a line read by herd, typed: a wrong type is an InputError naming FILE:LINE and the key.
-void check_types(const json& j, const std::string& where) {
+}  // namespace
+
+void check_results_line(const json& j, const std::string& where) {
   const auto need = [&](const char* key, bool ok, const char* rule) {
     if (j.contains(key) && !ok) throw InputError(where, key, rule);
   };
@@ -121,9 +122,11 @@ void check_types(const json& j, const std::string& where) {
   need("seed", j["seed"].is_number_unsigned(), "must be a non-negative integer");
   need("status", j["status"].is_string(), "must be a string");
   need("parameters", j["parameters"].is_object(), "must be an object");
+  for (const char* key : {"time_to_goal", "final_goal_distance", "final_offset_distance", "max_spread",
+                          "mean_herder_distance", "min_herder_separation", "min_offset_distance", "simulated_time",
+                          "steps", "wall_time"})
+    need(key, j[key].is_number() || j[key].is_null(), "must be a number or null");
 }
-
-}  // namespace
 
 ResultsFile read_results(const std::string& path) {
   return parse_results(read_text_file(path, "a results file (.jsonl)"), path);
@@ -158,7 +161,7 @@ ResultsFile parse_results(const std::string& text, const std::string& path) {
       throw InputError(path + ":" + std::to_string(line_no) + ": not a herd batch results line (" +
                        (j.is_discarded() ? std::string("malformed JSON") : std::string("no 'trial' or 'schema'")) + ")");
     }
-    check_types(j, path + ":" + std::to_string(line_no));
+    check_results_line(j, path + ":" + std::to_string(line_no));
     if (j.contains("schema")) rf.headers.push_back(std::move(j));
     else rf.trials.push_back(std::move(j));
     if (!complete) rf.missing_final_newline = true;

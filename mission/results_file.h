@@ -20,6 +20,11 @@ struct ResultsFile {
   bool missing_final_newline{false};//!< the last line is complete JSON but lacks its newline
 };
 
+//! The keys herd reads from a results-file line, typed: a header's fingerprint and scenario_file strings, scenario
+//! an object, sweep_keys strings; a trial line's trial and seed non-negative integers, status a string,
+//! parameters an object, its metrics numbers or null. Throws InputError naming `where` ("FILE:LINE") and the key.
+void check_results_line(const nlohmann::json& line, const std::string& where);
+
 //! Reads a results file. A malformed last line without its newline is reported as partial (not an error);
 //! any other malformed line is an InputError naming the file and line.
 ResultsFile read_results(const std::string& path);

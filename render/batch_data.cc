@@ -1,8 +1,6 @@
 // Batch lines into trials and groups.
 #include "herd/render/batch_data.h"
 
-#include "herd/mission/io.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -10,6 +8,8 @@
 #include <utility>
 
 #include "herd/control/error.h"
+#include "herd/mission/io.h"
+#include "herd/mission/results_file.h"
 #include "herd/render/svg_writer.h"
 
 namespace herd::render::detail {
@@ -216,6 +216,8 @@ std::vector<json> parse_lines(const std::string& text, const std::string& path, 
         throw InputError(path + ":" + std::to_string(no), "", "JSON nested deeper than the limit of " +
                                                                   std::to_string(mission::kMaxJsonDepth) + " levels");
       lines.push_back(json::parse(line));
+      if (lines.back().is_object() && (lines.back().contains("schema") || lines.back().contains("trial")))
+        mission::check_results_line(lines.back(), path + ":" + std::to_string(no));
       if (line_numbers) line_numbers->push_back(no);
     } catch (const json::exception& e) {
       if (ls.eof() && !text.empty() && text.back() != '\n') {

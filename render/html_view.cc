@@ -174,21 +174,9 @@ void require(bool ok, const std::string& path, std::size_t line, const char* key
   if (!ok) throw InputError(path + ":" + std::to_string(line), key, rule);
 }
 
-//! The typed keys of a trial line the page uses: an integer trial and seed, a string status, an object of
-//! parameters (anything else is not a line herd wrote).
-void check_trial_line(const json& l, const std::string& path, std::size_t line) {
-  require(l["trial"].is_number_unsigned(), path, line, "trial", "must be a non-negative integer");
-  require(!l.contains("seed") || l["seed"].is_number_unsigned(), path, line, "seed", "must be a non-negative integer");
-  require(!l.contains("status") || l["status"].is_string(), path, line, "status", "must be a string");
-  require(!l.contains("parameters") || l["parameters"].is_object(), path, line, "parameters", "must be an object");
-}
-
-//! The header's keys the page uses: the scenario an object, its file and fingerprint strings, the fingerprint the
-//! scenario's (an edited header would re-run another scenario than the one its trials ran).
+//! The header's fingerprint is its scenario's (an edited header would re-run another scenario than the one its
+//! trials ran). The keys' types were checked with the lines (mission::check_results_line).
 void check_header(const json& h, const std::string& path, std::size_t line) {
-  require(!h.contains("scenario_file") || h["scenario_file"].is_string(), path, line, "scenario_file", "must be a string");
-  require(!h.contains("fingerprint") || h["fingerprint"].is_string(), path, line, "fingerprint", "must be a string");
-  require(!h.contains("scenario") || h["scenario"].is_object(), path, line, "scenario", "must be an object");
   require(!h.contains("fingerprint") || !h.contains("scenario") ||
               h["fingerprint"] == mission::scenario_fingerprint(h["scenario"]),
           path, line, "fingerprint", "is not the fingerprint of the header's scenario (was the file edited?)");
@@ -252,7 +240,6 @@ ViewPage batch_page(const std::string& text, const std::string& path, const View
       check_header(l, path, numbers[i]);
       header = header ? header : &l;
     } else if (l.is_object() && l.contains("trial")) {
-      check_trial_line(l, path, numbers[i]);
       trials.push_back(&l);
     }
   }

@@ -111,13 +111,14 @@ TEST(Hostile, MistypedKeysOfAResultsFileAreExitTwoWithFileLineAndKey) {
       {"scenario_file", 1, with(header, "scenario_file", json::array({1, 2})) + rest},
       {"status", 2, header.dump() + "\n" + with(first, "status", 3)},
       {"trial", 2, header.dump() + "\n" + with(first, "trial", "<img src=x onerror=alert(1)>")},
+      {"time_to_goal", 2, header.dump() + "\n" + with(first, "time_to_goal", "slow")},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.key);
     write_file(dir.file("t.jsonl"), c.file_text);
     const std::string where = "t.jsonl:" + std::to_string(c.line);
-    for (const char* args : {"summarize t.jsonl -o out", "view t.jsonl -o out", "batch --merge t.jsonl -o out",
-                             "batch sc.json -n 3 -q -o t.jsonl"}) {
+    for (const char* args : {"summarize t.jsonl -o out", "view t.jsonl -o out", "render t.jsonl -o out",
+                             "batch --merge t.jsonl -o out", "batch sc.json -n 3 -q -o t.jsonl"}) {
       SCOPED_TRACE(args);
       const auto r = run_shell("cd " + q(dir.path()) + " && " + q(HERD_BIN) + " " + args, dir);
       expect_refused(r, {where, "key '" + c.key + "'", "must be"}, out, dir.file("t.jsonl"), c.file_text);
