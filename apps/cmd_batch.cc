@@ -78,7 +78,7 @@ void add_batch_command(CLI::App& app, CommandRunner& runner) {
       if (a->trials < 1) throw InputError("--trials: required, must be >= 1, got " + std::to_string(a->trials));
       BatchSpec spec;
       spec.scenario_file = a->inputs.front();
-      spec.scenario = read_json_file(spec.scenario_file);
+      spec.scenario = read_scenario_file(spec.scenario_file);
       spec.trials = a->trials;
       for (const auto& s : a->sweeps) spec.sweeps.push_back(parse_sweep(s));
       spec.shard = parse_shard(a->shard);

@@ -32,7 +32,7 @@ void add_compare_command(CLI::App& app, CommandRunner& runner) {
       refuse_output_over_input(table_base + ".json", {a->experiment});
       refuse_output_over_input(table_base + ".md", {a->experiment});
       CompareSpec spec;
-      spec.experiment = read_json_file(a->experiment);
+      spec.experiment = read_scenario_file(a->experiment);
       spec.file = a->experiment;
       spec.dir = a->dir;
       spec.trials = a->trials;

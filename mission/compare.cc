@@ -67,7 +67,7 @@ std::vector<Cell> cells_of(const CompareSpec& spec) {
   for (const json& path : scenarios) {
     if (!path.is_string()) throw InputError(spec.file, "scenarios", "entries must be paths");
     const fs::path p = fs::path(spec.file).parent_path() / path.get<std::string>();
-    const json sc = read_json_file(p.lexically_normal().string());
+    const json sc = read_scenario_file(p.lexically_normal().string());
     for (auto s = strategies.begin(); s != strategies.end(); ++s)
       for (auto m = models.begin(); m != models.end(); ++m) {
         Cell c{p.stem().string(), p.lexically_normal().string(), s.key(), m.key(), json()};

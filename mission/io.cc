@@ -187,7 +187,7 @@ void write_replacing(const std::string& path, const Target& t, const std::string
 
 }  // namespace
 
-std::string read_text_file(const std::string& path, const std::string& expected) {
+std::string read_text_file(const std::string& path, const std::string& expected, std::size_t max_bytes) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw InputError(path, "", "is a directory, expected " + expected);
   if (!fs::exists(path, ec)) throw InputError(path, "", "no such file (expected " + expected + ")");
@@ -199,8 +199,8 @@ std::string read_text_file(const std::string& path, const std::string& expected)
   while (in) {
     in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
     text.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
-    if (text.size() > kMaxInputBytes)
-      throw InputError(path, "", "file exceeds the limit of " + std::to_string(kMaxInputBytes) + " bytes");
+    if (text.size() > max_bytes)
+      throw InputError(path, "", "file exceeds the limit of " + std::to_string(max_bytes) + " bytes");
   }
   if (in.bad()) throw InputError(path, "", std::string("read failed: ") + std::strerror(errno));
   return text;
@@ -258,8 +258,12 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& sourc
   }
 }
 
-nlohmann::json read_json_file(const std::string& path) {
-  return parse_json_text(read_text_file(path, "a JSON file"), path);
+nlohmann::json read_json_file(const std::string& path, std::size_t max_bytes) {
+  return parse_json_text(read_text_file(path, "a JSON file", max_bytes), path);
+}
+
+nlohmann::json read_scenario_file(const std::string& path) {
+  return parse_json_text(read_text_file(path, "a scenario or experiment JSON", kMaxScenarioBytes), path);
 }
 
 void write_atomic(const std::string& path, const std::string& content) {

@@ -14,9 +14,14 @@ namespace herd::mission {
 //! hostile file cannot make herd read (and parse) without bound.
 constexpr std::size_t kMaxInputBytes = std::size_t{1} << 28;
 
-//! Reads a whole file (at most kMaxInputBytes). Throws InputError naming it when it is missing, a directory
+//! Largest scenario or experiment file: 32 MiB (a scenario of 100,000 sheep and 100,000 waypoints is about 10 MB),
+//! so that reading one stays under 1 GB of memory (nlohmann-json holds 8 to 16 times the text).
+constexpr std::size_t kMaxScenarioBytes = std::size_t{1} << 25;
+
+//! Reads a whole file (at most `max_bytes`). Throws InputError naming it when it is missing, a directory
 //! (`expected` says what was wanted), unreadable (with the OS error) or larger than the cap.
-std::string read_text_file(const std::string& path, const std::string& expected);
+std::string read_text_file(const std::string& path, const std::string& expected,
+                           std::size_t max_bytes = kMaxInputBytes);
 
 //! Deepest nesting of arrays and objects a JSON input may have. herd's own files nest at most ~12 deep; the cap
 //! keeps every later walk of a document (copies, comparisons, dump) from deep recursion.
@@ -37,7 +42,10 @@ bool valid_utf8(const std::string& s);
 
 //! Reads a JSON file; throws InputError naming the file (and line/column) when unreadable, nested deeper than
 //! kMaxJsonDepth or malformed.
-nlohmann::json read_json_file(const std::string& path);
+nlohmann::json read_json_file(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
+
+//! A scenario or experiment file: read_json_file with the kMaxScenarioBytes cap.
+nlohmann::json read_scenario_file(const std::string& path);
 
 //! Writes an output. A regular file (or a new one) is replaced atomically: a temporary file in the same folder,
 //! written, synced, then renamed over it (its permissions are kept), so a reader sees the old or the new content,

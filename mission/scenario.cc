@@ -560,7 +560,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   return sc;
 }
 
-Scenario load_scenario(const std::string& file) { return parse_scenario(read_json_file(file), file); }
+Scenario load_scenario(const std::string& file) { return parse_scenario(read_scenario_file(file), file); }
 
 namespace {
 

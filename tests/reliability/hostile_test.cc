@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <signal.h>
+#include <unistd.h>
 
 #include <string>
 #include <vector>
@@ -251,6 +252,20 @@ TEST(Hostile, SighupStopsABatchLikeCtrlC) {
   if (code == 0) GTEST_SKIP() << "the batch ended before the signal";
   EXPECT_EQ(code, 130) << read_file(dir.file("err"));
   EXPECT_NE(read_file(dir.file("err")).find("resume"), std::string::npos);
+}
+
+//! A 255 MB scenario (under the 256 MiB cap of results) is refused at the scenario cap, 32 MiB, before it is
+//! parsed; one at the cap reads in well under 1 GB (measured: docs/reliability.md).
+TEST(Hostile, AHugeScenarioIsRefusedAtTheScenarioCap) {
+  const TempDir dir("hugescenario");
+  const std::string sc = dir.file("huge.json");
+  write_file(sc, "");
+  ASSERT_EQ(::truncate(sc.c_str(), 255LL << 20), 0);  // sparse: no disk used
+  for (const std::string& args : {"run " + q(sc) + " -o " + q(dir.file("o.json")),
+                                  "batch " + q(sc) + " -n 1 -o " + q(dir.file("o.json"))}) {
+    SCOPED_TRACE(args);
+    expect_refused(run_herd(args, dir), {"huge.json", "exceeds the limit of 33554432 bytes"}, dir.file("o.json"));
+  }
 }
 
 //! Under a 300 MB address-space limit a reader that runs out of memory is exit 3 ("out of memory"), never an abort
