@@ -64,6 +64,7 @@ void add_batch_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bar and no closing report");
   cmd->callback([&runner, a] {
     runner = [a] {
+      refuse_output_over_input(a->output, a->inputs);
       if (a->merge) {
         if (a->trials != 0 || !a->sweeps.empty())
           throw InputError("--merge: takes results files and -o only (no --trials or --sweep)");
@@ -77,7 +78,7 @@ void add_batch_command(CLI::App& app, CommandRunner& runner) {
       if (a->trials < 1) throw InputError("--trials: required, must be >= 1, got " + std::to_string(a->trials));
       BatchSpec spec;
       spec.scenario_file = a->inputs.front();
-      spec.scenario = read_json_file(spec.scenario_file);
+      spec.scenario = read_scenario_file(spec.scenario_file);
       spec.trials = a->trials;
       for (const auto& s : a->sweeps) spec.sweeps.push_back(parse_sweep(s));
       spec.shard = parse_shard(a->shard);

@@ -6,8 +6,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -95,6 +97,7 @@ Target resolve_output(const std::string& path) {
     if (::lstat(p.c_str(), &st) != 0) {
       const int err = errno;
       if (err == ENOENT) return {Target::Mode::kAtomic, p};  // a new file (its folder is checked when created)
+      if (err == ENOTDIR) throw InputError(path, "", "a folder on the path is not a folder (a regular file?)");
       throw EnvironmentError(path, "cannot inspect " + (p == path ? std::string("the path") : p) + ": " + os_error(err));
     }
     if (S_ISLNK(st.st_mode)) {
@@ -152,7 +155,15 @@ void write_replacing(const std::string& path, const Target& t, const std::string
     throw InputError(path, "", "the symbolic link points into a folder that does not exist: " + dir.string());
   }
   static std::atomic<unsigned> counter{0};
-  const fs::path tmp = dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
+  // The temporary name stays within NAME_MAX (255 bytes) whatever the output's name: at most 200 bytes of it
+  // (cut at a character boundary), then ".tmp.PID.N".
+  std::string stem = target.filename().string();
+  if (stem.size() > 200) {
+    std::size_t cut = 200;
+    while (cut > 0 && (static_cast<unsigned char>(stem[cut]) & 0xC0) == 0x80) --cut;
+    stem.resize(cut);
+  }
+  const fs::path tmp = dir / ("." + stem + ".tmp." + std::to_string(::getpid()) + "." +
                               std::to_string(counter.fetch_add(1)));
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOCTTY | O_CLOEXEC, t.exists ? 0600 : 0666);
   if (fd < 0)
@@ -176,7 +187,7 @@ void write_replacing(const std::string& path, const Target& t, const std::string
 
 }  // namespace
 
-std::string read_text_file(const std::string& path, const std::string& expected) {
+std::string read_text_file(const std::string& path, const std::string& expected, std::size_t max_bytes) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw InputError(path, "", "is a directory, expected " + expected);
   if (!fs::exists(path, ec)) throw InputError(path, "", "no such file (expected " + expected + ")");
@@ -188,20 +199,71 @@ std::string read_text_file(const std::string& path, const std::string& expected)
   while (in) {
     in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
     text.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
-    if (text.size() > kMaxInputBytes)
-      throw InputError(path, "", "file exceeds the limit of " + std::to_string(kMaxInputBytes) + " bytes");
+    if (text.size() > max_bytes)
+      throw InputError(path, "", "file exceeds the limit of " + std::to_string(max_bytes) + " bytes");
   }
   if (in.bad()) throw InputError(path, "", std::string("read failed: ") + std::strerror(errno));
   return text;
 }
 
-nlohmann::json read_json_file(const std::string& path) {
-  const std::string text = read_text_file(path, "a JSON file");
+bool valid_utf8(const std::string& s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    const std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (n == 0 || i + n > s.size() || (n == 2 && c < 0xC2)) return false;
+    std::uint32_t cp = n == 1 ? c : c & (0x7F >> n);
+    for (std::size_t k = 1; k < n; ++k) {
+      const auto d = static_cast<unsigned char>(s[i + k]);
+      if ((d & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    if ((n == 3 && (cp < 0x800 || (cp >= 0xD800 && cp <= 0xDFFF))) || (n == 4 && (cp < 0x10000 || cp > 0x10FFFF)))
+      return false;
+    i += n;
+  }
+  return true;
+}
+
+std::size_t json_depth(const std::string& text, std::size_t limit, std::size_t* line) {
+  std::size_t depth = 0, deepest = 0, no = 1;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    if (c == '\n') ++no;
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') in_string = true;
+    else if (c == '[' || c == '{') deepest = std::max(deepest, ++depth);
+    else if ((c == ']' || c == '}') && depth > 0) --depth;
+    if (deepest > limit) {
+      if (line) *line = no;
+      break;
+    }
+  }
+  return deepest;
+}
+
+nlohmann::json parse_json_text(const std::string& text, const std::string& source) {
+  std::size_t line = 0;
+  if (json_depth(text, kMaxJsonDepth, &line) > kMaxJsonDepth)
+    throw InputError(source, "", "JSON nested deeper than the limit of " + std::to_string(kMaxJsonDepth) +
+                                     " levels (at line " + std::to_string(line) + ")");
   try {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, "", "malformed JSON (" + std::string(e.what()) + ")");
+    throw InputError(source, "", "malformed JSON (" + std::string(e.what()) + ")");
   }
+}
+
+nlohmann::json read_json_file(const std::string& path, std::size_t max_bytes) {
+  return parse_json_text(read_text_file(path, "a JSON file", max_bytes), path);
+}
+
+nlohmann::json read_scenario_file(const std::string& path) {
+  return parse_json_text(read_text_file(path, "a scenario or experiment JSON", kMaxScenarioBytes), path);
 }
 
 void write_atomic(const std::string& path, const std::string& content) {
