@@ -73,17 +73,18 @@ constexpr double kCutFactor = 0.7;
 double default_lookahead(const control::Model& m) { return m.controller.offset + 3.0 * m.controller.radius; }
 
 // Sizes the run to the route before it starts (so that the echoed scenario shows what ran): a planned route is
-// followed with a lookahead carrot (simulation.lookahead = l + 1.5 m unless given); without a given
-// simulation.duration the time limit becomes max(duration, 150 s + 2 x length / (k (L - l))).
+// followed with a lookahead carrot (simulation.lookahead = l + 3 r unless given); without a given
+// simulation.duration the time limit becomes max(duration, 150 s + 4 x length / (k (L - l))).
 void size_run(Scenario* sc, const std::vector<Vec3>& route, bool planned_route) {
   control::Model& model = sc->model;
   if (planned_route && model.sim.lookahead == 0.0) model.sim.lookahead = default_lookahead(model);
   if (!sc->duration_given && model.sim.lookahead > 0.0) {
-    // Cruise speed along a route with a carrot L ahead is about k (L - l); allow twice that time plus settling.
+    // Cruise speed along a route with a carrot L ahead is about k (L - l); allow four times that time (the certified
+// carrot holds back at bends) plus settling.
     const bool shepherd = model.controller.strategy == control::StrategyKind::kStrombom;
     const double cruise = shepherd ? 0.5 * model.herd.strombom.step * model.herd.strombom.length_scale / model.herd.strombom.tick
                                    : model.controller.gain * std::max(0.1, model.sim.lookahead - model.controller.offset);
-    model.sim.duration = std::max(model.sim.duration, 150.0 + 2.0 * route_length(route) / cruise);
+    model.sim.duration = std::max(model.sim.duration, 150.0 + 4.0 * route_length(route) / cruise);
     sc->duration_given = true;
   }
 }
