@@ -1,4 +1,5 @@
 # herd::maps: map files (ROS map_server, OctoMap, primitives JSON) as collision worlds.
+find_package(PNG REQUIRED)  # map_server PNG images (libpng-dev, scripts/deps.sh)
 add_library(herd_maps
   distance_field.cc
   grid_exact.cc
@@ -7,12 +8,16 @@ add_library(herd_maps
   generate.cc
   grid.cc
   grid_world.cc
+  image.cc
   map_file.cc
   octomap_file.cc
+  octomap_stand_in.cc
   pgm.cc
+  png.cc
   primitives.cc
   ros_map.cc
   scene_world.cc
+  warning.cc
   world.cc)
 add_library(herd::maps ALIAS herd_maps)
 set_target_properties(herd_maps PROPERTIES EXPORT_NAME maps OUTPUT_NAME herd_maps)
@@ -23,8 +28,8 @@ target_include_directories(herd_maps PUBLIC
 target_include_directories(herd_maps SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(herd_maps
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE fcl ${OCTOMAP_LIBRARIES} yaml-cpp $<BUILD_INTERFACE:herd_warnings>)
+  PRIVATE fcl ${OCTOMAP_LIBRARIES} yaml-cpp PNG::PNG $<BUILD_INTERFACE:herd_warnings>)
 install(TARGETS herd_maps EXPORT herdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 # Public headers only (distance_field.h, exact_geometry.h and file_bytes.h are internal).
-install(FILES world.h grid.h grid_world.h primitives.h map_file.h ros_map.h pgm.h octomap_file.h generate.h
+install(FILES world.h grid.h grid_world.h primitives.h map_file.h ros_map.h pgm.h image.h png.h octomap_file.h octomap_stand_in.h generate.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/herd/maps)

@@ -77,6 +77,33 @@ Grid extrude(const Grid& grid2d, double height) {
   return g;
 }
 
+Grid crop(const Grid& grid, const Bounds& box) {
+  int lo[3], hi[3];
+  const int n[3] = {grid.nx, grid.ny, grid.nz};
+  for (int a = 0; a < 3; ++a) {
+    const bool flat = a == 2 && grid.dimension == 2;
+    const double l = (box.min[a] - grid.origin[a]) / grid.resolution, h = (box.max[a] - grid.origin[a]) / grid.resolution;
+    lo[a] = flat ? 0 : static_cast<int>(std::max(0.0, std::floor(l + 1e-9)));
+    hi[a] = flat ? 1 : static_cast<int>(std::min<double>(n[a], std::ceil(h - 1e-9)));
+    if (hi[a] <= lo[a]) {
+      const Bounds b = grid.bounds();
+      std::ostringstream msg;
+      msg << "crop: the bounds [" << box.min.transpose() << "] .. [" << box.max.transpose()
+          << "] m do not overlap the map's [" << b.min.transpose() << "] .. [" << b.max.transpose() << "] m";
+      throw MapError(msg.str());
+    }
+  }
+  const Eigen::Vector3d origin = grid.origin + grid.resolution * Eigen::Vector3d(lo[0], lo[1], lo[2]);
+  Grid g = Grid::filled(grid.dimension, hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], grid.resolution, origin,
+                        Cell::kUnknown);
+  for (int k = lo[2]; k < hi[2]; ++k)
+    for (int j = lo[1]; j < hi[1]; ++j) {
+      const auto src = grid.cells.begin() + static_cast<std::ptrdiff_t>(grid.index(lo[0], j, k));
+      std::copy(src, src + (hi[0] - lo[0]), g.cells.begin() + static_cast<std::ptrdiff_t>(g.index(0, j - lo[1], k - lo[2])));
+    }
+  return g;
+}
+
 Grid slice(const Grid& grid3d, double z) {
   if (grid3d.dimension != 3) throw MapError("slice: the grid is already 2-D");
   const int k = static_cast<int>(std::floor((z - grid3d.origin.z()) / grid3d.resolution));

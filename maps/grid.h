@@ -60,6 +60,9 @@ struct Grid {
 //! Extrudes a 2-D grid into a 3-D grid of the given height [m] (z from 0): each column repeats its cell.
 Grid extrude(const Grid& grid2d, double height);
 
+//! The cells of a grid that overlap a box [m] (z ignored in 2-D). Throws MapError if they are none.
+Grid crop(const Grid& grid, const Bounds& box);
+
 //! The layer of a 3-D grid that contains height z [m], as a 2-D grid. Throws MapError if z is outside.
 Grid slice(const Grid& grid3d, double z);
 

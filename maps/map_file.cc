@@ -20,16 +20,15 @@ MapFormat map_format(const std::string& path) {
                  "' (expected .yaml/.yml map_server, .bt/.ot OctoMap or .json primitives)");
 }
 
-Grid read_grid(const std::string& path) {
-  switch (map_format(path)) {
-    case MapFormat::kRosYaml:
-      return read_ros_map(path);
-    case MapFormat::kOctomap:
-      return read_octomap(path);
-    case MapFormat::kPrimitives:
-      break;
+Grid read_grid(const std::string& path, const MapRegion& region) {
+  if (map_format(path) == MapFormat::kOctomap) return read_octomap(path, region);
+  Grid g = map_format(path) == MapFormat::kRosYaml ? read_ros_map(path) : rasterize(read_scene(path));
+  if (!region.bounds) return g;  // 2-D grids and rasters fit their limits whole: `interest` never crops them
+  try {
+    return crop(g, *region.bounds);
+  } catch (const MapError& e) {
+    throw MapError(path, e.what());
   }
-  return rasterize(read_scene(path));
 }
 
 }  // namespace herd::maps

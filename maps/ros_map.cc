@@ -5,11 +5,14 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <set>
+#include <cctype>
 #include <sstream>
+#include <vector>
 
 #include "herd/maps/file_bytes.h"
+#include "herd/maps/image.h"
 #include "herd/maps/pgm_header.h"
+#include "herd/maps/warning.h"
 
 namespace herd::maps {
 namespace {
@@ -71,6 +74,49 @@ class KeyReader {
   const std::string& name_;
 };
 
+const std::vector<std::string> kKnownKeys{"image",           "resolution",  "origin", "negate",
+                                          "occupied_thresh", "free_thresh", "mode"};
+
+// Optimal string alignment distance (edits: insert, delete, substitute, swap two neighbours), case-insensitive.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  auto low = [](char c) { return static_cast<char>(std::tolower(static_cast<unsigned char>(c))); };
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= n; ++i)
+    for (std::size_t j = 1; j <= m; ++j) {
+      const std::size_t cost = low(a[i - 1]) == low(b[j - 1]) ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && low(a[i - 1]) == low(b[j - 2]) && low(a[i - 2]) == low(b[j - 1]))
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[n][m];
+}
+
+// True if `key` (lower case) is a known key cut short ("res") or continued within its last word ("free_threshold"),
+// but not one followed by a new word ("origin_yaw").
+bool cut_or_continued(const std::string& key, const std::string& k) {
+  if (key.size() < k.size()) return key.size() >= 3 && k.compare(0, key.size(), key) == 0;
+  return key.compare(0, k.size(), k) == 0 && key[k.size()] != '_';
+}
+
+// A key map_server does not read: an error when it is a near miss of one it reads (at most 1 edit from a key of
+// up to 5 letters, 2 from a longer one, or cut_or_continued; case and '-' for '_' not counted), else one warning
+// line and ignored.
+void check_key(const std::string& key, const std::string& name) {
+  if (std::find(kKnownKeys.begin(), kKnownKeys.end(), key) != kKnownKeys.end()) return;
+  std::string folded = key;
+  for (char& c : folded) c = c == '-' ? '_' : static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const std::string& k : kKnownKeys) {
+    const std::size_t limit = k.size() <= 5 ? 1 : 2;
+    if (edit_distance(folded, k) <= limit || cut_or_continued(folded, k))
+      throw MapError(name, key, "unknown: a misspelling of '" + k + "'? (map_server reads image, resolution, origin, "
+                                "negate, occupied_thresh, free_thresh, mode)");
+  }
+  warn(name + ": key '" + key + "': ignored (map_server does not read it)");
+}
+
 }  // namespace
 
 RosMapMeta parse_ros_map_yaml(const std::string& text, const std::string& name) {
@@ -81,13 +127,9 @@ RosMapMeta parse_ros_map_yaml(const std::string& text, const std::string& name) 
     throw MapError(name, "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (!root.IsMap()) throw MapError(name, "expected a YAML mapping of map_server keys (image, resolution, ...)");
-  static const std::set<std::string> known{"image", "resolution", "origin",    "negate",
-                                           "occupied_thresh", "free_thresh", "mode"};
   for (const auto& kv : root) {
     if (!kv.first.IsScalar()) throw MapError(name, "keys must be plain strings");
-    const std::string key = kv.first.Scalar();
-    if (!known.count(key))
-      throw MapError(name, key, "unknown (allowed: image, resolution, origin, negate, occupied_thresh, free_thresh, mode)");
+    check_key(kv.first.Scalar(), name);
   }
   const KeyReader r(root, name);
   RosMapMeta m;
@@ -125,30 +167,56 @@ RosMapMeta parse_ros_map_yaml(const std::string& text, const std::string& name) 
   return m;
 }
 
-Grid grid_from_image(const PgmImage& image, const RosMapMeta& meta) {
+namespace {
+
+Cell threshold(double occ, const RosMapMeta& m) {
+  return occ > m.occupied_thresh ? Cell::kOccupied : occ < m.free_thresh ? Cell::kFree : Cell::kUnknown;
+}
+
+// map_server's cell (nav2's reading) for a pixel whose averaged channels are `mean` [0..maxval].
+Cell classify(double mean, int maxval, bool opaque, const RosMapMeta& m) {
+  const double shade = mean / maxval;
+  if (m.mode == RosMapMode::kRaw) {
+    // Raw values are occupancy percentages of the 8-bit scale; anything above 100 (e.g. 255) is unknown.
+    const double v = std::round(shade * 255.0);
+    return v <= 100.0 ? threshold(v / 100.0, m) : Cell::kUnknown;
+  }
+  if (m.mode == RosMapMode::kScale && !opaque) return Cell::kUnknown;
+  return threshold(m.negate ? shade : 1.0 - shade, m);
+}
+
+// The mean of a pixel's channels as nav2 averages them: grey counts as R = G = B; alpha joins in trinary mode only.
+double pixel_mean(const std::uint16_t* s, int channels, RosMapMode mode) {
+  const bool alpha = channels == 2 || channels == 4;
+  const double colour = channels <= 2 ? s[0] : (static_cast<double>(s[0]) + s[1] + s[2]) / 3.0;
+  if (!alpha || mode != RosMapMode::kTrinary) return colour;
+  return (3.0 * colour + s[channels - 1]) / 4.0;
+}
+
+}  // namespace
+
+Grid grid_from_raster(const RasterImage& image, const RosMapMeta& meta) {
   Grid g = Grid::filled(2, image.width, image.height, 1, meta.resolution,
                         Eigen::Vector3d(meta.origin.x(), meta.origin.y(), 0.0), Cell::kUnknown);
-  const double inv_max = 1.0 / image.maxval;
+  const int c = image.channels;
   for (int row = 0; row < image.height; ++row) {
     const int j = image.height - 1 - row;
-    for (int i = 0; i < image.width; ++i) {
-      const std::uint16_t v = image.px[static_cast<std::size_t>(row) * image.width + i];
-      Cell c = Cell::kUnknown;
-      if (meta.mode == RosMapMode::kRaw) {
-        // Raw values are occupancy percentages; anything above 100 (e.g. 255) is unknown.
-        if (v <= 100) {
-          const double occ = v / 100.0;
-          c = occ > meta.occupied_thresh ? Cell::kOccupied : occ < meta.free_thresh ? Cell::kFree : Cell::kUnknown;
-        }
-      } else {
-        const double shade = v * inv_max;
-        const double occ = meta.negate ? shade : 1.0 - shade;
-        c = occ > meta.occupied_thresh ? Cell::kOccupied : occ < meta.free_thresh ? Cell::kFree : Cell::kUnknown;
-      }
-      g.cells[g.index(i, j)] = c;
+    const std::uint16_t* src = &image.px[static_cast<std::size_t>(row) * image.width * c];
+    for (int i = 0; i < image.width; ++i, src += c) {
+      const bool opaque = !image.has_alpha() || src[c - 1] == image.maxval;
+      g.cells[g.index(i, j)] = classify(pixel_mean(src, c, meta.mode), image.maxval, opaque, meta);
     }
   }
   return g;
+}
+
+Grid grid_from_image(const PgmImage& image, const RosMapMeta& meta) {
+  RasterImage r;
+  r.width = image.width;
+  r.height = image.height;
+  r.maxval = image.maxval;
+  r.px = image.px;
+  return grid_from_raster(r, meta);
 }
 
 Grid read_ros_map(const std::string& yaml_path) {
@@ -161,10 +229,9 @@ Grid read_ros_map(const std::string& yaml_path) {
   } catch (const MapError& e) {
     throw MapError(yaml_path, "image", e.what());
   }
-  const std::string ext = image.extension().string();
-  if (ext != ".pgm" && ext != ".PGM" && !(bytes.size() > 1 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '2')))
-    throw MapError(yaml_path, "image", "only PGM images are supported, got " + image.string());
   try {
+    if (!(bytes.size() > 1 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '2')))
+      return grid_from_raster(decode_image(bytes, image.string()), meta);
     const PgmHeader hd = parse_pgm_header(bytes, image.string());
     if (!hd.binary || hd.maxval > 255) return grid_from_image(decode_pgm(bytes, image.string()), meta);
     // Binary 8-bit (the map_saver format): straight from the bytes into cells through a table of the 256 values,

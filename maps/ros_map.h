@@ -1,4 +1,4 @@
-// ROS map_server occupancy maps: a YAML description plus a PGM image.
+// ROS map_server occupancy maps: a YAML description plus a PGM or PNG image.
 #pragma once
 
 #include <Eigen/Core>
@@ -6,6 +6,7 @@
 #include <string>
 
 #include "herd/maps/grid.h"
+#include "herd/maps/image.h"
 #include "herd/maps/pgm.h"
 
 namespace herd::maps {
@@ -27,10 +28,15 @@ struct RosMapMeta {
 //! Parses and validates the YAML text; `name` is used in messages. Throws MapError.
 RosMapMeta parse_ros_map_yaml(const std::string& text, const std::string& name);
 
-//! Applies map_server's rules to an image: row 0 of the image becomes the top row (largest y) of the grid.
+//! Applies map_server's rules (nav2's reading, docs/maps.md) to any image: channels averaged (grey as R = G = B),
+//! alpha averaged in as opacity in trinary mode, non-opaque pixels unknown in scale mode, alpha ignored in raw mode.
+//! Row 0 of the image becomes the top row (largest y) of the grid.
+Grid grid_from_raster(const RasterImage& image, const RosMapMeta& meta);
+
+//! Applies map_server's rules to a PGM image: row 0 of the image becomes the top row (largest y) of the grid.
 Grid grid_from_image(const PgmImage& image, const RosMapMeta& meta);
 
-//! Reads a map_server YAML file and the image it names. Throws MapError.
+//! Reads a map_server YAML file and the image it names (PGM or PNG). Throws MapError.
 Grid read_ros_map(const std::string& yaml_path);
 
 //! The 8-bit trinary image of a 2-D grid: occupied 0, free 254, unknown 205 (map_saver's values).

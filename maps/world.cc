@@ -19,12 +19,12 @@ std::unique_ptr<World> World::load(const std::string& path, const LoadOptions& o
   auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
   std::unique_ptr<World> w;
   double read = 0.0;
-  if (map_format(path) == MapFormat::kPrimitives) {
+  if (map_format(path) == MapFormat::kPrimitives && !options.region.bounds) {
     Scene scene = read_scene(path);
     read = since(t0);
     w = make_scene_world(std::move(scene));
   } else {
-    Grid grid = read_grid(path);
+    Grid grid = read_grid(path, options.region);
     read = since(t0);
     w = make_grid_world(std::move(grid), options);  // fills load_times_.distance_field
   }

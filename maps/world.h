@@ -4,7 +4,9 @@
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -27,17 +29,30 @@ class MapError : public herd::Error {
       : herd::Error(Kind::kInput, std::move(file), std::move(key), std::move(rule)) {}
 };
 
+//! Receives herd::maps' warnings, one line each (e.g. a map_server key that map_server ignores).
+using WarningSink = std::function<void(const std::string& line)>;
+//! Replaces the sink (thread-safe) and returns the previous one; an empty sink (the default) prints
+//! "herd: warning: LINE" on stderr.
+WarningSink set_warning_sink(WarningSink sink);
+
 //! How cells/voxels that were never observed count. Space outside the bounds is always an obstacle.
 enum class UnknownPolicy { kObstacle, kFree };
-
-struct LoadOptions {
-  UnknownPolicy unknown{UnknownPolicy::kObstacle};  //!< policy for unknown cells/voxels
-};
 
 //! Axis-aligned bounds [m]; 2-D worlds have min.z() == max.z() == 0.
 struct Bounds {
   Eigen::Vector3d min{Eigen::Vector3d::Zero()};
   Eigen::Vector3d max{Eigen::Vector3d::Zero()};
+};
+
+//! The part of a grid map to load (cells overlapping the box [m]; z ignored in 2-D); space outside is obstacle.
+struct MapRegion {
+  std::optional<Bounds> bounds;    //!< always crop to this (scenario map.bounds, map convert --bounds)
+  std::optional<Bounds> interest;  //!< crop to this only when the whole map exceeds the dense limit (kMaxVoxels)
+};
+
+struct LoadOptions {
+  UnknownPolicy unknown{UnknownPolicy::kObstacle};  //!< policy for unknown cells/voxels
+  MapRegion region{};                               //!< the part of a grid map to load (default: all of it)
 };
 
 //! Where World::load spent its time [s] (wall clock).

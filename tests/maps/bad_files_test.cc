@@ -57,7 +57,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Bad{"malformed.yaml", "malformed YAML"}, Bad{"not_a_mapping.yaml", "expected a YAML mapping"},
                       Bad{"empty.yaml", "file is empty"}, Bad{"empty.bt", "file is empty"},
                       Bad{"empty.ot", "file is empty"}, Bad{"garbage.bt", "first line must be"},
-                      Bad{"wrong_type.ot", "tree type 'ColorOcTree' is not supported"},
+                      Bad{"wrong_type.ot", "more than the limit"},
                       Bad{"header_only.bt", "truncated"}, Bad{"negative_res.bt", "'res' must be a number > 0"},
                       Bad{"unknown_key.json", "key 'rectangle': unknown"},
                       Bad{"negative_radius.json", "key 'circles[0].radius': must be > 0, got -1"},

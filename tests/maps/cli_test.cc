@@ -40,7 +40,7 @@ TEST(Cli, InfoOnAGoodMapPrintsJson) {
 
 TEST(Cli, InfoOnBadFilesExitsTwoWithOneLine) {
   for (const char* bad : {"huge_pgm.yaml", "truncated_pgm.yaml", "negative_resolution.yaml", "garbage.bt", "empty.bt",
-                          "wrong_type.ot", "unknown_key.json"}) {
+                          "header_only.bt", "unknown_key.json"}) {
     const Outcome r = run("map info '" + kCorpus + bad + "'");
     EXPECT_EQ(r.code, 2) << bad;
     EXPECT_TRUE(r.out.empty()) << bad;
@@ -50,6 +50,22 @@ TEST(Cli, InfoOnBadFilesExitsTwoWithOneLine) {
   }
   const Outcome dir = run("map info '" + kCorpus + "'");
   EXPECT_EQ(dir.code, 2);
+}
+
+TEST(Cli, IgnoredYamlKeyIsOneWarningLineAndATypoExitsTwo) {
+  const auto dir = test::temp_dir("cli_keys");
+  test::write_file(dir / "good.pgm", test::read_file(kCorpus + "good.pgm"));
+  const std::string base = test::read_file(kCorpus + "good.yaml");
+  test::write_file(dir / "named.yaml", base + "map_name: depot\n");
+  test::write_file(dir / "typo.yaml", base + "resolutoin: 0.1\n");
+  Outcome r = run("map info '" + (dir / "named.yaml").string() + "'");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "herd: warning: " + (dir / "named.yaml").string() +
+                       ": key 'map_name': ignored (map_server does not read it)\n");
+  r = run("map info '" + (dir / "typo.yaml").string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+  EXPECT_NE(r.err.find("key 'resolutoin': unknown: a misspelling of 'resolution'?"), std::string::npos) << r.err;
 }
 
 TEST(Cli, ConvertAndGenerateWriteLoadableFiles) {

@@ -1,0 +1,48 @@
+#include "herd/maps/image.h"
+
+#include <cctype>
+
+#include "herd/maps/png.h"
+#include "herd/maps/world.h"
+
+namespace herd::maps {
+namespace {
+
+// The name of a format herd does not read, from its signature ("" if unrecognised).
+std::string other_format(const std::string& b) {
+  auto starts = [&](const char* sig, std::size_t n) { return b.size() >= n && b.compare(0, n, sig, n) == 0; };
+  if (starts("BM", 2)) return "BMP";
+  if (starts("\xff\xd8\xff", 3)) return "JPEG";
+  if (starts("GIF8", 4)) return "GIF";
+  if (starts("II*\0", 4) || starts("MM\0*", 4)) return "TIFF";
+  if (starts("RIFF", 4) && b.size() >= 12 && b.compare(8, 4, "WEBP") == 0) return "WebP";
+  if (starts("P1", 2) || starts("P4", 2)) return "PBM";
+  if (starts("P3", 2) || starts("P6", 2)) return "PPM";
+  return "";
+}
+
+}  // namespace
+
+RasterImage raster_from_pgm(PgmImage image) {
+  RasterImage r;
+  r.width = image.width;
+  r.height = image.height;
+  r.channels = 1;
+  r.maxval = image.maxval;
+  r.px = std::move(image.px);
+  return r;
+}
+
+RasterImage decode_image(const std::string& bytes, const std::string& name) {
+  std::string ext = name.size() >= 4 ? name.substr(name.size() - 4) : "";
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (is_png(bytes) || ext == ".png") return decode_png(bytes, name);  // a .png file gets PNG's own message
+  if ((bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '2')) || ext == ".pgm")
+    return raster_from_pgm(decode_pgm(bytes, name));
+  const std::string other = other_format(bytes);
+  if (!other.empty())
+    throw MapError(name, other + " images are not read (PGM and PNG are): convert it, e.g. `gm convert IN OUT.png`");
+  throw MapError(name, "not a PGM or PNG image (unrecognised signature)");
+}
+
+}  // namespace herd::maps
