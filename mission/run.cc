@@ -2,8 +2,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
+#include "herd/maps/map_file.h"
+#include "herd/maps/octomap_file.h"
 #include "herd/mission/internal/closed_loop.h"
 #include "herd/planning/planner.h"
 
@@ -127,12 +130,32 @@ Failure loop_failure(const SimulationReport& sim) {
   return {Stage::kSimulation, control::to_string(o.status), o.reason};
 }
 
-}  // namespace
+// True if the map is an OctoMap whose box exceeds the dense limit (its tree walked, no grid made).
+bool large_octomap(const std::string& path) {
+  if (maps::map_format(path) != maps::MapFormat::kOctomap) return false;
+  const maps::OctomapInfo o = maps::read_octomap_info(path);
+  return static_cast<double>(o.size[0]) * o.size[1] * o.size[2] > static_cast<double>(maps::kMaxVoxels);
+}
 
-std::unique_ptr<maps::World> load_world(const Scenario& sc) {
-  if (!sc.map) return nullptr;
+std::string region_text(const maps::Bounds& b) {
+  std::ostringstream s;
+  s.precision(17);
+  s << b.min.transpose() << " " << b.max.transpose();
+  return s.str();
+}
+
+std::unique_ptr<maps::World> load_region(const Scenario& sc, bool large) {
   maps::LoadOptions opt;
   opt.unknown = sc.map->unknown_is_free ? maps::UnknownPolicy::kFree : maps::UnknownPolicy::kObstacle;
+  if (sc.map->bounds) {
+    opt.region.bounds = maps::Bounds{sc.map->bounds->first, sc.map->bounds->second};
+    if (sc.model.controller.dimension == 2) {
+      opt.region.bounds->min.z() = -1e9;
+      opt.region.bounds->max.z() = 1e9;
+    }
+  } else if (large) {
+    opt.region.interest = region_of_interest(sc);
+  }
   auto world = maps::World::load(sc.map->resolved_path, opt);
   if (world->dimension() != sc.model.controller.dimension)
     throw InputError(sc.file, "map.file",
@@ -141,12 +164,44 @@ std::unique_ptr<maps::World> load_world(const Scenario& sc) {
   return world;
 }
 
+}  // namespace
+
+maps::Bounds region_of_interest(const Scenario& sc) {
+  const int d = sc.model.controller.dimension;
+  Eigen::Vector3d lo = sc.mission.goal, hi = sc.mission.goal;
+  auto add = [&](const control::Vec3& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  };
+  for (const auto& p : sc.sheep) add(p);
+  for (const auto& p : sc.herders) add(p);
+  for (const auto& p : sc.mission.waypoints) add(p);
+  const double margin = 20.0 + 2.0 * scenario_footprint(sc);  // [m]
+  maps::Bounds b{lo.array() - margin, hi.array() + margin};
+  if (d == 2) {
+    b.min.z() = -1e9;
+    b.max.z() = 1e9;
+  }
+  return b;
+}
+
+std::unique_ptr<maps::World> load_world(const Scenario& sc) {
+  if (!sc.map) return nullptr;
+  return load_region(sc, !sc.map->bounds && large_octomap(sc.map->resolved_path));
+}
+
 std::shared_ptr<const maps::World> WorldCache::get(const Scenario& sc) {
   if (!sc.map) return nullptr;
   const std::lock_guard<std::mutex> lock(mutex_);
-  auto& slot = worlds_[{sc.map->resolved_path, sc.map->unknown_is_free}];
-  if (!slot) slot = load_world(sc);
-  if (slot->dimension() != sc.model.controller.dimension) return load_world(sc);  // throws the dimension error
+  const std::string& path = sc.map->resolved_path;
+  if (!sc.map->bounds && !large_.count(path)) large_[path] = large_octomap(path);
+  const bool large = !sc.map->bounds && large_[path];
+  const std::string part = sc.map->bounds ? "bounds " + region_text({sc.map->bounds->first, sc.map->bounds->second})
+                           : large        ? "interest " + region_text(region_of_interest(sc))
+                                          : "";
+  auto& slot = worlds_[{path, sc.map->unknown_is_free, part}];
+  if (!slot) slot = load_region(sc, large);
+  if (slot->dimension() != sc.model.controller.dimension) return load_region(sc, large);  // throws the dimension error
   return slot;
 }
 

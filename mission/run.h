@@ -10,6 +10,7 @@
 #include <atomic>
 #include <functional>
 #include <map>
+#include <tuple>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -34,8 +35,14 @@ class WorldCache {
 
  private:
   mutable std::mutex mutex_;
-  std::map<std::pair<std::string, bool>, std::shared_ptr<const maps::World>> worlds_;
+  // Keyed by file, unknown policy and the part loaded (map.bounds, or the region of interest of a large OctoMap).
+  std::map<std::tuple<std::string, bool, std::string>, std::shared_ptr<const maps::World>> worlds_;
+  std::map<std::string, bool> large_;  // file -> an OctoMap above the dense limit (cropped to each mission's region)
 };
+
+//! The part of a map a mission needs when the whole is too large: the box of the herd, the herders, the goal and
+//! the waypoints, grown by 20 m plus twice the footprint radius on every side [m] (docs/maps.md).
+maps::Bounds region_of_interest(const Scenario& scenario);
 
 //! Loads the scenario's map without caching (nullptr when the scenario has none). Throws like WorldCache::get.
 std::unique_ptr<maps::World> load_world(const Scenario& scenario);

@@ -455,6 +455,14 @@ void read_map_and_planner(Obj& root, Scenario& sc, const std::string& file) {
     spec.file = mp->string("file", "");
     if (spec.file.empty()) mp->fail_msg("map.file", "is required when map is given");
     spec.unknown_is_free = mp->string("unknown", "obstacle", {"obstacle", "free"}) == "free";
+    if (auto b = mp->optional_object("bounds")) {
+      const int dim = sc.model.controller.dimension;
+      spec.bounds = std::make_pair(b->point("min", dim), b->point("max", dim));
+      for (int a = 0; a < dim; ++a)
+        if (!(spec.bounds->second[a] > spec.bounds->first[a]))
+          b->fail_msg("map.bounds.max", "must exceed map.bounds.min on every axis");
+      b->done();
+    }
     const fs::path p(spec.file);
     spec.resolved_path = p.is_absolute() ? p.string() : (fs::path(file).parent_path() / p).lexically_normal().string();
     mp->done();
@@ -691,6 +699,15 @@ json to_json(const Scenario& s) {
   j["herders"] = herders_json(s, dim);
   j["controller"] = controller_json(s, dim);
   if (s.map) j["map"] = {{"file", s.map->file}, {"unknown", s.map->unknown_is_free ? "free" : "obstacle"}};
+  if (s.map && s.map->bounds) {
+    const int d = s.model.controller.dimension;
+    auto arr = [d](const control::Vec3& v) {
+      json a = json::array();
+      for (int i = 0; i < d; ++i) a.push_back(v[i]);
+      return a;
+    };
+    j["map"]["bounds"] = {{"min", arr(s.map->bounds->first)}, {"max", arr(s.map->bounds->second)}};
+  }
   j["planner"] = planner_json(s.planner);
   if (s.waypoints_given) j["waypoints"] = points_json(s.mission.waypoints, dim);
   j["simulation"] = simulation_json(s.model.sim);

@@ -24,6 +24,9 @@ struct MapSpec {
   std::string file;            //!< as written in the scenario
   std::string resolved_path;   //!< file resolved against the scenario's folder
   bool unknown_is_free{false}; //!< map.unknown == "free"
+  //! map.bounds {min, max} [m]: load only this part of the map (default: all of it, or for an OctoMap above the
+  //! dense limit the region of interest around the mission, docs/maps.md)
+  std::optional<std::pair<control::Vec3, control::Vec3>> bounds;
 };
 
 //! The planner section (used by `herd plan` and `herd run`).

@@ -2,6 +2,7 @@
 add_executable(maps_tests
   bad_files_test.cc
   cli_test.cc
+  crop_route_test.cc
   distance_field_test.cc
   formats_test.cc
   generate_test.cc
