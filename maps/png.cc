@@ -76,6 +76,14 @@ bool decode_into(PngIo& io, png_structp png, png_infop info, RasterImage& img, s
           std::to_string(kMaxPngPixels) + " pixels";
     return false;
   }
+  // Deflate expands at most 1032:1, so a file too short for its declared raster is refused before allocating.
+  const double raw = static_cast<double>(h) * (static_cast<double>(png_get_rowbytes(png, info)) + 1.0);
+  if (raw > 1032.0 * static_cast<double>(io.size) + 65536.0) {
+    why = "image of " + std::to_string(w) + " x " + std::to_string(h) + " pixels needs " +
+          std::to_string(static_cast<long long>(raw)) + " bytes of pixel data, more than a " +
+          std::to_string(io.size) + "-byte file can hold (deflate expands at most 1032:1)";
+    return false;
+  }
   set_transforms(png, info);
   img.width = static_cast<int>(w);
   img.height = static_cast<int>(h);

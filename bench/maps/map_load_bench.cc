@@ -1,5 +1,5 @@
 // Load time and peak memory against map size: the same grid as PGM and as PNG; OctoMaps of 10^6, 10^7, 10^8 voxels
-// (the campus stand-in). Each case runs in a child process, so that its peak RSS (wait4) is its own. Prints a table.
+// (the campus stand-in). Each case runs in a fresh process; its peak RSS is its VmHWM. Prints a table.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <functional>
+#include <cstdlib>
 #include <string>
 
 #include "herd/maps/image.h"
@@ -31,29 +31,55 @@ std::string read(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-// Runs `work` in a child: its wall time [s] (reported through a pipe) and peak RSS [MiB].
-void measure(const std::string& what, const std::function<void()>& work) {
+// Runs this program again as `--load OP PATH` (a fresh process image, whose VmHWM is the load's own peak RSS): OP is
+// read (read_grid), load (World::load), info (the OctoMap walk) or roi (World::load of a region of interest).
+void measure(const std::string& what, const std::string& op, const fs::path& path) {
   int fd[2];
   if (pipe(fd) != 0) return;
   const pid_t pid = fork();
   if (pid == 0) {
-    const auto t0 = std::chrono::steady_clock::now();
-    work();
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    (void)!::write(fd[1], &s, sizeof(s));
-    _exit(0);
+    dup2(fd[1], 1);
+    execl("/proc/self/exe", "map_load_bench", "--load", op.c_str(), path.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
   }
-  double s = -1.0;
-  (void)!::read(fd[0], &s, sizeof(s));
+  close(fd[1]);
+  double s = -1.0, kib = -1.0;
+  char buf[128] = {};
+  if (::read(fd[0], buf, sizeof(buf) - 1) > 0) std::sscanf(buf, "%lf %lf", &s, &kib);
+  close(fd[0]);
   int status = 0;
-  rusage ru{};
-  wait4(pid, &status, 0, &ru);
-  std::printf("| %s | %.3f s | %.0f MiB |\n", what.c_str(), s, static_cast<double>(ru.ru_maxrss) / 1024.0);
+  waitpid(pid, &status, 0);
+  std::printf("| %s | %.3f s | %.0f MiB |\n", what.c_str(), s, kib / 1024.0);
   std::fflush(stdout);
 }
 
-// The warehouse tiled k x k times, as PGM and as 8-bit grey and RGB PNG, with their YAMLs.
-void image_cases(const fs::path& dir, const std::string& data, int k) {
+// The child's side of measure(): the operation, its wall time printed [s].
+int load(const std::string& op, const std::string& path) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (op == "read") {
+    (void)read_grid(path);
+  } else if (op == "load") {
+    (void)World::load(path);
+  } else if (op == "info") {
+    (void)read_octomap_info(path);
+  } else {
+    LoadOptions o;
+    o.region.interest = Bounds{Eigen::Vector3d(5, 5, 0), Eigen::Vector3d(115, 95, 20)};  // 2.5e7 voxels
+    (void)World::load(path, o);
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // VmHWM: the peak resident set of this process image (ru_maxrss would include the forking parent's).
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  double kib = -1.0;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0) kib = std::atof(line.c_str() + 6);
+  std::printf("%.6f %.0f\n", s, kib);
+  return 0;
+}
+
+// The warehouse tiled k x k times, as PGM and as 8-bit grey and RGB PNG.
+void write_images(const fs::path& dir, const std::string& data, int k) {
   const PgmImage w = decode_pgm(read(data + "/maps/warehouse.pgm"), "warehouse.pgm");
   PgmImage big;
   big.width = w.width * k;
@@ -66,21 +92,23 @@ void image_cases(const fs::path& dir, const std::string& data, int k) {
   rgb.channels = 3;
   rgb.px.clear();
   for (std::uint16_t v : big.px) rgb.px.insert(rgb.px.end(), {v, v, v});
-  const std::string tag = std::to_string(big.width) + " x " + std::to_string(big.height);
   write(dir / "m.pgm", encode_pgm(big));
   write(dir / "g.png", encode_png(grey));
   write(dir / "c.png", encode_png(rgb));
+}
+
+void image_cases(const fs::path& dir, const std::string& data, int k) {
+  write_images(dir, data, k);
+  const std::string tag = std::to_string(1006 * k) + " x " + std::to_string(1674 * k);
   for (const char* img : {"m.pgm", "g.png", "c.png"}) {
     const fs::path yaml = dir / (std::string(img) + ".yaml");
     write(yaml, "image: " + std::string(img) + "\nresolution: 0.03\norigin: [0, 0, 0]\nnegate: 0\n"
                 "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
     const std::string kind = img[0] == 'm' ? "PGM" : img[0] == 'g' ? "PNG grey" : "PNG RGB";
     const auto size = fs::file_size(dir / img);
-    measure("warehouse x" + std::to_string(k * k) + " " + tag + ", " + kind + " (" + std::to_string(size / 1024) +
-                " kB): read_grid",
-            [yaml] { (void)read_grid(yaml.string()); });
-    measure("warehouse x" + std::to_string(k * k) + " " + tag + ", " + kind + ": World::load",
-            [yaml] { (void)World::load(yaml.string()); });
+    const std::string name = "warehouse x" + std::to_string(k * k) + " " + tag + ", " + kind;
+    measure(name + " (" + std::to_string(size / 1024) + " kB): read_grid", "read", yaml);
+    measure(name + ": World::load", "load", yaml);
   }
 }
 
@@ -94,20 +122,18 @@ void octomap_case(const fs::path& dir, const Eigen::Vector3d& size, int building
   char tag[160];
   std::snprintf(tag, sizeof(tag), "campus3d %.0e voxels (%.0f x %.0f x %.0f m, %ju kB)", voxels, size.x(), size.y(),
                 size.z(), static_cast<std::uintmax_t>(fs::file_size(bt) / 1024));
-  measure(std::string(tag) + ": map info (walk)", [bt] { (void)read_octomap_info(bt.string()); });
+  measure(std::string(tag) + ": map info (walk)", "info", bt);
   if (voxels <= static_cast<double>(kMaxVoxels)) {
-    measure(std::string(tag) + ": World::load (whole)", [bt] { (void)World::load(bt.string()); });
+    measure(std::string(tag) + ": World::load (whole)", "load", bt);
   } else {
-    LoadOptions o;
-    o.region.interest = Bounds{Eigen::Vector3d(5, 5, 0), Eigen::Vector3d(115, 95, 20)};  // 2.5e7 voxels
-    measure(std::string(tag) + ": World::load (110 x 90 x 20 m region of interest)",
-            [bt, o] { (void)World::load(bt.string(), o); });
+    measure(std::string(tag) + ": World::load (110 x 90 x 20 m region of interest)", "roi", bt);
   }
 }
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  if (argc == 4 && std::string(argv[1]) == "--load") return load(argv[2], argv[3]);
   const fs::path dir = fs::temp_directory_path() / ("herd_map_load_bench_" + std::to_string(getpid()));
   fs::create_directories(dir);
   std::printf("| case | wall time | peak RSS |\n|---|---|---|\n");

@@ -73,10 +73,14 @@ TEST(ShippedMaps, EveryFileInDataMapsLoads) {
   int loaded = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     const std::string ext = entry.path().extension().string();
-    if (ext != ".yaml" && ext != ".bt" && ext != ".json") continue;
-    const auto world = World::load(entry.path().string());
+    if (ext != ".yaml" && ext != ".bt" && ext != ".ot" && ext != ".json") continue;
+    // campus3d.bt is above the dense limit on purpose (tests/maps/large_octomap_test.cc): a region of it loads.
+    const bool campus = entry.path().filename() == "campus3d.bt";
+    LoadOptions options;
+    if (campus) options.region.interest = Bounds{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(40, 40, 20)};
+    const auto world = World::load(entry.path().string(), options);
     EXPECT_GT(world->info()["dimension"].get<int>(), 1) << entry.path();
-    EXPECT_LT(std::filesystem::file_size(entry.path()), 1000000u) << entry.path();
+    EXPECT_LT(std::filesystem::file_size(entry.path()), campus ? 2000000u : 1000000u) << entry.path();
     ++loaded;
   }
   EXPECT_GT(loaded, 0);

@@ -223,6 +223,11 @@ std::vector<Damage> damaged(const std::string& good) {
   fix_crc(s, ihdr);
   d.push_back({"huge", s, "exceeds the limit"});
   s = good;
+  put_be32(s, ihdr + 8, 8000);
+  put_be32(s, ihdr + 12, 8000);
+  fix_crc(s, ihdr);
+  d.push_back({"bomb", s, "more than a"});  // 192 MB of RGB from a few kB: refused before allocating
+  s = good;
   s[ihdr + 16] = 3;  // bit depth 3
   fix_crc(s, ihdr);
   d.push_back({"bit_depth", s, "bit depth"});
