@@ -305,7 +305,7 @@ KeyBox choose_box(const KeyBox& all, const MapRegion& region, double res, const 
     what = "the region of interest";
   }
   if (what && box.empty())
-    fail(name, std::string(what) + " " + show_bounds(region.bounds ? *region.bounds : *region.interest) +
+    fail(name, std::string("crop: ") + what + " " + show_bounds(region.bounds ? *region.bounds : *region.interest) +
                    " do not overlap the map's " + show_bounds(bounds_of(all, res)));
   if (box.voxels() > static_cast<double>(kMaxVoxels))
     fail(name, std::string(what ? "the crop to " + std::string(what) + " " : "tree ") + "spans " +

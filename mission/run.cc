@@ -156,7 +156,13 @@ std::unique_ptr<maps::World> load_region(const Scenario& sc, bool large) {
   } else if (large) {
     opt.region.interest = region_of_interest(sc);
   }
-  auto world = maps::World::load(sc.map->resolved_path, opt);
+  std::unique_ptr<maps::World> world;
+  try {
+    world = maps::World::load(sc.map->resolved_path, opt);
+  } catch (const maps::MapError& e) {
+    if (!sc.map->bounds) throw;
+    throw InputError(sc.file, "map.bounds", e.what());  // the crop asked for: name the scenario's key
+  }
   if (world->dimension() != sc.model.controller.dimension)
     throw InputError(sc.file, "map.file",
                      sc.map->file + " is a " + std::to_string(world->dimension()) +
