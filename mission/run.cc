@@ -103,8 +103,11 @@ bool plan_route(const maps::World& world, const RunOptions& opt, Result* result,
     const double full = res.footprint_radius, least = scenario_footprint(sc, world.resolution(), 0.0);
     double fit = std::min(res.start_clearance, res.goal_clearance);
     if (res.max_feasible_footprint) fit = std::min(fit, *res.max_feasible_footprint);
-    for (double f : {fit - 0.25 * world.resolution(), least}) {
-      if (!(f >= least && f < full)) continue;
+    // Below `least` the route no longer keeps the whole tracking allowance (the warning says so); never below the ring.
+    const double ring = tracking_budget(sc, world.resolution()).ring;
+    const double cell = world.resolution() > 0.0 ? world.resolution() : fit / 40.0;
+    for (double f : {fit - 0.25 * cell, fit - cell, least}) {
+      if (!(f >= ring && f < full)) continue;
       planning::PlanRequest req = herd_plan_request(sc, world.resolution());
       req.footprint_radius = f;
       planning::PlanResult retry = planning::plan(world, req);
@@ -112,7 +115,9 @@ bool plan_route(const maps::World& world, const RunOptions& opt, Result* result,
       retry.planning_time += res.planning_time;
       result->scenario.warnings.push_back(
           "planner: the footprint with the bend allowance (" + std::to_string(full) + " m) has no route; planned for " +
-          std::to_string(f) + " m: the route is safe to follow but the herd may stall at a tight bend");
+          std::to_string(f) + (f >= least ? " m: the route is safe to follow but the herd may stall at a tight bend"
+                                          : " m, below the tracking allowance (" + std::to_string(least) +
+                                                " m): no tracking guarantee"));
       res = std::move(retry);
       break;
     }

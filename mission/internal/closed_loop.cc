@@ -417,7 +417,16 @@ ClosedLoop::ClosedLoop(const Scenario& sc, const maps::World* world, const std::
   if (world) {
     field_ = std::make_unique<WorldField>(*world);
     opts_.obstacles = field_.get();  // used by the herd's wall response only (herd.walls)
-    const TrackingBudget budget = tracking_budget(sc, world->resolution());
+    TrackingBudget budget = tracking_budget(sc, world->resolution());
+    const double fp = options.footprint > 0.0 ? options.footprint : scenario_footprint(sc, world->resolution());
+    // A route planned below the full footprint keeps less: the level its clearance supports, and the allowance
+    // that is left of the tracking budget (response first).
+    const double supported = fp - sc.planner.margin - budget.grid + budget.field_error + 0.5 * budget.step;
+    if (supported < budget.corridor_level()) {
+      const double kept = std::max(0.0, supported - (budget.ring + budget.field_error + 0.5 * budget.step));
+      budget.response = std::max(0.0, kept - budget.lag);
+      budget.lag = std::min(budget.lag, kept);
+    }
     const bool certified = options.planned_route && model.controller.strategy == control::StrategyKind::kPointOffset &&
                            model.sim.lookahead > 0.0;
     if (certified) {
@@ -427,7 +436,6 @@ ClosedLoop::ClosedLoop(const Scenario& sc, const maps::World* world, const std::
       opts_.corridor.lipschitz = world->resolution() > 0.0 ? std::sqrt(static_cast<double>(world->dimension())) : 1.0;
       opts_.corridor.ramp = 1.0 / model.controller.gain;  // the controller's time constant [s]
     }
-    const double fp = options.footprint > 0.0 ? options.footprint : scenario_footprint(sc, world->resolution());
     monitor_ = std::make_unique<ObstacleMonitor>(sc, *world, fp, options.planned_route, certified ? &budget : nullptr);
     opts_.monitor = monitor_.get();
     monitor_->start(mission, &st, options.approach);

@@ -106,7 +106,8 @@ TEST(ClosedLoop, RealDepotBetweenShelvingBlocks) { run_and_verify({"depot-crossi
 TEST(ClosedLoop, RealWarehouseAisleToAisle) { run_and_verify({"warehouse-aisles"}); }
 TEST(ClosedLoop, RealSmoothersWorld) { run_and_verify({"smoothers-crossing"}); }
 TEST(ClosedLoop, RealGeb079CorridorIn3D) { run_and_verify({"geb079-corridor"}); }
-TEST(ClosedLoop, MotionNoiseWithinTableIRangeReplansAndArrives) { run_and_verify({"room-noisy", true}); }
+// With certified route following the noisy room needs no replan any more (docs/closed_loop.md).
+TEST(ClosedLoop, MotionNoiseWithinTableIRangeArrives) { run_and_verify({"room-noisy", false}); }
 TEST(ClosedLoop, M3piUnicyclesInTheWalledArena) { run_and_verify({"m3pi-experiment"}); }
 
 TEST(ClosedLoop, HerderBehindAWallIsRoutedThroughTheDoor) {

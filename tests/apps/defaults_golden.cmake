@@ -1,6 +1,6 @@
 # With every vehicle and realism option at its default, `herd run --no-timing` of each shipped scenario (the large
-# herds left out: slow) prints exactly what main printed before herder vehicles existed (7a4fdf5; room-noisy as of
-# 712e1ec, which raised its planner margin): the SHA-256 of each result is in data/results-defaults.sha256. Run from
+# herds left out: slow) prints exactly what it printed when the certified route following landed (issue 21): the
+# SHA-256 of each result is in data/results-defaults.sha256. Run from
 # the source folder so that scenario_file matches. A change meant to alter these results regenerates the file:
 #   names=$(cut -c67- tests/apps/data/results-defaults.sha256)   # in SRC
 #   for f in $names; do build/apps/herd run --no-timing data/scenarios/$f > /tmp/$f; done

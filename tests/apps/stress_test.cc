@@ -36,7 +36,7 @@ double raw_clearance(const maps::Grid& g, const Eigen::Vector3d& p, double reach
 }
 
 struct Tally {
-  int exact{0}, cases{0}, reduced{0}, failed{0};
+  int exact{0}, cases{0}, reduced{0}, failed{0}, unguaranteed{0};
 };
 
 // The property's violations in one case (empty: it holds or the plan was not exact).
@@ -61,6 +61,11 @@ std::vector<std::string> check_case(std::uint64_t seed, const std::vector<std::s
   // single-corner cut 0.52 l (the run warned that the herd may stall at a tight bend).
   const double least = mission::scenario_footprint(c.scenario, c.grid.resolution, 0.0);
   const bool reduced = *r.plan.footprint_radius - least < 0.52 * c.scenario.model.controller.offset;
+  // Below the certificate's own minimum the run keeps only part of the tracking allowance: no guarantee to test.
+  if (*r.plan.footprint_radius < least - 1e-9) {
+    ++tally->unguaranteed;
+    return bad;
+  }
   tally->reduced += reduced;
   const std::string status = control::to_string(s.outcome.status);
   expect(status == "reached_goal" || (reduced && status == "stalled"), status + ": " + s.outcome.reason);
@@ -105,8 +110,8 @@ void run_cases(std::uint64_t first, int count, double allowed) {
     for (const auto& b : bad) std::printf("stress: %s\n", b.c_str());
     t.failed += !bad.empty();
   }
-  std::printf("stress: %d cases, %d exact routes (%d with a reduced bend allowance), %d violate the property\n",
-              t.cases, t.exact, t.reduced, t.failed);
+  std::printf("stress: %d cases, %d exact routes (%d with a reduced bend allowance, %d below the tracking "
+              "allowance), %d violate the property\n", t.cases, t.exact, t.reduced, t.unguaranteed, t.failed);
   EXPECT_LE(t.failed, static_cast<int>(allowed * t.exact)) << t.failed << " of " << t.exact << " exact cases failed";
   // The property must not hold vacuously: most generated worlds get an exact route.
   if (seeds.size() > 1) EXPECT_GE(t.exact, (t.cases * 3) / 5) << t.exact << " of " << t.cases << " cases had an exact route";

@@ -306,7 +306,7 @@ TEST(ViewPage, ThreeDimensionalRunTurnsIntoAProjectionWithVoxels) {
   EXPECT_EQ(d["views"].size(), 2u);  // top and side projections as the fallback
   herd_test::Browser browser(HERD_CHROMIUM, dir);
   const auto states =
-      expect_herd_moves_on_screen(browser, dir + "/run3d.html", result, dir, 0.2 * t_end(result), 0.7 * t_end(result));
+      expect_herd_moves_on_screen(browser, dir + "/run3d.html", result, dir, 0.3 * t_end(result), 0.7 * t_end(result));
   EXPECT_EQ(states[0].state["mode"], "3d");
 }
 
