@@ -72,8 +72,12 @@ constexpr double kResponseFraction3d = 0.1;  // eight herders on a sphere realis
 // 0.64 l over chains of corners, for an offset point on the route (docs/planning.md); 0.7 l keeps a little over.
 constexpr double kCutFactor = 0.7;
 
-// L = l + 3 r: the carrot's nominal distance along the route; cruise speed about k (L - l) = 3 k r.
-double default_lookahead(const control::Model& m) { return m.controller.offset + 3.0 * m.controller.radius; }
+// L = l + min(3 r, v_max / (2 k)): the carrot's nominal distance along the route; cruise speed about k (L - l), at
+// most half the formation's largest speed v_max (eq. 9 / 22 at zero spread).
+double default_lookahead(const control::Model& m) {
+  const double v_max = control::Controller(m).speed_map().max_speed();
+  return m.controller.offset + std::min(3.0 * m.controller.radius, 0.5 * v_max / m.controller.gain);
+}
 
 // Sizes the run to the route before it starts (so that the echoed scenario shows what ran): a planned route is
 // followed with a lookahead carrot (simulation.lookahead = l + 3 r unless given); without a given

@@ -177,6 +177,8 @@ class ObstacleMonitor : public control::StepMonitor {
   void start(const control::Mission& mission, control::State* st, const std::vector<std::vector<Vec3>>& routes) {
     route_ = route_of(mission);
     router_.start(st, routes, &report_.approach);
+    prev_sheep_ = st->sheep;  // the first step's sweep starts here
+    prev_herders_ = st->herders;
   }
 
   control::RunStatus after_step(const control::Model& model, control::Mission* mission, control::State* st,

@@ -1,0 +1,125 @@
+// The closed-loop issue's monitor checks (docs/closed_loop.md): swept body checks, herder-sheep contacts in every
+// run, stalls that end, and replans that keep the footprint.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "herd/maps/grid.h"
+#include "herd/maps/grid_world.h"
+#include "herd/mission/run.h"
+#include "herd/mission/scenario.h"
+
+namespace herd::test {
+namespace {
+using nlohmann::json;
+using mission::MissionRun;
+const std::string kScenarios = std::string(HERD_DATA_DIR) + "/scenarios/";
+
+// A free 10 m x 4 m room (0.05 m cells) with a wall of `thick` cells at x = 5 m across its whole height.
+std::unique_ptr<maps::World> walled_room(int thick) {
+  maps::Grid g = maps::Grid::filled(2, 200, 80, 1, 0.05, Eigen::Vector3d::Zero(), maps::Cell::kFree);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 100; i < 100 + thick; ++i) g.cells[g.index(i, j)] = maps::Cell::kOccupied;
+  return maps::make_grid_world(std::move(g));
+}
+
+mission::Scenario three_herders(const json& extra = json::object()) {
+  json j = {{"dimension", 2},
+            {"goal", {{"position", {2.0, 3.6}}}},
+            {"herd", {{"positions", {{2.0, 2.0}}}}},
+            {"herders", {{"count", 3}, {"positions", {{4.0, 2.0}, {1.0, 1.0}, {1.0, 3.0}}}}},
+            {"simulation", {{"duration", 1.0}}}};
+  j.merge_patch(extra);
+  return mission::parse_scenario(j, "tracking.json");
+}
+
+// Runs one step with herder 0 commanded at `speed` m/s along +x; the status after it.
+control::RunStatus one_commanded_step(const maps::World& world, double speed, mission::Result* out) {
+  mission::RunOptions opt;
+  opt.plan = false;
+  const mission::Scenario sc = three_herders();
+  MissionRun run(sc, &world, opt);
+  control::State& st = run.simulation()->mutable_state();
+  st.herder_command.assign(st.herders.size(), std::nullopt);
+  st.herder_command[0] = control::Vec3(speed, 0.0, 0.0);
+  run.advance(1);
+  *out = run.finish();
+  return out->simulation->outcome.status;
+}
+
+TEST(Tracking, AHerderCommandedThroughAThinWallInOneStepIsACollision) {
+  const auto world = walled_room(2);  // 0.1 m thick, 1 m from herder 0
+  mission::Result r;
+  EXPECT_EQ(one_commanded_step(*world, 260.0, &r), control::RunStatus::kCollision);  // 4.0 -> 6.6 m in 0.01 s
+  EXPECT_NE(r.simulation->outcome.reason.find("herder 0"), std::string::npos) << r.simulation->outcome.reason;
+  EXPECT_GE(r.simulation->collisions.herder_collisions, 0);
+  // Both ends of that step are clear: only the swept check sees the wall; a slow step is no collision.
+  EXPECT_GT(world->clearance(control::Vec3(6.6, 2.0, 0.0)), 1.0);
+  EXPECT_EQ(one_commanded_step(*world, 1.0, &r), control::RunStatus::kTimeout);
+}
+
+TEST(Tracking, AHerderDrivenThroughASheepIsCountedWithEveryOptionOff) {
+  json j = {{"dimension", 2},
+            {"goal", {{"position", {10.0, 0.0}}}},
+            {"herd", {{"positions", {{0.0, 0.0}}}}},
+            {"herders", {{"count", 2}, {"positions", {{-1.3, 0.0}, {0.0, -3.0}}}}},
+            {"simulation", {{"duration", 1.0}}}};
+  const mission::Scenario sc = mission::parse_scenario(j, "contact.json");
+  auto run_with = [&](double speed) {
+    MissionRun run(sc, nullptr);
+    control::State& st = run.simulation()->mutable_state();
+    st.herder_command.assign(st.herders.size(), std::nullopt);
+    st.herder_command[0] = control::Vec3(speed, 0.0, 0.0);
+    run.advance(1);
+    return run.finish().simulation->outcome.sheep_contacts;
+  };
+  EXPECT_EQ(run_with(260.0), 1u);  // -1.3 -> 1.3 m through the sheep at 0: neither end touches it
+  EXPECT_EQ(run_with(10.0), 0u);   // -1.3 -> -1.2 m: no contact
+}
+
+TEST(Tracking, AHerdThatMakesNoProgressEndsStalled) {
+  maps::Grid g = maps::Grid::filled(2, 400, 200, 1, 0.05, Eigen::Vector3d::Zero(), maps::Cell::kFree);
+  const auto world = maps::make_grid_world(std::move(g));
+  json j = {{"dimension", 2},
+            {"goal", {{"position", {18.0, 5.0}}}},
+            {"herd", {{"positions", {{2.0, 5.0}}}}},
+            {"herders", {{"count", 4}, {"placement", "formation"}}}};
+  const mission::Scenario sc = mission::parse_scenario(j, "stall.json");
+  MissionRun run(sc, world.get());
+  std::size_t steps = 0;
+  while (!run.done() && steps < 1000000) {
+    control::State& st = run.simulation()->mutable_state();
+    st.herder_command.assign(st.herders.size(), control::Vec3::Zero());  // the herders hold still
+    steps += run.advance(1);
+  }
+  const mission::Result r = run.finish();
+  EXPECT_EQ(r.simulation->outcome.status, control::RunStatus::kStalled) << r.simulation->outcome.reason;
+  EXPECT_NE(r.simulation->outcome.reason.find("no progress along the route"), std::string::npos);
+  EXPECT_LT(r.simulation->outcome.time, 0.5 * r.scenario.model.sim.duration);  // well before the time limit
+  EXPECT_EQ(r.failure.stage, mission::Stage::kSimulation);
+}
+
+TEST(Tracking, ReplansNearWallsKeepTheFootprint) {
+  // A tolerance of 1 mm provokes replans wherever the noisy herd leaves its certified path, walls included.
+  json j = json::parse(R"({"planner": {"corridor_tolerance": 0.001, "max_replans": 5}})");
+  mission::Scenario sc = mission::load_scenario(kScenarios + "room-noisy.json");
+  json sj = mission::to_json(sc);
+  sj.merge_patch(j);
+  sc = mission::parse_scenario(sj, sc.file);
+  mission::WorldCache worlds;
+  const mission::Result r = mission::run_mission(sc, worlds);
+  ASSERT_TRUE(r.simulation);
+  ASSERT_GE(r.simulation->replans.size(), 1u);
+  for (const auto& e : r.simulation->replans) {
+    EXPECT_TRUE(e.status == "exact" || e.status == "failed" || e.status == "deferred") << e.status;
+    if (e.status == "deferred") {
+      EXPECT_FALSE(e.reason.empty());
+      continue;
+    }
+    ASSERT_TRUE(e.footprint_radius.has_value());
+    EXPECT_DOUBLE_EQ(*e.footprint_radius, *r.plan.footprint_radius) << "a replan at t = " << e.t << " s";
+  }
+}
+
+}  // namespace
+}  // namespace herd::test
