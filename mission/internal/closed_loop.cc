@@ -306,7 +306,7 @@ class ObstacleMonitor : public control::StepMonitor {
       const double moved = (after[i] - before[i]).norm();
       if (moved <= 0.0 || moved < body_clearance(world_, before[i], body)) continue;
       const double step = world_.resolution() > 0.0 ? 0.5 * world_.resolution() : 0.02;
-      const int n = std::max(1, static_cast<int>(std::ceil(moved / step)));
+      const int n = static_cast<int>(std::clamp(std::ceil(moved / step), 1.0, 1e5));  // <= 10^5 samples a body
       for (int k = 1; k < n; ++k) {
         const double c = body_clearance(world_, before[i] + (after[i] - before[i]) * (double(k) / n), body);
         if (c < 0.0) {
