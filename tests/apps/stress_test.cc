@@ -61,8 +61,11 @@ std::vector<std::string> check_case(std::uint64_t seed, const std::vector<std::s
   // single-corner cut 0.52 l (the run warned that the herd may stall at a tight bend).
   const double least = mission::scenario_footprint(c.scenario, c.grid.resolution, 0.0);
   const bool reduced = *r.plan.footprint_radius - least < 0.52 * c.scenario.model.controller.offset;
-  // Below the certificate's own minimum the run keeps only part of the tracking allowance: no guarantee to test.
-  if (*r.plan.footprint_radius < least - 1e-9) {
+  // Below the certificate's own minimum the run keeps only part of the tracking allowance, and outside Assumption 1
+  // (herd's tracking-gain warning: the herders cannot hold the formation) the herd is no unicycle: nothing to test.
+  bool assumption1 = true;
+  for (const auto& w : c.scenario.warnings) assumption1 = assumption1 && w.find("tracking_gain") == std::string::npos;
+  if (*r.plan.footprint_radius < least - 1e-9 || !assumption1) {
     ++tally->unguaranteed;
     return bad;
   }
@@ -111,7 +114,7 @@ void run_cases(std::uint64_t first, int count, double allowed) {
     t.failed += !bad.empty();
   }
   std::printf("stress: %d cases, %d exact routes (%d with a reduced bend allowance, %d below the tracking "
-              "allowance), %d violate the property\n", t.cases, t.exact, t.reduced, t.unguaranteed, t.failed);
+              "allowance or outside Assumption 1), %d violate the property\n", t.cases, t.exact, t.reduced, t.unguaranteed, t.failed);
   EXPECT_LE(t.failed, static_cast<int>(allowed * t.exact)) << t.failed << " of " << t.exact << " exact cases failed";
   // The property must not hold vacuously: most generated worlds get an exact route.
   if (seeds.size() > 1) EXPECT_GE(t.exact, (t.cases * 3) / 5) << t.exact << " of " << t.cases << " cases had an exact route";
@@ -119,7 +122,7 @@ void run_cases(std::uint64_t first, int count, double allowed) {
 
 #ifdef HERD_STRESS_HEAVY
 // Label heavy (tests/apps/CMakeLists.txt): 300 further worlds.
-TEST(StressHeavy, ThreeHundredTightWorlds) { run_cases(1000, 300, 0.08); }
+TEST(StressHeavy, ThreeHundredTightWorlds) { run_cases(1000, 300, 0.02); }
 #else
 TEST(Stress, TwentyTightWorldsReachTheGoalWithoutContact) { run_cases(1, 20, 0.0); }
 #endif

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "herd/control/controller.h"
 #include "herd/maps/grid.h"
 #include "herd/maps/grid_world.h"
 #include "herd/maps/world.h"
@@ -174,6 +175,13 @@ inline Case make_case(std::uint64_t seed, const std::vector<std::string>& real_m
   const int dim = kind == 3 ? 3 : 2;
   nlohmann::json sj = scenario_json(gen, dim, seed);
   mission::Scenario probe = mission::parse_scenario(sj, "stress.json");
+  // Assumption 1 (K_d >> v_max / r, ERRATA row 16; herd warns below 2 v_max / r): small rings push hard, so the
+  // herders get the gain they need, up to what the Euler step keeps stable (K_d dt <= 0.9).
+  const double need = 3.0 * control::Controller(probe.model).speed_map().max_speed() / probe.model.controller.radius;
+  if (need > probe.model.herders.tracking_gain) {
+    sj["herders"]["tracking_gain"] = std::min(need, 0.9 / probe.model.sim.dt);
+    probe = mission::parse_scenario(sj, "stress.json");
+  }
   const double res = dim == 3 ? 0.1 : (gen.integer(0, 1) ? 0.05 : 0.1);
   c.footprint = mission::scenario_footprint(probe, res);
   const double fp = c.footprint;
