@@ -27,15 +27,7 @@ std::string fmt(double v, int prec = 3) {
 
 // Distance from p to the polyline pts [m].
 double polyline_distance(const std::vector<Vec3>& pts, const Vec3& p) {
-  if (pts.empty()) return 0.0;
-  double best = (pts[0] - p).norm();
-  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-    const Vec3 ab = pts[i + 1] - pts[i];
-    const double len2 = ab.squaredNorm();
-    const double u = len2 > 0.0 ? std::clamp((p - pts[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (pts[i] + u * ab - p).norm());
-  }
-  return best;
+  return pts.empty() ? 0.0 : control::polyline_distance(pts, p);
 }
 
 double polyline_length(const std::vector<Vec3>& r) {

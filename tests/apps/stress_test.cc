@@ -10,30 +10,11 @@
 
 #include "herd/mission/result.h"
 #include "herd/mission/run.h"
+#include "tests/apps/grid_oracle.h"
 #include "tests/apps/stress_worlds.h"
 
 namespace herd::test {
 namespace {
-
-// Smallest distance from p to an occupied cell (or the grid's edge) within `reach` [m], by brute force.
-double raw_clearance(const maps::Grid& g, const Eigen::Vector3d& p, double reach) {
-  const Eigen::Vector3i c = g.cell_of(p);
-  const int w = static_cast<int>(std::ceil(reach / g.resolution)) + 1, dim = g.dimension;
-  double best = reach;
-  for (int k = dim == 3 ? c.z() - w : 0; k <= (dim == 3 ? c.z() + w : 0); ++k)
-    for (int j = c.y() - w; j <= c.y() + w; ++j)
-      for (int i = c.x() - w; i <= c.x() + w; ++i) {
-        if (g.inside(i, j, k) && g.at(i, j, k) != maps::Cell::kOccupied) continue;
-        const Eigen::Vector3d lo = g.origin + Eigen::Vector3d(i, j, k) * g.resolution;
-        double d2 = 0.0;
-        for (int a = 0; a < dim; ++a) {
-          const double e = std::max({lo[a] - p[a], 0.0, p[a] - (lo[a] + g.resolution)});
-          d2 += e * e;
-        }
-        best = std::min(best, std::sqrt(d2));
-      }
-  return best;
-}
 
 struct Tally {
   int exact{0}, cases{0}, reduced{0}, failed{0}, unguaranteed{0};
@@ -84,8 +65,8 @@ std::vector<std::string> check_case(std::uint64_t seed, const std::vector<std::s
   const control::Trajectory& tr = s.outcome.trajectory;
   double worst = 1e9;
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
-    for (const auto& d : tr.herders[k]) worst = std::min(worst, raw_clearance(c.grid, d, rh + 0.5) - rh);
-    for (const auto& x : tr.herd[k]) worst = std::min(worst, raw_clearance(c.grid, x, rs + 0.5) - rs);
+    for (const auto& d : tr.herders[k]) worst = std::min(worst, std::min(rh + 0.5, grid_clearance(c.grid, true, d, rh + 0.5)) - rh);
+    for (const auto& x : tr.herd[k]) worst = std::min(worst, std::min(rs + 0.5, grid_clearance(c.grid, true, x, rs + 0.5)) - rs);
   }
   expect(worst >= 0.0, "a sampled body overlaps an occupied cell by " + std::to_string(-worst) + " m");
   for (auto& b : bad) b = "HERD_STRESS_SEED=" + std::to_string(seed) + " " + c.describe() + ": " + b;
