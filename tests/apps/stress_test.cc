@@ -98,7 +98,9 @@ void run_cases(std::uint64_t first, int count, double allowed) {
               "allowance or outside Assumption 1), %d violate the property\n", t.cases, t.exact, t.reduced, t.unguaranteed, t.failed);
   EXPECT_LE(t.failed, static_cast<int>(allowed * t.exact)) << t.failed << " of " << t.exact << " exact cases failed";
   // The property must not hold vacuously: most generated worlds get an exact route.
-  if (seeds.size() > 1) EXPECT_GE(t.exact, (t.cases * 3) / 5) << t.exact << " of " << t.cases << " cases had an exact route";
+  if (seeds.size() > 1) {
+    EXPECT_GE(t.exact, (t.cases * 3) / 5) << t.exact << " of " << t.cases << " cases had an exact route";
+  }
 }
 
 #ifdef HERD_STRESS_HEAVY
