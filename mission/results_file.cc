@@ -105,27 +105,33 @@ class MergeLock {
 }  // namespace
 
 void check_results_line(const json& j, const std::string& where) {
-  const auto need = [&](const char* key, bool ok, const char* rule) {
-    if (j.contains(key) && !ok) throw InputError(where, key, rule);
+  // Only keys that are present are checked (find(): a const json's operator[] must not see a missing key).
+  const auto need = [&](const char* key, bool (*ok)(const json&), const char* rule) {
+    const auto it = j.find(key);
+    if (it != j.end() && !ok(*it)) throw InputError(where, key, rule);
   };
+  const auto is_string = [](const json& v) { return v.is_string(); };
+  const auto is_object = [](const json& v) { return v.is_object(); };
+  const auto is_count = [](const json& v) { return v.is_number_unsigned(); };
+  const auto is_number = [](const json& v) { return v.is_number() || v.is_null(); };
   const auto strings = [](const json& v) {
     return v.is_array() && std::all_of(v.begin(), v.end(), [](const json& k) { return k.is_string(); });
   };
   if (j.contains("schema")) {
-    need("fingerprint", j["fingerprint"].is_string(), "must be a string");
-    need("scenario_file", j["scenario_file"].is_string(), "must be a string");
-    need("scenario", j["scenario"].is_object(), "must be an object");
-    need("sweep_keys", strings(j["sweep_keys"]), "must be an array of strings");
+    need("fingerprint", is_string, "must be a string");
+    need("scenario_file", is_string, "must be a string");
+    need("scenario", is_object, "must be an object");
+    need("sweep_keys", strings, "must be an array of strings");
     return;
   }
-  need("trial", j["trial"].is_number_unsigned(), "must be a non-negative integer");
-  need("seed", j["seed"].is_number_unsigned(), "must be a non-negative integer");
-  need("status", j["status"].is_string(), "must be a string");
-  need("parameters", j["parameters"].is_object(), "must be an object");
+  need("trial", is_count, "must be a non-negative integer");
+  need("seed", is_count, "must be a non-negative integer");
+  need("status", is_string, "must be a string");
+  need("parameters", is_object, "must be an object");
   for (const char* key : {"time_to_goal", "final_goal_distance", "final_offset_distance", "max_spread",
                           "mean_herder_distance", "min_herder_separation", "min_offset_distance", "simulated_time",
                           "steps", "wall_time"})
-    need(key, j[key].is_number() || j[key].is_null(), "must be a number or null");
+    need(key, is_number, "must be a number or null");
 }
 
 ResultsFile read_results(const std::string& path) {
