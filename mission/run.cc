@@ -295,8 +295,15 @@ TrackingBudget tracking_budget(const Scenario& sc, double resolution) {
   b.lag = slot_speed / m.herders.tracking_gain;
   b.spread_rate = 0.5 * slot_speed / r;
   const control::HerderParams& hd = m.herders;
-  if (hd.vehicle != control::VehicleKind::kIntegrator && std::isfinite(hd.max_acceleration) && hd.max_acceleration > 0.0)
-    b.lag += slot_speed * slot_speed / (2.0 * hd.max_acceleration);  // braking distance at the slot's speed
+  if (hd.vehicle != control::VehicleKind::kIntegrator && std::isfinite(hd.max_acceleration) && hd.max_acceleration > 0.0) {
+    const double a = hd.max_acceleration;
+    b.lag += slot_speed * slot_speed / (2.0 * a);  // braking distance at the slot's speed
+    // The herd's rest inside its formation is a saddle (eq. 2's 1 / d^2 push is harmonic in 3-D: Earnshaw), left at
+    // the rate v_max / r; a slot that starts sliding at u leaves the herder u^2 / (2 a) behind, which it makes up
+    // only while (v_max / r)^2 u^2 / (2 a) <= a / 2: u = r |d spread/dt| / 2 <= a r / v_max.
+    const double v_max = control::Controller(m).speed_map().max_speed();
+    b.spread_rate = std::min(b.spread_rate, 2.0 * a / v_max);
+  }
   if (hd.vehicle == control::VehicleKind::kUnicycle) b.lag += hd.unicycle_offset;
   if (hd.control_period > 0.0) b.lag += slot_speed * hd.control_period;
   b.response = (m.controller.dimension == 3 ? kResponseFraction3d : kResponseFraction2d) * b.lookahead;
