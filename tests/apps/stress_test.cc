@@ -2,7 +2,10 @@
 // returns an exact route the noise-free closed loop reaches the goal with no body touching an obstacle, the herd
 // centre stays within the tracker's bound of its certified triangles, and an independent brute-force check of
 // every sampled body against the raw cells agrees. HERD_STRESS_SEED=N runs case N alone; HERD_STRESS_FIRST=N and
-// HERD_STRESS_COUNT=K run K cases from seed N instead of the set's own (worlds nobody tuned for).
+// HERD_STRESS_COUNT=K run K cases from seed N instead of the set's own (worlds nobody tuned for). Measuring aids:
+// HERD_STRESS_WARNED=1 checks the warned cases too (outside Assumption 1, the unicycle's small rings), marking them;
+// HERD_STRESS_ROWS=1 prints one row per checked case ("stress-row": seed, vehicle 0 integrator / 1 double integrator / 2 unicycle, dimension, r, l, L [m], herd
+// spread [m], sheep, herders' largest lag and its bound, deviation and its bound [m], warned, violated).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -48,7 +51,8 @@ std::vector<std::string> check_case(std::uint64_t seed, const std::vector<std::s
   bool assumption1 = true;
   for (const auto& w : c.scenario.warnings)  // Assumption 1, and the unicycle's swing on a small ring
     assumption1 = assumption1 && w.find("tracking_gain") == std::string::npos && w.find("unicycle_offset") == std::string::npos;
-  if (*r.plan.footprint_radius < least - 1e-9 || !assumption1) {
+  const bool warned_too = std::getenv("HERD_STRESS_WARNED") != nullptr;
+  if (*r.plan.footprint_radius < least - 1e-9 || (!assumption1 && !warned_too)) {
     ++tally->unguaranteed;
     return bad;
   }
@@ -69,6 +73,14 @@ std::vector<std::string> check_case(std::uint64_t seed, const std::vector<std::s
   for (std::size_t k = 0; k < tr.t.size(); ++k)
     worst = std::min({worst, bodies_clearance(c.grid, tr.herders[k], rh, 0.5), bodies_clearance(c.grid, tr.herd[k], rs, 0.5)});
   expect(worst >= 0.0, "a sampled body overlaps an occupied cell by " + std::to_string(-worst) + " m");
+  if (std::getenv("HERD_STRESS_ROWS")) {
+    const control::Model& m = c.scenario.model;
+    std::printf("stress-row %llu %d %d %.6f %.6f %.6f %.6f %zu %.6f %.6f %.6f %.6f %d %d\n",
+                static_cast<unsigned long long>(seed), static_cast<int>(m.herders.vehicle),
+                m.controller.dimension, m.controller.radius, m.controller.offset, s.tracking->lookahead,
+                s.outcome.max_spread, c.scenario.sheep.size(), s.tracking->max_lag, s.tracking->lag_bound,
+                s.tracking->max_deviation, s.tracking->bound, assumption1 ? 0 : 1, bad.empty() ? 0 : 1);
+  }
   for (auto& b : bad) b = "HERD_STRESS_SEED=" + std::to_string(seed) + " " + c.describe() + ": " + b;
   return bad;
 }
