@@ -4,6 +4,10 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <thread>
+#include <vector>
+
+#include "herd/control/parallel.h"
 
 #include "herd/control/random.h"
 #include "herd/control/simulation.h"
@@ -56,6 +60,26 @@ void large_herd_args(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(large_herd_step)->Apply(large_herd_args)->ArgNames({"n", "dim", "exact", "threads"})->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+
+// The cost of handing out one step's work to 2 threads: the pool (parallel_for) against threads started for the
+// call and joined (the method before the pool). Arg: 0 = pool, 1 = started per call.
+void thread_handout(benchmark::State& bs) {
+  std::vector<double> x(2, 0.0);
+  auto work = [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) x[i] += 1.0;
+  };
+  for (auto _ : bs) {
+    if (bs.range(0) == 0) {
+      parallel_for(x.size(), 2, work);
+    } else {
+      std::thread th([&] { work(1, 2); });
+      work(0, 1);
+      th.join();
+    }
+    benchmark::DoNotOptimize(x.data());
+  }
+}
+BENCHMARK(thread_handout)->Arg(0)->Arg(1)->ArgNames({"per_call"})->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace herd::control

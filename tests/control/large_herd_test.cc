@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <thread>
 
 #include "herd/control/flocking.h"
 #include "herd/control/herd_model.h"
@@ -227,6 +228,25 @@ TEST(LargeHerd, ThreadCountResolves) {
     for (std::size_t i = b; i < e; ++i) ++hit[i];
   });
   EXPECT_EQ(std::count(hit.begin(), hit.end(), 1), 1001);
+}
+
+TEST(LargeHerd, WorkerThreadsAreKeptAcrossCalls) {
+  // The pool: chunk c of every call runs on the same worker thread (none started per step), never on the caller.
+  std::vector<std::thread::id> first(3), again(3);
+  for (auto* ids : {&first, &again})
+    parallel_for(3, 3, [&](std::size_t b, std::size_t) { (*ids)[b] = std::this_thread::get_id(); });
+  EXPECT_EQ(first[0], std::this_thread::get_id());
+  for (std::size_t c = 1; c < 3; ++c) {
+    EXPECT_NE(first[c], std::this_thread::get_id());
+    EXPECT_EQ(first[c], again[c]) << "chunk " << c;
+  }
+  EXPECT_NE(first[1], first[2]);
+  std::vector<int> hit(7, 0);  // fewer chunks than workers next: the idle worker must not count itself done
+  for (int rep = 0; rep < 50; ++rep)
+    parallel_for(hit.size(), 1 + rep % 3, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) ++hit[i];
+    });
+  EXPECT_EQ(std::count(hit.begin(), hit.end(), 50), 7);
 }
 
 TEST(LargeHerd, BadParametersNameTheKey) {
