@@ -34,6 +34,7 @@ find_package(fcl REQUIRED)
 find_package(octomap REQUIRED)
 find_package(ompl REQUIRED)  # no CMake target in 1.5.2: OMPL_INCLUDE_DIRS / OMPL_LIBRARIES
 find_package(Threads REQUIRED)
+find_package(nanoflann REQUIRED)  # k-d tree for the Stroembom neighbour search (header-only, libnanoflann-dev)
 
 # Public headers are included as <herd/control/...>, <herd/maps/...>, <herd/mission/...>: in the build tree through
 # build/include/herd -> the source root, once installed from include/herd/.

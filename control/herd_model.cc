@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "herd/control/flocking.h"
+#include "herd/control/neighbours.h"
 #include "herd/control/parallel.h"
 #include "herd/control/simulation.h"
 
@@ -78,7 +79,7 @@ class StrombomHerd : public HerdModel {
     const std::size_t n = st->sheep.size();
     if (st->sheep_heading.size() != n) start(dim, st);
     if (st->t + 0.5 * model.sim.dt >= st->herd_tick_at) {
-      tick(p, dim, st);
+      tick(model, dim, st);
       while (st->herd_tick_at <= st->t + 0.5 * model.sim.dt) st->herd_tick_at += p.tick;
     }
     *out = st->sheep_velocity;
@@ -93,26 +94,66 @@ class StrombomHerd : public HerdModel {
     st->herd_tick_at = st->t;
   }
 
-  static void tick(const StrombomHerdParams& p, int dim, State* st) {
+  // What an agent sees at a tick (no random draws: computed for every agent first, on threads).
+  struct Sight {
+    Vec3 ra{Vec3::Zero()}, rs{Vec3::Zero()}, to_centre{Vec3::Zero()};
+    bool threatened{false};
+  };
+
+  static Sight look(const StrombomHerdParams& p, const State& st, const NeighbourIndex* index, const Vec3& total,
+                    std::size_t i, std::vector<std::size_t>* scratch) {
+    const double L = p.length_scale;
+    const std::size_t n = st.sheep.size();
+    Sight s;
+    s.ra = index ? strombom::agent_repulsion(st.sheep, *index, i, p.agent_radius * L, scratch)
+                 : strombom::agent_repulsion(st.sheep, i, p.agent_radius * L);
+    s.rs = strombom::herder_repulsion(st.sheep[i], st.herders, p.herder_radius * L);
+    s.threatened = strombom::threatened(st.sheep[i], st.herders, p.herder_radius * L);
+    if (s.threatened && n > 1) {
+      const int k = strombom::neighbour_count(p, n);
+      const Vec3 c = index ? strombom::local_centre(st.sheep, *index, total, i, k, scratch)
+                           : strombom::local_centre(st.sheep, i, k);
+      s.to_centre = strombom::unit(c - st.sheep[i]);
+    }
+    return s;
+  }
+
+  // Every agent's sight; herds of at least kStrombomIndexed through a k-d tree (else pair by pair, as before).
+  static std::vector<Sight> sights(const Model& model, const State& st) {
+    const std::size_t n = st.sheep.size();
+    std::vector<Sight> out(n);
+    thread_local NeighbourIndex index;  // per simulating thread; the workers only read it
+    const bool indexed = n >= kStrombomIndexed;
+    if (indexed) index.build(st.sheep, model.controller.dimension);
+    Vec3 total = Vec3::Zero();  // sum of the agents [m]
+    for (const Vec3& a : st.sheep) total += a;
+    const NeighbourIndex* use = indexed ? &index : nullptr;
+    parallel_for(n, resolve_threads(model.sim.threads, n), [&](std::size_t begin, std::size_t end) {
+      std::vector<std::size_t> scratch;
+      for (std::size_t i = begin; i < end; ++i) out[i] = look(model.herd.strombom, st, use, total, i, &scratch);
+    });
+    return out;
+  }
+
+  static void tick(const Model& model, int dim, State* st) {
+    const StrombomHerdParams& p = model.herd.strombom;
     const double L = p.length_scale, speed = p.step * L / p.tick;
     const std::size_t n = st->sheep.size();
+    const std::vector<Sight> seen = sights(model, *st);
     std::vector<Vec3> heading(n);
     std::vector<double> moving(n, 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 ra = strombom::agent_repulsion(st->sheep, i, p.agent_radius * L);
-      const Vec3 rs = strombom::herder_repulsion(st->sheep[i], st->herders, p.herder_radius * L);
+    for (std::size_t i = 0; i < n; ++i) {  // the random draws, in agent order
+      const Sight& s = seen[i];
       heading[i] = st->sheep_heading[i];
-      if (strombom::threatened(st->sheep[i], st->herders, p.herder_radius * L)) {  // a herder within r_s: the full rule
-        const int k = strombom::neighbour_count(p, n);
-        const Vec3 c = n > 1 ? strombom::unit(strombom::local_centre(st->sheep, i, k) - st->sheep[i])
-                             : Vec3::Zero();
-        heading[i] = strombom::heading(p, st->sheep_heading[i], c, ra, rs, strombom::random_unit(st->rng, dim));
+      if (s.threatened) {  // a herder within r_s: the full rule
+        heading[i] = strombom::heading(p, st->sheep_heading[i], s.to_centre, s.ra, s.rs,
+                                       strombom::random_unit(st->rng, dim));
         moving[i] = 1.0;
       } else if (st->rng.uniform() < p.graze_probability) {  // grazing: a random step
         heading[i] = strombom::random_unit(st->rng, dim);
         moving[i] = 1.0;
-      } else if (ra.squaredNorm() > 0.0) {  // undisturbed but crowded: move apart
-        heading[i] = ra;
+      } else if (s.ra.squaredNorm() > 0.0) {  // undisturbed but crowded: move apart
+        heading[i] = s.ra;
         moving[i] = 1.0;
       }
     }
@@ -149,6 +190,26 @@ Vec3 local_centre(const std::vector<Vec3>& agents, std::size_t i, int n) {
   Vec3 sum = Vec3::Zero();
   for (std::size_t k = 0; k < count; ++k) sum += agents[d[k].second];
   return sum / static_cast<double>(count);
+}
+
+Vec3 local_centre(const std::vector<Vec3>& agents, const NeighbourIndex& index, const Vec3& total, std::size_t i,
+                  int n, std::vector<std::size_t>* scratch) {
+  const std::size_t others = agents.size() - 1;
+  if (others == 0) return agents[i];
+  const auto count = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, n)), others);
+  if (count == others) return (total - agents[i]) / static_cast<double>(others);  // every other agent
+  index.nearest(i, count, scratch);
+  Vec3 sum = Vec3::Zero();
+  for (std::size_t k : *scratch) sum += agents[k];
+  return sum / static_cast<double>(scratch->size());
+}
+
+Vec3 agent_repulsion(const std::vector<Vec3>& agents, const NeighbourIndex& index, std::size_t i, double r_a,
+                     std::vector<std::size_t>* scratch) {
+  index.within(i, r_a, scratch);
+  Vec3 sum = Vec3::Zero();
+  for (std::size_t k : *scratch) sum += unit(agents[i] - agents[k]);
+  return unit(sum);
 }
 
 Vec3 agent_repulsion(const std::vector<Vec3>& agents, std::size_t i, double r_a) {

@@ -2,6 +2,7 @@
 // herders (docs/controller.md): velocities of every sheep for the current positions of sheep and herders.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include "herd/control/params.h"
@@ -11,6 +12,10 @@
 namespace herd::control {
 
 struct State;
+class NeighbourIndex;
+
+//! Stroembom herds of at least this many agents find neighbours through a k-d tree; smaller ones pair by pair.
+constexpr std::size_t kStrombomIndexed = 64;
 
 //! A herd model. Implementations are stateless; per-sheep state (headings, ticks) lives in State.
 class HerdModel {
@@ -29,8 +34,15 @@ namespace strombom {
 Vec3 unit(const Vec3& v);
 //! Local centre of mass of agent i: the mean of its n nearest other agents (n capped at N - 1) [m].
 Vec3 local_centre(const std::vector<Vec3>& agents, std::size_t i, int n);
+//! The same through `index` (built over `agents`) with `total` = sum of the agents [m]: the same neighbours,
+//! summed in index order; every other agent as (total - a_i)/(N - 1). O(log N) instead of O(N).
+Vec3 local_centre(const std::vector<Vec3>& agents, const NeighbourIndex& index, const Vec3& total, std::size_t i,
+                  int n, std::vector<std::size_t>* scratch);
 //! R_a: sum of unit vectors away from every other agent within r_a, normalised (0 if none).
 Vec3 agent_repulsion(const std::vector<Vec3>& agents, std::size_t i, double r_a);
+//! The same through `index` (built over `agents`): bit for bit the pairwise result (same terms, same order).
+Vec3 agent_repulsion(const std::vector<Vec3>& agents, const NeighbourIndex& index, std::size_t i, double r_a,
+                     std::vector<std::size_t>* scratch);
 //! R_s: sum of unit vectors away from every herder within r_s, normalised (0 if none).
 Vec3 herder_repulsion(const Vec3& agent, const std::vector<Vec3>& herders, double r_s);
 //! n for the local centre of mass: herd.strombom.neighbours, or N - 1 (all the others) when it is 0.

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "herd/control/herd_model.h"
+#include "herd/control/neighbours.h"
 #include "herd/control/random.h"
 #include "herd/control/simulation.h"
 
@@ -76,6 +78,37 @@ void BM_PotentialFlockingStep(benchmark::State& bs) {
   bs.SetItemsProcessed(bs.iterations() * bs.range(0));
 }
 BENCHMARK(BM_StrombomTickStep)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+
+// The tick's neighbour search alone, every agent's R_a (r_a = 2 m) and local centre (of all the others, the
+// default, when range(2) = 0, else of the range(2) nearest): pair by pair (the method before the k-d tree,
+// range(1) = 0) against the k-d tree (range(1) = 1), same herd, same run.
+void BM_StrombomNeighbourSearch(benchmark::State& bs) {
+  const int n = static_cast<int>(bs.range(0));
+  Setup s = make(2, 1, n, 1.0);
+  for (auto& p : s.sheep) p *= 0.2 * std::sqrt(static_cast<double>(n));
+  Vec3 total = Vec3::Zero();
+  for (const Vec3& a : s.sheep) total += a;
+  const int k = bs.range(2) == 0 ? n : static_cast<int>(bs.range(2));  // neighbours of the local centre
+  NeighbourIndex index;
+  std::vector<std::size_t> scratch;
+  for (auto _ : bs) {
+    Vec3 acc = Vec3::Zero();
+    if (bs.range(1) == 1) index.build(s.sheep, 2);
+    for (std::size_t i = 0; i < s.sheep.size(); ++i) {
+      if (bs.range(1) == 0) {
+        acc += strombom::agent_repulsion(s.sheep, i, 2.0) + strombom::local_centre(s.sheep, i, k);
+      } else {
+        acc += strombom::agent_repulsion(s.sheep, index, i, 2.0, &scratch) +
+               strombom::local_centre(s.sheep, index, total, i, k, &scratch);
+      }
+    }
+    benchmark::DoNotOptimize(acc);
+  }
+  bs.SetItemsProcessed(bs.iterations() * n);
+}
+BENCHMARK(BM_StrombomNeighbourSearch)->Args({1000, 0, 0})->Args({1000, 1, 0})->Args({1000, 0, 20})
+    ->Args({1000, 1, 20})->ArgNames({"n", "kdtree", "neighbours"})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StrombomPlainStep)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PotentialFlockingStep)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 

@@ -14,6 +14,7 @@
 #include "herd/control/parallel.h"
 #include "herd/control/random.h"
 #include "herd/control/simulation.h"
+#include "herd/control/strategy.h"
 
 namespace herd::control {
 namespace {
@@ -180,6 +181,22 @@ TEST(LargeHerd, ResultsDoNotDependOnTheThreadCount) {
       }
     }
   }
+}
+
+TEST(LargeHerd, StrombomTicksDoNotDependOnTheThreadCount) {
+  // The k-d tree sights are computed on threads, the random draws after them in agent order.
+  Model m = large_model(2);
+  m.herd.model = HerdModelKind::kStrombom;
+  m.controller.strategy = StrategyKind::kStrombom;
+  m.herd.strombom.neighbours = 20;
+  m.sim.dt = 0.25;  // a tick every 4 steps
+  const auto one = run_steps(m, 1200, 1, 12);
+  for (int t : {2, 3}) {
+    const auto many = run_steps(m, 1200, t, 12);
+    for (std::size_t i = 0; i < one.size(); ++i)
+      for (int a = 0; a < 3; ++a) ASSERT_EQ(one[i][a], many[i][a]) << "threads " << t << " agent " << i;
+  }
+  EXPECT_GT((one[0] - random_herd(1200, 2, 0.15 * std::sqrt(1200.0), 0, 9)[0]).norm(), 0.0);  // they moved
 }
 
 TEST(LargeHerd, SmallHerdsKeepTheExactPairwiseSumBitForBit) {
