@@ -8,3 +8,10 @@ gtest_discover_tests(control_tests DISCOVERY_TIMEOUT 60)
 add_executable(large_herd_tests large_herd_test.cc)
 target_link_libraries(large_herd_tests PRIVATE herd::control GTest::gtest_main herd_warnings)
 gtest_discover_tests(large_herd_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS threads TIMEOUT 600)
+
+# 20,000-sheep far-field checks against the exact sum (minutes under sanitizers): label heavy.
+if(HERD_BUILD_HEAVY_TESTS)
+  add_executable(large_herd_heavy_tests large_herd_heavy_test.cc)
+  target_link_libraries(large_herd_heavy_tests PRIVATE herd::control GTest::gtest_main herd_warnings)
+  gtest_discover_tests(large_herd_heavy_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS heavy TIMEOUT 900)
+endif()

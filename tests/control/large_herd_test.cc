@@ -15,59 +15,10 @@
 #include "herd/control/random.h"
 #include "herd/control/simulation.h"
 #include "herd/control/strategy.h"
+#include "large_herd_cases.h"
 
 namespace herd::control {
 namespace {
-
-constexpr double kMinDistance = 1e-3;
-
-// n sheep uniform in a disc/ball of `radius` around the origin, or in `clusters` Gaussian blobs (sigma radius/10).
-std::vector<Vec3> random_herd(std::size_t n, int dim, double radius, int clusters, std::uint64_t seed) {
-  Rng rng(seed);
-  std::vector<Vec3> centres;
-  for (int c = 0; c < clusters; ++c) {
-    Vec3 p = Vec3::Zero();
-    for (int a = 0; a < dim; ++a) p[a] = rng.uniform(-radius, radius);
-    centres.push_back(p);
-  }
-  std::vector<Vec3> out;
-  while (out.size() < n) {
-    Vec3 p = Vec3::Zero();
-    if (clusters > 0) {
-      const Vec3& c = centres[out.size() % centres.size()];
-      for (int a = 0; a < dim; ++a) p[a] = c[a] + 0.1 * radius * rng.gaussian();
-    } else {
-      for (int a = 0; a < dim; ++a) p[a] = rng.uniform(-radius, radius);
-      if (p.norm() > radius) continue;
-    }
-    out.push_back(p);
-  }
-  return out;
-}
-
-struct ErrorStats {
-  double worst_ratio{0.0};   // max_i |fast - exact| / (tau A_i)
-  double worst_relative{0.0};  // max_i |fast - exact| / |exact|
-};
-
-// Every sheep (edge sheep included): |tree - exact| <= the tree's own bound <= tau A_i.
-ErrorStats check_tree(const std::vector<Vec3>& sheep, int dim, double tau) {
-  HerdParams hp;
-  hp.flock_tolerance = tau;
-  flocking::RepulsionTree tree;
-  tree.build(sheep, dim, tau, flocking::cutoff(hp), kMinDistance);
-  ErrorStats st;
-  for (std::size_t i = 0; i < sheep.size(); ++i) {
-    const Vec3 exact = flocking::exact_repulsion(sheep, i, kMinDistance);
-    const double err = (tree.repulsion(i) - exact).norm();
-    const double scale = flocking::repulsion_scale(sheep, i, kMinDistance);
-    EXPECT_LE(err, tree.error_bound(i) * (1.0 + 1e-9) + 1e-12 * scale) << "sheep " << i;
-    EXPECT_LE(tree.error_bound(i), tau * scale * (1.0 + 1e-9)) << "sheep " << i;
-    st.worst_ratio = std::max(st.worst_ratio, err / (tau * scale));
-    st.worst_relative = std::max(st.worst_relative, err / std::max(exact.norm(), 1e-300));
-  }
-  return st;
-}
 
 TEST(LargeHerd, OpeningAngleMeetsTheBound) {
   for (double tau : {1e-3, 0.01, 0.1, 0.25, 1.0}) {
@@ -92,6 +43,18 @@ TEST(LargeHerd, TreeRepulsionWithinToleranceOnRandomHerds) {
       }
     }
   }
+}
+
+TEST(LargeHerd, OutliersAHundredMetresOutKeepEverySheepWithinTheBound) {
+  // Every 50th sheep of a 1,000/2,000-sheep herd 100 m out: the tree only gets deeper (no grid to stretch), and
+  // both the outliers and the herd they leave stay within the bound, 2-D and 3-D.
+  for (int dim : {2, 3})
+    for (std::size_t n : {1000u, 2000u}) {
+      const auto herd = herd_with_outliers(n, dim, 0.15 * std::pow(static_cast<double>(n), 1.0 / dim), 100.0, 41 + n);
+      const ErrorStats st = check_tree(herd, dim, 0.25);
+      std::printf("outliers dim %d n %zu: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e\n", dim, n, st.worst_ratio,
+                  st.worst_relative);
+    }
 }
 
 TEST(LargeHerd, DenseTenThousandNeedsTheFarField) {
