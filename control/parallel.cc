@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <condition_variable>
+#include <exception>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -34,9 +35,15 @@ class Pool {
       ++generation_;
     }
     wake_.notify_all();
-    fn(0, n / t);
+    std::exception_ptr error;
+    try {
+      fn(0, n / t);
+    } catch (...) {  // the workers still use fn: wait for them before passing it on
+      error = std::current_exception();
+    }
     std::unique_lock<std::mutex> lock(mutex_);
     done_.wait(lock, [this] { return pending_ == 0; });
+    if (error) std::rethrow_exception(error);
   }
 
  private:

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <chrono>
+#include <stdexcept>
 #include <thread>
 
 #include "herd/control/flocking.h"
@@ -208,6 +210,20 @@ TEST(LargeHerd, ThreadCountResolves) {
     for (std::size_t i = b; i < e; ++i) ++hit[i];
   });
   EXPECT_EQ(std::count(hit.begin(), hit.end(), 1), 1001);
+}
+
+TEST(LargeHerd, AnErrorOnTheCallingThreadWaitsForTheWorkersAndReachesTheCaller) {
+  std::vector<int> hit(3, 0);
+  EXPECT_THROW(parallel_for(3, 3,
+                            [&](std::size_t b, std::size_t) {
+                              if (b == 0) throw std::runtime_error("chunk 0");
+                              std::this_thread::sleep_for(std::chrono::milliseconds(20));
+                              hit[b] = 1;  // the workers finish before the call returns
+                            }),
+               std::runtime_error);
+  EXPECT_EQ(hit[1] + hit[2], 2);
+  parallel_for(3, 3, [&](std::size_t b, std::size_t) { hit[b] = 2; });  // the pool still works
+  EXPECT_EQ(std::count(hit.begin(), hit.end(), 2), 3);
 }
 
 TEST(LargeHerd, WorkerThreadsAreKeptAcrossCalls) {
