@@ -29,8 +29,8 @@ NeighbourIndex::~NeighbourIndex() = default;
 void NeighbourIndex::build(const std::vector<Vec3>& points, int dim) {
   impl_->cloud.points = &points;
   impl_->dim = dim;
+  impl_->tree.reset();  // the constructor builds the index over the cloud
   impl_->tree = std::make_unique<Impl::Tree>(dim, impl_->cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  impl_->tree->buildIndex();
 }
 
 void NeighbourIndex::within(std::size_t i, double r, std::vector<std::size_t>* out) const {
