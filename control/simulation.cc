@@ -366,7 +366,9 @@ void step(const Model& model, const Controller& controller, const Mission& missi
   std::vector<Vec3>& herder_vel = buffers.herder_vel;
   herder_vel.resize(m);
   if (model.herders.perfect_tracking) {
-    st->herders = st->desired;
+    // A herder under an external command is not placed on its slot: the command moves it (below).
+    for (std::size_t j = 0; j < m; ++j)
+      if (j >= st->herder_command.size() || !st->herder_command[j]) st->herders[j] = st->desired[j];
     for (auto& v : herder_vel) v.setZero();
   } else {
     // A double integrator gets its slot's velocity fed forward and a correction no faster than it can brake to rest
@@ -409,8 +411,15 @@ void step(const Model& model, const Controller& controller, const Mission& missi
     safety->filter(model, *st, &herder_vel);
     for (std::size_t j = 0; j < m; ++j) st->safety_interventions += (herder_vel[j] - asked[j]).norm() > 1e-12;
   }
+  // The external command replaces the strategy's velocity; herders.max_speed and then the vehicle model (below)
+  // still apply to it.
   for (std::size_t j = 0; j < st->herder_command.size() && j < m; ++j)
-    if (st->herder_command[j]) herder_vel[j] = *st->herder_command[j];
+    if (st->herder_command[j]) {
+      Vec3 u = *st->herder_command[j];
+      const double speed = u.norm();
+      if (speed > hd.max_speed) u *= hd.max_speed / speed;
+      herder_vel[j] = u;
+    }
   if (hd.actuation_noise > 0.0)
     for (std::size_t j = 0; j < m; ++j)
       herder_vel[j] += hd.actuation_noise * draw_unit_noise(st->rng, NoiseDistribution::kUniformSymmetric, dim);

@@ -10,7 +10,7 @@ target_link_libraries(herd_python PRIVATE herd::mission herd_warnings)
 target_link_options(herd_python PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)
 
 # The pure-Python files, copied next to the module (re-copied when they change).
-set(HERD_PY_FILES __init__.py __init__.pyi py.typed _table.py dask.py plot.py errors.py)
+set(HERD_PY_FILES __init__.py __init__.pyi py.typed _json.py _pickle.py _table.py dask.py plot.py errors.py env.py)
 foreach(f ${HERD_PY_FILES})
   configure_file(herd/${f} ${HERD_PY_DIR}/herd/${f} COPYONLY)
 endforeach()

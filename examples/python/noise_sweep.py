@@ -1,4 +1,4 @@
-"""A noise sweep: Table I's 3-D set-up (m = 7 herders) at three motion-noise levels, 20 trials each, on the
+"""A noise sweep: Table I's 3-D set-up (m = 7 herders) at four motion-noise levels (K_n = 0, 0.5, 1, 1.5 v_max), 20 trials each, on the
 library's worker threads; success rates per level. Usage: PYTHONPATH=build/python /usr/bin/python3
 examples/python/noise_sweep.py [TRIALS]"""
 import sys

@@ -3,6 +3,7 @@
 
 #include "herd/control/error.h"
 #include "herd/mission/batch.h"
+#include "herd/mission/statistics.h"
 
 namespace herd::py_bind {
 namespace {
@@ -38,13 +39,18 @@ std::vector<mission::SweepAxis> sweeps_from(const py::list& sweeps) {
   return out;
 }
 
-py::tuple batch(const PyScenario& s, int trials, const py::list& sweeps, int jobs, std::pair<int, int> shard,
-                bool trajectory, bool success_flags) {
-  if (trials < 1) throw InputError("", "trials", "must be >= 1, got " + std::to_string(trials));
+std::pair<int, int> check_jobs_shard(int jobs, std::pair<int, int> shard) {
   if (jobs < 0) throw InputError("", "jobs", "must be >= 0, got " + std::to_string(jobs));
   if (shard.second < 1 || shard.first < 0 || shard.first >= shard.second)
     throw InputError("", "shard", "must be (I, N) with 0 <= I < N, got (" + std::to_string(shard.first) + ", " +
                                       std::to_string(shard.second) + ")");
+  return shard;
+}
+
+py::tuple batch(const PyScenario& s, int trials, const py::list& sweeps, int jobs, std::pair<int, int> shard,
+                bool trajectory, bool success_flags) {
+  if (trials < 1) throw InputError("", "trials", "must be >= 1, got " + std::to_string(trials));
+  check_jobs_shard(jobs, shard);
   mission::BatchSpec spec;
   spec.scenario = s.source;
   spec.scenario_file = s.file;
@@ -72,12 +78,25 @@ py::tuple batch(const PyScenario& s, int trials, const py::list& sweeps, int job
   return py::make_tuple(to_py(sink.header), lines, rep, axes);
 }
 
+// `herd summarize` of trial lines (the same code): the herd.summary/1 JSON as a dict.
+py::object summarize(const py::list& rows, const std::vector<std::string>& by, const std::string& success) {
+  mission::SummaryOptions opt;
+  opt.by = by;
+  opt.success = mission::parse_success_rule(success);
+  std::vector<nlohmann::json> trials;
+  for (const py::handle& r : rows) trials.push_back(from_py(r, "<rows>"));
+  if (trials.empty()) throw InputError("", "rows", "no trials to summarize");
+  return to_py(mission::summarize(trials, opt));
+}
+
 }  // namespace
 
 void bind_batch(py::module_& m) {
   m.def("_batch", &batch, py::arg("scenario"), py::arg("trials"), py::arg("sweeps"), py::arg("jobs"),
         py::arg("shard"), py::arg("trajectory"), py::arg("success_flags"),
         "run_batch into memory: (header, lines in completion order, report, sweeps as (key, values)). Use herd.batch.");
+  m.def("_summarize", &summarize, py::arg("rows"), py::arg("by"), py::arg("success"));
+  m.def("_check_jobs_shard", &check_jobs_shard, py::arg("jobs"), py::arg("shard"));
   m.def("trial_seed", &mission::trial_seed, py::arg("scenario_seed"), py::arg("trial"),
         "Seed of trial `trial` of a batch (docs/batch.md).");
 }

@@ -31,13 +31,15 @@ py::object to_py(const nlohmann::json& j);
 //! Python object (JSON-able) into JSON; raises TypeError/ValueError for what JSON cannot hold, and herd.InputError
 //! naming `source` for nesting deeper than mission::kMaxJsonDepth (the C++ readers' limit; deeper than Python's
 //! own recursion limit too).
-nlohmann::json from_py(py::handle obj, const std::string& source = "<dict>");
+//! NaN and inf raise herd.InputError naming the dotted key (`key` + the path inside obj); numpy scalars and arrays
+//! are numbers and lists.
+nlohmann::json from_py(py::handle obj, const std::string& source = "<dict>", const std::string& key = "");
 
 //! Positions [m] as a new (rows, dim) float64 array owned by numpy.
 Array positions(const std::vector<Vec3>& p, int dim);
 //! One position [m] as a new (dim,) array.
 Array position(const Vec3& p, int dim);
-//! A (N, dim) or (N, 3) array (or one point of shape (dim,)) into positions; InputError naming `key`.
+//! A (N, dim) array (or one point of shape (dim,)) into positions; InputError naming `key` (other shapes, NaN, inf).
 std::vector<Vec3> points_from(py::handle obj, int dim, const std::string& key, bool* single = nullptr);
 
 //! The worlds of the scenarios run from Python, loaded once per (map file, unknown policy). Thread-safe.

@@ -12,18 +12,29 @@ py::object to_py(const nlohmann::json& j) {
   return (*loads)(j.dump());
 }
 
-nlohmann::json from_py(py::handle obj, const std::string& source) {
-  static const auto* dumps = new py::object(py::module_::import("json").attr("dumps"));  // leaked: used until exit
+nlohmann::json from_py(py::handle obj, const std::string& source, const std::string& key) {
+  static const auto* mod = new py::object(py::module_::import("herd._json"));  // leaked: used until exit
   std::string text;
   try {
-    text = py::str((*dumps)(obj, py::arg("allow_nan") = false));
+    text = py::str(mod->attr("dumps")(obj));
   } catch (py::error_already_set& e) {
     // json.dumps gives up at Python's recursion limit (about 1000 levels): far deeper than the readers' limit.
-    if (!e.matches(PyExc_RecursionError)) throw;
-    throw InputError(source, "", "JSON nested deeper than the limit of " + std::to_string(mission::kMaxJsonDepth) +
-                                     " levels (deeper than Python's recursion limit)");
+    if (e.matches(PyExc_RecursionError))
+      throw InputError(source, key, "JSON nested deeper than the limit of " + std::to_string(mission::kMaxJsonDepth) +
+                                        " levels (deeper than Python's recursion limit)");
+    if (!e.matches(PyExc_ValueError)) throw;
+    const py::object bad = mod->attr("nonfinite")(obj, key);  // NaN or inf: name its key
+    if (bad.is_none()) throw;
+    const auto pair = bad.cast<py::tuple>();
+    throw InputError(source, pair[0].cast<std::string>(),
+                     "must be a finite number, got " + std::string(py::str(pair[1])));
   }
-  return mission::parse_json_text(text, source);  // the readers' depth limit and errors
+  try {
+    return mission::parse_json_text(text, source);  // the readers' depth limit and errors
+  } catch (const herd::Error& e) {
+    if (key.empty() || !e.key().empty()) throw;
+    throw InputError(e.file(), key, e.rule());
+  }
 }
 
 Array positions(const std::vector<Vec3>& p, int dim) {
@@ -52,7 +63,7 @@ std::vector<Vec3> points_from(py::handle obj, int dim, const std::string& key, b
   const bool one = a.ndim() == 1;
   if (single) *single = one;
   const py::ssize_t cols = one ? a.shape(0) : (a.ndim() == 2 ? a.shape(1) : -1);
-  if (cols != dim && cols != 3) {
+  if (cols != dim) {
     std::string shape;
     for (py::ssize_t k = 0; k < a.ndim(); ++k) shape += (k ? ", " : "") + std::to_string(a.shape(k));
     throw InputError("", key, "expected shape (N, " + std::to_string(dim) + ") or (" + std::to_string(dim) +

@@ -9,6 +9,11 @@ namespace herd::py_bind {
 
 struct PyResult {
   std::shared_ptr<const mission::Result> result;
+  //! Built on first use, shared by the copies (accessed with the GIL held): Result.outcome as JSON text.
+  struct Cache {
+    std::optional<std::string> outcome;
+  };
+  std::shared_ptr<Cache> cache{std::make_shared<Cache>()};
 };
 
 //! The status of a result: simulation.status when the loop ran, else plan_failed / start_blocked /

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <filesystem>
 
 #include "herd/control/params.h"
 #include "herd/control/speed_map.h"
@@ -36,6 +37,21 @@ std::shared_ptr<const maps::World> world_for(const mission::Scenario& sc, py::ha
     throw InputError(sc.file, "world", "a " + std::to_string(w.world->dimension()) +
                                            "-D world for a scenario of dimension " +
                                            std::to_string(sc.model.controller.dimension));
+  // The run records the scenario's map: the world must be that map, loaded under the scenario's unknown rule.
+  if (!sc.map)
+    throw InputError(sc.file, "world", "the scenario has no map (free space): pass world=None");
+  if (w.path.empty())
+    throw InputError(sc.file, "world", "a World built from an array cannot stand for the scenario's map '" +
+                                           sc.map->file + "': pass world=None or a World.load of that file");
+  std::error_code ec1, ec2;
+  const auto a = std::filesystem::weakly_canonical(w.path, ec1), b = std::filesystem::weakly_canonical(sc.map->resolved_path, ec2);
+  if (ec1 || ec2 || a != b)
+    throw InputError(sc.file, "world", "loaded from '" + w.path + "', but the scenario's map is '" +
+                                           sc.map->resolved_path + "'");
+  if (w.unknown_is_free != sc.map->unknown_is_free)
+    throw InputError(sc.file, "world", std::string("loaded with unknown=\"") + (w.unknown_is_free ? "free" : "obstacle") +
+                                           "\", but the scenario's map.unknown is \"" +
+                                           (sc.map->unknown_is_free ? "free" : "obstacle") + "\"");
   return w.world;
 }
 
@@ -77,11 +93,17 @@ std::string to_json_text(const PyResult& r, bool timing) {
   return mission::dump_result(j);
 }
 
+// The simulation object without its trajectory: built once per Result (the trajectory's JSON is most of the
+// work), then a new dict from the cached text on each access.
 py::object outcome(const PyResult& r) {
   if (!r.result->simulation) return py::none();
-  nlohmann::json j = mission::to_json(*r.result->simulation, r.result->scenario);
-  j.erase("trajectory");
-  return to_py(j);
+  if (!r.cache->outcome) {
+    nlohmann::json j = mission::to_json(*r.result->simulation, r.result->scenario);
+    j.erase("trajectory");
+    r.cache->outcome = j.dump();
+  }
+  static const auto* loads = new py::object(py::module_::import("json").attr("loads"));  // leaked: used until exit
+  return (*loads)(*r.cache->outcome);
 }
 
 std::string repr(const PyResult& r) {
@@ -183,6 +205,79 @@ py::tuple bench_run_mission(const PyScenario& s, int n) {
   return py::make_tuple(wall.front(), cpu.front());
 }
 
+// The pickle of a Result: its JSON text, with each non-finite number (a diverged run's inf positions, which the
+// JSON writes as null and the reader refuses) replaced by 0 and listed as (JSON pointer, value) to be put back.
+py::tuple pickle_state(const PyResult& r) {
+  nlohmann::json j = mission::to_json(*r.result);
+  py::list bad;
+  std::vector<std::pair<nlohmann::json*, std::string>> stack{{&j, ""}};
+  while (!stack.empty()) {
+    auto [v, where] = stack.back();
+    stack.pop_back();
+    if (v->is_object()) {
+      for (auto it = v->begin(); it != v->end(); ++it) stack.push_back({&it.value(), where + "/" + it.key()});
+    } else if (v->is_array()) {
+      for (std::size_t i = 0; i < v->size(); ++i) stack.push_back({&(*v)[i], where + "/" + std::to_string(i)});
+    } else if (v->is_number_float() && !std::isfinite(v->get<double>())) {
+      bad.append(py::make_tuple(where, v->get<double>()));
+      *v = 0.0;
+    }
+  }
+  return py::make_tuple(mission::dump_result(j), bad);
+}
+
+// Puts a non-finite value back into the Result at JSON pointer `where` (the trajectory and the outcome's numbers;
+// elsewhere the 0 stays).
+void restore(mission::Result* r, const std::string& where, double value) {
+  if (!r->simulation) return;
+  std::vector<std::string> p;
+  for (std::size_t a = 1, b; a <= where.size(); a = b + 1) {
+    b = where.find('/', a);
+    if (b == std::string::npos) b = where.size();
+    p.push_back(where.substr(a, b - a));
+  }
+  auto idx = [&](std::size_t i) { return static_cast<std::size_t>(std::stoull(p[i])); };
+  control::Outcome& o = r->simulation->outcome;
+  control::Trajectory& t = o.trajectory;
+  if (p.size() < 2 || p[0] != "simulation") return;
+  if (p.size() == 2) {
+    const std::string& k = p[1];
+    if (k == "final_goal_distance") o.final_goal_distance = value;
+    else if (k == "final_offset_distance") o.final_offset_distance = value;
+    else if (k == "min_offset_distance") o.min_offset_distance = value;
+    else if (k == "max_spread") o.max_spread = value;
+    else if (k == "min_herder_separation") o.min_herder_separation = value;
+    return;
+  }
+  if (p.size() == 3 && p[1] == "herder_distance" && idx(2) < o.herder_distance.size()) {
+    o.herder_distance[idx(2)] = value;
+    return;
+  }
+  if (p.size() < 4 || p[1] != "trajectory") return;
+  const std::string& k = p[2];
+  const std::size_t s = idx(3);
+  if ((k == "herd" || k == "herders") && p.size() == 6) {
+    auto& series = k == "herd" ? t.herd : t.herders;
+    if (s < series.size() && idx(4) < series[s].size() && idx(5) < 3) series[s][idx(4)][static_cast<int>(idx(5))] = value;
+  } else if (k == "offset_point" && p.size() == 5) {
+    if (s < t.offset_point.size() && idx(4) < 3) t.offset_point[s][static_cast<int>(idx(4))] = value;
+  } else if (k == "offset_distance" && p.size() == 4) {
+    if (s < t.offset_distance.size()) t.offset_distance[s] = value;
+  } else if (k == "spread" && p.size() == 4) {
+    if (s < t.spread.size()) t.spread[s] = value;
+  }
+}
+
+PyResult result_from_pickle(const std::string& text, py::handle nonfinite) {
+  mission::Result r = mission::result_from_json(mission::parse_json_text(text, "<pickle>"), "<pickle>");
+  if (!nonfinite.is_none())
+    for (const py::handle& h : nonfinite.cast<py::list>()) {
+      const auto t = h.cast<py::tuple>();
+      restore(&r, t[0].cast<std::string>(), t[1].cast<double>());
+    }
+  return PyResult{std::make_shared<const mission::Result>(std::move(r))};
+}
+
 }  // namespace
 
 void bind_run(py::module_& m) {
@@ -224,11 +319,15 @@ void bind_run(py::module_& m) {
       .def("to_dict", [](const PyResult& r, bool timing) { return to_py(nlohmann::json::parse(to_json_text(r, timing))); },
            py::arg("timing") = false)
       .def("__repr__", &repr)
+      // __reduce__ rather than py::pickle's __getstate__ alone: protocols 0 and 1 abort the interpreter otherwise
+      // (pybind11 issue 3745; see Scenario).
+      .def("__reduce__", [](const PyResult& r) {
+        const py::tuple st = pickle_state(r);
+        return py::make_tuple(py::module_::import("herd._pickle").attr("result"), st);
+      })
       .def(py::pickle([](const PyResult& r) { return to_json_text(r, true); },
-                      [](const std::string& text) {
-                        return PyResult{std::make_shared<const mission::Result>(
-                            mission::result_from_json(mission::parse_json_text(text, "<pickle>"), "<pickle>"))};
-                      }));
+                      [](const std::string& text) { return result_from_pickle(text, py::none()); }));
+  m.def("_result_from_pickle", &result_from_pickle, py::arg("text"), py::arg("nonfinite") = py::none());
 
   m.def("run", &run, py::arg("scenario"), py::arg("world") = py::none(), py::kw_only(), py::arg("timing") = false,
         "Plans (unless waypoints are given), then runs the monitored closed loop: `herd run`. Releases the GIL; "

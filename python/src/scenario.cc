@@ -34,8 +34,24 @@ py::object section(const PyScenario& s, const std::string& name) {
 
 PyScenario with_values(const PyScenario& s, const py::dict& values) {
   nlohmann::json j = s.source;
-  for (const auto& [k, v] : values) mission::set_dotted(&j, py::str(k), from_py(v, "values['" + std::string(py::str(k)) + "']"));
+  for (const auto& [k, v] : values) {
+    const std::string key = py::str(k);
+    mission::set_dotted(&j, key, from_py(v, "values['" + key + "']", key));
+  }
   return PyScenario::make(std::move(j), s.file);
+}
+
+py::object to_dict(const PyScenario& s, bool resolved) {
+  if (!resolved) return to_py(s.source);
+  nlohmann::json j = mission::to_json(*s.parsed);
+  if (!s.parsed->duration_given && j.contains("simulation")) j["simulation"].erase("duration");
+  return to_py(j);
+}
+
+PyScenario from_pickle(const py::tuple& t) {
+  if (t.size() != 2) throw py::value_error("bad Scenario pickle");
+  const std::string file = t[1].cast<std::string>();
+  return PyScenario::make(mission::parse_json_text(t[0].cast<std::string>(), file + " (pickle)"), file);
 }
 
 }  // namespace
@@ -48,8 +64,10 @@ void bind_scenario(py::module_& m) {
                   [](const py::dict& d, const std::string& file) { return PyScenario::make(from_py(d, file), file); },
                   py::arg("d"), py::arg("file") = "<dict>",
                   "A scenario from a dict; `file` names it in errors and relative map paths resolve against its folder.")
-      .def("to_dict", [](const PyScenario& s, bool resolved) { return to_py(resolved ? mission::to_json(*s.parsed) : s.source); },
-           py::arg("resolved") = false, "The source JSON as a dict, or (resolved=True) with every default filled in.")
+      .def("to_dict", &to_dict, py::arg("resolved") = false,
+           "The source JSON as a dict, or (resolved=True) with every default filled in; a time limit the run sizes "
+           "to the route (simulation.duration not given) stays out, so that from_dict(to_dict(resolved=True)) runs "
+           "as the scenario does.")
       .def("with_values", &with_values, py::arg("values"),
            "A copy with dotted keys set, e.g. {'herd.noise.motion': 1.5} (as `herd batch --sweep`).")
       .def_property_readonly("name", [](const PyScenario& s) { return s.parsed->name; })
@@ -64,12 +82,17 @@ void bind_scenario(py::module_& m) {
       .def_property_readonly("warnings", [](const PyScenario& s) { return s.parsed->warnings; })
       .def("__getattr__", &section, py::arg("name"), "A resolved section as a dict: herd, herders, controller, simulation, ...")
       .def("__repr__", &repr)
-      .def(py::pickle([](const PyScenario& s) { return py::make_tuple(s.source.dump(), s.file); },
-                      [](const py::tuple& t) {
-                        if (t.size() != 2) throw py::value_error("bad Scenario pickle");
-                        const std::string file = t[1].cast<std::string>();
-                        return PyScenario::make(mission::parse_json_text(t[0].cast<std::string>(), file + " (pickle)"), file);
-                      }));
+      // __reduce__ (a module function and its arguments) over py::pickle's __getstate__: protocols 0 and 1 would
+      // allocate the instance through copyreg, which aborts the interpreter for a pybind11 class (pybind11 issue
+      // 3745). __setstate__ stays for pickles written before.
+      .def("__reduce__", [](const PyScenario& s) {
+        return py::make_tuple(py::module_::import("herd._pickle").attr("scenario"),
+                              py::make_tuple(s.source.dump(), s.file));
+      })
+      .def(py::pickle([](const PyScenario& s) { return py::make_tuple(s.source.dump(), s.file); }, &from_pickle));
+  m.def("_scenario_from_pickle", [](const std::string& text, const std::string& file) {
+    return from_pickle(py::make_tuple(text, file));
+  });
 }
 
 }  // namespace herd::py_bind

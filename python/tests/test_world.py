@@ -58,7 +58,8 @@ def test_grid_distance_field_agrees_with_fcl_within_its_error_bound():
 def test_single_points_and_3d_worlds(scene_world):
     assert isinstance(scene_world.clearance([9.0, 6.0]), float)
     assert scene_world.clearance([9.0, 6.0]) == pytest.approx(-1.5)
-    assert scene_world.clearance(np.array([[9.0, 6.0, 5.0]])) == pytest.approx([-1.5])  # z ignored in 2-D
+    with pytest.raises(herd.InputError, match=r"\(N, 2\)"):  # (N, 3) points in 2-D are refused (docs/python.md)
+        scene_world.clearance(np.array([[9.0, 6.0, 5.0]]))
     w3 = herd.World.load(str(ROOT / "data" / "maps" / "columns3d.bt"))
     assert w3.dimension == 3 and w3.clearance(np.zeros((0, 3))).shape == (0,)
     lo, hi = w3.bounds

@@ -1,0 +1,516 @@
+"""Learning loops: ``herd.Env``, a Gymnasium-style environment over ``herd.Simulator``, and ``herd.VectorEnv``,
+num_envs of them stepped in one call on the library's threads (docs/python.md, "Environments").
+
+Neither depends on gymnasium: they follow its API (reset(seed, options) -> (obs, info), step(action) -> (obs,
+reward, terminated, truncated, info), action_space, observation_space, render(), close()) with small space
+classes of their own (``Box``, ``Discrete``)."""
+import math
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from ._herd import Scenario, Simulator, World, _states_many, _step_many
+
+# Status codes of _states_many.
+STATUS = ("running", "reached_goal", "timeout", "collision", "diverged", "stalled", "cancelled", "stopped")
+TERMINAL = ("reached_goal", "collision", "diverged")  # terminated: the episode's own end
+TRUNCATING = ("timeout", "stalled", "cancelled")       # truncated: cut off (the time limit, no progress)
+
+#: Observation features (in the order given to Env(observation=...)); n sheep, m herders, dim the dimension.
+FEATURES = {
+    "herd": "every sheep's position (n*dim) [m]",
+    "herd_velocity": "every sheep's mean velocity over the last action (n*dim) [m/s] (0 after reset)",
+    "herd_mean": "the herd's centre (dim) [m]",
+    "herd_spread": "largest sheep distance from the centre (1) [m]",
+    "herders": "every herder's position (m*dim) [m]",
+    "herders_relative": "herder positions relative to the herd centre (m*dim) [m]",
+    "herder_velocity": "every herder's velocity over the last step (m*dim) [m/s]",
+    "offset_point": "the tracked point h + l b_x (dim) [m]",
+    "goal": "the goal (dim) [m]",
+    "target": "the route target the built-in controller drives to (dim) [m]",
+    "time": "t / time limit (1)",
+    "clearance": "clearance of each herder and of the herd centre (m+1) [m] (needs a map)",
+    "clearance_gradient": "clearance gradient at each herder and at the herd centre ((m+1)*dim) (needs a map)",
+}
+DEFAULT_OBSERVATION = ("herd_mean", "herd_spread", "herders_relative", "herder_velocity", "goal", "target")
+
+
+def _input_error(key: str, rule: str):
+    from . import _input_error as make
+    return make(key, rule)
+
+
+class Box:
+    """A box of float64 arrays of shape `shape` between `low` and `high` (Gymnasium's spaces.Box contract)."""
+
+    def __init__(self, low, high, shape: Optional[Tuple[int, ...]] = None, dtype=np.float64, seed=None):
+        self.dtype = np.dtype(dtype)
+        if shape is None:
+            shape = np.broadcast(np.asarray(low), np.asarray(high)).shape
+        self.shape = tuple(int(x) for x in shape)
+        self.low = np.broadcast_to(np.asarray(low, dtype=self.dtype), self.shape).copy()
+        self.high = np.broadcast_to(np.asarray(high, dtype=self.dtype), self.shape).copy()
+        self.np_random = np.random.default_rng(seed)
+
+    def seed(self, seed=None) -> List[int]:
+        self.np_random = np.random.default_rng(seed)
+        return [seed]
+
+    def sample(self) -> np.ndarray:
+        """Uniform in the box; normal where a bound is infinite (exponential where one is)."""
+        lo, hi, r = self.low, self.high, self.np_random
+        finite = np.isfinite(lo) & np.isfinite(hi)
+        x = np.where(finite, r.uniform(np.where(finite, lo, 0), np.where(finite, hi, 1), self.shape), 0.0)
+        only_lo = np.isfinite(lo) & ~np.isfinite(hi)
+        only_hi = ~np.isfinite(lo) & np.isfinite(hi)
+        x = np.where(only_lo, lo + r.exponential(size=self.shape), x)
+        x = np.where(only_hi, hi - r.exponential(size=self.shape), x)
+        x = np.where(~np.isfinite(lo) & ~np.isfinite(hi), r.normal(size=self.shape), x)
+        return x.astype(self.dtype)
+
+    def contains(self, x) -> bool:
+        try:
+            a = np.asarray(x)
+        except Exception:  # noqa: BLE001 - anything not an array is not in the box
+            return False
+        if a.shape != self.shape or not np.can_cast(a.dtype, self.dtype, casting="same_kind"):
+            return False
+        a = a.astype(self.dtype)
+        return bool(np.all(~np.isnan(a)) and np.all(a >= self.low) and np.all(a <= self.high))
+
+    __contains__ = contains
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Box) and self.shape == other.shape and self.dtype == other.dtype and \
+            np.array_equal(self.low, other.low) and np.array_equal(self.high, other.high)
+
+    def __repr__(self) -> str:
+        lo, hi = np.unique(self.low), np.unique(self.high)
+        lo = lo[0] if lo.size == 1 else "..."
+        hi = hi[0] if hi.size == 1 else "..."
+        return f"Box({lo}, {hi}, {self.shape}, {self.dtype})"
+
+
+class Discrete:
+    """The integers start .. start + n - 1 (Gymnasium's spaces.Discrete contract)."""
+
+    def __init__(self, n: int, seed=None, start: int = 0):
+        self.n, self.start, self.shape, self.dtype = int(n), int(start), (), np.dtype(np.int64)
+        self.np_random = np.random.default_rng(seed)
+
+    def seed(self, seed=None) -> List[int]:
+        self.np_random = np.random.default_rng(seed)
+        return [seed]
+
+    def sample(self) -> np.int64:
+        return np.int64(self.start + self.np_random.integers(self.n))
+
+    def contains(self, x) -> bool:
+        if isinstance(x, (bool, np.bool_)):
+            return False
+        if isinstance(x, (int, np.integer)) or (isinstance(x, np.ndarray) and x.shape == () and x.dtype.kind in "iu"):
+            return self.start <= int(x) < self.start + self.n
+        return False
+
+    __contains__ = contains
+
+    def __repr__(self) -> str:
+        return f"Discrete({self.n})" if self.start == 0 else f"Discrete({self.n}, start={self.start})"
+
+
+def _remaining(p: np.ndarray, route: np.ndarray) -> float:
+    """Distance [m] along the polyline `route` (K, dim) from the projection of p onto it to its end."""
+    if len(route) == 1:
+        return float(np.sqrt(np.sum((p - route[0]) ** 2)))
+    a, b = route[:-1], route[1:]
+    ab = b - a
+    seg = np.sqrt(np.sum(ab ** 2, axis=1))
+    u = np.clip(np.sum((p - a) * ab, axis=1) / np.where(seg > 0, seg ** 2, 1.0), 0.0, 1.0)
+    q = a + u[:, None] * ab
+    d = np.sqrt(np.sum((p - q) ** 2, axis=1))
+    k = int(np.argmin(d))
+    after = float(np.sum(seg[k + 1:]))
+    return float(d[k] + (1.0 - u[k]) * seg[k] + after)
+
+
+class Env:
+    """A herding mission as a Gymnasium-style environment (docs/python.md, "Environments").
+
+    - action (``action="velocity"``, default): the herder command of the step chain, a desired velocity per herder
+      (m, dim) [m/s], clipped to the action box ±`max_speed` (herders.max_speed, else the `max_speed` argument,
+      default 5 m/s) and then, in C++, to herders.max_speed and through the vehicle model. ``action="normalized"``:
+      the same in [-1, 1] times max_speed. ``None`` lets the built-in strategy drive (a baseline).
+      One action holds for `steps_per_action` simulation steps (default 10: 0.1 s at dt 0.01).
+    - observation: the float64 vector of the `observation` features in order (FEATURES; default
+      DEFAULT_OBSERVATION), laid out as `observation_layout`; or ``observation="dict"`` for a dict of them.
+    - reward (default): progress_weight * (route distance to go before - after) of the tracked point [m],
+      + goal_bonus when the goal is reached, - contact_penalty per new herder-herder or herder-sheep contact,
+      - contact_penalty on a collision. `reward=callable(info) -> float` replaces it (info is the step's info dict,
+      with the state before and after).
+    - terminated: reached_goal, collision (an obstacle contact) or diverged; truncated: the time limit (timeout)
+      or a stall.
+    - reset(seed): the scenario with simulation.seed = seed (herd boxes and herder spreads are drawn from it); the
+      route planned once per (start, goal, map) is reused as the scenario's waypoints (no replanning).
+    """
+
+    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 10}
+
+    def __init__(self, scenario: Scenario, world: Optional[World] = None, *,
+                 observation: Any = DEFAULT_OBSERVATION, reward: Optional[Callable[[Dict[str, Any]], float]] = None,
+                 action: str = "velocity", steps_per_action: int = 10, max_speed: float = 5.0,
+                 progress_weight: float = 1.0, goal_bonus: float = 100.0, contact_penalty: float = 10.0,
+                 render_mode: Optional[str] = None):
+        if not isinstance(scenario, Scenario):
+            raise TypeError("scenario: expected a herd.Scenario")
+        self.scenario, self.world = scenario, world
+        self.dimension, self.herder_count, self.herd_count = scenario.dimension, scenario.herder_count, scenario.herd_count
+        if action not in ("velocity", "normalized"):
+            raise _input_error("action", f'must be "velocity" or "normalized", got {action!r}')
+        if int(steps_per_action) < 1:
+            raise _input_error("steps_per_action", f"must be >= 1, got {steps_per_action}")
+        if render_mode not in (None, "ansi", "rgb_array"):
+            raise _input_error("render_mode", f'must be None, "ansi" or "rgb_array", got {render_mode!r}')
+        self.action_mode, self.steps_per_action, self.render_mode = action, int(steps_per_action), render_mode
+        limit = float(scenario.herders.get("max_speed") or math.inf)
+        if not math.isfinite(limit):
+            if not (math.isfinite(max_speed) and max_speed > 0):
+                raise _input_error("max_speed", f"must be a finite number > 0, got {max_speed}")
+            limit = float(max_speed)
+        self.max_speed = limit
+        shape = (self.herder_count, self.dimension)
+        self.action_space = Box(-limit, limit, shape) if action == "velocity" else Box(-1.0, 1.0, shape)
+        self.progress_weight, self.goal_bonus, self.contact_penalty = progress_weight, goal_bonus, contact_penalty
+        self.reward_fn = reward
+        self.dict_observation = isinstance(observation, str) and observation == "dict"
+        names = tuple(FEATURES) if self.dict_observation else \
+            ((observation,) if isinstance(observation, str) else tuple(observation))
+        if self.dict_observation:
+            names = tuple(n for n in names if not n.startswith("clearance"))
+        for n in names:
+            if n not in FEATURES:
+                raise _input_error("observation", f"unknown feature {n!r} (features: {', '.join(FEATURES)})")
+        self.features = names
+        self._goal = np.asarray(scenario.goal["position"], dtype=np.float64)
+        self._needs_world = any(n.startswith("clearance") for n in names)
+        if self._needs_world and self.world is None:
+            if scenario.map_file is None:
+                raise _input_error("observation", "clearance features need a map (the scenario has none)")
+            self.world = World.load(scenario.map_file, scenario.map.get("unknown", "obstacle"))
+        sizes = self._sizes()
+        self.observation_layout, off = {}, 0
+        for n in names:
+            self.observation_layout[n] = slice(off, off + sizes[n])
+            off += sizes[n]
+        if self.dict_observation:
+            self.observation_space = {n: Box(-np.inf, np.inf, (sizes[n],)) for n in names}
+        else:
+            self.observation_space = Box(-np.inf, np.inf, (off,))
+        self.np_random = np.random.default_rng(scenario.seed)
+        self._plans: Dict[Any, list] = {}
+        self.sim: Optional[Simulator] = None
+        self._state = None
+        self._route = None
+        self.episode_seed: Optional[int] = None
+
+    # --- Gymnasium API -----------------------------------------------------------------------------------------
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
+        """Starts an episode: seed (an int) seeds the episode's scenario (simulation.seed) and the generator of
+        later seeds; without it the next seed comes from that generator (the scenario's own seed first).
+        options: {"values": {dotted key: value}} overrides the scenario for this episode. -> (obs, info)."""
+        if seed is not None:
+            seed = int(seed)
+            self.np_random = np.random.default_rng(seed)
+            episode = seed
+        elif self.episode_seed is None:
+            episode = int(self.scenario.seed)
+        else:
+            episode = int(self.np_random.integers(0, 2 ** 31 - 1))
+        values = dict((options or {}).get("values", {}))
+        unknown = set(options or {}) - {"values"}
+        if unknown:
+            raise _input_error("options", f"unknown option(s) {sorted(unknown)} (options: values)")
+        values["simulation.seed"] = episode
+        s = self.scenario.with_values(values)
+        self.sim = self._simulator(s)
+        if self.sim.status != "running":
+            r = self.sim.result()
+            raise _input_error("scenario", f"the mission stopped before its loop ({r.status}): "
+                                           f"{(r.failure or {}).get('message', '')}")
+        self.episode_seed = episode
+        self._route = self.sim.route
+        self._state = _states_many([self.sim])
+        self._herd0 = self._state["herd"].copy()
+        self._prev_herd = self._state["herd"]
+        self._ended = False
+        return self._observation(0), self._info(0, None)
+
+    def step(self, action):
+        """One action for steps_per_action steps -> (obs, reward, terminated, truncated, info)."""
+        if self.sim is None:
+            raise _input_error("step", "call reset() first")
+        if self._ended:
+            raise _input_error("step", "the episode has ended: call reset()")
+        cmd = None if action is None else self._command(action)[None]
+        _step_many([self.sim], cmd, self.steps_per_action, 1)
+        out = self._advance(_states_many([self.sim]), None if action is None else np.asarray(action))
+        obs, reward, terminated, truncated, info = (x[0] if i < 4 else x for i, x in enumerate(out))
+        self._ended = bool(terminated or truncated)
+        return obs, float(reward), bool(terminated), bool(truncated), info[0]
+
+    def render(self):
+        """ansi: one line of text; rgb_array: an (H, W, 3) uint8 top view (matplotlib); None without a mode."""
+        if self.render_mode is None or self._state is None:
+            return None
+        st = {k: v[0] for k, v in self._state.items()}
+        if self.render_mode == "ansi":
+            return (f"t = {st['t']:.2f} s {STATUS[int(st['status'])]}: herd at {np.round(st['herd_mean'], 3)}, "
+                    f"goal {self._goal}, herders {np.round(st['herders'], 2).tolist()}")
+        return _rgb(st, self._route, self._goal, self.world)
+
+    def close(self):
+        self.sim = None
+
+    @property
+    def unwrapped(self):
+        return self
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"Env(scenario='{self.scenario.name}', herders={self.herder_count}, sheep={self.herd_count})"
+
+    # --- internals (shared with VectorEnv) ---------------------------------------------------------------------
+
+    def _simulator(self, s: Scenario) -> Simulator:
+        """A Simulator of s, planning only when (map, start, goal) is new: then its route is cached and given as
+        the waypoints of later episodes with the same start."""
+        if s.map_file is None or "waypoints" in s.to_dict():
+            return Simulator(s, self.world)
+        key = (s.map_file, repr(s.herd.get("positions")), repr(s.goal.get("position")))
+        route = self._plans.get(key)
+        if route is not None:
+            return Simulator(s.with_values({"waypoints": route}), self.world)
+        sim = Simulator(s, self.world)
+        self._plans[key] = sim.route[:-1].tolist()
+        return sim
+
+    def _sizes(self) -> Dict[str, int]:
+        n, m, d = self.herd_count, self.herder_count, self.dimension
+        return {"herd": n * d, "herd_velocity": n * d, "herd_mean": d, "herd_spread": 1, "herders": m * d,
+                "herders_relative": m * d, "herder_velocity": m * d, "offset_point": d, "goal": d, "target": d,
+                "time": 1, "clearance": m + 1, "clearance_gradient": (m + 1) * d}
+
+    def _command(self, action) -> np.ndarray:
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != self.action_space.shape:
+            raise _input_error("action", f"expected shape {self.action_space.shape}, got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise _input_error("action", "must be finite numbers")
+        a = np.clip(a, self.action_space.low, self.action_space.high)
+        return a * self.max_speed if self.action_mode == "normalized" else a
+
+    def _duration(self) -> float:
+        return self.sim.duration
+
+    def _features(self, st: Dict[str, np.ndarray], i: int) -> Dict[str, np.ndarray]:
+        """The features of env row i of the batched state st (elementwise numpy only: the same numbers whatever
+        the batch)."""
+        f: Dict[str, np.ndarray] = {}
+        mean = st["herd_mean"][i]
+        for name in self.features:
+            if name == "herd":
+                v = st["herd"][i]
+            elif name == "herd_velocity":
+                v = (st["herd"][i] - self._prev_herd[0]) / (self.steps_per_action * self.sim.dt)
+            elif name == "herd_mean":
+                v = mean
+            elif name == "herd_spread":
+                v = st["herd_spread"][i:i + 1]
+            elif name == "herders":
+                v = st["herders"][i]
+            elif name == "herders_relative":
+                v = st["herders"][i] - mean
+            elif name == "herder_velocity":
+                v = st["herder_velocity"][i]
+            elif name == "offset_point":
+                v = st["offset_point"][i]
+            elif name == "goal":
+                v = self._goal
+            elif name == "target":
+                v = st["target"][i]
+            elif name == "time":
+                v = np.array([st["t"][i] / self._duration()])
+            else:
+                pts = np.vstack([st["herders"][i], mean[None]])
+                v = self.world.clearance(pts) if name == "clearance" else self.world.clearance_gradient(pts)
+            f[name] = np.asarray(v, dtype=np.float64).reshape(-1)
+        return f
+
+    def _observation(self, i: int, st=None):
+        f = self._features(self._state if st is None else st, i)
+        if self.dict_observation:
+            return f
+        return np.concatenate([f[n] for n in self.features]) if f else np.zeros(0)
+
+    def _info(self, i: int, st_prev, extra=None) -> Dict[str, Any]:
+        st = self._state
+        info = {"t": float(st["t"][i]), "status": STATUS[int(st["status"][i])], "episode_seed": self.episode_seed,
+                "steps": self.sim.steps,
+                "remaining": _remaining(st["offset_point"][i], self._route)}
+        if extra:
+            info.update(extra)
+        return info
+
+    def _advance(self, st, action):
+        """After stepping: observation, reward, terminated, truncated and info of this env (row 0 of st)."""
+        prev = self._state
+        self._prev_herd = prev["herd"]
+        self._state = st
+        status = STATUS[int(st["status"][0])]
+        before = _remaining(prev["offset_point"][0], self._route)
+        after = _remaining(st["offset_point"][0], self._route)
+        new_contacts = int(np.sum(st["contacts"][0]) - np.sum(prev["contacts"][0]))
+        info = self._info(0, prev, {"progress": before - after, "new_contacts": new_contacts})
+        if self.reward_fn is not None:
+            info["state"] = {k: v[0] for k, v in st.items()}
+            info["prev_state"] = {k: v[0] for k, v in prev.items()}
+            info["action"] = action
+            reward = float(self.reward_fn(info))
+        else:
+            reward = self.progress_weight * (before - after) - self.contact_penalty * new_contacts
+            if status == "reached_goal":
+                reward += self.goal_bonus
+            if status == "collision":
+                reward -= self.contact_penalty
+        obs = self._observation(0)
+        return [obs], [reward], [status in TERMINAL], [status in TRUNCATING], [info]
+
+
+def _rgb(st, route, goal, world):
+    import matplotlib
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    fig = Figure(figsize=(4, 4), dpi=80)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    if world is not None:
+        lo, hi = world.bounds
+        gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 120), np.linspace(lo[1], hi[1], 120))
+        cols = [gx.ravel(), gy.ravel()] + ([np.full(gx.size, st["herd_mean"][2])] if world.dimension == 3 else [])
+        ax.contourf(gx, gy, world.clearance(np.column_stack(cols)).reshape(gx.shape), levels=[-1e9, 0], colors=["0.6"])
+    ax.plot(route[:, 0], route[:, 1], "k--", lw=1)
+    ax.plot(st["herd"][:, 0], st["herd"][:, 1], ".", color="tab:green")
+    ax.plot(st["herders"][:, 0], st["herders"][:, 1], "o", color="tab:blue")
+    ax.plot([goal[0]], [goal[1]], "*", color="gold", ms=12, mec="k")
+    ax.set_aspect("equal")
+    fig.canvas.draw()
+    return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+
+
+class VectorEnv:
+    """num_envs Envs of one scenario stepped in one call (herd._step_many: the library's threads, the GIL
+    released), observations stacked into (num_envs, ...) arrays.
+
+    seeds: the first reset's seed of each env (default: scenario.seed + i); reset(seed=s) seeds env i with s + i.
+    Auto-reset: Gymnasium's NEXT_STEP mode (its default since 1.0): the step that ends an episode returns its last
+    observation with terminated/truncated set; the next step() resets that env (its action ignored) and returns the
+    new episode's first observation with reward 0 and terminated = truncated = False. Envs are independent Envs:
+    env i of a VectorEnv gives the numbers an Env(scenario) reset and stepped alone gives, bit for bit."""
+
+    metadata = {"autoreset_mode": "next_step"}
+
+    def __init__(self, scenario: Scenario, num_envs: int, seeds: Optional[Sequence[int]] = None, *,
+                 threads: int = 0, world: Optional[World] = None, **env_kwargs):
+        if int(num_envs) < 1:
+            raise _input_error("num_envs", f"must be >= 1, got {num_envs}")
+        self.num_envs = int(num_envs)
+        if seeds is not None and len(seeds) != self.num_envs:
+            raise _input_error("seeds", f"expected {self.num_envs} seeds, got {len(seeds)}")
+        self.seeds = [int(scenario.seed) + i for i in range(self.num_envs)] if seeds is None else [int(x) for x in seeds]
+        self.envs = [Env(scenario, world, **env_kwargs) for _ in range(self.num_envs)]
+        for a, b in zip(self.envs[1:], self.envs):
+            a._plans = b._plans  # one plan cache
+        import os
+        self.threads = int(threads) if threads else (os.cpu_count() or 1)
+        e = self.envs[0]
+        self.single_action_space, self.single_observation_space = e.action_space, e.observation_space
+        self.action_space = Box(np.broadcast_to(e.action_space.low, (self.num_envs,) + e.action_space.shape),
+                                np.broadcast_to(e.action_space.high, (self.num_envs,) + e.action_space.shape))
+        if not e.dict_observation:
+            self.observation_space = Box(-np.inf, np.inf, (self.num_envs,) + e.observation_space.shape)
+        else:
+            self.observation_space = e.observation_space
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._started = False
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
+        """Resets every env: env i with seed + i (seed given), else with seeds[i] the first time and then from its
+        own generator. -> (obs (num_envs, D), info: dict of arrays)."""
+        out = []
+        for i, e in enumerate(self.envs):
+            s = (seed + i) if seed is not None else (None if self._started else self.seeds[i])
+            out.append(e.reset(seed=s, options=options))
+        self._started = True
+        self._autoreset[:] = False
+        return self._stack([o for o, _ in out]), self._infos([i for _, i in out])
+
+    def step(self, actions):
+        """actions (num_envs, m, dim) (or None: the built-in strategies) -> (obs, rewards, terminated, truncated,
+        infos), each with num_envs rows."""
+        n = self.num_envs
+        envs = self.envs
+        cmds = None
+        if actions is not None:
+            a = np.asarray(actions, dtype=np.float64)
+            if a.shape != self.action_space.shape:
+                raise _input_error("actions", f"expected shape {self.action_space.shape}, got {a.shape}")
+            cmds = np.stack([e._command(a[i]) for i, e in enumerate(envs)])
+        live = [i for i in range(n) if not self._autoreset[i]]
+        sims = [envs[i].sim for i in live]
+        if sims:
+            _step_many(sims, None if cmds is None else cmds[live], envs[0].steps_per_action, self.threads)
+            st = _states_many(sims)
+        obs, rew, term, trunc, infos = [None] * n, np.zeros(n), np.zeros(n, bool), np.zeros(n, bool), [None] * n
+        for k, i in enumerate(live):
+            row = {key: v[k:k + 1] for key, v in st.items()}
+            o, r, te, tr, inf = envs[i]._advance(row, None if actions is None else np.asarray(actions)[i])
+            obs[i], rew[i], term[i], trunc[i], infos[i] = o[0], r[0], te[0], tr[0], inf[0]
+        for i in range(n):
+            if self._autoreset[i]:
+                obs[i], infos[i] = envs[i].reset()
+        self._autoreset = term | trunc
+        return self._stack(obs), rew, term, trunc, self._infos(infos)
+
+    def render(self):
+        return [e.render() for e in self.envs]
+
+    def close(self):
+        for e in self.envs:
+            e.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def _stack(self, obs):
+        if self.envs[0].dict_observation:
+            return {k: np.stack([o[k] for o in obs]) for k in obs[0]}
+        return np.stack(obs)
+
+    @staticmethod
+    def _infos(infos):
+        keys = []
+        for inf in infos:
+            keys.extend(k for k in inf if k not in keys and k not in ("state", "prev_state", "action"))
+        return {k: np.array([inf.get(k) for inf in infos]) for k in keys}
+
+    def __repr__(self) -> str:
+        return f"VectorEnv(num_envs={self.num_envs}, scenario='{self.envs[0].scenario.name}')"
