@@ -8,7 +8,7 @@ HERD_DEBS=(build-essential cmake pkg-config libeigen3-dev libompl-dev libfcl-dev
   libjpeg62-turbo-dev libjpeg-turbo-progs  # herd::maps JPEG images; cjpeg/djpeg: the JPEG tests' encoder and oracle
   zlib1g-dev chromium ffmpeg  # herd view (map images), its browser tests, herd render --video
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-distributed
-  python3-matplotlib  # the Python package (docs/python.md): /usr/bin/python3, its numpy, tests, dask, plots
+  python3-matplotlib python3-pandas  # the Python package (docs/python.md): /usr/bin/python3, its numpy, tests, dask, plots, tables
   ompl-demos)  # ompl_benchmark_statistics: herd bench-plan logs into Planner Arena databases (tested)
 herd_install_deps() { herd_install_debs "${HERD_DEBS[@]}"; }
 # Installs the given Debian packages that are missing (scripts/fuzz adds clang and its fuzzer runtime).

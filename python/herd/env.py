@@ -133,6 +133,22 @@ def _remaining(p: np.ndarray, route: np.ndarray) -> float:
     return float(d[k] + (1.0 - u[k]) * seg[k] + after)
 
 
+def _remaining_rows(p: np.ndarray, routes: List[np.ndarray]) -> np.ndarray:
+    """_remaining for each row of p (N, dim) along routes[i]; rows whose route is one point (free space) at once."""
+    ends = np.array([len(r) == 1 for r in routes])
+    out = np.empty(len(p))
+    if ends.all():
+        g = np.stack([r[0] for r in routes])
+        return np.sqrt(np.sum((p - g) ** 2, axis=1))
+    for i, r in enumerate(routes):
+        out[i] = _remaining(p[i], r)
+    return out
+
+
+def _rows(st: Dict[str, np.ndarray], idx) -> Dict[str, np.ndarray]:
+    return {k: v[idx] for k, v in st.items()}
+
+
 class Env:
     """A herding mission as a Gymnasium-style environment (docs/python.md, "Environments").
 
@@ -191,6 +207,8 @@ class Env:
                 raise _input_error("observation", f"unknown feature {n!r} (features: {', '.join(FEATURES)})")
         self.features = names
         self._goal = np.asarray(scenario.goal["position"], dtype=np.float64)
+        self._dt = float(scenario.simulation["dt"])
+        self._duration = float(scenario.simulation.get("duration", 0.0) or 0.0)
         self._needs_world = any(n.startswith("clearance") for n in names)
         if self._needs_world and self.world is None:
             if scenario.map_file is None:
@@ -239,11 +257,13 @@ class Env:
                                            f"{(r.failure or {}).get('message', '')}")
         self.episode_seed = episode
         self._route = self.sim.route
+        self._goal = np.asarray(s.goal["position"], dtype=np.float64)
+        self._duration = self.sim.duration
         self._state = _states_many([self.sim])
-        self._herd0 = self._state["herd"].copy()
         self._prev_herd = self._state["herd"]
         self._ended = False
-        return self._observation(0), self._info(0, None)
+        obs = _batch_observation(self, [self], self._state, self._prev_herd)
+        return _row_obs(self, obs, 0), _info_row(_batch_info(self, [self], self._state), 0)
 
     def step(self, action):
         """One action for steps_per_action steps -> (obs, reward, terminated, truncated, info)."""
@@ -253,10 +273,12 @@ class Env:
             raise _input_error("step", "the episode has ended: call reset()")
         cmd = None if action is None else self._command(action)[None]
         _step_many([self.sim], cmd, self.steps_per_action, 1)
-        out = self._advance(_states_many([self.sim]), None if action is None else np.asarray(action))
-        obs, reward, terminated, truncated, info = (x[0] if i < 4 else x for i, x in enumerate(out))
-        self._ended = bool(terminated or truncated)
-        return obs, float(reward), bool(terminated), bool(truncated), info[0]
+        new = _states_many([self.sim])
+        obs, reward, terminated, truncated, infos = _batch_advance(
+            self, [self], self._state, new, None if action is None else np.asarray(action)[None])
+        self._prev_herd, self._state = self._state["herd"], new
+        self._ended = bool(terminated[0] or truncated[0])
+        return _row_obs(self, obs, 0), float(reward[0]), bool(terminated[0]), bool(truncated[0]), _info_row(infos, 0)
 
     def render(self):
         """ansi: one line of text; rgb_array: an (H, W, 3) uint8 top view (matplotlib); None without a mode."""
@@ -314,81 +336,93 @@ class Env:
         a = np.clip(a, self.action_space.low, self.action_space.high)
         return a * self.max_speed if self.action_mode == "normalized" else a
 
-    def _duration(self) -> float:
-        return self.sim.duration
 
-    def _features(self, st: Dict[str, np.ndarray], i: int) -> Dict[str, np.ndarray]:
-        """The features of env row i of the batched state st (elementwise numpy only: the same numbers whatever
-        the batch)."""
-        f: Dict[str, np.ndarray] = {}
-        mean = st["herd_mean"][i]
-        for name in self.features:
-            if name == "herd":
-                v = st["herd"][i]
-            elif name == "herd_velocity":
-                v = (st["herd"][i] - self._prev_herd[0]) / (self.steps_per_action * self.sim.dt)
-            elif name == "herd_mean":
-                v = mean
-            elif name == "herd_spread":
-                v = st["herd_spread"][i:i + 1]
-            elif name == "herders":
-                v = st["herders"][i]
-            elif name == "herders_relative":
-                v = st["herders"][i] - mean
-            elif name == "herder_velocity":
-                v = st["herder_velocity"][i]
-            elif name == "offset_point":
-                v = st["offset_point"][i]
-            elif name == "goal":
-                v = self._goal
-            elif name == "target":
-                v = st["target"][i]
-            elif name == "time":
-                v = np.array([st["t"][i] / self._duration()])
-            else:
-                pts = np.vstack([st["herders"][i], mean[None]])
-                v = self.world.clearance(pts) if name == "clearance" else self.world.clearance_gradient(pts)
-            f[name] = np.asarray(v, dtype=np.float64).reshape(-1)
-        return f
 
-    def _observation(self, i: int, st=None):
-        f = self._features(self._state if st is None else st, i)
-        if self.dict_observation:
-            return f
-        return np.concatenate([f[n] for n in self.features]) if f else np.zeros(0)
-
-    def _info(self, i: int, st_prev, extra=None) -> Dict[str, Any]:
-        st = self._state
-        info = {"t": float(st["t"][i]), "status": STATUS[int(st["status"][i])], "episode_seed": self.episode_seed,
-                "steps": self.sim.steps,
-                "remaining": _remaining(st["offset_point"][i], self._route)}
-        if extra:
-            info.update(extra)
-        return info
-
-    def _advance(self, st, action):
-        """After stepping: observation, reward, terminated, truncated and info of this env (row 0 of st)."""
-        prev = self._state
-        self._prev_herd = prev["herd"]
-        self._state = st
-        status = STATUS[int(st["status"][0])]
-        before = _remaining(prev["offset_point"][0], self._route)
-        after = _remaining(st["offset_point"][0], self._route)
-        new_contacts = int(np.sum(st["contacts"][0]) - np.sum(prev["contacts"][0]))
-        info = self._info(0, prev, {"progress": before - after, "new_contacts": new_contacts})
-        if self.reward_fn is not None:
-            info["state"] = {k: v[0] for k, v in st.items()}
-            info["prev_state"] = {k: v[0] for k, v in prev.items()}
-            info["action"] = action
-            reward = float(self.reward_fn(info))
+def _batch_observation(cfg: Env, envs: List[Env], st: Dict[str, np.ndarray], prev_herd: np.ndarray):
+    """The features of every row of the batched state st (env i of `envs` in row i), (N, D) (or a dict of (N, d)
+    arrays): elementwise numpy over the rows, so a row's numbers do not depend on the batch."""
+    n = len(envs)
+    f: Dict[str, np.ndarray] = {}
+    mean = st["herd_mean"]
+    for name in cfg.features:
+        if name == "herd":
+            v = st["herd"]
+        elif name == "herd_velocity":
+            v = (st["herd"] - prev_herd) / (cfg.steps_per_action * cfg._dt)
+        elif name == "herd_mean":
+            v = mean
+        elif name == "herd_spread":
+            v = st["herd_spread"][:, None]
+        elif name == "herders":
+            v = st["herders"]
+        elif name == "herders_relative":
+            v = st["herders"] - mean[:, None, :]
+        elif name == "herder_velocity":
+            v = st["herder_velocity"]
+        elif name == "offset_point":
+            v = st["offset_point"]
+        elif name == "goal":
+            v = np.stack([e._goal for e in envs]) if n > 1 else envs[0]._goal[None]
+        elif name == "target":
+            v = st["target"]
+        elif name == "time":
+            v = (st["t"] / np.array([e._duration for e in envs]))[:, None]
         else:
-            reward = self.progress_weight * (before - after) - self.contact_penalty * new_contacts
-            if status == "reached_goal":
-                reward += self.goal_bonus
-            if status == "collision":
-                reward -= self.contact_penalty
-        obs = self._observation(0)
-        return [obs], [reward], [status in TERMINAL], [status in TRUNCATING], [info]
+            pts = np.concatenate([st["herders"], mean[:, None, :]], axis=1).reshape(-1, cfg.dimension)
+            v = cfg.world.clearance(pts) if name == "clearance" else cfg.world.clearance_gradient(pts)
+        f[name] = np.asarray(v, dtype=np.float64).reshape(n, -1)
+    if cfg.dict_observation:
+        return f
+    return np.concatenate([f[k] for k in cfg.features], axis=1) if f else np.zeros((n, 0))
+
+
+def _row_obs(cfg: Env, obs, i: int):
+    if cfg.dict_observation:
+        return {k: v[i] for k, v in obs.items()}
+    return obs[i]
+
+
+_STATUS_ARRAY = np.array(STATUS)
+
+
+def _batch_info(cfg: Env, envs: List[Env], st) -> Dict[str, np.ndarray]:
+    """The reset info of each row, as arrays."""
+    return {"t": st["t"].copy(), "status": _STATUS_ARRAY[st["status"]],
+            "episode_seed": np.array([e.episode_seed for e in envs], dtype=np.int64),
+            "remaining": _remaining_rows(st["offset_point"], [e._route for e in envs])}
+
+
+def _info_row(infos: Dict[str, np.ndarray], i: int) -> Dict[str, Any]:
+    """Row i of batched infos as a dict of Python scalars (Env's info)."""
+    return {k: v[i].item() if isinstance(v[i], np.generic) else v[i] for k, v in infos.items()}
+
+
+def _batch_advance(cfg: Env, envs: List[Env], prev, new, actions):
+    """After stepping the envs' simulators: observations, rewards, terminated, truncated (arrays of N rows) and
+    the N info dicts."""
+    routes = [e._route for e in envs]
+    before = _remaining_rows(prev["offset_point"], routes)
+    after = _remaining_rows(new["offset_point"], routes)
+    progress = before - after
+    new_contacts = (new["contacts"][:, 0] + new["contacts"][:, 1]) - (prev["contacts"][:, 0] + prev["contacts"][:, 1])
+    status = new["status"]
+    terminated = (status == 1) | (status == 3) | (status == 4)  # reached_goal, collision, diverged
+    truncated = (status == 2) | (status == 5) | (status == 6)   # timeout, stalled, cancelled
+    infos = {"t": new["t"].copy(), "status": _STATUS_ARRAY[status],
+             "episode_seed": np.array([e.episode_seed for e in envs], dtype=np.int64),
+             "remaining": after, "progress": progress, "new_contacts": new_contacts}
+    if cfg.reward_fn is not None:
+        reward = np.empty(len(envs))
+        for i in range(len(envs)):
+            info = _info_row(infos, i)
+            info["state"], info["prev_state"] = _rows(new, i), _rows(prev, i)
+            info["action"] = None if actions is None else actions[i]
+            reward[i] = float(cfg.reward_fn(info))
+    else:
+        reward = cfg.progress_weight * progress - cfg.contact_penalty * new_contacts
+        reward = reward + np.where(status == 1, cfg.goal_bonus, 0.0) - np.where(status == 3, cfg.contact_penalty, 0.0)
+    obs = _batch_observation(cfg, envs, new, prev["herd"])
+    return obs, reward, terminated, truncated, infos
 
 
 def _rgb(st, route, goal, world):
@@ -411,6 +445,20 @@ def _rgb(st, route, goal, world):
     ax.set_aspect("equal")
     fig.canvas.draw()
     return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+
+
+def _empty_like_obs(cfg: Env, n: int):
+    if cfg.dict_observation:
+        return {k: np.zeros((n,) + sp.shape) for k, sp in cfg.observation_space.items()}
+    return np.zeros((n,) + cfg.observation_space.shape)
+
+
+def _set_rows(obs, rows, values):
+    if isinstance(obs, dict):
+        for k in obs:
+            obs[k][rows] = values[k]
+    else:
+        obs[rows] = values
 
 
 class VectorEnv:
@@ -451,41 +499,79 @@ class VectorEnv:
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         """Resets every env: env i with seed + i (seed given), else with seeds[i] the first time and then from its
-        own generator. -> (obs (num_envs, D), info: dict of arrays)."""
-        out = []
+        own generator. -> (obs (num_envs, D), info: dict of (num_envs,) arrays)."""
         for i, e in enumerate(self.envs):
             s = (seed + i) if seed is not None else (None if self._started else self.seeds[i])
-            out.append(e.reset(seed=s, options=options))
+            e.reset(seed=s, options=options)
         self._started = True
         self._autoreset[:] = False
-        return self._stack([o for o, _ in out]), self._infos([i for _, i in out])
+        self._state = _states_many([e.sim for e in self.envs])
+        obs = _batch_observation(self.envs[0], self.envs, self._state, self._state["herd"])
+        return obs, _batch_info(self.envs[0], self.envs, self._state)
 
     def step(self, actions):
         """actions (num_envs, m, dim) (or None: the built-in strategies) -> (obs, rewards, terminated, truncated,
-        infos), each with num_envs rows."""
-        n = self.num_envs
-        envs = self.envs
+        infos), each with num_envs rows (infos: a dict of arrays)."""
+        n, envs, cfg = self.num_envs, self.envs, self.envs[0]
         cmds = None
         if actions is not None:
             a = np.asarray(actions, dtype=np.float64)
             if a.shape != self.action_space.shape:
                 raise _input_error("actions", f"expected shape {self.action_space.shape}, got {a.shape}")
-            cmds = np.stack([e._command(a[i]) for i, e in enumerate(envs)])
-        live = [i for i in range(n) if not self._autoreset[i]]
-        sims = [envs[i].sim for i in live]
-        if sims:
-            _step_many(sims, None if cmds is None else cmds[live], envs[0].steps_per_action, self.threads)
-            st = _states_many(sims)
-        obs, rew, term, trunc, infos = [None] * n, np.zeros(n), np.zeros(n, bool), np.zeros(n, bool), [None] * n
-        for k, i in enumerate(live):
-            row = {key: v[k:k + 1] for key, v in st.items()}
-            o, r, te, tr, inf = envs[i]._advance(row, None if actions is None else np.asarray(actions)[i])
-            obs[i], rew[i], term[i], trunc[i], infos[i] = o[0], r[0], te[0], tr[0], inf[0]
-        for i in range(n):
-            if self._autoreset[i]:
-                obs[i], infos[i] = envs[i].reset()
+            if not np.all(np.isfinite(a)):
+                raise _input_error("actions", "must be finite numbers")
+            a = np.clip(a, self.action_space.low, self.action_space.high)
+            cmds = a * cfg.max_speed if cfg.action_mode == "normalized" else a
+        reset_rows = np.flatnonzero(self._autoreset)
+        if len(reset_rows) == 0:
+            live = np.arange(n)
+            live_envs = envs
+        else:
+            live = np.flatnonzero(~self._autoreset)
+            live_envs = [envs[i] for i in live]
+        prev = self._state
+        if len(live):
+            _step_many([e.sim for e in live_envs], None if cmds is None else cmds[live], cfg.steps_per_action,
+                       self.threads)
+            new = _states_many([e.sim for e in live_envs])
+            p = prev if len(reset_rows) == 0 else _rows(prev, live)
+            o, r, te, tr, inf = _batch_advance(cfg, live_envs, p, new, None if actions is None else np.asarray(actions)[live])
+        if len(reset_rows) == 0:
+            obs, rew, term, trunc, infos, state = o, r, te, tr, inf, new
+        else:
+            obs = _empty_like_obs(cfg, n)
+            rew, term, trunc = np.zeros(n), np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+            state = {k: v.copy() for k, v in prev.items()}
+            resets = []
+            for i in reset_rows:
+                e = envs[i]
+                e.reset()
+                for key, v in e._state.items():
+                    state[key][i] = v[0]
+                resets.append(e)
+            r_state = _rows(state, reset_rows)
+            _set_rows(obs, reset_rows, _batch_observation(cfg, resets, r_state, r_state["herd"]))
+            r_info = _batch_info(cfg, resets, r_state)
+            infos = {"t": state["t"].copy(), "status": _STATUS_ARRAY[state["status"]],
+                     "episode_seed": np.zeros(n, dtype=np.int64), "remaining": np.zeros(n),
+                     "progress": np.zeros(n), "new_contacts": np.zeros(n, dtype=np.int64)}
+            for k in ("episode_seed", "remaining"):
+                infos[k][reset_rows] = r_info[k]
+            if len(live):
+                _set_rows(obs, live, o)
+                rew[live], term[live], trunc[live] = r, te, tr
+                for key, v in new.items():
+                    state[key][live] = v
+                for k, v in inf.items():
+                    infos[k][live] = v
+            infos["t"], infos["status"] = state["t"].copy(), _STATUS_ARRAY[state["status"]]
+        ended = term | trunc
+        if ended.any():
+            for k in np.flatnonzero(ended):
+                envs[k]._ended = True
+        self._state = state
         self._autoreset = term | trunc
-        return self._stack(obs), rew, term, trunc, self._infos(infos)
+        return obs, rew, term, trunc, infos
 
     def render(self):
         return [e.render() for e in self.envs]
@@ -499,18 +585,6 @@ class VectorEnv:
 
     def __exit__(self, *exc):
         self.close()
-
-    def _stack(self, obs):
-        if self.envs[0].dict_observation:
-            return {k: np.stack([o[k] for o in obs]) for k in obs[0]}
-        return np.stack(obs)
-
-    @staticmethod
-    def _infos(infos):
-        keys = []
-        for inf in infos:
-            keys.extend(k for k in inf if k not in keys and k not in ("state", "prev_state", "action"))
-        return {k: np.array([inf.get(k) for inf in infos]) for k in keys}
 
     def __repr__(self) -> str:
         return f"VectorEnv(num_envs={self.num_envs}, scenario='{self.envs[0].scenario.name}')"

@@ -318,7 +318,11 @@ py::array_t<std::int64_t> step_many(const py::sequence& list, py::handle command
   std::fill(r, r + count, 0);
   const auto total = static_cast<std::size_t>(n);
   std::size_t done_steps = 0;
-  const int workers = std::max(1, std::min<int>(threads, static_cast<int>(count)));
+  // Threads only when there is work enough to pay for starting them (a few hundred microseconds on a busy
+  // machine): about 4096 steps (~2.5 ms for a fig5-size mission) per extra thread.
+  const std::size_t work = count * std::min(total, kChunk);
+  const int affordable = static_cast<int>(std::max<std::size_t>(1, work / 4096));
+  const int workers = std::max(1, std::min({threads, static_cast<int>(count), affordable}));
   while (done_steps < total || (total == 0 && done_steps == 0)) {
     const std::size_t chunk = total == 0 ? 0 : std::min(kChunk, total - done_steps);
     {
