@@ -62,8 +62,8 @@ class BatchResult:
 
     def summarize(self, by: Union[str, Sequence[str], None] = None, success: str = "held") -> List[Dict[str, Any]]:
         """`herd summarize` of these rows (the same C++ code: Wilson 95 % intervals, quantiles): one flat dict
-        per group (the group's key values, n, successes, rate, wilson95_lo, wilson95_hi, time_to_goal_median,
-        ...), grouped by the swept keys `by` (default: every swept key). `success`: held, reached, within:D."""
+        per group (the group's key values, n, successes, success_rate, wilson95_lo, wilson95_hi (the CSV's
+        columns), held, reached, status.STATUS counts, time_to_goal.median and the other quantiles), grouped by the swept keys `by` (default: every swept key). `success`: held, reached, within:D."""
         keys = self._by(by)
         summary = _summarize(self.rows, [] if by is None else keys, str(success))
         out = []
@@ -72,7 +72,11 @@ class BatchResult:
             params = g.get("parameters", {})
             for k in summary.get("by", []):
                 row[k] = params.get(k)
-            row.update(_flatten({k: v for k, v in g.items() if k != "parameters"}, skip=()))
+            rest = {k: v for k, v in g.items() if k != "parameters"}
+            for k, v in list(rest.items()):
+                if isinstance(v, list) and len(v) == 2:  # an interval, as herd summarize's CSV: KEY_lo, KEY_hi
+                    rest[f"{k}_lo"], rest[f"{k}_hi"] = rest.pop(k)
+            row.update(_flatten(rest, skip=()))
             out.append(row)
         return out
 

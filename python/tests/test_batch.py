@@ -63,3 +63,55 @@ def test_dask_local_cluster_gives_the_local_rows(table1):
             distributed.Client(cluster) as client:
         rows = herd.batch(s, 3, SWEEP, client=client).rows
     assert rows == b.rows
+
+
+def test_summarize_equals_herd_summarize(table1, tmp_path):
+    _, b = table1
+    out = tmp_path / "r.jsonl"
+    out.write_text("\n".join(json.dumps(x) for x in [b.header] + b.rows) + "\n")
+    for success in ("held", "reached", "within:1.0"):
+        theirs = json.loads(cli("summarize", out, "--format", "json", "--success", success))
+        ours = b.summarize(success=success)
+        assert len(ours) == len(theirs["groups"]) == 2
+        for row, g in zip(ours, theirs["groups"]):
+            assert row["herd.noise.motion"] == g["parameters"]["herd.noise.motion"]
+            assert row["n"] == g["n"] and row["successes"] == g["successes"]
+            flat = {}
+
+            def walk(prefix, d):
+                for k, v in d.items():
+                    if isinstance(v, dict):
+                        walk(f"{prefix}{k}.", v)
+                    else:
+                        flat[prefix + k] = v
+            walk("", {k: v for k, v in g.items() if k != "parameters"})
+            for k, v in flat.items():
+                if isinstance(v, list):
+                    assert [row[f"{k}_lo"], row[f"{k}_hi"]] == v, k
+                else:
+                    assert row[k] == v, k
+    with pytest.raises(herd.InputError) as e:
+        b.summarize(by="nope")
+    assert e.value.key == "by"
+
+
+def test_summary_wilson_interval_is_the_formula(table1):
+    _, b = table1
+    z = 1.959963984540054
+    for row in b.summarize():
+        n, k = row["n"], row["successes"]
+        p = k / n
+        centre, half = p + z * z / (2 * n), z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+        lo, hi = (centre - half) / (1 + z * z / n), (centre + half) / (1 + z * z / n)
+        assert row["wilson95_lo"] == pytest.approx(lo, abs=1e-12) and row["wilson95_hi"] == pytest.approx(hi, abs=1e-12)
+
+
+def test_to_pandas(table1):
+    pd = pytest.importorskip("pandas")
+    _, b = table1
+    df = b.to_pandas()
+    assert isinstance(df, pd.DataFrame) and len(df) == len(b)
+    for k, v in b.columns.items():
+        assert np.array_equal(df[k].to_numpy(), v) or (v.dtype.kind == "f" and np.allclose(df[k], v, equal_nan=True))
+    s = b.to_pandas(summary=True)
+    assert len(s) == 2 and "herd.noise.motion" in s.columns and list(s["n"]) == [3, 3]

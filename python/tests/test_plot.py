@@ -49,3 +49,10 @@ def test_3d_worlds_are_cut_at_the_herds_altitude():
     assert "start" in labels and "goal" in labels
     goal = [l for l in ax.lines if l.get_label() == "goal"][0].get_xydata()[0]
     assert np.allclose(goal, s.goal["position"][:2])
+
+
+def test_results_show_inline_in_notebooks():
+    r = herd.run(herd.Scenario.from_file(str(SCENARIOS / "fig6b.json")))
+    html = r._repr_html_()
+    assert html.count("<svg") == 1 and html.count("<polyline") == 1 + r.herders.shape[1] + 1  # route, herders, herd
+    assert "reached_goal" in html and "<title>goal</title>" in html and "<title>start</title>" in html

@@ -73,3 +73,106 @@ def test_a_world_can_be_given_to_run(scene_world):
     assert herd.run(s, w).to_json() == herd.run(s).to_json()
     with pytest.raises(herd.InputError, match="world"):
         herd.run(herd.Scenario.from_file(str(ROOT / "data" / "scenarios" / "columns3d.json")), w)
+
+
+# --- worlds from arrays, gradients and rays -----------------------------------------------------------------------
+
+
+def write_pgm(path, image):
+    """A binary PGM (P5) of uint8 image rows (row 0 at the top)."""
+    h, w = image.shape
+    path.write_bytes(b"P5\n%d %d\n255\n" % (w, h) + image.astype(np.uint8).tobytes())
+
+
+def test_from_grid_equals_the_same_map_loaded_from_pgm(tmp_path):
+    rng = np.random.default_rng(3)
+    occ = (rng.uniform(size=(40, 60)) < 0.08).astype(int)  # [y, x], row 0 at the bottom
+    occ[rng.uniform(size=occ.shape) < 0.03] = -1  # unknown cells
+    pixels = np.where(occ == 1, 0, np.where(occ == 0, 254, 205))  # trinary: black occupied, white free, grey unknown
+    write_pgm(tmp_path / "m.pgm", np.flipud(pixels))  # the image's row 0 is the top
+    (tmp_path / "m.yaml").write_text("image: m.pgm\nmode: trinary\nresolution: 0.1\norigin: [1.5, -2.0, 0.0]\n"
+                                     "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    for unknown in ("obstacle", "free"):
+        a = herd.World.load(str(tmp_path / "m.yaml"), unknown=unknown)
+        b = herd.World.from_grid(occ, 0.1, [1.5, -2.0], unknown=unknown)
+        assert b.dimension == 2 and b.resolution == 0.1 and b.unknown == unknown and b.path == ""
+        assert all(np.array_equal(x, y) for x, y in zip(a.bounds, b.bounds))
+        p = rng.uniform([1.0, -2.5], [8.0, 2.5], size=(3000, 2))
+        assert np.array_equal(a.clearance(p), b.clearance(p))
+        assert np.array_equal(a.collides(p, 0.05), b.collides(p, 0.05))
+    # Booleans are occupancy too; bad cells name their key.
+    assert np.array_equal(herd.World.from_grid(occ == 1, 0.1, [1.5, -2.0]).clearance(p),
+                          herd.World.from_grid(np.where(occ == 1, 1, 0), 0.1, [1.5, -2.0]).clearance(p))
+    for bad, key in [(np.full((3, 3), 7), "occupancy"), (np.zeros(5), "occupancy"), (np.zeros((2, 2, 2, 2)), "occupancy")]:
+        with pytest.raises(herd.InputError) as e:
+            herd.World.from_grid(bad, 0.1)
+        assert e.value.key == key
+    with pytest.raises(herd.InputError) as e:
+        herd.World.from_grid(occ, -1.0)
+    assert e.value.key == "resolution"
+
+
+def test_from_grid_in_3d_is_the_distance_to_the_voxels():
+    occ = np.zeros((20, 20, 20), dtype=int)  # [z, y, x], 0.5 m voxels from the origin (-5, -5, 0)
+    occ[8:12, 8:12, 8:12] = 1  # a 2 m cube centred on (0, 0, 5)
+    w = herd.World.from_grid(occ, 0.5, [-5.0, -5.0, 0.0], unknown="free")
+    assert w.dimension == 3
+    p = np.random.default_rng(1).uniform([-4, -4, 1], [4, 4, 9], size=(500, 3))
+    q = np.abs(p - [0.0, 0.0, 5.0]) - 1.0
+    exact = np.linalg.norm(np.maximum(q, 0), axis=1) + np.minimum(q.max(axis=1), 0)
+    exact = np.minimum(exact, -box_sdf(p, [-5.0, -5.0, 0.0], [5.0, 5.0, 10.0]))  # outside the grid is obstacle
+    outside = exact > 0.5
+    assert np.max(np.abs(w.clearance(p[outside]) - exact[outside])) <= 0.5  # within a voxel
+    assert w.collides(np.array([0.0, 0.0, 5.0]), 0.0)
+
+
+def test_clearance_gradient_against_brute_force(scene_world):
+    p = np.random.default_rng(11).uniform([0.5, 0.5], [19.5, 9.5], size=(2000, 2))
+    g = scene_world.clearance_gradient(p)
+    assert g.shape == (2000, 2)
+    h = 1e-6
+    brute = np.stack([(brute_force(p + [h, 0]) - brute_force(p - [h, 0])) / (2 * h),
+                      (brute_force(p + [0, h]) - brute_force(p - [0, h])) / (2 * h)], axis=1)
+    # Away from the medial axes (where the nearest obstacle changes, the gradient jumps) both are unit vectors.
+    smooth = np.abs(np.linalg.norm(brute, axis=1) - 1.0) < 1e-6
+    assert smooth.mean() > 0.8
+    ok = np.linalg.norm(g[smooth] - brute[smooth], axis=1) < 1e-3
+    assert ok.mean() > 0.99, ok.mean()
+    single = scene_world.clearance_gradient(p[0])
+    assert single.shape == (2,) and np.array_equal(single, g[0])
+
+
+def brute_force_ray(o, d, max_range, step=1e-3):
+    t = np.arange(0.0, max_range + step, step)
+    pts = o + t[:, None] * d
+    hit = np.flatnonzero(brute_force(pts) <= 0)
+    return t[hit[0]] if len(hit) else np.inf
+
+
+def test_raycast_against_brute_force(scene_world):
+    rng = np.random.default_rng(2)
+    o = rng.uniform([0.5, 0.5], [19.5, 9.5], size=(300, 2))
+    o = o[brute_force(o) > 0.05]
+    ang = rng.uniform(0, 2 * np.pi, len(o))
+    d = np.column_stack([np.cos(ang), np.sin(ang)])
+    r = scene_world.raycast(o, d * 3.0, 8.0)  # directions need not be unit
+    assert r.shape == (len(o),)
+    brute = np.array([brute_force_ray(a, u, 8.0) for a, u in zip(o, d)])
+    finite = np.isfinite(brute)
+    assert np.array_equal(np.isfinite(r), finite) or np.mean(np.isfinite(r) == finite) > 0.99
+    both = finite & np.isfinite(r)
+    assert np.max(np.abs(r[both] - brute[both])) < 2e-3
+    # One origin, many directions; the grid world within a tenth of a cell of its own clearance surface.
+    w = herd.World.load(str(ROOT / "data" / "maps" / "room.yaml"))
+    lo, hi = w.bounds
+    c = (lo + hi) / 2
+    dirs = np.column_stack([np.cos(np.linspace(0, 2 * np.pi, 64)), np.sin(np.linspace(0, 2 * np.pi, 64))])
+    rr = w.raycast(c, dirs, 100.0)
+    hits = c + rr[:, None] * dirs
+    assert np.all(np.isfinite(rr)) and np.all(w.clearance(hits) <= 0)
+    before = c + np.maximum(rr - 0.02, 0)[:, None] * dirs
+    assert np.all(w.clearance(before) > -0.02)
+    for bad, key in [((c, np.zeros(2), 1.0), "directions"), ((c, dirs, 0.0), "max_range")]:
+        with pytest.raises(herd.InputError) as e:
+            w.raycast(*bad)
+        assert e.value.key == key
