@@ -161,7 +161,8 @@ class Env:
       DEFAULT_OBSERVATION), laid out as `observation_layout`; or ``observation="dict"`` for a dict of them.
     - reward (default): progress_weight * (route distance to go before - after) of the tracked point [m],
       + goal_bonus when the goal is reached, - contact_penalty per new herder-herder or herder-sheep contact,
-      - contact_penalty on a collision. `reward=callable(info) -> float` replaces it (info is the step's info dict,
+      - contact_penalty on a collision, - time_penalty per simulated second (default 0).
+      `reward=callable(info) -> float` replaces it (info is the step's info dict,
       with the state before and after).
     - terminated: reached_goal, collision (an obstacle contact) or diverged; truncated: the time limit (timeout)
       or a stall.
@@ -175,7 +176,7 @@ class Env:
                  observation: Any = DEFAULT_OBSERVATION, reward: Optional[Callable[[Dict[str, Any]], float]] = None,
                  action: str = "velocity", steps_per_action: int = 10, max_speed: float = 5.0,
                  progress_weight: float = 1.0, goal_bonus: float = 100.0, contact_penalty: float = 10.0,
-                 render_mode: Optional[str] = None):
+                 time_penalty: float = 0.0, render_mode: Optional[str] = None):
         if not isinstance(scenario, Scenario):
             raise TypeError("scenario: expected a herd.Scenario")
         self.scenario, self.world = scenario, world
@@ -196,6 +197,7 @@ class Env:
         shape = (self.herder_count, self.dimension)
         self.action_space = Box(-limit, limit, shape) if action == "velocity" else Box(-1.0, 1.0, shape)
         self.progress_weight, self.goal_bonus, self.contact_penalty = progress_weight, goal_bonus, contact_penalty
+        self.time_penalty = float(time_penalty)
         self.reward_fn = reward
         self.dict_observation = isinstance(observation, str) and observation == "dict"
         names = tuple(FEATURES) if self.dict_observation else \
@@ -420,6 +422,8 @@ def _batch_advance(cfg: Env, envs: List[Env], prev, new, actions):
             reward[i] = float(cfg.reward_fn(info))
     else:
         reward = cfg.progress_weight * progress - cfg.contact_penalty * new_contacts
+        if cfg.time_penalty:
+            reward = reward - cfg.time_penalty * (new["t"] - prev["t"])
         reward = reward + np.where(status == 1, cfg.goal_bonus, 0.0) - np.where(status == 3, cfg.contact_penalty, 0.0)
     obs = _batch_observation(cfg, envs, new, prev["herd"])
     return obs, reward, terminated, truncated, infos
@@ -498,10 +502,17 @@ class VectorEnv:
         self._started = False
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
-        """Resets every env: env i with seed + i (seed given), else with seeds[i] the first time and then from its
-        own generator. -> (obs (num_envs, D), info: dict of (num_envs,) arrays)."""
+        """Resets every env: env i with seed + i (an int seed), seed[i] (a list), else with seeds[i] the first time
+        and then from its own generator. -> (obs (num_envs, D), info: dict of (num_envs,) arrays)."""
+        if seed is not None and not isinstance(seed, (int, np.integer)):
+            seed = [int(x) for x in seed]
+            if len(seed) != self.num_envs:
+                raise _input_error("seed", f"expected an int or {self.num_envs} seeds, got {len(seed)}")
         for i, e in enumerate(self.envs):
-            s = (seed + i) if seed is not None else (None if self._started else self.seeds[i])
+            if isinstance(seed, list):
+                s = seed[i]
+            else:
+                s = (int(seed) + i) if seed is not None else (None if self._started else self.seeds[i])
             e.reset(seed=s, options=options)
         self._started = True
         self._autoreset[:] = False

@@ -371,3 +371,30 @@ for name, o in objs.items():
             assert verdict.startswith("refused") and "get_state" in verdict, line
         else:
             assert verdict == "ok", line
+
+
+def test_vector_reset_seeds_and_time_penalty():
+    s = fig5()
+    v = herd.VectorEnv(s, 3)
+    o, info = v.reset(seed=[5, 5, 6])
+    assert np.array_equal(o[0], o[1]) and not np.array_equal(o[0], o[2]) and list(info["episode_seed"]) == [5, 5, 6]
+    o2, info = v.reset(seed=5)
+    assert list(info["episode_seed"]) == [5, 6, 7] and np.array_equal(o2[0], o[0])
+    with pytest.raises(herd.InputError) as e:
+        v.reset(seed=[1, 2])
+    assert e.value.key == "seed"
+    a, b = herd.Env(s), herd.Env(s, time_penalty=2.0)
+    a.reset(seed=1)
+    b.reset(seed=1)
+    ra, rb = a.step(None)[1], b.step(None)[1]
+    assert rb == pytest.approx(ra - 2.0 * 10 * 0.01, abs=1e-12)
+
+
+def test_the_training_example_learns():
+    out = subprocess.run([sys.executable, str(ROOT / "examples" / "python" / "train_cem.py"), "4"], cwd=ROOT,
+                         capture_output=True, text=True,
+                         env=dict(os.environ, PYTHONPATH=os.path.dirname(os.path.dirname(herd.__file__))))
+    assert out.returncode == 0, out.stderr
+    rows = [l.split() for l in out.stdout.splitlines()[1:]]
+    means = [float(r[1]) for r in rows]
+    assert len(means) == 4 and means[-1] > means[0]
