@@ -4,6 +4,7 @@ num_envs of them stepped in one call on the library's threads (docs/python.md, "
 Neither depends on gymnasium: they follow its API (reset(seed, options) -> (obs, info), step(action) -> (obs,
 reward, terminated, truncated, info), action_space, observation_space, render(), close()) with small space
 classes of their own (``Box``, ``Discrete``)."""
+import json
 import math
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
@@ -227,6 +228,9 @@ class Env:
             self.observation_space = Box(-np.inf, np.inf, (off,))
         self.np_random = np.random.default_rng(scenario.seed)
         self._plans: Dict[Any, list] = {}
+        source = scenario.to_dict()
+        self._plannable = scenario.map_file is not None and "waypoints" not in source and \
+            "positions" in source.get("herd", {})
         self.sim: Optional[Simulator] = None
         self._state = None
         self._route = None
@@ -251,15 +255,15 @@ class Env:
         if unknown:
             raise _input_error("options", f"unknown option(s) {sorted(unknown)} (options: values)")
         values["simulation.seed"] = episode
-        s = self.scenario.with_values(values)
-        self.sim = self._simulator(s)
+        s, self.sim = self._simulator(values)
         if self.sim.status != "running":
             r = self.sim.result()
             raise _input_error("scenario", f"the mission stopped before its loop ({r.status}): "
                                            f"{(r.failure or {}).get('message', '')}")
         self.episode_seed = episode
         self._route = self.sim.route
-        self._goal = np.asarray(s.goal["position"], dtype=np.float64)
+        if values.keys() != {"simulation.seed"}:
+            self._goal = np.asarray(s.goal["position"], dtype=np.float64)
         self._duration = self.sim.duration
         self._state = _states_many([self.sim])
         self._prev_herd = self._state["herd"]
@@ -310,18 +314,26 @@ class Env:
 
     # --- internals (shared with VectorEnv) ---------------------------------------------------------------------
 
-    def _simulator(self, s: Scenario) -> Simulator:
-        """A Simulator of s, planning only when (map, start, goal) is new: then its route is cached and given as
-        the waypoints of later episodes with the same start."""
-        if s.map_file is None or "waypoints" in s.to_dict():
-            return Simulator(s, self.world)
-        key = (s.map_file, repr(s.herd.get("positions")), repr(s.goal.get("position")))
-        route = self._plans.get(key)
+    def _simulator(self, values: Dict[str, Any]) -> Tuple[Scenario, Simulator]:
+        """The episode's scenario (the base with `values`) and its Simulator, planning only when (map, start, goal)
+        is new: its route is then cached and given as the waypoints of later episodes with the same start. The
+        start is the same when the scenario gives the herd's positions (a herd box is drawn from the seed) and the
+        episode's values change neither the herd, the goal nor the map."""
+        plannable = self._plannable
+        if plannable and not any(k.startswith(("herd", "goal", "map", "waypoints", "planner")) for k in values):
+            key = json.dumps({k: v for k, v in values.items() if k != "simulation.seed"}, sort_keys=True,
+                             default=str)
+        else:
+            key = None
+        route = self._plans.get(key) if key is not None else None
         if route is not None:
-            return Simulator(s.with_values({"waypoints": route}), self.world)
+            s = self.scenario.with_values(dict(values, waypoints=route))
+            return s, Simulator(s, self.world)
+        s = self.scenario.with_values(values)
         sim = Simulator(s, self.world)
-        self._plans[key] = sim.route[:-1].tolist()
-        return sim
+        if key is not None and sim.status == "running":
+            self._plans[key] = sim.route[:-1].tolist()
+        return s, sim
 
     def _sizes(self) -> Dict[str, int]:
         n, m, d = self.herd_count, self.herder_count, self.dimension

@@ -238,6 +238,14 @@ class PySimulator {
     mission::RunOptions opt;
     opt.plan = plan_;
     log_.clear();
+    // Planning can take seconds: on a worker thread, Ctrl-C polled. Without a plan (waypoints given, free space,
+    // plan=False) the constructor is short: here, without a thread to start (Env.reset's cached routes).
+    const bool plans = plan_ && scenario_->map && scenario_->mission.waypoints.empty();
+    if (!plans) {
+      py::gil_scoped_release release;
+      run_ = std::make_unique<mission::MissionRun>(*scenario_, world_.get(), opt);
+      return;
+    }
     run_ = interruptible([&](const std::atomic<bool>*) {
       return std::make_unique<mission::MissionRun>(*scenario_, world_.get(), opt);
     });
