@@ -146,6 +146,22 @@ def _remaining_rows(p: np.ndarray, routes: List[np.ndarray]) -> np.ndarray:
     return out
 
 
+def _episode_columns(st: Dict[str, np.ndarray], envs) -> Dict[str, np.ndarray]:
+    """Adds the episode's constants to a batched state (goal, time limit, route end for single-point routes) and
+    the distance to go, carried from step to step."""
+    st["goal"] = np.stack([e._goal for e in envs])
+    st["duration"] = np.array([e._duration for e in envs], dtype=np.float64)
+    st["single_route"] = np.array([len(e._route) == 1 for e in envs])
+    st["route_end"] = np.stack([e._route[-1] for e in envs])
+    st["remaining"] = _remaining_rows(st["offset_point"], [e._route for e in envs])
+    return st
+
+
+def _carry(prev: Dict[str, np.ndarray], new: Dict[str, np.ndarray]) -> None:
+    for k in ("goal", "duration", "single_route", "route_end"):
+        new[k] = prev[k]
+
+
 def _rows(st: Dict[str, np.ndarray], idx) -> Dict[str, np.ndarray]:
     return {k: v[idx] for k, v in st.items()}
 
@@ -265,7 +281,7 @@ class Env:
         if values.keys() != {"simulation.seed"}:
             self._goal = np.asarray(s.goal["position"], dtype=np.float64)
         self._duration = self.sim.duration
-        self._state = _states_many([self.sim])
+        self._state = _episode_columns(_states_many([self.sim]), [self])
         self._prev_herd = self._state["herd"]
         self._ended = False
         obs = _batch_observation(self, [self], self._state, self._prev_herd)
@@ -376,11 +392,11 @@ def _batch_observation(cfg: Env, envs: List[Env], st: Dict[str, np.ndarray], pre
         elif name == "offset_point":
             v = st["offset_point"]
         elif name == "goal":
-            v = np.stack([e._goal for e in envs]) if n > 1 else envs[0]._goal[None]
+            v = st["goal"]
         elif name == "target":
             v = st["target"]
         elif name == "time":
-            v = (st["t"] / np.array([e._duration for e in envs]))[:, None]
+            v = (st["t"] / st["duration"])[:, None]
         else:
             pts = np.concatenate([st["herders"], mean[:, None, :]], axis=1).reshape(-1, cfg.dimension)
             v = cfg.world.clearance(pts) if name == "clearance" else cfg.world.clearance_gradient(pts)
@@ -403,7 +419,7 @@ def _batch_info(cfg: Env, envs: List[Env], st) -> Dict[str, np.ndarray]:
     """The reset info of each row, as arrays."""
     return {"t": st["t"].copy(), "status": _STATUS_ARRAY[st["status"]],
             "episode_seed": np.array([e.episode_seed for e in envs], dtype=np.int64),
-            "remaining": _remaining_rows(st["offset_point"], [e._route for e in envs])}
+            "remaining": st["remaining"].copy()}
 
 
 def _info_row(infos: Dict[str, np.ndarray], i: int) -> Dict[str, Any]:
@@ -414,9 +430,13 @@ def _info_row(infos: Dict[str, np.ndarray], i: int) -> Dict[str, Any]:
 def _batch_advance(cfg: Env, envs: List[Env], prev, new, actions):
     """After stepping the envs' simulators: observations, rewards, terminated, truncated (arrays of N rows) and
     the N info dicts."""
-    routes = [e._route for e in envs]
-    before = _remaining_rows(prev["offset_point"], routes)
-    after = _remaining_rows(new["offset_point"], routes)
+    _carry(prev, new)
+    before = prev["remaining"]
+    if new["single_route"].all():
+        after = np.sqrt(np.sum((new["offset_point"] - new["route_end"]) ** 2, axis=1))
+    else:
+        after = _remaining_rows(new["offset_point"], [e._route for e in envs])
+    new["remaining"] = after
     progress = before - after
     new_contacts = (new["contacts"][:, 0] + new["contacts"][:, 1]) - (prev["contacts"][:, 0] + prev["contacts"][:, 1])
     status = new["status"]
@@ -528,7 +548,7 @@ class VectorEnv:
             e.reset(seed=s, options=options)
         self._started = True
         self._autoreset[:] = False
-        self._state = _states_many([e.sim for e in self.envs])
+        self._state = _episode_columns(_states_many([e.sim for e in self.envs]), self.envs)
         obs = _batch_observation(self.envs[0], self.envs, self._state, self._state["herd"])
         return obs, _batch_info(self.envs[0], self.envs, self._state)
 
@@ -611,3 +631,24 @@ class VectorEnv:
 
     def __repr__(self) -> str:
         return f"VectorEnv(num_envs={self.num_envs}, scenario='{self.envs[0].scenario.name}')"
+
+
+def gymnasium_env(scenario: Scenario, world: Optional[World] = None, **kwargs):
+    """An Env that is also a gymnasium.Env, with gymnasium.spaces.Box spaces (needs gymnasium; not a dependency of
+    herd): for gymnasium.make, its wrappers and its env checker."""
+    import gymnasium as gym
+
+    class GymnasiumHerdEnv(Env, gym.Env):
+        def __init__(self):
+            Env.__init__(self, scenario, world, **kwargs)
+            self.action_space = _gym_space(gym, self.action_space)
+            if self.dict_observation:
+                self.observation_space = gym.spaces.Dict({k: _gym_space(gym, v) for k, v in self.observation_space.items()})
+            else:
+                self.observation_space = _gym_space(gym, self.observation_space)
+
+    return GymnasiumHerdEnv()
+
+
+def _gym_space(gym, box: Box):
+    return gym.spaces.Box(low=box.low, high=box.high, shape=box.shape, dtype=box.dtype)

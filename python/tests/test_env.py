@@ -398,3 +398,27 @@ def test_the_training_example_learns():
     rows = [l.split() for l in out.stdout.splitlines()[1:]]
     means = [float(r[1]) for r in rows]
     assert len(means) == 4 and means[-1] > means[0]
+
+
+def test_gymnasium_wrapper_with_a_stand_in_module(monkeypatch):
+    # gymnasium is not installed here: a stand-in module with its two names checks the plumbing.
+    import types
+    gym = types.ModuleType("gymnasium")
+
+    class GymBox:
+        def __init__(self, low, high, shape, dtype):
+            self.low, self.high, self.shape, self.dtype = low, high, shape, dtype
+
+    class GymEnv:
+        pass
+
+    gym.Env = GymEnv
+    gym.spaces = types.SimpleNamespace(Box=GymBox, Dict=dict)
+    monkeypatch.setitem(sys.modules, "gymnasium", gym)
+    import herd.env
+    env = herd.env.gymnasium_env(fig5(), steps_per_action=5)
+    assert isinstance(env, GymEnv) and isinstance(env, herd.Env) and isinstance(env.action_space, GymBox)
+    assert env.action_space.shape == (4, 2) and env.observation_space.shape == (23,)
+    obs, info = env.reset(seed=1)
+    ref, _ = herd.Env(fig5(), steps_per_action=5).reset(seed=1)
+    assert np.array_equal(obs, ref) and len(env.step(np.zeros((4, 2)))) == 5
