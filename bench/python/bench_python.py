@@ -29,9 +29,10 @@ def step_cost(scenario, steps):
     """CPU time per sim.step(1) call, and per step inside one sim.step(steps) [s]."""
     sim = herd.Simulator(scenario)
     c0 = time.process_time()
-    for _ in range(steps):
-        sim.step(1)
-    per_call = (time.process_time() - c0) / steps
+    ran = 0
+    while ran < steps and not sim.done:  # step() after the end raises
+        ran += sim.step(1)
+    per_call = (time.process_time() - c0) / max(ran, 1)
     sim = herd.Simulator(scenario)
     c0 = time.process_time()
     sim.step(steps)

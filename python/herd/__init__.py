@@ -1,8 +1,8 @@
 """herd: robotic herding with planned routes (docs/python.md).
 
-Scenarios (``Scenario``), missions (``run``, ``plan``, ``simulate``), the step interface (``Simulator``), maps
-(``World``), Monte-Carlo batches (``batch``; ``herd.dask.batch`` on a dask.distributed cluster) and sizing
-(``formation``). Units: metres, seconds, radians; positions are (..., dim) float64 arrays.
+Scenarios (``Scenario``), missions (``run``, ``plan``, ``simulate``), the step interface (``Simulator``),
+Gymnasium-style environments (``Env``, ``VectorEnv``), maps (``World``), Monte-Carlo batches (``batch``;
+``herd.dask.batch`` on a dask.distributed cluster) and sizing (``formation``). Units: metres, seconds, radians; positions are (..., dim) float64 arrays.
 """
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
