@@ -2,12 +2,28 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <sstream>
+#include <tuple>
 
 namespace herd::control {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kTableIntervals = 1024;
+
+// Speed maps already built, by their parameters (exact values): building one scans the branch (about 25,000
+// evaluations), which was 80 % of a mission's set-up (Python's Env.reset builds one per episode). A copy is the
+// same map, bit for bit. Bounded: cleared when full.
+using SpeedMapKey = std::tuple<int, int, double, double, double, int>;
+std::mutex& speed_map_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::map<SpeedMapKey, SpeedMap>& speed_map_cache() {
+  static auto* cache = new std::map<SpeedMapKey, SpeedMap>();  // never destroyed: maps may be built at exit
+  return *cache;
+}
 }  // namespace
 
 double spread_coefficient(int j, int m) { return (2.0 * j - m - 1.0) / (2.0 * m - 2.0); }
@@ -38,6 +54,15 @@ SpeedMap::SpeedMap(int dimension, int herders, double radius, double repulsion_g
   if (dim_ == 3 && !(std::isfinite(beta_) && beta_ > 0.0 && beta_ <= 2.0 * kPi)) {
     err << "must be in (0, 2 pi], got " << beta_;
     throw ConfigError("controller.spread_beta", err.str());
+  }
+  const SpeedMapKey key{dim_, m_, r_, gain_, beta_, static_cast<int>(branch)};
+  {
+    const std::lock_guard<std::mutex> lock(speed_map_mutex());
+    const auto it = speed_map_cache().find(key);
+    if (it != speed_map_cache().end()) {
+      *this = it->second;
+      return;
+    }
   }
   scale_ = gain_ / (r_ * r_);
   weight_.resize(m_);
@@ -88,6 +113,9 @@ SpeedMap::SpeedMap(int dimension, int herders, double radius, double repulsion_g
   tab_v_.resize(kTableIntervals + 1);
   for (int i = 0; i <= kTableIntervals; ++i) tab_v_[i] = speed(i * h_);
   tab_v_.back() = v_min_;
+  const std::lock_guard<std::mutex> lock(speed_map_mutex());
+  if (speed_map_cache().size() >= 256) speed_map_cache().clear();
+  speed_map_cache().emplace(key, *this);
 }
 
 void SpeedMap::speed_and_derivative(double spread, double* v, double* dv) const {
