@@ -344,9 +344,12 @@ class Env:
         route = self._plans.get(key) if key is not None else None
         if route is not None:
             s = self.scenario.with_values(dict(values, waypoints=route))
-            return s, Simulator(s, self.world)
+            sim = Simulator(s, self.world)
+            sim._keep_log(False)  # an episode's commands are not kept (no get_state for an Env's simulator)
+            return s, sim
         s = self.scenario.with_values(values)
         sim = Simulator(s, self.world)
+        sim._keep_log(False)
         if key is not None and sim.status == "running":
             self._plans[key] = sim.route[:-1].tolist()
         return s, sim

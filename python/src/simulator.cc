@@ -25,6 +25,8 @@ class PySimulator {
   // A copy of `other` at its current step (clone()): a new mission, the same calls replayed.
   PySimulator(const PySimulator& other)
       : source_(other.source_), scenario_(other.scenario_), world_(other.world_), plan_(other.plan_) {
+    if (!other.keep_log_)
+      throw InputError("", "state", "this Simulator keeps no record of its calls (an Env's): it cannot be cloned");
     build();
     replay(other.log_);
   }
@@ -81,7 +83,7 @@ class PySimulator {
     if (command) cmd.assign(command->begin(), command->end());
     const std::size_t ran = sim->advance(total);
     cmd.clear();
-    pending_ = {ran, command ? std::optional<std::vector<Vec3>>(*command) : std::nullopt};
+    if (keep_log_) pending_ = {ran, command ? std::optional<std::vector<Vec3>>(*command) : std::nullopt};
     return ran;
   }
   void commit_pending() {
@@ -91,7 +93,15 @@ class PySimulator {
   control::Simulation* simulation() { return result_ ? nullptr : run_->simulation(); }
 
   // get_state(): a picklable snapshot (the scenario and the calls made), set_state() replays it.
+  // Env's simulators keep no log (an episode of new commands every step would grow it without bound).
+  void set_keep_log(bool keep) {
+    keep_log_ = keep;
+    if (!keep) log_.clear();
+  }
+
   py::dict get_state() const {
+    if (!keep_log_)
+      throw InputError("", "state", "this Simulator keeps no record of its calls (an Env's): no snapshot");
     py::list calls;
     for (const auto& e : log_) {
       py::object c = py::none();
@@ -257,7 +267,7 @@ class PySimulator {
     }
   }
   void log(std::size_t steps, const std::optional<std::vector<Vec3>>& command) {
-    if (!steps) return;
+    if (!steps || !keep_log_) return;
     if (!log_.empty() && log_.back().command == command) {
       log_.back().steps += steps;
       return;
@@ -269,6 +279,7 @@ class PySimulator {
   std::shared_ptr<const mission::Scenario> scenario_;
   std::shared_ptr<const maps::World> world_;
   bool plan_{true};
+  bool keep_log_{true};
   std::vector<Entry> log_;
   std::pair<std::size_t, std::optional<std::vector<Vec3>>> pending_;
   std::unique_ptr<mission::MissionRun> run_;
@@ -477,6 +488,7 @@ void bind_simulator(py::module_& m) {
            "re-running the mission up to that step.")
       .def("set_state", &PySimulator::set_state, py::arg("state"),
            "Returns this Simulator (of the same scenario) to a get_state() snapshot.")
+      .def("_keep_log", &PySimulator::set_keep_log, py::arg("keep"))
       .def("clone", [](const PySimulator& s) { return PySimulator(s); },
            "A new Simulator at the same step (replayed), independent of this one.")
       .def("__copy__", [](const PySimulator& s) { return PySimulator(s); })

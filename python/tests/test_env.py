@@ -422,3 +422,16 @@ def test_gymnasium_wrapper_with_a_stand_in_module(monkeypatch):
     obs, info = env.reset(seed=1)
     ref, _ = herd.Env(fig5(), steps_per_action=5).reset(seed=1)
     assert np.array_equal(obs, ref) and len(env.step(np.zeros((4, 2)))) == 5
+
+
+def test_an_envs_simulator_keeps_no_log():
+    # An Env sends a new command every action: its Simulator keeps no record of them (no unbounded growth), so it
+    # refuses get_state/clone with a clean error.
+    env = herd.Env(fig5())
+    env.reset(seed=1)
+    for _ in range(5):
+        env.step(env.action_space.sample())
+    for call in (env.sim.get_state, env.sim.clone):
+        with pytest.raises(herd.InputError) as e:
+            call()
+        assert e.value.key == "state"
