@@ -9,6 +9,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
 #include <thread>
 
 namespace herd::py_bind {
@@ -304,6 +307,67 @@ std::vector<PySimulator*> sims_of(const py::sequence& sims) {
   return out;
 }
 
+// VectorEnv's worker threads, started once and kept waiting (starting threads per call cost more than the steps of
+// a small batch): run(workers, fn) calls fn(0) here and fn(1) .. fn(workers - 1) on the pool, and returns when all
+// are done. One batch at a time (a mutex); never destroyed (threads may wait at exit).
+class StepPool {
+ public:
+  static StepPool& instance() {
+    static auto* pool = new StepPool();
+    return *pool;
+  }
+  void run(int workers, const std::function<void(int)>& fn) {
+    const std::lock_guard<std::mutex> batch(batch_);
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (static_cast<int>(threads_.size()) < workers - 1) {
+      const int id = static_cast<int>(threads_.size()) + 1;
+      threads_.emplace_back([this, id] { loop(id); });
+      threads_.back().detach();
+    }
+    fn_ = &fn;
+    active_ = workers - 1;
+    pending_ = workers - 1;
+    ++generation_;
+    wake_.notify_all();
+    lock.unlock();
+    std::exception_ptr error;
+    try {
+      fn(0);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    lock.lock();
+    done_.wait(lock, [&] { return pending_ == 0; });
+    fn_ = nullptr;
+    if (error) std::rethrow_exception(error);
+  }
+
+ private:
+  void loop(int id) {
+    std::uint64_t seen = 0;
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [&] { return generation_ != seen; });
+      seen = generation_;
+      if (id > active_) continue;  // not needed for this batch
+      const std::function<void(int)>* fn = fn_;
+      lock.unlock();
+      try {
+        (*fn)(id);
+      } catch (...) {  // advance_nogil does not throw; nothing to report
+      }
+      lock.lock();
+      if (--pending_ == 0) done_.notify_all();
+    }
+  }
+  std::mutex batch_, mutex_;
+  std::condition_variable wake_, done_;
+  std::vector<std::thread> threads_;
+  const std::function<void(int)>* fn_{nullptr};
+  int active_{0}, pending_{0};
+  std::uint64_t generation_{0};
+};
+
 // VectorEnv's step: every simulator advanced `n` steps under its command (commands (N, m, dim), or None: the
 // strategies) on `threads` threads with the GIL released; Ctrl-C is checked every kChunk steps. Returns the steps
 // each ran (0 for a simulator that had ended).
@@ -337,27 +401,21 @@ py::array_t<std::int64_t> step_many(const py::sequence& list, py::handle command
   std::fill(r, r + count, 0);
   const auto total = static_cast<std::size_t>(n);
   std::size_t done_steps = 0;
-  // Threads only when there is work enough to pay for starting them (a few hundred microseconds on a busy
-  // machine): about 4096 steps (~2.5 ms for a fig5-size mission) per extra thread.
+  // Pool threads only when there is work enough to pay for waking them (tens of microseconds on a busy machine):
+  // about 256 steps (~0.15 ms for a fig5-size mission) per extra thread.
   const std::size_t work = count * std::min(total, kChunk);
-  const int affordable = static_cast<int>(std::max<std::size_t>(1, work / 4096));
+  const int affordable = static_cast<int>(std::max<std::size_t>(1, work / 256));
   const int workers = std::max(1, std::min({threads, static_cast<int>(count), affordable}));
   while (done_steps < total || (total == 0 && done_steps == 0)) {
     const std::size_t chunk = total == 0 ? 0 : std::min(kChunk, total - done_steps);
     {
       py::gil_scoped_release release;
-      auto work = [&](std::size_t first) {
-        for (std::size_t i = first; i < count; i += static_cast<std::size_t>(workers))
+      const std::function<void(int)> work = [&](int first) {
+        for (std::size_t i = static_cast<std::size_t>(first); i < count; i += static_cast<std::size_t>(workers))
           r[i] += static_cast<std::int64_t>(sims[i]->advance_nogil(chunk, cmds.empty() ? nullptr : &cmds[i]));
       };
-      if (workers == 1) {
-        work(0);
-      } else {
-        std::vector<std::thread> pool;
-        for (int w = 1; w < workers; ++w) pool.emplace_back(work, static_cast<std::size_t>(w));
-        work(0);
-        for (auto& t : pool) t.join();
-      }
+      if (workers == 1) work(0);
+      else StepPool::instance().run(workers, work);
     }
     for (PySimulator* s : sims) s->commit_pending();
     if (total == 0) break;

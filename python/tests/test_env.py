@@ -435,3 +435,19 @@ def test_an_envs_simulator_keeps_no_log():
         with pytest.raises(herd.InputError) as e:
             call()
         assert e.value.key == "state"
+
+
+def test_vector_env_on_the_thread_pool_equals_separate_envs():
+    # 40 envs x 10 steps per call: enough work for the pool's second thread.
+    s = fig5()
+    n, steps = 40, 12
+    actions = np.random.default_rng(1).uniform(-2, 2, (steps, n, 4, 2))
+    v = herd.VectorEnv(s, n, threads=2)
+    o, _ = v.reset(seed=100)
+    envs = [herd.Env(s) for _ in range(n)]
+    assert np.array_equal(o, np.stack([e.reset(seed=100 + i)[0] for i, e in enumerate(envs)]))
+    for k in range(steps):
+        o, r, te, tr, _ = v.step(actions[k])
+        for i, e in enumerate(envs):
+            oi, ri, tei, tri, _ = e.step(actions[k, i])
+            assert np.array_equal(o[i], oi) and r[i] == ri and te[i] == tei and tr[i] == tri
