@@ -14,6 +14,8 @@
 #include <mutex>
 #include <thread>
 
+#include <pthread.h>
+
 namespace herd::py_bind {
 namespace {
 
@@ -309,12 +311,18 @@ std::vector<PySimulator*> sims_of(const py::sequence& sims) {
 
 // VectorEnv's worker threads, started once and kept waiting (starting threads per call cost more than the steps of
 // a small batch): run(workers, fn) calls fn(0) here and fn(1) .. fn(workers - 1) on the pool, and returns when all
-// are done. One batch at a time (a mutex); never destroyed (threads may wait at exit).
+// are done. One batch at a time (a mutex); never destroyed (threads may wait at exit). A forked child (whose copy
+// has no threads) starts a new pool.
 class StepPool {
  public:
   static StepPool& instance() {
-    static auto* pool = new StepPool();
-    return *pool;
+    static const bool registered = [] {
+      pthread_atfork(nullptr, nullptr, [] { current() = new StepPool(); });  // the old one leaks: its locks may be held
+      return true;
+    }();
+    (void)registered;
+    if (!current()) current() = new StepPool();
+    return *current();
   }
   void run(int workers, const std::function<void(int)>& fn) {
     const std::lock_guard<std::mutex> batch(batch_);
@@ -359,6 +367,10 @@ class StepPool {
       lock.lock();
       if (--pending_ == 0) done_.notify_all();
     }
+  }
+  static StepPool*& current() {
+    static StepPool* pool = nullptr;
+    return pool;
   }
   std::mutex batch_, mutex_;
   std::condition_variable wake_, done_;

@@ -438,9 +438,9 @@ def test_an_envs_simulator_keeps_no_log():
 
 
 def test_vector_env_on_the_thread_pool_equals_separate_envs():
-    # 40 envs x 10 steps per call: enough work for the pool's second thread.
+    # 64 envs x 10 steps per call: enough work for the pool's second thread (256 steps per extra thread).
     s = fig5()
-    n, steps = 40, 12
+    n, steps = 64, 12
     actions = np.random.default_rng(1).uniform(-2, 2, (steps, n, 4, 2))
     v = herd.VectorEnv(s, n, threads=2)
     o, _ = v.reset(seed=100)
@@ -451,3 +451,29 @@ def test_vector_env_on_the_thread_pool_equals_separate_envs():
         for i, e in enumerate(envs):
             oi, ri, tei, tri, _ = e.step(actions[k, i])
             assert np.array_equal(o[i], oi) and r[i] == ri and te[i] == tei and tr[i] == tri
+
+
+def test_the_thread_pool_works_in_a_forked_child():
+    # A child forked after the pool started has no pool threads: it must start its own, not wait forever.
+    s = fig5()
+    v = herd.VectorEnv(s, 64, threads=2)
+    v.reset(seed=0)
+    v.step(np.zeros((64, 4, 2)))  # the pool has started (64 x 10 steps: two threads)
+    pid = os.fork()
+    if pid == 0:  # the child: step again (pool work), exit 0 when it returns
+        try:
+            v.step(np.zeros((64, 4, 2)))
+            os._exit(0)
+        except BaseException:
+            os._exit(1)
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            break
+        time.sleep(0.05)
+    else:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        pytest.fail("the forked child hung in VectorEnv.step")
+    assert os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0
