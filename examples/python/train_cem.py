@@ -11,7 +11,7 @@ import numpy as np
 
 import herd
 
-iterations = int(sys.argv[1]) if len(sys.argv) > 1 else 8
+iterations = int(sys.argv[1]) if len(sys.argv) > 1 else 10
 candidates, starts, elite = 12, 3, 3
 population = candidates * starts  # every candidate on the same `starts` herd starts
 scenario = herd.Scenario.from_file("data/scenarios/fig5.json").with_values({"simulation.duration": 60.0})

@@ -94,7 +94,7 @@ PyWorld from_grid(py::handle occupancy, double resolution, py::handle origin, co
     py::gil_scoped_release release;
     w = maps::make_grid_world(std::move(g), opt);
   }
-  PyWorld out{w, "", unknown == "free"};
+  PyWorld out{w, "", unknown == "free", nullptr};
   out.grid = std::make_shared<PyWorld::GridSource>(PyWorld::GridSource{kept, resolution, origin_v});
   return out;
 }
@@ -127,7 +127,7 @@ py::array_t<double> raycast(const PyWorld& w, py::handle origins, py::handle dir
   const int dim = w.world->dimension();
   if (!(max_range > 0.0) || std::isnan(max_range))
     throw InputError("", "max_range", "must be > 0, got " + std::to_string(max_range));
-  bool one_o = false, one_d = false;
+  bool one_o = false, one_d = false;  // single rows broadcast
   const std::vector<Vec3> o = points_from(origins, dim, "origins", &one_o);
   std::vector<Vec3> d = points_from(directions, dim, "directions", &one_d);
   if (o.size() != d.size() && o.size() != 1 && d.size() != 1)
@@ -161,7 +161,6 @@ py::array_t<double> raycast(const PyWorld& w, py::handle origins, py::handle dir
       r[i] = hit;
     }
   }
-  if (one_o && one_d) return out;
   return out;
 }
 
