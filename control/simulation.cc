@@ -335,7 +335,9 @@ void step(const Model& model, const Controller& controller, const Mission& missi
   Vec3 target;
   const bool certified = corridor && corridor->field && corridor->clearance > 0.0 &&
                          model.controller.strategy == StrategyKind::kPointOffset;
-  if (model.sim.lookahead > 0.0 && certified) {
+  if (st->hold) {
+    target = strategy.tracked_point(model, controller, *st, h);  // speed command 0 [m]
+  } else if (model.sim.lookahead > 0.0 && certified) {
     const Vec3 p = strategy.tracked_point(model, controller, *st, h);
     const double l = model.controller.offset, grow = corridor->ramp > 0.0 ? std::min(1.0, st->t / corridor->ramp) : 1.0;
     const double reach = l + (std::max(model.sim.lookahead, l) - l) * grow;

@@ -43,6 +43,9 @@ struct State {
   //! Optional external command: when herder_command[j] is set, herder j moves at that velocity [m/s] this step,
   //! whatever its strategy and vehicle ask (the last link of the step chain, e.g. a Python controller).
   std::vector<std::optional<Vec3>> herder_command;
+  //! Set by a StepMonitor (the moving-obstacle layer): the herd is held, the offset point is its own target (herd
+  //! speed command 0, herders keep the ring) and the route target does not advance.
+  bool hold{false};
   // Herd-model state (Stroembom): heading and held velocity per sheep, next tick time.
   std::vector<Vec3> sheep_heading;     //!< unit heading H_i
   std::vector<Vec3> sheep_velocity;    //!< velocity held until the next tick [m/s]

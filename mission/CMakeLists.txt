@@ -1,7 +1,7 @@
 # herd::mission: the product's main job as a library: scenarios, run_mission (plan, start check, approach, the
 # monitored closed loop), typed results and their JSON, batches with result sinks, statistics.
 set(HERD_MISSION_SOURCES
-  batch.cc compare.cc io.cc result.cc results_file.cc run.cc scenario.cc statistics.cc internal/closed_loop.cc)
+  batch.cc compare.cc io.cc result.cc results_file.cc run.cc scenario.cc statistics.cc internal/closed_loop.cc internal/moving_monitor.cc)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/result_read.cc)
   list(APPEND HERD_MISSION_SOURCES result_read.cc)
 endif()

@@ -137,6 +137,22 @@ void add_monitor_json(const SimulationReport& s, const Scenario& sc, json* out) 
   }
 }
 
+// simulation.moving_obstacles and simulation.trajectory.moving_obstacles (only with moving obstacles).
+void add_moving_json(const MovingReport& m, int dim, json* out) {
+  json& x = *out;
+  x["moving_obstacles"] = {{"policy", m.avoid ? "avoid" : "ignore"}, {"horizon", round6(m.horizon)},
+                           {"braking_distance", round6(m.braking_distance)}, {"footprint", round6(m.footprint)},
+                           {"min_clearance", round6(m.min_clearance)}, {"hold_time", round6(m.hold_time)},
+                           {"holds", m.holds}, {"hold_travel", round6(m.hold_travel)}};
+  if (m.contact)
+    x["moving_obstacles"]["contact"] = {{"obstacle", m.contact->obstacle}, {"body", m.contact->body},
+                                        {"t", round6(m.contact->t)}, {"clearance", round6(m.contact->clearance)}};
+  if (!x.contains("trajectory") || m.positions.size() != x["trajectory"]["t"].size()) return;
+  json a = json::array();
+  for (const auto& row : m.positions) a.push_back(positions_json(row, dim));
+  x["trajectory"]["moving_obstacles"] = a;
+}
+
 }  // namespace
 
 json to_json(const PlanReport& p, int dim) {
@@ -202,6 +218,7 @@ json to_json(const SimulationReport& s, const Scenario& sc) {
     add_herd_sampling(sc.model.sim.herd_sample, sc.sheep.size(), &j["trajectory"]);
   }
   if (s.monitored) add_monitor_json(s, sc, &j);
+  if (s.moving) add_moving_json(*s.moving, sc.model.controller.dimension, &j);
   return j;
 }
 

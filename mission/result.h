@@ -120,6 +120,29 @@ struct TrackingReport {
   double max_lag{0.0};             //!< largest distance of a herder from its slot [m]
 };
 
+//! The first contact with a moving obstacle (simulation.moving_obstacles.contact).
+struct MovingContact {
+  int obstacle{0};        //!< index into moving_obstacles
+  std::string body;       //!< "sheep 3" or "herder 1"
+  double t{0.0};          //!< time of the closest approach within the step [s]
+  double clearance{0.0};  //!< body-obstacle clearance there (< 0) [m]
+};
+
+//! Moving obstacles in the closed loop (simulation.moving_obstacles; docs/closed_loop.md "Moving obstacles").
+struct MovingReport {
+  bool avoid{true};                       //!< the reactive layer was on (moving_avoidance.policy avoid)
+  double horizon{0.0};                    //!< prediction horizon used [s]
+  double braking_distance{0.0};           //!< route length the herd may still cover once held [m]
+  double footprint{0.0};                  //!< radius around the route kept clear of predicted obstacles [m]
+  double min_clearance{0.0};              //!< smallest body-obstacle clearance over the run (swept) [m]
+  double hold_time{0.0};                  //!< time the herd was held [s]
+  int holds{0};                           //!< hold episodes begun
+  double hold_travel{0.0};                //!< largest distance the herd centre moved from where a hold began [m]
+  std::optional<MovingContact> contact;   //!< the contact that ended the run
+  //! positions[k][i]: obstacle i at trajectory sample k (simulation.trajectory.moving_obstacles) [m]
+  std::vector<std::vector<control::Vec3>> positions;
+};
+
 //! The result's "simulation" object.
 struct SimulationReport {
   control::Outcome outcome;          //!< status, metrics and the sampled trajectory
@@ -132,6 +155,7 @@ struct SimulationReport {
   std::vector<control::Vec3> route;  //!< the route followed at the end (after replans) [m]
   ClearanceSeries series;            //!< per sample (when the trajectory is recorded)
   std::optional<TrackingReport> tracking;  //!< planned routes followed by the certified carrot
+  std::optional<MovingReport> moving;      //!< set when the scenario has moving_obstacles
 };
 
 //! Wall-clock figures of a run [s] (left out of the JSON unless asked for).

@@ -337,6 +337,36 @@ void read_monitor(const Reader& rd, const json& sim, SimulationReport* s) {
   }
 }
 
+//! simulation.moving_obstacles and simulation.trajectory.moving_obstacles (one entry per sample).
+void read_moving(const Reader& rd, const json& sim, SimulationReport* s) {
+  const std::string base = "simulation.moving_obstacles";
+  const json* m = rd.object(sim, "moving_obstacles", base);
+  if (!m) return;
+  MovingReport r;
+  r.avoid = rd.string(*m, "policy", base + ".policy") != "ignore";
+  r.horizon = rd.opt_number(*m, "horizon", base + ".horizon").value_or(0.0);
+  r.braking_distance = rd.opt_number(*m, "braking_distance", base + ".braking_distance").value_or(0.0);
+  r.footprint = rd.opt_number(*m, "footprint", base + ".footprint").value_or(0.0);
+  r.min_clearance = rd.opt_number(*m, "min_clearance", base + ".min_clearance").value_or(0.0);
+  r.hold_time = rd.opt_number(*m, "hold_time", base + ".hold_time").value_or(0.0);
+  r.holds = static_cast<int>(rd.opt_integer(*m, "holds", base + ".holds", 0, 0));
+  r.hold_travel = rd.opt_number(*m, "hold_travel", base + ".hold_travel").value_or(0.0);
+  if (const json* c = rd.object(*m, "contact", base + ".contact")) {
+    MovingContact mc;
+    mc.obstacle = static_cast<int>(rd.opt_integer(*c, "obstacle", base + ".contact.obstacle", 0, 0));
+    mc.body = rd.string(*c, "body", base + ".contact.body");
+    mc.t = rd.opt_number(*c, "t", base + ".contact.t").value_or(0.0);
+    mc.clearance = rd.opt_number(*c, "clearance", base + ".contact.clearance").value_or(0.0);
+    r.contact = mc;
+  }
+  const json* tr = rd.object(sim, "trajectory", "simulation.trajectory");
+  const json* t = tr ? Reader::present(*tr, "t") : nullptr;
+  if (t && t->is_array())
+    if (const json* p = sampled(rd, *tr, "moving_obstacles", "simulation.trajectory.moving_obstacles", t->size()))
+      r.positions = bodies(rd, *p, "simulation.trajectory.moving_obstacles", "moving_obstacles", false, true);
+  s->moving = std::move(r);
+}
+
 //! Collision counts and smallest clearances.
 void read_collisions(const Reader& rd, const json& sim, CollisionSummary* c) {
   if (const json* co = rd.object(sim, "collisions", "simulation.collisions")) {
@@ -382,6 +412,7 @@ std::optional<SimulationReport> read_simulation(const Reader& rd, const json& ro
   o.safety_interventions = static_cast<std::size_t>(
       rd.opt_integer(*sim, "safety_interventions", "simulation.safety_interventions", 0, 0));
   read_monitor(rd, *sim, &s);
+  read_moving(rd, *sim, &s);
   if (const json* tr = rd.object(*sim, "trajectory", "simulation.trajectory")) read_trajectory(rd, *tr, &s);
   return s;
 }

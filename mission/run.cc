@@ -90,6 +90,8 @@ void size_run(Scenario* sc, const std::vector<Vec3>& route, bool planned_route) 
     const double cruise = shepherd ? 0.5 * model.herd.strombom.step * model.herd.strombom.length_scale / model.herd.strombom.tick
                                    : model.controller.gain * std::max(0.1, model.sim.lookahead - model.controller.offset);
     model.sim.duration = std::max(model.sim.duration, 150.0 + 4.0 * route_length(route) / cruise);
+    for (const control::MovingObstacle& o : sc->moving.obstacles)  // a held herd waits at most until it has passed
+      if (!o.loop) model.sim.duration += std::max(0.0, o.t.back());
     sc->duration_given = true;
   }
 }

@@ -484,6 +484,65 @@ void read_map_and_planner(Obj& root, Scenario& sc, const std::string& file) {
   }
 }
 
+// moving_obstacles[i].path: [[t, x, y(, z)], ...] with strictly increasing finite times.
+void read_moving_path(Obj& o, const std::string& k, int dim, control::MovingObstacle* m) {
+  const json& v = o.raw("path");
+  if (!v.is_array() || v.empty()) o.fail(k, "must be a non-empty array of [t, x, y" + std::string(dim == 3 ? ", z" : "") + "] points", v);
+  if (v.size() > static_cast<std::size_t>(kMaxMovingKnots))
+    o.fail_msg(k, "must hold at most " + std::to_string(kMaxMovingKnots) + " points, got " + std::to_string(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string ki = k + "[" + std::to_string(i) + "]";
+    const json& e = v[i];
+    if (!e.is_array() || static_cast<int>(e.size()) != dim + 1)
+      o.fail(ki, "must be [t, x, y" + std::string(dim == 3 ? ", z" : "") + "] (" + std::to_string(dim + 1) +
+                     " numbers, dimension " + std::to_string(dim) + ")", e);
+    for (const json& x : e)
+      if (!x.is_number() || !std::isfinite(x.get<double>())) o.fail(ki, "must hold finite numbers", e);
+    const double t = e[0].get<double>();
+    if (!m->t.empty() && !(t > m->t.back())) o.fail(ki, "times must be strictly increasing along the path", e);
+    Vec3 p = Vec3::Zero();
+    for (int c = 0; c < dim; ++c) p[c] = e[c + 1].get<double>();
+    m->t.push_back(t);
+    m->p.push_back(p);
+  }
+}
+
+// One moving_obstacles[i]: {"radius": R, "path": [...], "repeat": "none" | "loop"}.
+control::MovingObstacle read_moving_obstacle(const json& v, const std::string& k, const std::string& file, int dim) {
+  Obj o(v, k, file);
+  control::MovingObstacle m;
+  if (!o.has("radius")) o.fail_msg(o.key("radius"), "is required");
+  m.radius = o.positive("radius", 0.0);
+  if (!o.has("path")) o.fail_msg(o.key("path"), "is required");
+  read_moving_path(o, o.key("path"), dim, &m);
+  m.loop = o.string("repeat", "none", {"none", "loop"}) == "loop";
+  if (m.loop && (m.t.size() < 2 || (m.p.back() - m.p.front()).norm() > 1e-9))
+    o.fail_msg(o.key("repeat"), "\"loop\" needs a closed path of at least 2 points (the last point equal to the first)");
+  o.done();
+  return m;
+}
+
+// moving_obstacles (a list) and moving_avoidance {policy, horizon, margin}.
+void read_moving(Obj& root, Scenario& sc, const std::string& file, int dim) {
+  if (root.has("moving_obstacles")) {
+    const json& v = root.raw("moving_obstacles");
+    if (!v.is_array()) root.fail("moving_obstacles", "must be an array of {radius, path} objects", v);
+    if (v.size() > static_cast<std::size_t>(kMaxMovingObstacles))
+      root.fail_msg("moving_obstacles", "must hold at most " + std::to_string(kMaxMovingObstacles) + " obstacles");
+    for (std::size_t i = 0; i < v.size(); ++i)
+      sc.moving.obstacles.push_back(read_moving_obstacle(v[i], "moving_obstacles[" + std::to_string(i) + "]", file, dim));
+  } else {
+    root.number("moving_obstacles", 0.0);
+  }
+  if (auto a = root.optional_object("moving_avoidance")) {
+    sc.moving.given = true;
+    sc.moving.avoid = a->string("policy", "avoid", {"avoid", "ignore"}) == "avoid";
+    sc.moving.horizon = a->non_negative("horizon", 0.0);
+    sc.moving.margin = a->non_negative("margin", 0.0);
+    a->done();
+  }
+}
+
 // placement "formation": start on the formation at rest (the spread of v* = 0).
 void place_on_formation(Scenario& sc, int dim, const control::Mission& mission) {
   const control::Model& m = sc.model;
@@ -562,6 +621,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   } else {
     root.number("waypoints", 0.0);
   }
+  read_moving(root, sc, file, dim);
   root.done();
 
   // Stroembom's shepherd moves delta_s per tick unless herders.max_speed says otherwise.
@@ -688,6 +748,29 @@ void add_large_herd_json(const Scenario& s, json* j) {
   if (s.herd_sample_size != kHerdSampleSize) sim["herd_sample_size"] = s.herd_sample_size;
 }
 
+// moving_obstacles and moving_avoidance, written only when given so that older results stay as they were.
+void add_moving_json(const Scenario& s, json* j) {
+  const MovingSpec& mv = s.moving;
+  const int dim = s.model.controller.dimension;
+  if (!mv.obstacles.empty()) {
+    json list = json::array();
+    for (const control::MovingObstacle& o : mv.obstacles) {
+      json path = json::array();
+      for (std::size_t k = 0; k < o.t.size(); ++k) {
+        json e = json::array({o.t[k]});
+        for (int c = 0; c < dim; ++c) e.push_back(o.p[k][c]);
+        path.push_back(e);
+      }
+      json ob = {{"radius", o.radius}, {"path", path}};
+      if (o.loop) ob["repeat"] = "loop";
+      list.push_back(ob);
+    }
+    (*j)["moving_obstacles"] = list;
+  }
+  if (!mv.obstacles.empty() || mv.given)
+    (*j)["moving_avoidance"] = {{"policy", mv.avoid ? "avoid" : "ignore"}, {"horizon", mv.horizon}, {"margin", mv.margin}};
+}
+
 json simulation_json(const control::SimParams& m) {
   return {{"dt", m.dt},
           {"duration", m.duration},
@@ -727,6 +810,7 @@ json to_json(const Scenario& s) {
   if (s.waypoints_given) j["waypoints"] = points_json(s.mission.waypoints, dim);
   j["simulation"] = simulation_json(s.model.sim);
   add_large_herd_json(s, &j);
+  add_moving_json(s, &j);
   return j;
 }
 

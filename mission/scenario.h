@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "herd/control/moving.h"
 #include "herd/control/params.h"
 #include "herd/control/simulation.h"
 
@@ -17,6 +18,8 @@ namespace herd::mission {
 constexpr long long kMaxHerdSize = 100000;       //!< herd.count and herd.positions [sheep]
 constexpr long long kMaxHerders = 1000;          //!< herders.count [herders]
 constexpr long long kMaxWaypoints = 100000;      //!< waypoints [positions]
+constexpr long long kMaxMovingObstacles = 1000;  //!< moving_obstacles [obstacles]
+constexpr long long kMaxMovingKnots = 100000;    //!< points of one moving_obstacles[i].path [points]
 constexpr double kMaxTrajectoryValues = 5e6;     //!< recorded samples x (recorded sheep + herders + 2) x dimension [numbers]
 
 //! The map section: a file (relative to the scenario's folder) and how unknown space counts.
@@ -41,6 +44,16 @@ struct PlannerSpec {
   double corridor_tolerance{0.0};        //!< closed loop: allowed deviation from the route before replanning [m]; 0 = auto
 };
 
+//! Moving obstacles and the reactive layer that avoids them (docs/scenario.md, docs/closed_loop.md "Moving
+//! obstacles").
+struct MovingSpec {
+  std::vector<control::MovingObstacle> obstacles;  //!< moving_obstacles
+  bool avoid{true};       //!< moving_avoidance.policy: "avoid" (hold the herd) or "ignore" (follow the static route)
+  double horizon{0.0};    //!< moving_avoidance.horizon: prediction horizon [s]; 0 = auto
+  double margin{0.0};     //!< moving_avoidance.margin: clearance kept beyond the footprint [m]
+  bool given{false};      //!< moving_avoidance was given (echoed then even with no obstacles)
+};
+
 //! A scenario with every default resolved and every random initial condition drawn.
 //! simulation.herd_sampling auto records every sheep up to this herd size, a subset of this many above it.
 constexpr int kHerdSampleSize = 1000;
@@ -62,6 +75,7 @@ struct Scenario {
   std::vector<std::string> warnings;
   std::string herd_sampling{"auto"};         //!< simulation.herd_sampling: auto, all or subset
   int herd_sample_size{kHerdSampleSize};     //!< simulation.herd_sample_size: sheep recorded by a subset
+  MovingSpec moving;                         //!< moving_obstacles, moving_avoidance
 };
 
 //! Parses and validates; throws InputError ("FILE: key 'a.b': rule, got X").

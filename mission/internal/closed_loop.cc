@@ -1,4 +1,5 @@
 #include "herd/mission/internal/closed_loop.h"
+#include "herd/mission/internal/moving_monitor.h"
 #include "herd/mission/internal/world_field.h"
 
 #include <algorithm>
@@ -313,6 +314,7 @@ class ObstacleMonitor : public control::StepMonitor {
   // No progress along the route (carrot or herd projection) by stall_progress_ within stall_time_.
   bool stalled(const control::State& st, std::string* reason) {
     last_holds_ = st.corridor.holds;
+    if (st.hold) progress_at_ = st.t;  // held for a moving obstacle: not a stall
     const double progress = std::max(st.route_progress, st.corridor.carrot_s);
     if (progress > best_progress_ + stall_progress_ || route_ != last_route_) {
       best_progress_ = progress;
@@ -438,6 +440,12 @@ ClosedLoop::ClosedLoop(const Scenario& sc, const maps::World* world, const std::
     d0_ = min_clearance(*world, sc.herders, model.herders.body_radius).first;
     dev0_ = polyline_distance(route_of(mission), control::herd_mean(sc.sheep));
   }
+  if (!sc.moving.obstacles.empty()) {
+    const double fp = options.footprint > 0.0 ? options.footprint : scenario_footprint(sc, world ? world->resolution() : 0.0);
+    moving_ = std::make_unique<MovingMonitor>(sc, fp, world ? world->resolution() : 0.0, monitor_.get());
+    moving_->start(mission, &st);
+    opts_.monitor = moving_.get();
+  }
   sim_ = std::make_unique<control::Simulation>(model, controller_, std::move(mission), std::move(st), opts_);
 }
 
@@ -445,12 +453,14 @@ ClosedLoop::~ClosedLoop() = default;
 
 SimulationReport ClosedLoop::finish() {
   control::Outcome out = sim_->finish();
-  if (!monitor_) {
-    SimulationReport rep;
+  SimulationReport rep;
+  if (monitor_) {
+    rep = monitor_->finish(std::move(out), h0_, d0_, dev0_);
+  } else {
     rep.outcome = std::move(out);
-    return rep;
   }
-  return monitor_->finish(std::move(out), h0_, d0_, dev0_);
+  if (moving_) rep.moving = moving_->finish(rep.outcome.trajectory);
+  return rep;
 }
 
 SimulationReport run_closed_loop(const Scenario& sc, const maps::World* world, const std::vector<Vec3>& route,

@@ -41,6 +41,7 @@ struct LoopOptions {
 };
 
 class ObstacleMonitor;
+class MovingMonitor;
 class WorldField;
 
 //! The closed loop of run_closed_loop, stepped by the caller: simulation() advances it, finish() reports.
@@ -61,6 +62,7 @@ class ClosedLoop {
   control::SimulateOptions opts_;
   std::unique_ptr<WorldField> field_;  // the world as the herd's wall response sees it
   std::unique_ptr<ObstacleMonitor> monitor_;
+  std::unique_ptr<MovingMonitor> moving_;  // moving obstacles (wraps monitor_); null without moving_obstacles
   std::unique_ptr<control::Simulation> sim_;
   double h0_{0.0}, d0_{0.0}, dev0_{0.0};  // clearances [m] and route deviation [m] at the start
 };

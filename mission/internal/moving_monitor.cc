@@ -1,0 +1,181 @@
+#include "herd/mission/internal/moving_monitor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "herd/control/corridor.h"
+#include "herd/mission/run.h"
+
+namespace herd::mission::internal {
+using control::Vec3;
+
+namespace {
+
+constexpr double kCheckPeriod = 0.05;  // hold decisions at most this often [s]
+constexpr int kMaxSamples = 4000;      // predicted instants per obstacle and decision
+
+std::string fmt(double v, int prec) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(prec);
+  os << v;
+  return os.str();
+}
+
+std::vector<Vec3> route_of(const control::Mission& m) {
+  std::vector<Vec3> pts = m.waypoints;
+  if (pts.empty() || (pts.back() - m.goal).norm() > 1e-9) pts.push_back(m.goal);
+  return pts;
+}
+
+// Distance from p to the part of the polyline between arc lengths s0 and s1 [m].
+double piece_distance(const std::vector<Vec3>& pts, double s0, double s1, const Vec3& p) {
+  double best = std::numeric_limits<double>::infinity(), acc = 0.0;
+  if (pts.size() == 1) return (pts[0] - p).norm();
+  for (std::size_t i = 0; i + 1 < pts.size() && acc <= s1; ++i) {
+    const Vec3 ab = pts[i + 1] - pts[i];
+    const double len = ab.norm();
+    const double a = std::max(s0, acc), b = std::min(s1, acc + len);  // the segment's part inside [s0, s1] [m]
+    if (b >= a && len > 0.0) {
+      const double u = std::clamp((p - pts[i]).dot(ab) / (len * len), (a - acc) / len, (b - acc) / len);
+      best = std::min(best, (pts[i] + u * ab - p).norm());
+    }
+    acc += len;
+  }
+  if (!std::isfinite(best)) best = (pts.back() - p).norm();  // s0 beyond the end: the goal
+  return best;
+}
+
+// Arc length of the point of `pts` nearest to p among arcs in [lo, hi] [m].
+double project(const std::vector<Vec3>& pts, const Vec3& p, double lo, double hi) {
+  double best = std::numeric_limits<double>::infinity(), best_s = lo, acc = 0.0;
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    const Vec3 ab = pts[i + 1] - pts[i];
+    const double len = ab.norm();
+    const double a = std::max(lo, acc), b = std::min(hi, acc + len);
+    if (b >= a && len > 0.0) {
+      const double u = std::clamp((p - pts[i]).dot(ab) / (len * len), (a - acc) / len, (b - acc) / len);
+      const double d = (pts[i] + u * ab - p).norm();
+      if (d < best) best = d, best_s = acc + u * len;
+    }
+    acc += len;
+  }
+  return best_s;
+}
+
+}  // namespace
+
+MovingMonitor::MovingMonitor(const Scenario& sc, double footprint, double resolution, control::StepMonitor* inner)
+    : sc_(sc), inner_(inner) {
+  const control::Model& m = sc.model;
+  const control::Controller ctrl(m);
+  const TrackingBudget b = tracking_budget(sc, resolution);
+  const double k = m.controller.gain, l = m.controller.offset;
+  v_cap_ = std::min(ctrl.speed_map().max_speed(), k * (b.lookahead + l));  // offset point speed bound [m/s]
+  // Stopping: the spread slides to the rest spread at the budget's rate, the herders follow within 2 / K_d.
+  const double dspread = std::abs(ctrl.speed_map().spread(0.0) - ctrl.speed_map().spread(v_cap_));  // [rad]
+  const double t_spread = std::isfinite(b.spread_rate) && b.spread_rate > 0.0 ? dspread / b.spread_rate : 0.0;
+  const double t_stop = t_spread + 2.0 / m.herders.tracking_gain;  // [s]
+  rep_.avoid = sc.moving.avoid;
+  rep_.braking_distance = v_cap_ * t_stop;
+  rep_.horizon = sc.moving.horizon > 0.0 ? sc.moving.horizon : 2.0 * t_stop + 2.0 * kCheckPeriod;
+  rep_.footprint = footprint + sc.moving.margin;
+  rep_.min_clearance = std::numeric_limits<double>::infinity();
+}
+
+void MovingMonitor::start(const control::Mission& mission, control::State* st) {
+  prev_sheep_ = st->sheep;
+  prev_herders_ = st->herders;
+  if (rep_.avoid) set_hold(blocked(mission, *st), st);
+}
+
+void MovingMonitor::set_hold(bool hold, control::State* st) {
+  if (hold && !held_) {
+    ++rep_.holds;
+    hold_from_ = control::herd_mean(st->sheep);
+  }
+  st->hold = held_ = hold;
+}
+
+control::RunStatus MovingMonitor::after_step(const control::Model& model, control::Mission* mission,
+                                             control::State* st, std::string* reason) {
+  if (inner_) {
+    const control::RunStatus s = inner_->after_step(model, mission, st, reason);
+    if (s != control::RunStatus::kRunning) return s;
+  }
+  if (st->hold) {
+    rep_.hold_time += model.sim.dt;
+    rep_.hold_travel = std::max(rep_.hold_travel, (control::herd_mean(st->sheep) - hold_from_).norm());
+  }
+  if (contact(model, *st, reason)) return control::RunStatus::kCollision;
+  const double t = st->t, dt = model.sim.dt;
+  const bool due = std::floor(t / std::max(dt, kCheckPeriod)) != std::floor((t - dt) / std::max(dt, kCheckPeriod));
+  if (rep_.avoid && due) set_hold(blocked(*mission, *st), st);
+  return control::RunStatus::kRunning;
+}
+
+// Every body against every obstacle over the step just taken; the first contact ends the run.
+bool MovingMonitor::contact(const control::Model& model, const control::State& st, std::string* reason) {
+  const double t1 = st.t, t0 = st.t - model.sim.dt;
+  check_bodies(prev_sheep_, st.sheep, model.herd.body_radius, "sheep", t0, t1);
+  check_bodies(prev_herders_, st.herders, model.herders.body_radius, "herder", t0, t1);
+  prev_sheep_ = st.sheep;
+  prev_herders_ = st.herders;
+  if (!rep_.contact) return false;
+  const MovingContact& c = *rep_.contact;
+  *reason = c.body + " touched moving obstacle " + std::to_string(c.obstacle) + " at t = " + fmt(c.t, 2) +
+            " s (clearance " + fmt(c.clearance, 3) + " m)";
+  return true;
+}
+
+void MovingMonitor::check_bodies(const std::vector<Vec3>& before, const std::vector<Vec3>& after, double body,
+                                 const char* what, double t0, double t1) {
+  const auto& obstacles = sc_.moving.obstacles;
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    const Vec3& x0 = i < before.size() ? before[i] : after[i];
+    for (std::size_t k = 0; k < obstacles.size(); ++k) {
+      const control::Approach a = control::closest_approach(obstacles[k], x0, after[i], t0, t1);
+      const double c = a.distance - obstacles[k].radius - body;  // [m]
+      rep_.min_clearance = std::min(rep_.min_clearance, c);
+      if (c < 0.0 && !rep_.contact)
+        rep_.contact = MovingContact{static_cast<int>(k), std::string(what) + " " + std::to_string(i), a.time, c};
+    }
+  }
+}
+
+// True when an obstacle's predicted disc (radius + footprint) meets, at some instant tau of the horizon, the route
+// the herd can reach by then: from its progress s to s + braking distance + v_cap (tau - t).
+bool MovingMonitor::blocked(const control::Mission& mission, const control::State& st) {
+  const std::vector<Vec3> route = route_of(mission);
+  const Vec3 h = control::herd_mean(st.sheep);
+  const double reach_step = v_cap_ * std::max(sc_.model.sim.dt, kCheckPeriod) + rep_.footprint;  // [m]
+  s_herd_ = route == route_key_ ? project(route, h, s_herd_ - rep_.footprint, s_herd_ + reach_step)
+                                : project(route, h, 0.0, std::numeric_limits<double>::infinity());
+  route_key_ = route;
+  for (const control::MovingObstacle& o : sc_.moving.obstacles) {
+    const double v = o.max_speed() + v_cap_;  // closing speed bound [m/s]
+    const double dtau = std::clamp(0.25 * rep_.footprint / std::max(v, 1e-9), rep_.horizon / kMaxSamples, 0.5);
+    const double slack = 0.5 * v * dtau;  // what the sampling may miss between two instants [m]
+    const double reach = rep_.footprint + o.radius + slack;
+    for (double tau = 0.0; tau <= rep_.horizon + 1e-12; tau += dtau) {
+      const double s1 = s_herd_ + rep_.braking_distance + v_cap_ * tau;
+      if (piece_distance(route, s_herd_, s1, o.position(st.t + tau)) < reach) return true;
+    }
+  }
+  return false;
+}
+
+MovingReport MovingMonitor::finish(const control::Trajectory& trajectory) const {
+  MovingReport r = rep_;
+  if (!std::isfinite(r.min_clearance)) r.min_clearance = 0.0;
+  for (double t : trajectory.t) {
+    std::vector<Vec3> at;
+    for (const control::MovingObstacle& o : sc_.moving.obstacles) at.push_back(o.position(t));
+    r.positions.push_back(std::move(at));
+  }
+  return r;
+}
+
+}  // namespace herd::mission::internal
