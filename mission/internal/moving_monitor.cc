@@ -86,9 +86,18 @@ MovingMonitor::MovingMonitor(const Scenario& sc, double footprint, double resolu
 }
 
 void MovingMonitor::start(const control::Mission& mission, control::State* st) {
+  first_route_ = route_of(mission);
+  start_ = control::herd_mean(st->sheep);
   prev_sheep_ = st->sheep;
   prev_herders_ = st->herders;
   if (rep_.avoid) set_hold(blocked(mission, *st), st);
+}
+
+// The route the herd follows, from where it started when it is the first one (free space: start, goal).
+std::vector<Vec3> MovingMonitor::route(const control::Mission& mission) const {
+  std::vector<Vec3> r = route_of(mission);
+  if (r == first_route_ && (r.front() - start_).norm() > 1e-9) r.insert(r.begin(), start_);
+  return r;
 }
 
 void MovingMonitor::set_hold(bool hold, control::State* st) {
@@ -148,7 +157,7 @@ void MovingMonitor::check_bodies(const std::vector<Vec3>& before, const std::vec
 // True when an obstacle's predicted disc (radius + footprint) meets, at some instant tau of the horizon, the route
 // the herd can reach by then: from its progress s to s + braking distance + v_cap (tau - t).
 bool MovingMonitor::blocked(const control::Mission& mission, const control::State& st) {
-  const std::vector<Vec3> route = route_of(mission);
+  const std::vector<Vec3> route = this->route(mission);
   const Vec3 h = control::herd_mean(st.sheep);
   const double reach_step = v_cap_ * std::max(sc_.model.sim.dt, kCheckPeriod) + rep_.footprint;  // [m]
   s_herd_ = route == route_key_ ? project(route, h, s_herd_ - rep_.footprint, s_herd_ + reach_step)

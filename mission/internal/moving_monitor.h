@@ -29,6 +29,7 @@ class MovingMonitor : public control::StepMonitor {
   bool contact(const control::Model& model, const control::State& st, std::string* reason);
   bool blocked(const control::Mission& mission, const control::State& st);
   void set_hold(bool hold, control::State* st);
+  std::vector<control::Vec3> route(const control::Mission& mission) const;
   void check_bodies(const std::vector<control::Vec3>& before, const std::vector<control::Vec3>& after, double body,
                     const char* what, double t0, double t1);
 
@@ -38,6 +39,8 @@ class MovingMonitor : public control::StepMonitor {
   double v_cap_{0.0};  // the herd's speed bound along the route [m/s]
   double s_herd_{0.0}; // the herd centre's progress along the route [m]
   std::vector<control::Vec3> route_key_;  // the route s_herd_ was measured on
+  std::vector<control::Vec3> first_route_;  // the mission's route at the start (waypoints, goal)
+  control::Vec3 start_{control::Vec3::Zero()};  // herd centre at the start [m]
   std::vector<control::Vec3> prev_sheep_, prev_herders_;
   bool held_{false};
   control::Vec3 hold_from_{control::Vec3::Zero()};  // herd centre where the current hold began [m]

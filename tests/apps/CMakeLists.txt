@@ -1,6 +1,7 @@
 set(HERD_APP_TESTS cli_test.cc scenario_test.cc strategies_test.cc large_herd_scenario_test.cc)
 if(TARGET herd_planning)
-  list(APPEND HERD_APP_TESTS closed_loop_test.cc vehicles_test.cc stress_test.cc tracking_test.cc strombom_closed_loop_test.cc)
+  list(APPEND HERD_APP_TESTS closed_loop_test.cc vehicles_test.cc stress_test.cc tracking_test.cc strombom_closed_loop_test.cc
+    moving_obstacles_test.cc)
 endif()
 add_executable(app_tests ${HERD_APP_TESTS})
 target_link_libraries(app_tests PRIVATE herd::mission GTest::gtest_main herd_warnings)
