@@ -25,6 +25,7 @@ inline constexpr RenderColor kGoal{"#ff7f0e", 255, 127, 14};          //!< goal 
 inline constexpr RenderColor kInk{"#000000", 0, 0, 0};                //!< text, axes, time marks, error bars
 inline constexpr RenderColor kGrid{"#dddddd", 221, 221, 221};         //!< chart grid lines
 inline constexpr RenderColor kSuccess{"#1f77b4", 31, 119, 180};       //!< batch success-rate markers
+inline constexpr RenderColor kMoving{"#8c564b", 140, 86, 75};        //!< moving obstacles (paths and discs)
 inline constexpr RenderColor kSheepPath{"#8fbbda", 143, 187, 218};    //!< legend swatch of each sheep's path
 
 //! Colours of several series and curves, in order (batches: one per setting).

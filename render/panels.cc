@@ -90,6 +90,7 @@ void add_trajectory_legend(const RunView& r, std::vector<LegendEntry>* legend) {
                      "time marks (every " + num(nice_step(r.t.back() - r.t.front(), 6.0), 2) + " s)"});
   legend->push_back({LegendEntry::kDot, col::kHerd, "final herd"});
   if (!r.herders.empty()) legend->push_back({LegendEntry::kDot, col::kHerders, "final herders"});
+  if (!r.moving.empty()) legend->push_back({LegendEntry::kDot, col::kMoving, "moving obstacles (path, last sample)"});
 }
 
 }  // namespace
@@ -318,6 +319,23 @@ void draw_trajectories(Svg& svg, const PanelTransform& T, const PanelContent& C)
   svg.polyline(pts, stroke(col::kHerd, 2.2, "stroke-linejoin=\"round\" stroke-linecap=\"round\""));
 }
 
+//! Moving obstacles: each one's path over the samples (dotted) and its disc at the last sample, with its index.
+void draw_moving(Svg& svg, const PanelTransform& T, const PanelContent& C) {
+  const RunView& r = *C.run;
+  if (r.moving.empty() || C.idx.empty()) return;
+  const std::size_t last = r.moving.size() - 1;
+  for (std::size_t i = 0; i < r.moving_radius.size() && i < r.moving[last].size(); ++i) {
+    Pts pts;
+    for (auto k : C.idx) pts.push_back(T.project(r.moving[k][i]));
+    svg.polyline(pts, stroke(col::kMoving, 1.2, "stroke-dasharray=\"1 3\" stroke-linecap=\"round\""));
+    const auto p = T.project(r.moving[last][i]);
+    svg.circle(p[0], p[1], std::max(2.0, r.moving_radius[i] * T.scale),
+               fill(col::kMoving, "fill-opacity=\"0.35\" " + stroke(col::kMoving, 1.2)));
+    svg.text(p[0] + 4, p[1] - 4, std::to_string(i),
+             "font-size=\"9\" stroke=\"#ffffff\" stroke-width=\"2\" paint-order=\"stroke\"");
+  }
+}
+
 //! On top of the trajectories: waypoints, replanning events, the goal ball (tolerance filled, offset as a dashed
 //! ring where the herd centre ends), the bottleneck of a failed plan, the starts.
 void draw_markers(Svg& svg, const PanelTransform& T, const RunView& r, const Pts& route) {
@@ -429,6 +447,7 @@ void draw_panel(Svg& svg, const PanelTransform& T, const PanelContent& C, int pa
   if (!r.t.empty()) {
     draw_time_marks(svg, T, C);
     draw_final_formation(svg, T, r);
+    draw_moving(svg, T, C);
   }
   svg.raw("</g>\n");
   draw_axes(svg, T, axis_name(T.axis_u) + " [m]", axis_name(T.axis_v) + " [m]");

@@ -36,6 +36,7 @@ void take_scenario(const mission::Scenario& sc, RunView* r) {
     r->map_unknown_free = sc.map->unknown_is_free;
   }
   r->scenario_file = sc.file;
+  for (const auto& o : sc.moving.obstacles) r->moving_radius.push_back(o.radius);
 }
 
 void take_plan(const mission::PlanReport& plan, const mission::Scenario& sc, RunView* r) {
@@ -71,6 +72,8 @@ void take_trajectory(const mission::SimulationReport& sim, RunView* r) {
   if (sim.series.herder_clearance.size() == n)
     r->clearance.emplace_back("herder clearance", sim.series.herder_clearance);
   if (sim.series.route_deviation.size() == n) r->route_deviation = sim.series.route_deviation;
+  if (sim.moving && sim.moving->positions.size() == n)
+    for (const auto& row : sim.moving->positions) r->moving.push_back(to_ps(row));
 }
 
 void take_simulation(const mission::SimulationReport& sim, RunView* r) {

@@ -59,6 +59,8 @@ struct RunView {
   std::optional<double> corridor_tolerance;                             //!< [m]
   std::vector<P> final_route;                                           //!< after replanning, if it changed
   std::vector<ReplanMark> replans;
+  std::vector<double> moving_radius;          //!< moving obstacles' radii [m] (empty: none)
+  std::vector<std::vector<P>> moving;         //!< moving[k][i]: obstacle i at sample k [m], when recorded
 };
 
 //! The view of a typed result.

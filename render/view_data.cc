@@ -182,6 +182,11 @@ json view_data(const RunView& r, const MapData& map, const ViewOptions& opt, std
     d["herd"] = frames_of({r.herd0}, {0}, r.dim);
     d["herders"] = frames_of({r.herders0}, {0}, r.dim);
   }
+  if (!r.moving.empty() && r.moving.size() == r.t.size()) {  // moving obstacles: only when the run had some
+    d["moving"] = frames_of(r.moving, idx, r.dim);
+    d["body"]["moving"] = r.moving_radius;
+    d["colors"]["moving"] = render_colors::kMoving.hex;
+  }
   d["offset"] = json::array();
   if (r.offset_point.size() == r.t.size())
     for (auto k : idx) d["offset"].push_back(point(r.offset_point[k], r.dim));

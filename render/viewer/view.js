@@ -163,6 +163,11 @@
     herders.forEach((p) => disc(P(p), rd, C.herders));
     herd.forEach((p) => disc(P(p), rh, C.herd));
     off.forEach((p) => { const q = P(p); cross(q, 4, C.offset); });
+    if (D.moving) pointsAt(D.moving, t).forEach((p, i) => {  // moving obstacles: translucent discs of their radius
+      ctx.save(); ctx.globalAlpha = 0.5;
+      disc(P(p), Math.max(2, D.body.moving[i] * P.scale), C.moving, C.ink);
+      ctx.restore();
+    });
     for (const e of D.collisions) if (e.t <= t) cross(P(e.p), 7, C.route);
     return P;
   }

@@ -314,3 +314,35 @@ TEST(MovingScenario, BadInputIsRefusedNamingFileKeyAndRule) {
 
 }  // namespace
 }  // namespace herd::test
+
+namespace herd::test {
+namespace {
+
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(MovingRender, RenderDrawsEachObstacleAndViewAnimatesThem) {
+  const std::string dir = temp_dir("moving_render");
+  const std::string res = dir + "/door.json", svg = dir + "/door.svg", html = dir + "/door.html";
+  ASSERT_EQ(run_herd("run --no-timing '" + kScenarios + "gate-door.json' -o '" + res + "'", "door").code, 0);
+  ASSERT_EQ(run_herd("render '" + res + "' -o '" + svg + "'", "door_svg").code, 0);
+  const std::string picture = slurp(svg);
+  // One disc per obstacle at the last sample (fill) and the legend's swatch: the 8 door discs.
+  EXPECT_EQ(count_of(picture, "<circle") > 8u, true);
+  EXPECT_GE(count_of(picture, "fill=\"#8c564b\""), 8u);
+  EXPECT_NE(picture.find("moving obstacles"), std::string::npos);
+  ASSERT_EQ(run_herd("view '" + res + "' -o '" + html + "'", "door_html").code, 0);
+  const std::string page = slurp(html);
+  EXPECT_NE(page.find("\"moving\":[["), std::string::npos);  // the frames of the obstacles' positions
+  // A result without moving obstacles draws none.
+  const std::string plain = dir + "/plain.json", plain_svg = dir + "/plain.svg";
+  ASSERT_EQ(run_herd("run --no-timing '" + kScenarios + "gate-approach.json' -o '" + plain + "'", "plain").code, 0);
+  ASSERT_EQ(run_herd("render '" + plain + "' -o '" + plain_svg + "'", "plain_svg").code, 0);
+  EXPECT_EQ(count_of(slurp(plain_svg), "#8c564b"), 0u);
+}
+
+}  // namespace
+}  // namespace herd::test
