@@ -522,7 +522,23 @@ control::MovingObstacle read_moving_obstacle(const json& v, const std::string& k
   return m;
 }
 
-// moving_obstacles (a list) and moving_avoidance {policy, horizon, margin}.
+// moving_random {time_shift, speed_spread}: each obstacle's path shifted in time by U(-S, S) and its speed scaled
+// by U(1 - s, 1 + s) about its first point, drawn from simulation.seed (batch trials draw anew); the echo holds the
+// drawn paths.
+void randomise_moving(Obj& o, Scenario& sc) {
+  const double shift = o.non_negative("time_shift", 0.0);  // [s]
+  const double spread = o.non_negative("speed_spread", 0.0);
+  if (spread >= 1.0) o.fail(o.key("speed_spread"), "must be < 1 (speeds are scaled by 1 +- it)", json(spread));
+  o.done();
+  control::Rng rng = control::Rng::substream(sc.model.sim.seed, 29);
+  for (control::MovingObstacle& m : sc.moving.obstacles) {
+    const double dt = rng.uniform(-shift, shift), factor = rng.uniform(1.0 - spread, 1.0 + spread);
+    const double t0 = m.t.front();
+    for (double& t : m.t) t = t0 + dt + (t - t0) / factor;
+  }
+}
+
+// moving_obstacles (a list), moving_random and moving_avoidance {policy, horizon, margin}.
 void read_moving(Obj& root, Scenario& sc, const std::string& file, int dim) {
   if (root.has("moving_obstacles")) {
     const json& v = root.raw("moving_obstacles");
@@ -534,6 +550,7 @@ void read_moving(Obj& root, Scenario& sc, const std::string& file, int dim) {
   } else {
     root.number("moving_obstacles", 0.0);
   }
+  if (auto rnd = root.optional_object("moving_random")) randomise_moving(*rnd, sc);
   if (auto a = root.optional_object("moving_avoidance")) {
     sc.moving.given = true;
     sc.moving.avoid = a->string("policy", "avoid", {"avoid", "ignore"}) == "avoid";

@@ -80,8 +80,14 @@ MovingMonitor::MovingMonitor(const Scenario& sc, double footprint, double resolu
   const double t_stop = t_spread + 2.0 / m.herders.tracking_gain;  // [s]
   rep_.avoid = sc.moving.avoid;
   rep_.braking_distance = v_cap_ * t_stop;
-  rep_.horizon = sc.moving.horizon > 0.0 ? sc.moving.horizon : 2.0 * t_stop + 2.0 * kCheckPeriod;
   rep_.footprint = footprint + sc.moving.margin;
+  // Auto horizon: stopping, plus the time the herd at cruise speed k (L - l) needs to cross the widest obstacle's
+  // zone (2 (footprint + R) + braking distance), so that it enters a crossing only when it can also leave it.
+  double widest = 0.0;  // [m]
+  for (const control::MovingObstacle& o : sc.moving.obstacles) widest = std::max(widest, o.radius);
+  const double cruise = k * std::max(0.1 * l, b.lookahead - l);  // [m/s]
+  const double zone = 2.0 * (rep_.footprint + widest) + rep_.braking_distance;  // [m]
+  rep_.horizon = sc.moving.horizon > 0.0 ? sc.moving.horizon : t_stop + kCheckPeriod + zone / cruise;
   rep_.min_clearance = std::numeric_limits<double>::infinity();
 }
 
