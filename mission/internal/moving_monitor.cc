@@ -86,6 +86,7 @@ MovingMonitor::MovingMonitor(const Scenario& sc, double footprint, double resolu
   double widest = 0.0;  // [m]
   for (const control::MovingObstacle& o : sc.moving.obstacles) widest = std::max(widest, o.radius);
   const double cruise = k * std::max(0.1 * l, b.lookahead - l);  // [m/s]
+  v_cruise_ = cruise;
   const double zone = 2.0 * (rep_.footprint + widest) + rep_.braking_distance;  // [m]
   rep_.horizon = sc.moving.horizon > 0.0 ? sc.moving.horizon : t_stop + kCheckPeriod + zone / cruise;
   rep_.min_clearance = std::numeric_limits<double>::infinity();
@@ -160,8 +161,10 @@ void MovingMonitor::check_bodies(const std::vector<Vec3>& before, const std::vec
   }
 }
 
-// True when an obstacle's predicted disc (radius + footprint) meets, at some instant tau of the horizon, the route
-// the herd can reach by then: from its progress s to s + braking distance + v_cap (tau - t).
+// Hold or go: go when no obstacle meets the route the herd can reach at any forward speed within the horizon; else
+// hold when the held herd (its progress to the braking distance) stays clear; else (the herd is inside an
+// obstacle's zone, holding would wait in its way) whichever of holding and going on at cruise speed meets the
+// obstacle later.
 bool MovingMonitor::blocked(const control::Mission& mission, const control::State& st) {
   const std::vector<Vec3> route = this->route(mission);
   const Vec3 h = control::herd_mean(st.sheep);
@@ -169,17 +172,31 @@ bool MovingMonitor::blocked(const control::Mission& mission, const control::Stat
   s_herd_ = route == route_key_ ? project(route, h, s_herd_ - rep_.footprint, s_herd_ + reach_step)
                                 : project(route, h, 0.0, std::numeric_limits<double>::infinity());
   route_key_ = route;
+  constexpr double kNever = std::numeric_limits<double>::infinity();
+  if (first_conflict(route, st.t, 0.0, v_cap_) == kNever) return false;
+  const double held = first_conflict(route, st.t, 0.0, 0.0);
+  if (held == kNever) return true;
+  return held > first_conflict(route, st.t, v_cruise_, v_cap_);
+}
+
+// First instant tau of the horizon at which an obstacle's predicted disc (radius + footprint) meets the route piece
+// from s + v_lo tau to s + braking distance + v_hi tau (s: the herd's progress; v in m/s), or +inf [s].
+double MovingMonitor::first_conflict(const std::vector<Vec3>& route, double t, double v_lo, double v_hi) const {
+  double first = std::numeric_limits<double>::infinity();
   for (const control::MovingObstacle& o : sc_.moving.obstacles) {
     const double v = o.max_speed() + v_cap_;  // closing speed bound [m/s]
     const double dtau = std::clamp(0.25 * rep_.footprint / std::max(v, 1e-9), rep_.horizon / kMaxSamples, 0.5);
     const double slack = 0.5 * v * dtau;  // what the sampling may miss between two instants [m]
     const double reach = rep_.footprint + o.radius + slack;
-    for (double tau = 0.0; tau <= rep_.horizon + 1e-12; tau += dtau) {
-      const double s1 = s_herd_ + rep_.braking_distance + v_cap_ * tau;
-      if (piece_distance(route, s_herd_, s1, o.position(st.t + tau)) < reach) return true;
+    for (double tau = 0.0; tau <= std::min(rep_.horizon, first) + 1e-12; tau += dtau) {
+      const double s0 = s_herd_ + v_lo * tau, s1 = s_herd_ + rep_.braking_distance + v_hi * tau;
+      if (piece_distance(route, s0, std::max(s0, s1), o.position(t + tau)) < reach) {
+        first = tau;
+        break;
+      }
     }
   }
-  return false;
+  return first;
 }
 
 MovingReport MovingMonitor::finish(const control::Trajectory& trajectory) const {

@@ -28,6 +28,7 @@ class MovingMonitor : public control::StepMonitor {
  private:
   bool contact(const control::Model& model, const control::State& st, std::string* reason);
   bool blocked(const control::Mission& mission, const control::State& st);
+  double first_conflict(const std::vector<control::Vec3>& route, double t, double v_lo, double v_hi) const;
   void set_hold(bool hold, control::State* st);
   std::vector<control::Vec3> route(const control::Mission& mission) const;
   void check_bodies(const std::vector<control::Vec3>& before, const std::vector<control::Vec3>& after, double body,
@@ -37,6 +38,7 @@ class MovingMonitor : public control::StepMonitor {
   control::StepMonitor* inner_;
   MovingReport rep_;
   double v_cap_{0.0};  // the herd's speed bound along the route [m/s]
+  double v_cruise_{0.0};  // the herd's cruise speed k (L - l) [m/s]
   double s_herd_{0.0}; // the herd centre's progress along the route [m]
   std::vector<control::Vec3> route_key_;  // the route s_herd_ was measured on
   std::vector<control::Vec3> first_route_;  // the mission's route at the start (waypoints, goal)
