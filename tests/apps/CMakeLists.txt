@@ -15,7 +15,7 @@ gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 # Closed loops too long for the sanitized suite (label "heavy", docs/reliability.md): the 10,000-sheep gate run (about
 # a minute) and 2 x 60 noisy room trials.
 if(HERD_BUILD_HEAVY_TESTS)
-  add_executable(heavy_tests large_herd_gate_test.cc noisy_room_test.cc stress_test.cc)
+  add_executable(heavy_tests large_herd_gate_test.cc noisy_room_test.cc stress_test.cc moving_heavy_test.cc)
   target_link_libraries(heavy_tests PRIVATE herd::mission GTest::gtest_main herd_warnings)
   target_compile_definitions(heavy_tests PRIVATE HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data" HERD_STRESS_HEAVY=1)
   gtest_discover_tests(heavy_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS heavy TIMEOUT 900)

@@ -1,0 +1,50 @@
+// 100 randomised crossings (label heavy): the depot vehicle's start time (U(-30, 30) s) and speed (x U(0.5, 1.5))
+// drawn per trial (moving_random), each trial run with the hold layer on and off. Reports contact and success
+// rates; asserts that noise-free runs whose plan succeeded and whose layer was on have no contact.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "herd/mission/batch.h"
+#include "herd/mission/io.h"
+
+namespace herd::test {
+namespace {
+using nlohmann::json;
+
+TEST(MovingHeavy, RandomisedDepotCrossingsHaveNoContactWithTheLayerOn) {
+  const std::string file = std::string(HERD_DATA_DIR) + "/scenarios/depot-vehicle-crossing.json";
+  mission::BatchSpec spec;
+  spec.scenario = mission::read_scenario_file(file);
+  spec.scenario["moving_random"] = {{"time_shift", 30.0}, {"speed_spread", 0.5}};
+  ASSERT_EQ(spec.scenario["herd"].value("noise", json::object()).value("motion", 0.0), 0.0);  // noise-free
+  spec.scenario_file = file;
+  spec.trials = 100;
+  spec.sweeps = {mission::parse_sweep("moving_avoidance.policy=avoid,ignore")};
+  mission::MemorySink sink;
+  mission::WorldCache worlds;
+  mission::BatchControl control;
+  control.jobs = 2;
+  mission::run_batch(spec, sink, worlds, control);
+  ASSERT_EQ(sink.lines.size(), 200u);
+  int contact[2] = {0, 0}, success[2] = {0, 0}, planned[2] = {0, 0};
+  for (const json& line : sink.lines) {
+    const int on = line["parameters"]["moving_avoidance.policy"] == "avoid" ? 1 : 0;
+    if (line["status"] == "plan_failed") continue;
+    ++planned[on];
+    const std::string reason = line.value("reason", "");
+    const bool hit = reason.find("touched moving obstacle") != std::string::npos;
+    contact[on] += hit;
+    success[on] += line["status"] == "reached_goal";
+    if (on) EXPECT_FALSE(hit) << "trial " << line["trial"] << " (seed " << line["seed"] << "): " << reason;
+  }
+  for (int on : {1, 0})
+    std::printf("layer %s: %d planned runs, contact rate %.2f, success rate %.2f\n", on ? "on " : "off", planned[on],
+                planned[on] ? double(contact[on]) / planned[on] : 0.0, planned[on] ? double(success[on]) / planned[on] : 0.0);
+  EXPECT_EQ(planned[1], 100);
+  EXPECT_GT(contact[0], 0);  // the crossings are a real threat with the layer off
+}
+
+}  // namespace
+}  // namespace herd::test
