@@ -346,3 +346,29 @@ TEST(MovingRender, RenderDrawsEachObstacleAndViewAnimatesThem) {
 
 }  // namespace
 }  // namespace herd::test
+
+namespace herd::test {
+namespace {
+
+TEST(MovingScenario, RandomShiftsAndScalesEachPathFromTheSeedAndEchoesTheDrawnPaths) {
+  json j = free_space_scenario(2);
+  j["moving_obstacles"] = json::parse(R"([{"radius": 1, "path": [[10, 5, 5], [20, 5, -5], [30, 0, 0]]}])");
+  j["moving_random"] = {{"time_shift", 10.0}, {"speed_spread", 0.5}};
+  const mission::Scenario a = mission::parse_scenario(j, "r.json");
+  const auto& t = a.moving.obstacles[0].t;
+  // The first time moves by at most 10 s, the legs keep their ratio and their duration is scaled by 1 / U(0.5, 1.5).
+  EXPECT_LE(std::abs(t[0] - 10.0), 10.0);
+  EXPECT_NEAR((t[2] - t[1]) / (t[1] - t[0]), 1.0, 1e-12);
+  EXPECT_GE(t[1] - t[0], 10.0 / 1.5 - 1e-9);
+  EXPECT_LE(t[1] - t[0], 10.0 / 0.5 + 1e-9);
+  EXPECT_EQ(mission::parse_scenario(j, "r.json").moving.obstacles[0].t, t);  // same seed, same draw
+  j["simulation"]["seed"] = 4;
+  EXPECT_NE(mission::parse_scenario(j, "r.json").moving.obstacles[0].t, t);  // another trial, another draw
+  const json echo = mission::to_json(a);
+  EXPECT_FALSE(echo.contains("moving_random"));  // the echo holds the drawn paths
+  EXPECT_EQ(mission::parse_scenario(echo, "r.json").moving.obstacles[0].t, t);
+  expect_refused(json{{"moving_random", {{"speed_spread", 1.0}}}}, "moving_random.speed_spread", "must be < 1");
+}
+
+}  // namespace
+}  // namespace herd::test
