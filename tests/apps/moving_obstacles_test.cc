@@ -100,6 +100,11 @@ TEST(MovingGeometry, ClosestApproachMatchesDenseSampling) {
       const double t0 = 1.0, t1 = 1.0 + 0.5 * (1 + trial % 3);
       o.t = {0.0, 1.2, 1.6, 5.0};  // knots inside the step for most trials
       for (int k = 0; k < 4; ++k) o.p.push_back(Vec3(u(rng), u(rng), dim == 3 ? u(rng) : 0.0));
+      if (trial % 2 == 1) {  // a closed path looping with period 0.35 s: several periods inside one step
+        o.t = {0.0, 0.1, 0.2, 0.35};
+        o.p.back() = o.p.front();
+        o.loop = true;
+      }
       const Vec3 x0(u(rng), u(rng), dim == 3 ? u(rng) : 0.0), x1(u(rng), u(rng), dim == 3 ? u(rng) : 0.0);
       const control::Approach a = control::closest_approach(o, x0, x1, t0, t1);
       double best = 1e300;
@@ -110,7 +115,7 @@ TEST(MovingGeometry, ClosestApproachMatchesDenseSampling) {
         best = std::min(best, (x - o.position(t)).norm());
       }
       EXPECT_LE(a.distance, best + 1e-12) << "dim " << dim << " trial " << trial;
-      EXPECT_NEAR(a.distance, best, 1e-3) << "dim " << dim << " trial " << trial;
+      EXPECT_NEAR(a.distance, best, 5e-3) << "dim " << dim << " trial " << trial;  // sampling: <= 150 m/s x 7.5 us
       const Vec3 xa = x0 + (a.time - t0) / (t1 - t0) * (x1 - x0);
       EXPECT_NEAR((xa - o.position(a.time)).norm(), a.distance, 1e-9);
     }
