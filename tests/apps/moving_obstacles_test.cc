@@ -78,7 +78,7 @@ json run_json(const mission::Scenario& sc) {
 TEST(MovingGeometry, PositionIsLinearBetweenKnotsAndHeldOutside) {
   control::MovingObstacle o;
   o.radius = 1.0;
-  o.t = {10.0, 20.0, 30.0};
+  o.t = std::vector<double>{10.0, 20.0, 30.0};
   o.p = {Vec3(0, 0, 0), Vec3(10, 0, 0), Vec3(10, 5, 0)};
   EXPECT_TRUE(o.position(0.0).isApprox(Vec3(0, 0, 0)));
   EXPECT_TRUE(o.position(15.0).isApprox(Vec3(5, 0, 0)));
@@ -98,10 +98,10 @@ TEST(MovingGeometry, ClosestApproachMatchesDenseSampling) {
       control::MovingObstacle o;
       o.radius = 0.5;
       const double t0 = 1.0, t1 = 1.0 + 0.5 * (1 + trial % 3);
-      o.t = {0.0, 1.2, 1.6, 5.0};  // knots inside the step for most trials
+      o.t = std::vector<double>{0.0, 1.2, 1.6, 5.0};  // knots inside the step for most trials
       for (int k = 0; k < 4; ++k) o.p.push_back(Vec3(u(rng), u(rng), dim == 3 ? u(rng) : 0.0));
       if (trial % 2 == 1) {  // a closed path looping with period 0.35 s: several periods inside one step
-        o.t = {0.0, 0.1, 0.2, 0.35};
+        o.t = std::vector<double>{0.0, 0.1, 0.2, 0.35};
         o.p.back() = o.p.front();
         o.loop = true;
       }
@@ -125,7 +125,7 @@ TEST(MovingGeometry, ClosestApproachMatchesDenseSampling) {
 TEST(MovingGeometry, AFastObstacleCrossingWithinOneStepIsCaught) {
   control::MovingObstacle o;
   o.radius = 0.2;
-  o.t = {0.0, 0.01};
+  o.t = std::vector<double>{0.0, 0.01};
   o.p = {Vec3(-5, 0, 0), Vec3(5, 0, 0)};  // 1000 m/s through a body at rest at the origin
   const Vec3 body(0.0, 0.1, 0.0);
   EXPECT_GT((body - o.position(0.0)).norm(), 4.0);  // far at both ends of the step
@@ -373,6 +373,31 @@ TEST(MovingScenario, RandomShiftsAndScalesEachPathFromTheSeedAndEchoesTheDrawnPa
   EXPECT_FALSE(echo.contains("moving_random"));  // the echo holds the drawn paths
   EXPECT_EQ(mission::parse_scenario(echo, "r.json").moving.obstacles[0].t, t);
   expect_refused(json{{"moving_random", {{"speed_spread", 1.0}}}}, "moving_random.speed_spread", "must be < 1");
+}
+
+}  // namespace
+}  // namespace herd::test
+
+#include "herd/mission/batch.h"
+
+namespace herd::test {
+namespace {
+
+// The normal suite's share of the heavy randomised crossings (moving_heavy_test.cc): 10 trial seeds.
+TEST(MovingScenario, TenRandomisedCrossingsHaveNoContactWithTheLayerOn) {
+  const std::string file = kScenarios + "depot-vehicle-crossing.json";
+  mission::BatchSpec spec;
+  spec.scenario = mission::read_scenario_file(file);
+  spec.scenario["moving_random"] = {{"time_shift", 30.0}, {"speed_spread", 0.5}};
+  spec.scenario_file = file;
+  spec.trials = 10;
+  mission::MemorySink sink;
+  mission::WorldCache worlds;
+  mission::BatchControl control;
+  control.jobs = 2;
+  mission::run_batch(spec, sink, worlds, control);
+  ASSERT_EQ(sink.lines.size(), 10u);
+  for (const json& line : sink.lines) EXPECT_EQ(line["status"], "reached_goal") << line.value("reason", "");
 }
 
 }  // namespace
