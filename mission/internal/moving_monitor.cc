@@ -85,7 +85,13 @@ MovingMonitor::MovingMonitor(const Scenario& sc, double footprint, double resolu
   // zone (2 (footprint + R) + braking distance), so that it enters a crossing only when it can also leave it.
   double widest = 0.0;  // [m]
   for (const control::MovingObstacle& o : sc.moving.obstacles) widest = std::max(widest, o.radius);
-  const double cruise = k * std::max(0.1 * l, b.lookahead - l);  // [m/s]
+  double cruise = k * std::max(0.1 * l, b.lookahead - l);  // [m/s]
+  if (m.controller.strategy == control::StrategyKind::kStrombom) {
+    // The shepherd moves the herd about half a step per tick (mission/run.cc's sizing); no braking bound is derived.
+    const control::StrombomHerdParams& sp = m.herd.strombom;
+    cruise = 0.5 * sp.step * sp.length_scale / sp.tick;
+    v_cap_ = std::max(v_cap_, 2.0 * cruise);
+  }
   v_cruise_ = cruise;
   const double zone = 2.0 * (rep_.footprint + widest) + rep_.braking_distance;  // [m]
   rep_.horizon = sc.moving.horizon > 0.0 ? sc.moving.horizon : t_stop + kCheckPeriod + zone / cruise;
@@ -185,7 +191,7 @@ double MovingMonitor::first_conflict(const std::vector<Vec3>& route, double t, d
   double first = std::numeric_limits<double>::infinity();
   for (const control::MovingObstacle& o : sc_.moving.obstacles) {
     const double v = o.max_speed() + v_cap_;  // closing speed bound [m/s]
-    const double dtau = std::clamp(0.25 * rep_.footprint / std::max(v, 1e-9), rep_.horizon / kMaxSamples, 0.5);
+    const double dtau = std::max(std::min(0.25 * rep_.footprint / std::max(v, 1e-9), 0.5), rep_.horizon / kMaxSamples);
     const double slack = 0.5 * v * dtau;  // what the sampling may miss between two instants [m]
     const double reach = rep_.footprint + o.radius + slack;
     for (double tau = 0.0; tau <= std::min(rep_.horizon, first) + 1e-12; tau += dtau) {
