@@ -1,6 +1,6 @@
-// 100 randomised crossings (label heavy): the depot vehicle's start time (U(-30, 30) s) and speed (x U(0.5, 1.5))
-// drawn per trial (moving_random), each trial run with the hold layer on and off. Reports contact and success
-// rates; asserts that noise-free runs whose plan succeeded and whose layer was on have no contact.
+// 100 randomised crossings per scenario (label heavy): each obstacle's start time and speed drawn per trial
+// (moving_random), each trial run with the hold layer on and off. Reports contact and success rates; asserts that
+// noise-free runs whose plan succeeded and whose layer was on have no contact.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -13,11 +13,12 @@ namespace herd::test {
 namespace {
 using nlohmann::json;
 
-TEST(MovingHeavy, RandomisedDepotCrossingsHaveNoContactWithTheLayerOn) {
-  const std::string file = std::string(HERD_DATA_DIR) + "/scenarios/depot-vehicle-crossing.json";
+// Runs 100 trials of `name` with moving_random {time_shift [s], speed_spread} and the layer on and off.
+void randomised_crossings(const std::string& name, double time_shift, double speed_spread) {
+  const std::string file = std::string(HERD_DATA_DIR) + "/scenarios/" + name + ".json";
   mission::BatchSpec spec;
   spec.scenario = mission::read_scenario_file(file);
-  spec.scenario["moving_random"] = {{"time_shift", 30.0}, {"speed_spread", 0.5}};
+  spec.scenario["moving_random"] = {{"time_shift", time_shift}, {"speed_spread", speed_spread}};
   ASSERT_EQ(spec.scenario["herd"].value("noise", json::object()).value("motion", 0.0), 0.0);  // noise-free
   spec.scenario_file = file;
   spec.trials = 100;
@@ -37,13 +38,24 @@ TEST(MovingHeavy, RandomisedDepotCrossingsHaveNoContactWithTheLayerOn) {
     const bool hit = reason.find("touched moving obstacle") != std::string::npos;
     contact[on] += hit;
     success[on] += line["status"] == "reached_goal";
-    if (on) EXPECT_FALSE(hit) << "trial " << line["trial"] << " (seed " << line["seed"] << "): " << reason;
+    if (on) {
+      EXPECT_FALSE(hit) << "trial " << line["trial"] << " (seed " << line["seed"] << "): " << reason;
+    }
   }
   for (int on : {1, 0})
-    std::printf("layer %s: %d planned runs, contact rate %.2f, success rate %.2f\n", on ? "on " : "off", planned[on],
-                planned[on] ? double(contact[on]) / planned[on] : 0.0, planned[on] ? double(success[on]) / planned[on] : 0.0);
+    std::printf("%s, layer %s: %d planned runs, contact rate %.2f, success rate %.2f\n", name.c_str(),
+                on ? "on " : "off", planned[on], planned[on] ? double(contact[on]) / planned[on] : 0.0,
+                planned[on] ? double(success[on]) / planned[on] : 0.0);
   EXPECT_EQ(planned[1], 100);
   EXPECT_GT(contact[0], 0);  // the crossings are a real threat with the layer off
+}
+
+TEST(MovingHeavy, RandomisedDepotCrossingsHaveNoContactWithTheLayerOn) {
+  randomised_crossings("depot-vehicle-crossing", 30.0, 0.5);
+}
+
+TEST(MovingHeavy, RandomisedAircraftPassesHaveNoContactWithTheLayerOn) {  // 3-D
+  randomised_crossings("drone-school-aircraft", 10.0, 0.5);
 }
 
 }  // namespace
