@@ -605,12 +605,13 @@ void check_trajectory_size(const Scenario& sc, const std::string& file) {
   if (!s.record_trajectory) return;
   const double samples = std::floor(s.duration / std::max(s.sample_interval, s.dt)) + 1.0;
   const std::size_t sheep = sc.model.sim.herd_sample.empty() ? sc.sheep.size() : sc.model.sim.herd_sample.size();
-  const double agents = static_cast<double>(sheep + static_cast<std::size_t>(sc.model.herders.count)) + 2.0;
+  const double agents = static_cast<double>(sheep + static_cast<std::size_t>(sc.model.herders.count) +
+                                            sc.moving.obstacles.size()) + 2.0;  // moving obstacles are recorded too
   const double values = samples * agents * sc.model.controller.dimension;
   if (values > kMaxTrajectoryValues)
     throw InputError(file, "simulation.sample_interval",
                      "the trajectory would hold " + std::to_string(static_cast<long long>(values)) +
-                         " numbers (samples x (sheep + herders + 2) x dimension), more than the limit of " +
+                         " numbers (samples x (sheep + herders + moving obstacles + 2) x dimension), more than the limit of " +
                          std::to_string(static_cast<long long>(kMaxTrajectoryValues)) +
                          "; sample less often or set simulation.record_trajectory false");
 }

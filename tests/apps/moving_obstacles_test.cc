@@ -402,3 +402,29 @@ TEST(MovingScenario, TenRandomisedCrossingsHaveNoContactWithTheLayerOn) {
 
 }  // namespace
 }  // namespace herd::test
+
+namespace herd::test {
+namespace {
+
+TEST(MovingScenario, ObstaclesCountInTheTrajectoryCapAndTheirNumberIsCapped) {
+  json j = free_space_scenario(2);
+  json obs = json::array();
+  for (int i = 0; i < 43; ++i) obs.push_back({{"radius", 0.1}, {"path", {{0.0, 100.0 + i, 100.0}}}});
+  j["moving_obstacles"] = obs;
+  // (1 sheep + 4 herders + 43 obstacles + 2) x 2 = 100 numbers a sample: 5e4 samples reach the cap.
+  j["simulation"] = {{"duration", 49999.0}, {"sample_interval", 1.0}, {"dt", 0.01}};
+  EXPECT_NO_THROW(mission::parse_scenario(j, "cap.json"));
+  j["simulation"]["duration"] = 50000.0;
+  try {
+    mission::parse_scenario(j, "cap.json");
+    ADD_FAILURE() << "one sample over the cap was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("the trajectory would hold 5000100 numbers"), std::string::npos) << e.what();
+  }
+  json many = json::array();
+  for (long long i = 0; i <= mission::kMaxMovingObstacles; ++i) many.push_back({{"radius", 0.1}, {"path", {{0.0, 1.0, 1.0}}}});
+  expect_refused(json{{"moving_obstacles", many}}, "moving_obstacles", "at most 1000 obstacles");
+}
+
+}  // namespace
+}  // namespace herd::test
