@@ -69,33 +69,39 @@ double project(const std::vector<Vec3>& pts, const Vec3& p, double lo, double hi
 
 MovingMonitor::MovingMonitor(const Scenario& sc, double footprint, double resolution, control::StepMonitor* inner)
     : sc_(sc), inner_(inner) {
-  const control::Model& m = sc.model;
+  rep_.avoid = sc.moving.avoid;
+  rep_.footprint = footprint + sc.moving.margin;
+  rep_.min_clearance = std::numeric_limits<double>::infinity();
+  const double t_stop = size_speeds(tracking_budget(sc, resolution));
+  rep_.braking_distance = v_cap_ * t_stop;
+  // Auto horizon: stopping, plus the time the herd at cruise speed needs to cross the widest obstacle's zone
+  // (2 (footprint + R) + braking distance), so that it enters a crossing only when it can also leave it.
+  double widest = 0.0;  // [m]
+  for (const control::MovingObstacle& o : sc.moving.obstacles) widest = std::max(widest, o.radius);
+  const double zone = 2.0 * (rep_.footprint + widest) + rep_.braking_distance;  // [m]
+  rep_.horizon = sc.moving.horizon > 0.0 ? sc.moving.horizon : t_stop + kCheckPeriod + zone / v_cruise_;
+}
+
+// v_cap (offset point speed bound k (L + l), at most v_max) and the cruise speed k (L - l); returns the stopping
+// time: the spread slides to the rest spread at the budget's rate and the herders follow within 2 / K_d [s].
+double MovingMonitor::size_speeds(const TrackingBudget& b) {
+  const control::Model& m = sc_.model;
   const control::Controller ctrl(m);
-  const TrackingBudget b = tracking_budget(sc, resolution);
   const double k = m.controller.gain, l = m.controller.offset;
-  v_cap_ = std::min(ctrl.speed_map().max_speed(), k * (b.lookahead + l));  // offset point speed bound [m/s]
-  // Stopping: the spread slides to the rest spread at the budget's rate, the herders follow within 2 / K_d.
+  v_cap_ = std::min(ctrl.speed_map().max_speed(), k * (b.lookahead + l));  // [m/s]
+  v_cruise_ = k * std::max(0.1 * l, b.lookahead - l);                      // [m/s]
   const double dspread = std::abs(ctrl.speed_map().spread(0.0) - ctrl.speed_map().spread(v_cap_));  // [rad]
   const double t_spread = std::isfinite(b.spread_rate) && b.spread_rate > 0.0 ? dspread / b.spread_rate : 0.0;
   const double t_stop = t_spread + 2.0 / m.herders.tracking_gain;  // [s]
-  rep_.avoid = sc.moving.avoid;
-  rep_.braking_distance = v_cap_ * t_stop;
-  rep_.footprint = footprint + sc.moving.margin;
-  // Auto horizon: stopping, plus the time the herd at cruise speed k (L - l) needs to cross the widest obstacle's
-  // zone (2 (footprint + R) + braking distance), so that it enters a crossing only when it can also leave it.
-  double widest = 0.0;  // [m]
-  for (const control::MovingObstacle& o : sc.moving.obstacles) widest = std::max(widest, o.radius);
-  double cruise = k * std::max(0.1 * l, b.lookahead - l);  // [m/s]
   if (m.controller.strategy == control::StrategyKind::kStrombom) {
     // The shepherd moves the herd about half a step per tick (mission/run.cc's sizing); no braking bound is derived.
     const control::StrombomHerdParams& sp = m.herd.strombom;
-    cruise = 0.5 * sp.step * sp.length_scale / sp.tick;
-    v_cap_ = std::max(v_cap_, 2.0 * cruise);
+    v_cruise_ = 0.5 * sp.step * sp.length_scale / sp.tick;
+    const double braking = v_cap_ * t_stop;  // [m], kept from the point-offset rule
+    v_cap_ = std::max(v_cap_, 2.0 * v_cruise_);
+    return braking / v_cap_;
   }
-  v_cruise_ = cruise;
-  const double zone = 2.0 * (rep_.footprint + widest) + rep_.braking_distance;  // [m]
-  rep_.horizon = sc.moving.horizon > 0.0 ? sc.moving.horizon : t_stop + kCheckPeriod + zone / cruise;
-  rep_.min_clearance = std::numeric_limits<double>::infinity();
+  return t_stop;
 }
 
 void MovingMonitor::start(const control::Mission& mission, control::State* st) {

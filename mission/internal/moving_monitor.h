@@ -9,6 +9,7 @@
 
 #include "herd/control/simulation.h"
 #include "herd/mission/result.h"
+#include "herd/mission/run.h"
 #include "herd/mission/scenario.h"
 
 namespace herd::mission::internal {
@@ -27,6 +28,7 @@ class MovingMonitor : public control::StepMonitor {
 
  private:
   bool contact(const control::Model& model, const control::State& st, std::string* reason);
+  double size_speeds(const TrackingBudget& budget);
   bool blocked(const control::Mission& mission, const control::State& st);
   double first_conflict(const std::vector<control::Vec3>& route, double t, double v_lo, double v_hi) const;
   void set_hold(bool hold, control::State* st);
