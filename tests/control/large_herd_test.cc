@@ -7,65 +7,20 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <chrono>
+#include <stdexcept>
+#include <thread>
 
 #include "herd/control/flocking.h"
 #include "herd/control/herd_model.h"
 #include "herd/control/parallel.h"
 #include "herd/control/random.h"
 #include "herd/control/simulation.h"
+#include "herd/control/strategy.h"
+#include "large_herd_cases.h"
 
 namespace herd::control {
 namespace {
-
-constexpr double kMinDistance = 1e-3;
-
-// n sheep uniform in a disc/ball of `radius` around the origin, or in `clusters` Gaussian blobs (sigma radius/10).
-std::vector<Vec3> random_herd(std::size_t n, int dim, double radius, int clusters, std::uint64_t seed) {
-  Rng rng(seed);
-  std::vector<Vec3> centres;
-  for (int c = 0; c < clusters; ++c) {
-    Vec3 p = Vec3::Zero();
-    for (int a = 0; a < dim; ++a) p[a] = rng.uniform(-radius, radius);
-    centres.push_back(p);
-  }
-  std::vector<Vec3> out;
-  while (out.size() < n) {
-    Vec3 p = Vec3::Zero();
-    if (clusters > 0) {
-      const Vec3& c = centres[out.size() % centres.size()];
-      for (int a = 0; a < dim; ++a) p[a] = c[a] + 0.1 * radius * rng.gaussian();
-    } else {
-      for (int a = 0; a < dim; ++a) p[a] = rng.uniform(-radius, radius);
-      if (p.norm() > radius) continue;
-    }
-    out.push_back(p);
-  }
-  return out;
-}
-
-struct ErrorStats {
-  double worst_ratio{0.0};   // max_i |fast - exact| / (tau A_i)
-  double worst_relative{0.0};  // max_i |fast - exact| / |exact|
-};
-
-// Every sheep (edge sheep included): |tree - exact| <= the tree's own bound <= tau A_i.
-ErrorStats check_tree(const std::vector<Vec3>& sheep, int dim, double tau) {
-  HerdParams hp;
-  hp.flock_tolerance = tau;
-  flocking::RepulsionTree tree;
-  tree.build(sheep, dim, tau, flocking::cutoff(hp), kMinDistance);
-  ErrorStats st;
-  for (std::size_t i = 0; i < sheep.size(); ++i) {
-    const Vec3 exact = flocking::exact_repulsion(sheep, i, kMinDistance);
-    const double err = (tree.repulsion(i) - exact).norm();
-    const double scale = flocking::repulsion_scale(sheep, i, kMinDistance);
-    EXPECT_LE(err, tree.error_bound(i) * (1.0 + 1e-9) + 1e-12 * scale) << "sheep " << i;
-    EXPECT_LE(tree.error_bound(i), tau * scale * (1.0 + 1e-9)) << "sheep " << i;
-    st.worst_ratio = std::max(st.worst_ratio, err / (tau * scale));
-    st.worst_relative = std::max(st.worst_relative, err / std::max(exact.norm(), 1e-300));
-  }
-  return st;
-}
 
 TEST(LargeHerd, OpeningAngleMeetsTheBound) {
   for (double tau : {1e-3, 0.01, 0.1, 0.25, 1.0}) {
@@ -90,6 +45,18 @@ TEST(LargeHerd, TreeRepulsionWithinToleranceOnRandomHerds) {
       }
     }
   }
+}
+
+TEST(LargeHerd, OutliersAHundredMetresOutKeepEverySheepWithinTheBound) {
+  // Every 50th sheep of a 1,000/2,000-sheep herd 100 m out: the tree only gets deeper (no grid to stretch), and
+  // both the outliers and the herd they leave stay within the bound, 2-D and 3-D.
+  for (int dim : {2, 3})
+    for (std::size_t n : {1000u, 2000u}) {
+      const auto herd = herd_with_outliers(n, dim, 0.15 * std::pow(static_cast<double>(n), 1.0 / dim), 100.0, 41 + n);
+      const ErrorStats st = check_tree(herd, dim, 0.25);
+      std::printf("outliers dim %d n %zu: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e\n", dim, n, st.worst_ratio,
+                  st.worst_relative);
+    }
 }
 
 TEST(LargeHerd, DenseTenThousandNeedsTheFarField) {
@@ -181,6 +148,22 @@ TEST(LargeHerd, ResultsDoNotDependOnTheThreadCount) {
   }
 }
 
+TEST(LargeHerd, StrombomTicksDoNotDependOnTheThreadCount) {
+  // The k-d tree sights are computed on threads, the random draws after them in agent order.
+  Model m = large_model(2);
+  m.herd.model = HerdModelKind::kStrombom;
+  m.controller.strategy = StrategyKind::kStrombom;
+  m.herd.strombom.neighbours = 20;
+  m.sim.dt = 0.25;  // a tick every 4 steps
+  const auto one = run_steps(m, 1200, 1, 12);
+  for (int t : {2, 3}) {
+    const auto many = run_steps(m, 1200, t, 12);
+    for (std::size_t i = 0; i < one.size(); ++i)
+      for (int a = 0; a < 3; ++a) ASSERT_EQ(one[i][a], many[i][a]) << "threads " << t << " agent " << i;
+  }
+  EXPECT_GT((one[0] - random_herd(1200, 2, 0.15 * std::sqrt(1200.0), 0, 9)[0]).norm(), 0.0);  // they moved
+}
+
 TEST(LargeHerd, SmallHerdsKeepTheExactPairwiseSumBitForBit) {
   // Below herd.flocking.exact_below the velocities are the pairwise formula, in its order, bit for bit.
   Model m = large_model(2);
@@ -227,6 +210,39 @@ TEST(LargeHerd, ThreadCountResolves) {
     for (std::size_t i = b; i < e; ++i) ++hit[i];
   });
   EXPECT_EQ(std::count(hit.begin(), hit.end(), 1), 1001);
+}
+
+TEST(LargeHerd, AnErrorOnTheCallingThreadWaitsForTheWorkersAndReachesTheCaller) {
+  std::vector<int> hit(3, 0);
+  EXPECT_THROW(parallel_for(3, 3,
+                            [&](std::size_t b, std::size_t) {
+                              if (b == 0) throw std::runtime_error("chunk 0");
+                              std::this_thread::sleep_for(std::chrono::milliseconds(20));
+                              hit[b] = 1;  // the workers finish before the call returns
+                            }),
+               std::runtime_error);
+  EXPECT_EQ(hit[1] + hit[2], 2);
+  parallel_for(3, 3, [&](std::size_t b, std::size_t) { hit[b] = 2; });  // the pool still works
+  EXPECT_EQ(std::count(hit.begin(), hit.end(), 2), 3);
+}
+
+TEST(LargeHerd, WorkerThreadsAreKeptAcrossCalls) {
+  // The pool: chunk c of every call runs on the same worker thread (none started per step), never on the caller.
+  std::vector<std::thread::id> first(3), again(3);
+  for (auto* ids : {&first, &again})
+    parallel_for(3, 3, [&](std::size_t b, std::size_t) { (*ids)[b] = std::this_thread::get_id(); });
+  EXPECT_EQ(first[0], std::this_thread::get_id());
+  for (std::size_t c = 1; c < 3; ++c) {
+    EXPECT_NE(first[c], std::this_thread::get_id());
+    EXPECT_EQ(first[c], again[c]) << "chunk " << c;
+  }
+  EXPECT_NE(first[1], first[2]);
+  std::vector<int> hit(7, 0);  // fewer chunks than workers next: the idle worker must not count itself done
+  for (int rep = 0; rep < 50; ++rep)
+    parallel_for(hit.size(), 1 + rep % 3, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) ++hit[i];
+    });
+  EXPECT_EQ(std::count(hit.begin(), hit.end(), 50), 7);
 }
 
 TEST(LargeHerd, BadParametersNameTheKey) {
