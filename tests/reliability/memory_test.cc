@@ -51,6 +51,9 @@ TEST(Memory, PlanningHundredsOfTimesKeepsResidentMemoryFlat) {
 #ifdef HERD_SANITIZED
   GTEST_SKIP() << "resident memory is meaningless under a sanitizer (LeakSanitizer checks leaks there)";
 #endif
+  // One malloc arena for every thread: OMPL's timed termination runs a thread per solve, and when one overlaps the
+  // next (a loaded machine) glibc opens another arena, whose pages would count as growth (4 MB measured once).
+  ::mallopt(M_ARENA_MAX, 1);
   const auto world = maps::World::load(std::string(HERD_DATA_DIR) + "/maps/depot.yaml");
   const std::vector<std::string> planners = planning::planner_names();
   std::uint64_t seed = 1;
