@@ -25,13 +25,22 @@
 namespace herd::reliability_test {
 namespace {
 
-// Resident set size [bytes], after giving freed heap back to the system so that only live memory counts.
+// Anonymous resident memory [bytes] (RssAnon: the heap and stacks, not the pages of the binary and its libraries,
+// which the kernel may drop and fault back in when other processes need memory: a total-RSS version of this test
+// saw 4 MB of "growth" in two full-suite runs and none alone), after giving freed heap back to the system.
 double resident_bytes() {
   ::malloc_trim(0);
-  std::ifstream statm("/proc/self/statm");
-  double pages_total = 0, pages_resident = 0;
-  statm >> pages_total >> pages_resident;
-  return pages_resident * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  double kb = 0.0;
+  while (status >> key) {
+    if (key == "RssAnon:") {
+      status >> kb;
+      break;
+    }
+    status.ignore(1 << 16, '\n');
+  }
+  return kb * 1024.0;
 }
 
 planning::PlanRequest depot_request(const std::string& planner, std::uint64_t seed) {
@@ -51,9 +60,6 @@ TEST(Memory, PlanningHundredsOfTimesKeepsResidentMemoryFlat) {
 #ifdef HERD_SANITIZED
   GTEST_SKIP() << "resident memory is meaningless under a sanitizer (LeakSanitizer checks leaks there)";
 #endif
-  // One malloc arena for every thread: OMPL's timed termination runs a thread per solve, and when one overlaps the
-  // next (a loaded machine) glibc opens another arena, whose pages would count as growth (4 MB measured once).
-  ::mallopt(M_ARENA_MAX, 1);
   const auto world = maps::World::load(std::string(HERD_DATA_DIR) + "/maps/depot.yaml");
   const std::vector<std::string> planners = planning::planner_names();
   std::uint64_t seed = 1;
