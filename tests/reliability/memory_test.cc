@@ -1,15 +1,17 @@
 // Memory that stays flat over long runs (docs/reliability.md): planning hundreds of times in one process, with
 // every planner herd offers, must not grow the resident memory beyond a small bound. (Under AddressSanitizer the
 // resident size means nothing; LeakSanitizer checks the same at exit there.) Calibration: with OMPL 1.5.2's leaks
-// in SORRT* and LazyPRM* (planning/internal/ompl_problem.cc) these 330 plans grew it by 4.1 MB; without, < 0.1 MB.
+// in SORRT* and LazyPRM* (planning/internal/ompl_problem.cc) 330 plans grew it by 4.1 MB; without, < 0.1 MB.
 #include <gtest/gtest.h>
 
 #include <malloc.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "herd/maps/world.h"
 #include "herd/planning/planner.h"
@@ -65,18 +67,28 @@ TEST(Memory, PlanningHundredsOfTimesKeepsResidentMemoryFlat) {
   std::uint64_t seed = 1;
   for (int warm = 0; warm < 3; ++warm)  // caches, OMPL's singletons, the allocator's arenas
     for (const auto& p : planners) (void)planning::plan(*world, depot_request(p, seed++));
-  const double before = resident_bytes();
+  // Three blocks of 10 rounds: a leak grows every block (OMPL 1.5.2's SORRT* / LazyPRM* leaks: about 1.4 MB a
+  // block); a one-time growth (a thread's stack or malloc arena when OMPL's timed-termination thread overlaps the
+  // next solve on a loaded machine: 4 MB once, seen in full-suite runs only) shows in one block at most.
+  std::vector<double> marks{resident_bytes()};
   int plans = 0;
-  for (int round = 0; round < 30; ++round)
-    for (const auto& p : planners) {
-      const planning::PlanResult r = planning::plan(*world, depot_request(p, seed++));
-      ASSERT_NE(r.status, planning::PlanStatus::kFailed) << p << ": " << r.message;
-      ++plans;
-    }
-  const double grown = resident_bytes() - before;
+  for (int block = 0; block < 3; ++block) {
+    for (int round = 0; round < 10; ++round)
+      for (const auto& p : planners) {
+        const planning::PlanResult r = planning::plan(*world, depot_request(p, seed++));
+        ASSERT_NE(r.status, planning::PlanStatus::kFailed) << p << ": " << r.message;
+        ++plans;
+      }
+    marks.push_back(resident_bytes());
+  }
+  std::vector<double> grown;
+  for (std::size_t k = 1; k < marks.size(); ++k) grown.push_back(marks[k] - marks[k - 1]);
+  std::sort(grown.begin(), grown.end());
   RecordProperty("plans", plans);
-  RecordProperty("resident_growth_kB", static_cast<int>(grown / 1024));
-  EXPECT_LT(grown, 1024.0 * 1024.0) << plans << " plans grew the resident memory by " << grown / 1024 << " kB";
+  RecordProperty("resident_growth_kB", static_cast<int>((marks.back() - marks.front()) / 1024));
+  // The two smallest blocks must both stay flat: a leak cannot hide in one block.
+  EXPECT_LT(grown[1], 512.0 * 1024.0) << plans << " plans: the blocks grew the resident memory by " << grown[0] / 1024
+                                      << ", " << grown[1] / 1024 << " and " << grown[2] / 1024 << " kB";
 }
 
 }  // namespace
