@@ -146,6 +146,7 @@ class Env:
     action_space: Box
     observation_space: Any
     observation_layout: Dict[str, slice]
+    np_random: Any
     def __init__(self, scenario: Scenario, world: Optional[World] = None, *, observation: Any = ..., reward: Any = None,
                  action: str = "velocity", steps_per_action: int = 10, max_speed: float = 5.0,
                  progress_weight: float = 1.0, goal_bonus: float = 100.0, contact_penalty: float = 10.0,

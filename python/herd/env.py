@@ -119,14 +119,31 @@ class Discrete:
         return f"Discrete({self.n})" if self.start == 0 else f"Discrete({self.n}, start={self.start})"
 
 
+_ROUTE_GEOMETRY: Dict[Any, Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+
+
+def _route_geometry(route: np.ndarray):
+    """(a, ab, seg, seg^2 or 1) of the polyline's segments, kept by the route's values (an episode's cached route
+    comes back as a new array each reset); at most 64 routes are kept."""
+    key = (route.shape, route.tobytes())
+    g = _ROUTE_GEOMETRY.get(key)
+    if g is None:
+        a = route[:-1].copy()
+        ab = route[1:] - a
+        seg = np.sqrt(np.sum(ab ** 2, axis=1))
+        g = (a, ab, seg, np.where(seg > 0, seg ** 2, 1.0))
+        if len(_ROUTE_GEOMETRY) >= 64:
+            _ROUTE_GEOMETRY.clear()
+        _ROUTE_GEOMETRY[key] = g
+    return g
+
+
 def _remaining(p: np.ndarray, route: np.ndarray) -> float:
     """Distance [m] along the polyline `route` (K, dim) from the projection of p onto it to its end."""
     if len(route) == 1:
         return float(np.sqrt(np.sum((p - route[0]) ** 2)))
-    a, b = route[:-1], route[1:]
-    ab = b - a
-    seg = np.sqrt(np.sum(ab ** 2, axis=1))
-    u = np.clip(np.sum((p - a) * ab, axis=1) / np.where(seg > 0, seg ** 2, 1.0), 0.0, 1.0)
+    a, ab, seg, seg2 = _route_geometry(route)
+    u = np.minimum(np.maximum(np.sum((p - a) * ab, axis=1) / seg2, 0.0), 1.0)  # np.clip, without its checks
     q = a + u[:, None] * ab
     d = np.sqrt(np.sum((p - q) ** 2, axis=1))
     k = int(np.argmin(d))
@@ -242,7 +259,8 @@ class Env:
             self.observation_space = {n: Box(-np.inf, np.inf, (sizes[n],)) for n in names}
         else:
             self.observation_space = Box(-np.inf, np.inf, (off,))
-        self.np_random = np.random.default_rng(scenario.seed)
+        self._np_random: Optional[np.random.Generator] = None
+        self._np_random_seed = scenario.seed  # np_random is made from it on first use (a reset need not build one)
         self._plans: Dict[Any, list] = {}
         source = scenario.to_dict()
         self._plannable = scenario.map_file is not None and "waypoints" not in source and \
@@ -252,6 +270,17 @@ class Env:
         self._route = None
         self.episode_seed: Optional[int] = None
 
+    @property
+    def np_random(self) -> np.random.Generator:
+        """The episode seeds' generator (Gymnasium's np_random), seeded by reset(seed=...) or the scenario's seed."""
+        if self._np_random is None:
+            self._np_random = np.random.default_rng(self._np_random_seed)
+        return self._np_random
+
+    @np_random.setter
+    def np_random(self, value: np.random.Generator) -> None:
+        self._np_random = value
+
     # --- Gymnasium API -----------------------------------------------------------------------------------------
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
@@ -260,7 +289,7 @@ class Env:
         options: {"values": {dotted key: value}} overrides the scenario for this episode. -> (obs, info)."""
         if seed is not None:
             seed = int(seed)
-            self.np_random = np.random.default_rng(seed)
+            self._np_random, self._np_random_seed = None, seed
             episode = seed
         elif self.episode_seed is None:
             episode = int(self.scenario.seed)
