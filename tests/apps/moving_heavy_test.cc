@@ -8,29 +8,20 @@
 
 #include "herd/mission/batch.h"
 #include "herd/mission/io.h"
+#include "tests/apps/moving_cases.h"
 
 namespace herd::test {
 namespace {
 using nlohmann::json;
 
 // Runs 100 trials of `name` with moving_random {time_shift [s], speed_spread} and the layer on and off.
-void randomised_crossings(const std::string& name, double time_shift, double speed_spread) {
+void report_crossings(const std::string& name, double time_shift, double speed_spread) {
   const std::string file = std::string(HERD_DATA_DIR) + "/scenarios/" + name + ".json";
-  mission::BatchSpec spec;
-  spec.scenario = mission::read_scenario_file(file);
-  spec.scenario["moving_random"] = {{"time_shift", time_shift}, {"speed_spread", speed_spread}};
-  ASSERT_EQ(spec.scenario["herd"].value("noise", json::object()).value("motion", 0.0), 0.0);  // noise-free
-  spec.scenario_file = file;
-  spec.trials = 100;
-  spec.sweeps = {mission::parse_sweep("moving_avoidance.policy=avoid,ignore")};
-  mission::MemorySink sink;
-  mission::WorldCache worlds;
-  mission::BatchControl control;
-  control.jobs = 2;
-  mission::run_batch(spec, sink, worlds, control);
-  ASSERT_EQ(sink.lines.size(), 200u);
+  const std::vector<json> lines = randomised_crossings(file, time_shift, speed_spread, 100,
+                                                      {mission::parse_sweep("moving_avoidance.policy=avoid,ignore")});
+  ASSERT_EQ(lines.size(), 200u);
   int contact[2] = {0, 0}, success[2] = {0, 0}, planned[2] = {0, 0};
-  for (const json& line : sink.lines) {
+  for (const json& line : lines) {
     const int on = line["parameters"]["moving_avoidance.policy"] == "avoid" ? 1 : 0;
     if (line["status"] == "plan_failed") continue;
     ++planned[on];
@@ -51,11 +42,11 @@ void randomised_crossings(const std::string& name, double time_shift, double spe
 }
 
 TEST(MovingHeavy, RandomisedDepotCrossingsHaveNoContactWithTheLayerOn) {
-  randomised_crossings("depot-vehicle-crossing", 30.0, 0.5);
+  report_crossings("depot-vehicle-crossing", 30.0, 0.5);
 }
 
 TEST(MovingHeavy, RandomisedAircraftPassesHaveNoContactWithTheLayerOn) {  // 3-D
-  randomised_crossings("drone-school-aircraft", 10.0, 0.5);
+  report_crossings("drone-school-aircraft", 10.0, 0.5);
 }
 
 }  // namespace

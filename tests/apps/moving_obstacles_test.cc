@@ -11,11 +11,13 @@
 #include <random>
 
 #include "herd/control/moving.h"
+#include "herd/mission/batch.h"
 #include "herd/mission/io.h"
 #include "herd/mission/result.h"
 #include "herd/mission/run.h"
 #include "herd/mission/scenario.h"
 #include "tests/apps/cli_support.h"
+#include "tests/apps/moving_cases.h"
 
 namespace herd::test {
 namespace {
@@ -317,11 +319,6 @@ TEST(MovingScenario, BadInputIsRefusedNamingFileKeyAndRule) {
   expect_refused(json{{"moving_avoidance", {{"horizon", -1}}}}, "moving_avoidance.horizon", "must be >= 0");
 }
 
-}  // namespace
-}  // namespace herd::test
-
-namespace herd::test {
-namespace {
 
 std::size_t count_of(const std::string& text, const std::string& what) {
   std::size_t n = 0;
@@ -349,11 +346,6 @@ TEST(MovingRender, RenderDrawsEachObstacleAndViewAnimatesThem) {
   EXPECT_EQ(count_of(slurp(plain_svg), "#8c564b"), 0u);
 }
 
-}  // namespace
-}  // namespace herd::test
-
-namespace herd::test {
-namespace {
 
 TEST(MovingScenario, RandomShiftsAndScalesEachPathFromTheSeedAndEchoesTheDrawnPaths) {
   json j = free_space_scenario(2);
@@ -375,36 +367,14 @@ TEST(MovingScenario, RandomShiftsAndScalesEachPathFromTheSeedAndEchoesTheDrawnPa
   expect_refused(json{{"moving_random", {{"speed_spread", 1.0}}}}, "moving_random.speed_spread", "must be < 1");
 }
 
-}  // namespace
-}  // namespace herd::test
-
-#include "herd/mission/batch.h"
-
-namespace herd::test {
-namespace {
 
 // The normal suite's share of the heavy randomised crossings (moving_heavy_test.cc): 10 trial seeds.
 TEST(MovingScenario, TenRandomisedCrossingsHaveNoContactWithTheLayerOn) {
-  const std::string file = kScenarios + "depot-vehicle-crossing.json";
-  mission::BatchSpec spec;
-  spec.scenario = mission::read_scenario_file(file);
-  spec.scenario["moving_random"] = {{"time_shift", 30.0}, {"speed_spread", 0.5}};
-  spec.scenario_file = file;
-  spec.trials = 10;
-  mission::MemorySink sink;
-  mission::WorldCache worlds;
-  mission::BatchControl control;
-  control.jobs = 2;
-  mission::run_batch(spec, sink, worlds, control);
-  ASSERT_EQ(sink.lines.size(), 10u);
-  for (const json& line : sink.lines) EXPECT_EQ(line["status"], "reached_goal") << line.value("reason", "");
+  const std::vector<json> lines = randomised_crossings(kScenarios + "depot-vehicle-crossing.json", 30.0, 0.5, 10, {});
+  ASSERT_EQ(lines.size(), 10u);
+  for (const json& line : lines) EXPECT_EQ(line["status"], "reached_goal") << line.value("reason", "");
 }
 
-}  // namespace
-}  // namespace herd::test
-
-namespace herd::test {
-namespace {
 
 TEST(MovingScenario, ObstaclesCountInTheTrajectoryCapAndTheirNumberIsCapped) {
   json j = free_space_scenario(2);
