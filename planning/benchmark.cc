@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -11,8 +10,6 @@
 #include "herd/planning/planner.h"
 
 namespace herd::planning {
-
-std::mutex& planning_mutex_for_benchmark();
 
 void benchmark_planners(const maps::World& world, const PlanRequest& request, const std::vector<std::string>& planners,
                         int runs, double time_limit, const std::string& log_path) {
@@ -34,7 +31,6 @@ void benchmark_planners(const maps::World& world, const PlanRequest& request, co
     if (!probe) throw std::runtime_error("benchmark: cannot write " + log_path);
   }
 
-  std::lock_guard<std::mutex> lock(planning_mutex_for_benchmark());
   const int dim = world.dimension();
   Eigen::Vector3d start = request.start, goal = request.goal;
   if (dim == 2) start.z() = goal.z() = 0.0;

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
-#include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 
@@ -19,11 +19,6 @@
 namespace herd::planning {
 
 namespace {
-
-std::mutex& planning_mutex() {
-  static std::mutex m;
-  return m;
-}
 
 std::string format(const char* fmt, ...) {
   char buf[512];
@@ -103,9 +98,6 @@ void fail(PlanResult& r, std::string reason, std::string message) {
 
 }  // namespace
 
-// Shared with benchmark.cc: OMPL's seeding is process-global, so queries run one at a time.
-std::mutex& planning_mutex_for_benchmark() { return planning_mutex(); }
-
 double footprint_radius(const FootprintParams& p) {
   auto check = [](double v, const char* name) {
     require(std::isfinite(v) && v >= 0.0, format("footprint: %s = %g must be finite and >= 0", name, v));
@@ -152,235 +144,278 @@ std::string to_string(PlanStatus status) {
 
 std::vector<std::string> planner_names() { return internal::planner_names_list(); }
 
-// One pipeline over shared state (the OMPL setup, the clearance grid, the route verifier and the result being
-// filled): endpoint checks, the OMPL solve with smoothing and verification, the grid fallback, the failure
-// diagnosis. Its stages are marked by comments; as separate functions they would pass a dozen values around.
-PlanResult plan(const maps::World& world, const PlanRequest& request) {
-  const auto t0 = Clock::now();
-  const PlannerParams& params = request.params;
-  validate(params);
-  const double f = request.footprint_radius;
-  require(std::isfinite(f) && f > 0.0, format("footprint_radius = %g m must be finite and > 0", f));
-  require(finite(request.start), "start: position must be finite");
-  require(finite(request.goal), "goal: position must be finite");
+namespace {
 
-  const int dim = world.dimension();
-  Eigen::Vector3d start = request.start, goal = request.goal;
-  if (dim == 2) start.z() = goal.z() = 0.0;
+// What the stages of a plan leave: the result is final, no route can exist (no chain fits), or go on.
+enum class Stage { kDone, kInfeasible, kOpen };
 
-  PlanResult r;
-  r.algorithm = params.algorithm;
-  r.footprint_radius = f;
-  r.min_clearance = std::numeric_limits<double>::quiet_NaN();
-
-  std::lock_guard<std::mutex> lock(planning_mutex());
-  auto finish = [&](PlanResult& res) -> PlanResult {
-    res.planning_time = seconds_since(t0);
-    return std::move(res);
-  };
-
-  const maps::Bounds bounds = world.bounds();
-  if (!inside(bounds, start, dim)) {
-    fail(r, "start_outside_map",
-         "start " + point_str(start, dim) + " lies outside the map bounds " + point_str(bounds.min, dim) + " .. " +
-             point_str(bounds.max, dim));
-    return finish(r);
+// One plan() call: the stages (endpoint checks, the near-shortest route, the sampling planner with the grid
+// fallback, the failure diagnosis) as methods over its shared state (the grid, the query, the result).
+class PlanCall {
+ public:
+  PlanCall(const maps::World& world, const PlanRequest& request, Clock::time_point t0)
+      : world_(world), request_(request), params_(request.params), f_(request.footprint_radius), t0_(t0),
+        dim_(world.dimension()), start_(request.start), goal_(request.goal) {
+    if (dim_ == 2) start_.z() = goal_.z() = 0.0;
+    r_.algorithm = params_.algorithm;
+    r_.footprint_radius = f_;
+    r_.min_clearance = std::numeric_limits<double>::quiet_NaN();
   }
-  if (!inside(bounds, goal, dim)) {
-    fail(r, "goal_outside_map",
-         "goal " + point_str(goal, dim) + " lies outside the map bounds " + point_str(bounds.min, dim) + " .. " +
-             point_str(bounds.max, dim));
-    return finish(r);
-  }
-  r.start_clearance = world.clearance(start);
-  r.goal_clearance = world.clearance(goal);
 
-  internal::ClearanceGrid grid(world, analysis_cell(world, f));
-  auto feasible_str = [&] {
-    return *r.max_feasible_footprint > 0.0
-               ? format("the largest footprint with a route is %.2f m", *r.max_feasible_footprint)
-               : std::string("no footprint has a route");
-  };
+  PlanResult run() {
+    if (outside()) return finish();
+    r_.start_clearance = world_.clearance(start_);
+    r_.goal_clearance = world_.clearance(goal_);
+    grid_.emplace(world_, analysis_cell(world_, f_));
+    if (blocked()) return finish();
+    set_query();
+    const Stage shortest = params_.shortest ? shortest_route() : Stage::kOpen;
+    if (shortest == Stage::kDone) return finish();
+    if (shortest == Stage::kOpen && sampling_route() == Stage::kDone) return finish();
+    diagnose(shortest == Stage::kInfeasible);
+    return finish();
+  }
+
+ private:
+  PlanResult finish() {
+    r_.planning_time = seconds_since(t0_);
+    return std::move(r_);
+  }
+
+  // Fails when the start or the goal lies outside the map bounds.
+  bool outside() {
+    const maps::Bounds bounds = world_.bounds();
+    const std::string box = " lies outside the map bounds " + point_str(bounds.min, dim_) + " .. " +
+                            point_str(bounds.max, dim_);
+    if (!inside(bounds, start_, dim_)) {
+      fail(r_, "start_outside_map", "start " + point_str(start_, dim_) + box);
+      return true;
+    }
+    if (!inside(bounds, goal_, dim_)) {
+      fail(r_, "goal_outside_map", "goal " + point_str(goal_, dim_) + box);
+      return true;
+    }
+    return false;
+  }
+
   // The fast field can be optimistic by its interpolation error: an endpoint that fits by the field but not by
   // the exact geometry cannot start or end a verified route (its vertex check would refuse every one), so it is
-  // blocked too, with its exact clearance.
-  const double field_error =
-      world.resolution() > 0.0 ? world.resolution() * std::sqrt(static_cast<double>(dim)) / 2.0 : 0.0;
-  auto exact_short = [&](const Eigen::Vector3d& p, double fast, double* c) {
-    if (fast < f || fast - f >= field_error || !world.collides_exact(p, f)) return false;
-    *c = world.clearance_exact(p);
+  // blocked too, with its exact clearance (*c).
+  bool exact_short(const Eigen::Vector3d& p, double fast, double* c) const {
+    const double field_error =
+        world_.resolution() > 0.0 ? world_.resolution() * std::sqrt(static_cast<double>(dim_)) / 2.0 : 0.0;
+    if (fast < f_ || fast - f_ >= field_error || !world_.collides_exact(p, f_)) return false;
+    *c = world_.clearance_exact(p);
     return true;
-  };
-  double start_exact = r.start_clearance, goal_exact = r.goal_clearance;
-  const bool start_short = r.start_clearance < f || exact_short(start, r.start_clearance, &start_exact);
-  const bool goal_short = !start_short && (r.goal_clearance < f || exact_short(goal, r.goal_clearance, &goal_exact));
-  if (start_short || goal_short) {
-    const bool at_start = start_short;
-    const double c = at_start ? std::min(r.start_clearance, start_exact) : std::min(r.goal_clearance, goal_exact);
-    if (std::min(r.start_clearance, r.goal_clearance) > 0.0) {
-      analyse(world, grid, r, start, goal);
+  }
+
+  // Fails when the start or the goal has less room than the footprint, with the largest footprint that fits.
+  bool blocked() {
+    double start_exact = r_.start_clearance, goal_exact = r_.goal_clearance;
+    const bool at_start = r_.start_clearance < f_ || exact_short(start_, r_.start_clearance, &start_exact);
+    const bool at_goal =
+        !at_start && (r_.goal_clearance < f_ || exact_short(goal_, r_.goal_clearance, &goal_exact));
+    if (!at_start && !at_goal) return false;
+    const double c = at_start ? std::min(r_.start_clearance, start_exact) : std::min(r_.goal_clearance, goal_exact);
+    if (std::min(r_.start_clearance, r_.goal_clearance) > 0.0) {
+      analyse(world_, *grid_, r_, start_, goal_);
     } else {
-      r.max_feasible_footprint = 0.0;  // a point inside an obstacle has no route at any footprint
+      r_.max_feasible_footprint = 0.0;  // a point inside an obstacle has no route at any footprint
     }
-    const std::string where = at_start ? "start " + point_str(start, dim) : "goal " + point_str(goal, dim);
+    const std::string where = at_start ? "start " + point_str(start_, dim_) : "goal " + point_str(goal_, dim_);
     const std::string how = c < 0.0 ? format("lies %.2f m inside an obstacle", -c)
                                     : format("has clearance %.2f m", c);
-    fail(r, at_start ? "start_blocked" : "goal_blocked",
-         where + " " + how + " but the footprint needs " + format("%.2f m (short by %.2f m); ", f, f - c) +
-             feasible_str());
-    return finish(r);
+    const std::string feasible = *r_.max_feasible_footprint > 0.0
+                                     ? format("the largest footprint with a route is %.2f m", *r_.max_feasible_footprint)
+                                     : std::string("no footprint has a route");
+    fail(r_, at_start ? "start_blocked" : "goal_blocked",
+         where + " " + how + " but the footprint needs " + format("%.2f m (short by %.2f m); ", f_, f_ - c) +
+             feasible);
+    return true;
   }
 
-  // The radius the planner keeps: the footprint plus a margin for the field's discretisation, shrunk if the
-  // start or goal themselves have less room than that.
-  double pad = params.discretization_margin.value_or(auto_margin(world, f));
-  pad = std::clamp(pad, 0.0, std::min(r.start_clearance, r.goal_clearance) - f);
-  internal::OmplQuery query;  // also the checkers' radius and step for the shortest-route search
-  query.world = &world;
-  query.dimension = dim;
-  query.radius = f + pad;
-  query.step = params.check_resolution > 0.0 ? params.check_resolution
-                                             : (world.resolution() > 0.0 ? world.resolution() / 2.0 : f / 20.0);
-  query.lipschitz = std::sqrt(static_cast<double>(dim));
-  query.clearance_weight = params.clearance_weight;
-  query.algorithm = params.algorithm;
-  query.seed = params.seed;
-  query.time_limit = params.time_limit;
-  query.iterations = params.iterations;
-  query.simplify = params.simplify;
-  query.start = start;
-  query.goal = goal;
-  query.cancel = request.cancel;
-  const double verify_step = world.resolution() > 0.0 ? world.resolution() / 4.0 : query.step / 2.0;
-  const double band = world.resolution() > 0.0 ? 2.0 * world.resolution() : 0.05 * f;
-  constexpr std::size_t kMaxExact = 2000;
+  // The query both planners solve: the radius the planner keeps is the footprint plus a margin for the field's
+  // discretisation, shrunk if the start or goal themselves have less room than that.
+  void set_query() {
+    pad_ = params_.discretization_margin.value_or(auto_margin(world_, f_));
+    pad_ = std::clamp(pad_, 0.0, std::min(r_.start_clearance, r_.goal_clearance) - f_);
+    query_.world = &world_;
+    query_.dimension = dim_;
+    query_.radius = f_ + pad_;
+    query_.step = params_.check_resolution > 0.0 ? params_.check_resolution
+                                                 : (world_.resolution() > 0.0 ? world_.resolution() / 2.0 : f_ / 20.0);
+    query_.lipschitz = std::sqrt(static_cast<double>(dim_));
+    query_.clearance_weight = params_.clearance_weight;
+    query_.algorithm = params_.algorithm;
+    query_.seed = params_.seed;
+    query_.time_limit = params_.time_limit;
+    query_.iterations = params_.iterations;
+    query_.simplify = params_.simplify;
+    query_.start = start_;
+    query_.goal = goal_;
+    query_.cancel = request_.cancel;
+    verify_step_ = world_.resolution() > 0.0 ? world_.resolution() / 4.0 : query_.step / 2.0;
+    band_ = world_.resolution() > 0.0 ? 2.0 * world_.resolution() : 0.05 * f_;
+  }
 
   // Verifies a route and, when it is clear, makes it the result.
-  auto accept = [&](std::vector<Eigen::Vector3d> route, PlanStatus st) {
+  bool accept(std::vector<Eigen::Vector3d> route, PlanStatus st) {
+    constexpr std::size_t kMaxExact = 2000;
     const auto t_verify = Clock::now();
     route = internal::dedupe(route, 1e-9);
-    if (route.size() < 2) route = {start, goal};
-    const internal::RouteCheck check = internal::verify_route(world, route, f, verify_step, band, kMaxExact);
-    r.timing.verify += seconds_since(t_verify);
+    if (route.size() < 2) route = {start_, goal_};
+    const internal::RouteCheck check = internal::verify_route(world_, route, f_, verify_step_, band_, kMaxExact);
+    r_.timing.verify += seconds_since(t_verify);
     if (!check.clear) return false;
-    r.status = st;
-    r.waypoints = internal::emit_waypoints(route, params.waypoint_spacing);
-    r.length = internal::polyline_length(route);
-    r.min_clearance = check.min_clearance;
+    r_.status = st;
+    r_.waypoints = internal::emit_waypoints(route, params_.waypoint_spacing);
+    r_.length = polyline_length(route);
+    r_.min_clearance = check.min_clearance;
     return true;
-  };
-  // The bottleneck analysis, run at most once per call.
-  std::optional<internal::Bottleneck> bottleneck;
-  auto analysis = [&]() -> const internal::Bottleneck& {
-    if (!bottleneck) {
-      const auto t_analysis = Clock::now();
-      bottleneck = analyse(world, grid, r, start, goal);
-      r.timing.analysis += seconds_since(t_analysis);
-    }
-    return *bottleneck;
-  };
-  auto succeed = [&]() -> PlanResult {
-    if (params.analyze_on_success) {
-      analysis();
-      // The route just verified has this footprint, whatever the grid's sampling says.
-      r.max_feasible_footprint = std::max(*r.max_feasible_footprint, f);
-    }
-    return finish(r);
-  };
-
-  // Near-shortest route: the HerdShortest planner (internal/herd_shortest.h) on the same OMPL problem, with the
-  // route verification above as its check on each candidate and this call's grid. When no chain fits, the
-  // bottleneck analysis below decides whether any route can exist before another planner spends its time limit.
-  bool infeasible = false;
-  if (params.shortest) {
-    internal::OmplQuery hs = query;
-    hs.algorithm = "HerdShortest";
-    hs.footprint = f;
-    hs.timed = false;  // bounded by its grid; the cancel flag still ends it
-    hs.grid = &grid;
-    hs.route_check = [&](const std::vector<Eigen::Vector3d>& route) { return accept(route, PlanStatus::kExact); };
-    const double verify_before = r.timing.verify;
-    const auto t_hs = Clock::now();
-    const internal::OmplSolution sol = internal::ompl_backend().session(hs)->solve();
-    r.cells_expanded = sol.cells_expanded;
-    r.timing.search = sol.search_time;
-    r.timing.improve = seconds_since(t_hs) - sol.search_time - (r.timing.verify - verify_before);
-    if (sol.cancelled) {  // an interrupted plan is no plan, whatever the planner had found by then
-      fail(r, "cancelled", "planning was cancelled (interrupt)");
-      return finish(r);
-    }
-    if (sol.exact) {
-      r.algorithm = "HerdShortest";  // the OMPL planner that found it (planning/internal/herd_shortest.h)
-      return succeed();
-    }
-    // No chain of cells fits (the search's goal-side flood or its exhaustion proved it): the widest route has
-    // a smaller bottleneck, so no OMPL solve can find a route either.
-    infeasible = !sol.chain;
   }
 
-  std::vector<Eigen::Vector3d> partial;  // OMPL's approximate route, if verified later
-  if (!infeasible) {
+  // The bottleneck analysis, run at most once per call.
+  const internal::Bottleneck& analysis() {
+    if (!bottleneck_) {
+      const auto t_analysis = Clock::now();
+      bottleneck_ = analyse(world_, *grid_, r_, start_, goal_);
+      r_.timing.analysis += seconds_since(t_analysis);
+    }
+    return *bottleneck_;
+  }
+
+  void succeed() {
+    if (!params_.analyze_on_success) return;
+    analysis();
+    // The route just verified has this footprint, whatever the grid's sampling says.
+    r_.max_feasible_footprint = std::max(*r_.max_feasible_footprint, f_);
+  }
+
+  // Near-shortest route: the HerdShortest planner (internal/herd_shortest.h) on the same OMPL problem, with the
+  // route verification above as its check on each candidate and this call's grid. No chain of cells fits
+  // (the search's goal-side flood or its exhaustion proved it): the widest route has a smaller bottleneck, so
+  // no OMPL solve can find a route either (kInfeasible).
+  Stage shortest_route() {
+    internal::OmplQuery hs = query_;
+    hs.algorithm = "HerdShortest";
+    hs.footprint = f_;
+    hs.timed = false;  // bounded by its grid; the cancel flag still ends it
+    hs.grid = &*grid_;
+    hs.route_check = [this](const std::vector<Eigen::Vector3d>& route) { return accept(route, PlanStatus::kExact); };
+    const double verify_before = r_.timing.verify;
+    const auto t_hs = Clock::now();
+    const internal::OmplSolution sol = internal::ompl_backend().session(hs)->solve();
+    r_.cells_expanded = sol.cells_expanded;
+    r_.timing.search = sol.search_time;
+    r_.timing.improve = seconds_since(t_hs) - sol.search_time - (r_.timing.verify - verify_before);
+    if (sol.cancelled) {  // an interrupted plan is no plan, whatever the planner had found by then
+      fail(r_, "cancelled", "planning was cancelled (interrupt)");
+      return Stage::kDone;
+    }
+    if (sol.exact) {
+      r_.algorithm = "HerdShortest";  // the OMPL planner that found it (planning/internal/herd_shortest.h)
+      succeed();
+      return Stage::kDone;
+    }
+    return sol.chain ? Stage::kOpen : Stage::kInfeasible;
+  }
+
+  // The sampling planner (params.algorithm): its smoothed route, else its raw route, else the grid fallback.
+  Stage sampling_route() {
     const auto t_ompl = Clock::now();
-    const double verify_before = r.timing.verify;
-    const std::unique_ptr<internal::OmplSession> session = internal::ompl_backend().session(query);
+    const double verify_before = r_.timing.verify;
+    auto ompl_time = [&] { r_.timing.solve = seconds_since(t_ompl) - (r_.timing.verify - verify_before); };
+    const std::unique_ptr<internal::OmplSession> session = internal::ompl_backend().session(query_);
     const internal::OmplSolution sol = session->solve();
-    r.solve_time = sol.solve_time;
-    r.ompl_solves = 1;
-    r.validity_checks = sol.checks;
-    auto ompl_time = [&] { r.timing.solve = seconds_since(t_ompl) - (r.timing.verify - verify_before); };
+    r_.solve_time = sol.solve_time;
+    r_.ompl_solves = 1;
+    r_.validity_checks = sol.checks;
     if (sol.cancelled) {  // an interrupted plan is no plan, whatever the planner had found by then
       ompl_time();
-      fail(r, "cancelled", params.algorithm + " was cancelled (interrupt)");
-      return finish(r);
+      fail(r_, "cancelled", params_.algorithm + " was cancelled (interrupt)");
+      return Stage::kDone;
     }
     // Smoothing can graze an obstacle between its checks: then the unsmoothed route.
     const bool done = sol.exact && ((!sol.smooth.empty() && accept(sol.smooth, PlanStatus::kExact)) ||
                                     accept(sol.raw, PlanStatus::kExact));
-    if (sol.have_path && !sol.exact) partial = sol.raw;
+    if (sol.have_path && !sol.exact) partial_ = sol.raw;
     if (done) {
       ompl_time();
-      return succeed();
+      succeed();
+      return Stage::kDone;
     }
+    const bool fell_back = grid_fallback(*session);
+    ompl_time();
+    return fell_back ? Stage::kDone : Stage::kOpen;
+  }
 
-    // No verified exact route from OMPL: ask the distance field whether one exists at all.
+  // No verified exact route from OMPL: when the distance field shows one, the grid's route (simplified by the
+  // session when asked).
+  bool grid_fallback(internal::OmplSession& session) {
     const internal::Bottleneck& b = analysis();
-    if (b.connected && b.value >= query.radius && params.grid_fallback) {
-      if (auto route = internal::grid_route(grid, start, goal, query.radius)) {
-        std::vector<Eigen::Vector3d> pts = params.simplify ? session->simplify(*route) : *route;
-        pts.front() = start;
-        pts.back() = goal;
-        if (accept(pts, PlanStatus::kExact) || accept(*route, PlanStatus::kExact)) {
-          r.algorithm = params.algorithm + "+grid";
-          ompl_time();
-          return finish(r);
-        }
+    if (!(b.connected && b.value >= query_.radius && params_.grid_fallback)) return false;
+    const auto route = internal::grid_route(*grid_, start_, goal_, query_.radius);
+    if (!route) return false;
+    std::vector<Eigen::Vector3d> pts = params_.simplify ? session.simplify(*route) : *route;
+    pts.front() = start_;
+    pts.back() = goal_;
+    if (!accept(pts, PlanStatus::kExact) && !accept(*route, PlanStatus::kExact)) return false;
+    r_.algorithm = params_.algorithm + "+grid";
+    return true;
+  }
+
+  // Why there is no route: not connected, a passage too narrow, or the planner's time ran out (with OMPL's
+  // approximate route, when it verifies).
+  void diagnose(bool infeasible) {
+    const internal::Bottleneck& b = analysis();
+    if (!b.connected) {
+      fail(r_, "no_route",
+           "start " + point_str(start_, dim_) + " and goal " + point_str(goal_, dim_) +
+               " are not connected through free space at any footprint");
+    } else if (infeasible || b.value < f_ + pad_) {
+      fail(r_, "narrow_passage",
+           std::string("the narrowest passage between start and goal, at ") + point_str(b.where, dim_) +
+               format(", leaves room for a footprint of at most %.2f m but %.2f m is needed: use a smaller ring or "
+                      "fewer herders",
+                      *r_.max_feasible_footprint, f_));
+    } else {
+      fail(r_, "timeout",
+           format("%s found no verified route in %.2f s although the distance field shows one for footprints up "
+                  "to %.2f m; raise planner.time_limit",
+                  params_.algorithm.c_str(), r_.solve_time, *r_.max_feasible_footprint));
+      if (!partial_.empty() && accept(partial_, PlanStatus::kApproximate)) {
+        r_.message += format("; returning a partial route that ends %.2f m from the goal",
+                             (r_.waypoints.back() - goal_).norm());
       }
     }
-    ompl_time();
   }
 
-  const internal::Bottleneck& b = analysis();
-  if (!b.connected) {
-    fail(r, "no_route",
-         "start " + point_str(start, dim) + " and goal " + point_str(goal, dim) +
-             " are not connected through free space at any footprint");
-  } else if (infeasible || b.value < f + pad) {
-    fail(r, "narrow_passage",
-         std::string("the narrowest passage between start and goal, at ") + point_str(b.where, dim) +
-             format(", leaves room for a footprint of at most %.2f m but %.2f m is needed: use a smaller ring or "
-                    "fewer herders",
-                    *r.max_feasible_footprint, f));
-  } else {
-    fail(r, "timeout",
-         format("%s found no verified route in %.2f s although the distance field shows one for footprints up "
-                "to %.2f m; raise planner.time_limit",
-                params.algorithm.c_str(), r.solve_time, *r.max_feasible_footprint));
-    if (!partial.empty() && accept(partial, PlanStatus::kApproximate)) {
-      r.message += format("; returning a partial route that ends %.2f m from the goal",
-                          (r.waypoints.back() - goal).norm());
-    }
-  }
-  return finish(r);
+  const maps::World& world_;
+  const PlanRequest& request_;
+  const PlannerParams& params_;
+  const double f_;  // footprint radius [m]
+  const Clock::time_point t0_;
+  const int dim_;
+  Eigen::Vector3d start_, goal_;  // z = 0 on 2-D worlds [m]
+  PlanResult r_;
+  std::optional<internal::ClearanceGrid> grid_;  // the analysis and search grid, made once the endpoints are in
+  double pad_{0.0};                              // discretisation margin kept on top of the footprint [m]
+  internal::OmplQuery query_;                    // also the checkers' radius and step for the shortest route
+  double verify_step_{0.0}, band_{0.0};          // route verification: sampling step, exact-check band [m]
+  std::optional<internal::Bottleneck> bottleneck_;
+  std::vector<Eigen::Vector3d> partial_;  // OMPL's approximate route, if verified later
+};
+
+}  // namespace
+
+PlanResult plan(const maps::World& world, const PlanRequest& request) {
+  const auto t0 = Clock::now();
+  validate(request.params);
+  const double f = request.footprint_radius;
+  require(std::isfinite(f) && f > 0.0, format("footprint_radius = %g m must be finite and > 0", f));
+  require(finite(request.start), "start: position must be finite");
+  require(finite(request.goal), "goal: position must be finite");
+  return PlanCall(world, request, t0).run();
 }
 
 }  // namespace herd::planning

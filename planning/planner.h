@@ -136,7 +136,8 @@ struct PlanResult {
 //! Plans a route for the herd centre from request.start to request.goal on `world`.
 //! Expected outcomes (blocked, no route, timeout) come back as a value; bad input (unknown algorithm, non-finite
 //! points, footprint <= 0, invalid params) throws std::invalid_argument naming the field.
-//! Thread-safe, but calls are serialised (OMPL's seeding is process-global, docs/planning.md).
+//! Thread-safe: calls run in parallel but for OMPL's seeding and the sampling planners' solve, which are
+//! serialised (OMPL's seed generator is process-global; docs/planning.md "Planning from several threads").
 PlanResult plan(const maps::World& world, const PlanRequest& request);
 
 //! Runs each planner `runs` times for `time_limit` [s] on one request through ompl::tools::Benchmark and writes
@@ -148,5 +149,8 @@ void benchmark_planners(const maps::World& world, const PlanRequest& request, co
 
 //! The planner names that PlannerParams::algorithm accepts.
 std::vector<std::string> planner_names();
+
+//! Length of a polyline (a route: PlanResult::length of its waypoints) [m].
+double polyline_length(const std::vector<Eigen::Vector3d>& polyline);
 
 }  // namespace herd::planning

@@ -8,7 +8,9 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <ompl/base/PlannerTerminationCondition.h>
@@ -164,6 +166,37 @@ void BM_Refusal(benchmark::State& st, const Scene* s) {
   st.counters["max_feasible_m"] = fits;
 }
 
+// N plans (kScenes in turn: the near-shortest route, and with `sampling` RRTConnect with an iteration cap) shared
+// by `threads` threads: wall clock of all N. `whole_call` holds one lock around each plan() call, as plan() itself
+// did before its lock shrank to OMPL's seeding and the sampling solve (the "before" of docs/planning.md).
+void BM_PlansInThreads(benchmark::State& st, int threads, bool sampling, bool whole_call) {
+  constexpr int kPlans = 12;
+  for (const Scene& s : kScenes) (void)world(s);  // loaded once, before the clock
+  std::mutex call;
+  for (auto _ : st) {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) {
+      pool.emplace_back([&, t] {
+        for (int i = t; i < kPlans; i += threads) {
+          const Scene& s = kScenes[i % 3];
+          PlanRequest req;
+          req.start = s.start;
+          req.goal = s.goal;
+          req.footprint_radius = s.footprint;
+          req.params.shortest = !sampling;
+          req.params.iterations = 3000;
+          req.params.time_limit = 10.0;
+          std::unique_lock<std::mutex> lock(call, std::defer_lock);
+          if (whole_call) lock.lock();
+          benchmark::DoNotOptimize(plan(world(s), req).length);
+        }
+      });
+    }
+    for (auto& th : pool) th.join();
+  }
+  st.counters["plans"] = kPlans;
+}
+
 // State validity checks (fast clearance against the footprint) per second.
 void BM_ValidityChecks(benchmark::State& st, const Scene* s) {
   const World& w = world(*s);
@@ -186,6 +219,16 @@ void BM_ValidityChecks(benchmark::State& st, const Scene* s) {
 }
 
 int register_all() {
+  for (const bool sampling : {false, true})
+    for (const bool whole_call : {true, false})
+      for (int threads : {1, 2}) {
+        const std::string name = std::string("PlansInThreads/") + (sampling ? "RRTConnect" : "shortest") +
+                                 (whole_call ? "/whole_call_lock/" : "/ompl_lock/") + std::to_string(threads);
+        benchmark::RegisterBenchmark(name.c_str(), BM_PlansInThreads, threads, sampling, whole_call)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime()
+            ->Iterations(3);
+      }
   for (const Scene& s : kRefusals) {
     benchmark::RegisterBenchmark((std::string("PlanRefusal/") + s.name).c_str(), BM_Refusal, &s)
         ->Unit(benchmark::kMillisecond)

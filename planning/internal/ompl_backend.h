@@ -79,7 +79,7 @@ struct OmplBenchmark {
 class OmplBackend {
  public:
   virtual ~OmplBackend() = default;
-  //! Seeds OMPL (process-wide: callers hold the planning mutex) and sets the query up.
+  //! Seeds OMPL and sets the query up, under the plugin's lock (OMPL's seeding is process-wide; ompl_plugin.cc).
   virtual std::unique_ptr<OmplSession> session(const OmplQuery& query) const = 0;
   //! Throws std::runtime_error when the log cannot be written.
   virtual void benchmark(const OmplBenchmark& request) const = 0;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 
 #include <ompl/tools/benchmark/Benchmark.h>
@@ -31,9 +32,18 @@ std::shared_ptr<Clearance> clearance_of(const OmplQuery& q) {
 
 bool is_herd_shortest(const std::string& name) { return name == "HerdShortest"; }
 
+// OMPL's seed generator is process-wide (ompl::RNG::setSeed): from a session's seeding until its last RNG is made
+// no other session may seed or draw from it. So seeding with setup, and the sampling planners' solve, run one at
+// a time under this lock; HerdShortest's solve makes no RNG (a grid search) and runs without it.
+std::mutex& seed_mutex() {
+  static std::mutex m;
+  return m;
+}
+
 class Session final : public OmplSession {
  public:
   explicit Session(const OmplQuery& q) : q_(q), c_(clearance_of(q)) {
+    const std::lock_guard<std::mutex> lock(seed_mutex());
     seed_ompl(q.seed);
     ss_ = make_setup(c_, weighs_clearance(q.algorithm) ? q.clearance_weight : 0.0, q.start, q.goal);
     ob::PlannerPtr planner = make_planner(q.algorithm, ss_->getSpaceInformation());
@@ -46,6 +56,26 @@ class Session final : public OmplSession {
   }
 
   OmplSolution solve() override {
+    if (is_herd_shortest(q_.algorithm)) return solve_unlocked();
+    const std::lock_guard<std::mutex> lock(seed_mutex());
+    OmplSolution out = solve_unlocked();
+    // The simplifier of a later simplify() call (the grid fallback), made now: no RNG is made in between, so it
+    // draws the seed it drew when made at that call, and the call needs no lock.
+    later_ = make_simplifier(ss_->getSpaceInformation(), ss_->getProblemDefinition());
+    return out;
+  }
+
+  std::vector<Eigen::Vector3d> simplify(const std::vector<Eigen::Vector3d>& points) override {
+    std::unique_ptr<og::PathSimplifier> ps = std::move(later_);  // one use: a second call makes a fresh one
+    if (!ps) {
+      const std::lock_guard<std::mutex> lock(seed_mutex());
+      ps = make_simplifier(ss_->getSpaceInformation(), ss_->getProblemDefinition());
+    }
+    return simplify_with(*ps, points);
+  }
+
+ private:
+  OmplSolution solve_unlocked() {
     // Without a time limit: a condition that never fires by itself (the cancel flag below can still end it).
     ob::PlannerTerminationCondition ptc =
         q_.timed ? ob::timedPlannerTerminationCondition(q_.time_limit) : ob::PlannerTerminationCondition([] { return false; });
@@ -80,23 +110,25 @@ class Session final : public OmplSession {
     out.raw.front() = q_.start;
     if (!out.exact) return out;
     out.raw.back() = q_.goal;
-    if (q_.simplify && !is_herd_shortest(q_.algorithm)) out.smooth = simplify(out.raw);
+    if (q_.simplify && !is_herd_shortest(q_.algorithm)) {
+      out.smooth = simplify_with(*make_simplifier(ss_->getSpaceInformation(), ss_->getProblemDefinition()), out.raw);
+    }
     return out;
   }
 
-  std::vector<Eigen::Vector3d> simplify(const std::vector<Eigen::Vector3d>& points) override {
+  std::vector<Eigen::Vector3d> simplify_with(og::PathSimplifier& ps, const std::vector<Eigen::Vector3d>& points) {
     og::PathGeometric path = to_path(ss_->getSpaceInformation(), points);
-    internal::simplify(ss_->getSpaceInformation(), ss_->getProblemDefinition(), path);
+    internal::simplify(ps, path);
     std::vector<Eigen::Vector3d> pts = to_points(path, q_.dimension);
     pts.front() = q_.start;
     pts.back() = q_.goal;
     return pts;
   }
 
- private:
   OmplQuery q_;
   std::shared_ptr<Clearance> c_;
   std::unique_ptr<og::SimpleSetup> ss_;
+  std::unique_ptr<og::PathSimplifier> later_;  // for simplify() after solve() [sampling planners]
 };
 
 class Backend final : public OmplBackend {
@@ -108,6 +140,7 @@ class Backend final : public OmplBackend {
 
 void Backend::benchmark(const OmplBenchmark& b) const {
   const OmplQuery& q = b.query;
+  const std::lock_guard<std::mutex> lock(seed_mutex());
   auto c = clearance_of(q);
   seed_ompl(q.seed);
   auto ss = make_setup(c, q.clearance_weight, q.start, q.goal);

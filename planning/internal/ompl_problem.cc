@@ -292,8 +292,12 @@ og::PathGeometric to_path(const ob::SpaceInformationPtr& si, const std::vector<E
   return path;
 }
 
-void simplify(const ob::SpaceInformationPtr& si, const ob::ProblemDefinitionPtr& pdef, og::PathGeometric& path) {
-  og::PathSimplifier ps(si, pdef->getGoal(), pdef->getOptimizationObjective());
+std::unique_ptr<og::PathSimplifier> make_simplifier(const ob::SpaceInformationPtr& si,
+                                                    const ob::ProblemDefinitionPtr& pdef) {
+  return std::make_unique<og::PathSimplifier>(si, pdef->getGoal(), pdef->getOptimizationObjective());
+}
+
+void simplify(og::PathSimplifier& ps, og::PathGeometric& path) {
   for (int round = 0; round < 8 && path.getStateCount() > 2; ++round) {
     bool changed = ps.reduceVertices(path);
     changed = ps.shortcutPath(path) || changed;

@@ -14,6 +14,7 @@
 #include <ompl/base/StateValidityChecker.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/SimpleSetup.h>
 
 #include "herd/maps/world.h"
@@ -104,13 +105,16 @@ std::vector<Eigen::Vector3d> to_points(const ompl::geometric::PathGeometric& pat
 ompl::geometric::PathGeometric to_path(const ompl::base::SpaceInformationPtr& si,
                                        const std::vector<Eigen::Vector3d>& points);
 
-//! Shortcuts and prunes a path with OMPL's PathSimplifier (no B-spline smoothing), repeated until it stops
-//! improving. Deterministic for a given OMPL seed.
-void simplify(const ompl::base::SpaceInformationPtr& si, const ompl::base::ProblemDefinitionPtr& pdef,
-              ompl::geometric::PathGeometric& path);
+//! A PathSimplifier for the problem (its RNG draws one seed from OMPL's process-wide generator).
+std::unique_ptr<ompl::geometric::PathSimplifier> make_simplifier(const ompl::base::SpaceInformationPtr& si,
+                                                                 const ompl::base::ProblemDefinitionPtr& pdef);
+
+//! Shortcuts and prunes a path with `ps` (no B-spline smoothing), repeated until it stops improving.
+//! Deterministic for a given OMPL seed.
+void simplify(ompl::geometric::PathSimplifier& ps, ompl::geometric::PathGeometric& path);
 
 //! Re-seeds OMPL's process-wide seed generator (RNGs created afterwards follow from `seed`) and silences OMPL's
-//! console output. Callers hold the planning mutex.
+//! console output. Callers hold the plugin's seed lock (ompl_plugin.cc).
 void seed_ompl(std::uint64_t seed);
 
 }  // namespace herd::planning::internal

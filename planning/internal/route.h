@@ -32,6 +32,4 @@ std::vector<Eigen::Vector3d> emit_waypoints(const std::vector<Eigen::Vector3d>& 
 //! Removes consecutive duplicates (closer than `eps` [m]).
 std::vector<Eigen::Vector3d> dedupe(const std::vector<Eigen::Vector3d>& polyline, double eps);
 
-double polyline_length(const std::vector<Eigen::Vector3d>& polyline);
-
 }  // namespace herd::planning::internal

@@ -1,6 +1,7 @@
 #include "herd/planning/internal/shortest.h"
 
 #include "herd/maps/big_buffer.h"
+#include "herd/planning/planner.h"
 
 #include <algorithm>
 #include <cmath>
@@ -113,12 +114,6 @@ Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& a, const Eigen::Vector
   return a + ab * std::clamp((x - a).dot(ab) / l2, 0.0, 1.0);
 }
 
-double length_of(const std::vector<Eigen::Vector3d>& p) {
-  double l = 0.0;
-  for (std::size_t i = 1; i < p.size(); ++i) l += (p[i] - p[i - 1]).norm();
-  return l;
-}
-
 // Drops vertices that lie on the segment between their neighbours (within `eps` [m]).
 void drop_collinear(std::vector<Eigen::Vector3d>& p, double eps) {
   if (p.size() < 3) return;
@@ -217,142 +212,183 @@ class GoalFlood {
   bool exhausted_{false}, met_{false};
 };
 
-// The A*: the chain of cell indices from the start's side to the goal's, or empty if none.
-std::vector<std::uint32_t> search_cells(const ClearanceGrid& grid,
-                                        const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
-                                        const SearchSpec& spec, SearchStats& st) {
-  const auto s_cell = grid.index_of(start), g_cell = grid.index_of(goal);
-  if (!s_cell || !g_cell) return {};
-  const int dim = grid.dimension();
-  const int n[3] = {grid.count(0), grid.count(1), grid.count(2)};
-  const double cell = grid.cell();
-  auto coords = [&](std::uint32_t idx, int c[3]) { grid.coords(idx, c); };
-  auto inside = [&](int i, int j, int k) { return i >= 0 && j >= 0 && k >= 0 && i < n[0] && j < n[1] && k < n[2]; };
-  auto in_corridor = [&](const int c[3]) {
-    if (!spec.corridor) return true;
-    return (*spec.corridor)[spec.coarse->index(c[0] / spec.ratio, c[1] / spec.ratio, c[2] / spec.ratio)] != 0;
-  };
-  // 0 unknown, 1 open, 2 blocked (or outside the corridor), 3 closed (expanded).
-  Zeroed<std::uint8_t> state(grid.size());
-  int sc[3], gc[3];
-  coords(*s_cell, sc);
-  coords(*g_cell, gc);
-  auto near_endpoint = [&](const int c[3]) {
-    if (!spec.open_near_endpoints) return false;
+// The A* over a ClearanceGrid, its stages as methods over the search's state: link the endpoints, expand cells
+// (the stop poll, the goal-side flood, the goal offered, the moves relaxed), trace the chain.
+class CellSearch {
+ public:
+  CellSearch(const ClearanceGrid& grid, const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+             const SearchSpec& spec, SearchStats& st, std::uint32_t s_cell, std::uint32_t g_cell)
+      : grid_(grid), start_(start), goal_(goal), spec_(spec), st_(st), s_cell_(s_cell), g_cell_(g_cell), dim_(grid.dimension()),
+        n_{grid.count(0), grid.count(1), grid.count(2)}, cell_(grid.cell()), state_(grid.size()), cost_(grid.size()),
+        parent_(grid.size()), goal_cells_((goal - grid.center(0)) / cell_),
+        open_((start - goal).norm() - 4.0 * cell_, 0.25 * cell_), mv_(moves(dim_)) {
+    grid.coords(s_cell, sc_);
+    grid.coords(g_cell, gc_);
+  }
+
+  // The chain of cell indices from the start's side to the goal's, or empty if none.
+  std::vector<std::uint32_t> run() {
+    if (!link_endpoints()) return {};
+    std::uint32_t i = 0;
+    while (open_.pop(&i)) {
+      if (i == goal_node()) return chain();
+      if (state_[i] == 3) continue;
+      if (!expand(i)) return {};
+    }
+    return {};
+  }
+
+ private:
+  std::uint32_t goal_node() const { return static_cast<std::uint32_t>(grid_.size()); }
+  bool inside(const int c[3]) const {
+    return c[0] >= 0 && c[1] >= 0 && c[2] >= 0 && c[0] < n_[0] && c[1] < n_[1] && c[2] < n_[2];
+  }
+  bool in_corridor(const int c[3]) const {
+    if (!spec_.corridor) return true;
+    return (*spec_.corridor)[spec_.coarse->index(c[0] / spec_.ratio, c[1] / spec_.ratio, c[2] / spec_.ratio)] != 0;
+  }
+  bool near_endpoint(const int c[3]) const {
+    if (!spec_.open_near_endpoints) return false;
     auto near = [&](const int e[3]) {
       return std::abs(c[0] - e[0]) <= 1 && std::abs(c[1] - e[1]) <= 1 && std::abs(c[2] - e[2]) <= 1;
     };
-    return near(sc) || near(gc);
-  };
-  auto open_at = [&](std::uint32_t i, const int c[3]) {
-    if (state[i] == 0)
-      state[i] = in_corridor(c) && (near_endpoint(c) || grid.clearance(i) >= spec.open_clearance) ? 1 : 2;
-    return state[i] != 2;
-  };
-  auto open_cell = [&](std::uint32_t i) {
+    return near(sc_) || near(gc_);
+  }
+  bool open_at(std::uint32_t i, const int c[3]) {
+    if (state_[i] == 0)
+      state_[i] = in_corridor(c) && (near_endpoint(c) || grid_.clearance(i) >= spec_.open_clearance) ? 1 : 2;
+    return state_[i] != 2;
+  }
+  bool open_cell(std::uint32_t i) {
     int c[3];
-    coords(i, c);
+    grid_.coords(i, c);
     return open_at(i, c);
-  };
-  Zeroed<float> cost(grid.size());            // valid where parent != 0
-  Zeroed<std::uint32_t> parent(grid.size());  // parent index + 1; 0 = not reached
-  const std::uint32_t kGoal = static_cast<std::uint32_t>(grid.size());
-  // Straight-line distance to the goal from integer cell coordinates.
-  const Eigen::Vector3d goal_cells = (goal - grid.center(0)) / cell;
-  auto h_at = [&](const int c[3]) {
-    const double dx = c[0] - goal_cells.x(), dy = c[1] - goal_cells.y(), dz = dim == 3 ? c[2] - goal_cells.z() : 0.0;
-    return static_cast<float>(cell * std::sqrt(dx * dx + dy * dy + dz * dz));
-  };
-  auto h = [&](std::uint32_t i) {
+  }
+  // Straight-line distance to the goal from integer cell coordinates [m].
+  float h_at(const int c[3]) const {
+    const double dx = c[0] - goal_cells_.x(), dy = c[1] - goal_cells_.y(),
+                 dz = dim_ == 3 ? c[2] - goal_cells_.z() : 0.0;
+    return static_cast<float>(cell_ * std::sqrt(dx * dx + dy * dy + dz * dz));
+  }
+  float h(std::uint32_t i) const {
     int c[3];
-    coords(i, c);
+    grid_.coords(i, c);
     return h_at(c);
-  };
-  auto better = [&](std::uint32_t i, float g) { return parent[i] == 0 || g < cost[i]; };
-  BucketQueue open((start - goal).norm() - 4.0 * cell, 0.25 * cell);
-
-  std::unordered_map<std::uint32_t, float> terminal;
-  auto seed = [&](std::uint32_t c) {
-    const float g0 = static_cast<float>((grid.center(c) - start).norm());
-    if (better(c, g0)) {
-      cost[c] = g0;
-      parent[c] = c + 1;
-      open.push(g0 + h(c), c);
-    }
-  };
-  if (spec.link_by_sight) {
-    // The same links as the widest route (endpoint_links), so that both agree on which radii connect.
-    for (const EndpointLink& l : endpoint_links(grid, start))
-      if (l.value >= spec.open_clearance && open_cell(l.cell)) seed(l.cell);
-    for (const EndpointLink& l : endpoint_links(grid, goal))
-      if (l.value >= spec.open_clearance && open_cell(l.cell)) terminal[l.cell] = h(l.cell);
-  } else {
-    if (open_cell(*s_cell)) seed(*s_cell);
-    if (open_cell(*g_cell)) terminal[*g_cell] = h(*g_cell);
   }
-  if (terminal.empty()) return {};
+  bool better(std::uint32_t i, float g) const { return parent_[i] == 0 || g < cost_[i]; }
 
-  const std::vector<Move> mv = moves(dim);
-  float best = std::numeric_limits<float>::infinity();
-  std::uint32_t best_terminal = kNone;
-  bool found = false;
-  std::uint32_t i = 0;
-  while (open.pop(&i)) {
-    if (i == kGoal) {
-      found = true;
-      break;
+  void seed(std::uint32_t c) {
+    const float g0 = static_cast<float>((grid_.center(c) - start_).norm());
+    if (better(c, g0)) {
+      cost_[c] = g0;
+      parent_[c] = c + 1;
+      open_.push(g0 + h(c), c);
     }
-    if (state[i] == 3) continue;
-    state[i] = 3;
-    ++st.expanded;
-    if (spec.stop && *spec.stop && (st.expanded & 255u) == 1u && (*spec.stop)()) {
-      st.stopped = true;
-      return {};
+  }
+
+  // Seeds the start's open cells and marks the goal's; false when the goal has none.
+  bool link_endpoints() {
+    if (spec_.link_by_sight) {
+      // The same links as the widest route (endpoint_links), so that both agree on which radii connect.
+      for (const EndpointLink& l : endpoint_links(grid_, start_))
+        if (l.value >= spec_.open_clearance && open_cell(l.cell)) seed(l.cell);
+      for (const EndpointLink& l : endpoint_links(grid_, goal_))
+        if (l.value >= spec_.open_clearance && open_cell(l.cell)) terminal_[l.cell] = h(l.cell);
+    } else {
+      if (open_cell(s_cell_)) seed(s_cell_);
+      if (open_cell(g_cell_)) terminal_[g_cell_] = h(g_cell_);
     }
-    if (spec.flood != nullptr && !spec.flood->met()) {
-      spec.flood->step();
-      if (spec.flood->exhausted()) {
-        st.proven_none = true;
-        return {};
+    return !terminal_.empty();
+  }
+
+  // Closes cell i and relaxes its moves; false when the search must end (stopped, or proven to find nothing).
+  bool expand(std::uint32_t i) {
+    state_[i] = 3;
+    ++st_.expanded;
+    if (spec_.stop && *spec_.stop && (st_.expanded & 255u) == 1u && (*spec_.stop)()) {
+      st_.stopped = true;
+      return false;
+    }
+    if (spec_.flood != nullptr && !spec_.flood->met()) {
+      spec_.flood->step();
+      if (spec_.flood->exhausted()) {
+        st_.proven_none = true;
+        return false;
       }
     }
     int c[3];
-    coords(i, c);
-    if (std::abs(c[0] - gc[0]) <= 2 && std::abs(c[1] - gc[1]) <= 2 && std::abs(c[2] - gc[2]) <= 2) {
-      const auto it = terminal.find(i);
-      if (it != terminal.end() && cost[i] + it->second < best) {
-        best = cost[i] + it->second;
-        best_terminal = i;
-        open.push(best, kGoal);
-      }
-    }
-    for (const Move& m : mv) {
-      const int cn[3] = {c[0] + m.d[0], c[1] + m.d[1], c[2] + m.d[2]};
-      if (!inside(cn[0], cn[1], cn[2])) continue;
-      const std::uint32_t nb = grid.index(cn[0], cn[1], cn[2]);
-      if (state[nb] >= 2) continue;
-      const float ng = cost[i] + m.cost * static_cast<float>(cell);
-      if (!better(nb, ng)) continue;
-      if (!open_at(nb, cn)) continue;
-      bool ok = true;
-      for (int r = 0; r < m.n_req && ok; ++r) {
-        const int cr[3] = {c[0] + m.req[r][0], c[1] + m.req[r][1], c[2] + m.req[r][2]};
-        ok = open_at(grid.index(cr[0], cr[1], cr[2]), cr);
-      }
-      if (!ok) continue;
-      cost[nb] = ng;
-      parent[nb] = i + 1;
-      open.push(ng + h_at(cn), nb);
+    grid_.coords(i, c);
+    offer_goal(i, c);
+    for (const Move& m : mv_) relax(i, c, m);
+    return true;
+  }
+
+  // A goal link within two cells of the goal's cell: the goal node queued at the cost through it.
+  void offer_goal(std::uint32_t i, const int c[3]) {
+    if (std::abs(c[0] - gc_[0]) > 2 || std::abs(c[1] - gc_[1]) > 2 || std::abs(c[2] - gc_[2]) > 2) return;
+    const auto it = terminal_.find(i);
+    if (it != terminal_.end() && cost_[i] + it->second < best_) {
+      best_ = cost_[i] + it->second;
+      best_terminal_ = i;
+      open_.push(best_, goal_node());
     }
   }
-  if (!found) return {};
-  std::vector<std::uint32_t> chain;
-  for (std::uint32_t j = best_terminal;; j = parent[j] - 1) {
-    chain.push_back(j);
-    if (parent[j] == j + 1) break;
+
+  // The move m from cell i (at c): taken when its target and the cells it crosses are open and it improves.
+  void relax(std::uint32_t i, const int c[3], const Move& m) {
+    const int cn[3] = {c[0] + m.d[0], c[1] + m.d[1], c[2] + m.d[2]};
+    if (!inside(cn)) return;
+    const std::uint32_t nb = grid_.index(cn[0], cn[1], cn[2]);
+    if (state_[nb] >= 2) return;
+    const float ng = cost_[i] + m.cost * static_cast<float>(cell_);
+    if (!better(nb, ng)) return;
+    if (!open_at(nb, cn)) return;
+    for (int r = 0; r < m.n_req; ++r) {
+      const int cr[3] = {c[0] + m.req[r][0], c[1] + m.req[r][1], c[2] + m.req[r][2]};
+      if (!open_at(grid_.index(cr[0], cr[1], cr[2]), cr)) return;
+    }
+    cost_[nb] = ng;
+    parent_[nb] = i + 1;
+    open_.push(ng + h_at(cn), nb);
   }
-  std::reverse(chain.begin(), chain.end());
-  return chain;
+
+  // The parents followed back from the best goal link, start side first.
+  std::vector<std::uint32_t> chain() const {
+    std::vector<std::uint32_t> out;
+    for (std::uint32_t j = best_terminal_;; j = parent_[j] - 1) {
+      out.push_back(j);
+      if (parent_[j] == j + 1) break;
+    }
+    std::reverse(out.begin(), out.end());
+    return out;
+  }
+
+  const ClearanceGrid& grid_;
+  const Eigen::Vector3d start_, goal_;
+  const SearchSpec& spec_;
+  SearchStats& st_;
+  const std::uint32_t s_cell_, g_cell_;
+  const int dim_;
+  const int n_[3];
+  const double cell_;
+  int sc_[3]{}, gc_[3]{};
+  Zeroed<std::uint8_t> state_;    // 0 unknown, 1 open, 2 blocked (or outside the corridor), 3 closed (expanded)
+  Zeroed<float> cost_;            // valid where parent != 0 [m]
+  Zeroed<std::uint32_t> parent_;  // parent index + 1; 0 = not reached
+  const Eigen::Vector3d goal_cells_;  // the goal in cell units from the centre of cell 0
+  BucketQueue open_;
+  const std::vector<Move> mv_;
+  std::unordered_map<std::uint32_t, float> terminal_;  // goal links: cell -> its heuristic [m]
+  float best_{std::numeric_limits<float>::infinity()};
+  std::uint32_t best_terminal_{kNone};
+};
+
+// The A*: the chain of cell indices from the start's side to the goal's, or empty if none.
+std::vector<std::uint32_t> search_cells(const ClearanceGrid& grid, const Eigen::Vector3d& start,
+                                        const Eigen::Vector3d& goal, const SearchSpec& spec, SearchStats& st) {
+  const auto s_cell = grid.index_of(start), g_cell = grid.index_of(goal);
+  if (!s_cell || !g_cell) return {};
+  return CellSearch(grid, start, goal, spec, st, *s_cell, *g_cell).run();
 }
 
 }  // namespace
@@ -540,7 +576,7 @@ std::vector<Eigen::Vector3d> tighten(std::vector<Eigen::Vector3d> pts, const Seg
       ++v;
     }
   }
-  drop_collinear(pts, 1e-9 * std::max(1.0, length_of(pts)));
+  drop_collinear(pts, 1e-9 * std::max(1.0, polyline_length(pts)));
   return pts;
 }
 

@@ -1,18 +1,18 @@
 # Fault tests (docs/reliability.md): outputs that are not regular files, write errors, signals, kill -9 and resume,
-# a full disk, a scenario edited under a running batch, memory that stays flat over many plans.
+# a full disk, a scenario edited under a running batch, memory that stays flat over many plans, plans on two threads.
 if(NOT TARGET herd OR NOT TARGET herd_mission)
   return()
 endif()
 set(HERD_RELIABILITY_TESTS output_test.cc batch_faults_test.cc)
 if(TARGET herd_planning)
-  list(APPEND HERD_RELIABILITY_TESTS memory_test.cc)
+  list(APPEND HERD_RELIABILITY_TESTS memory_test.cc plan_threads_test.cc)
 endif()
 add_executable(reliability_tests ${HERD_RELIABILITY_TESTS})
 target_link_libraries(reliability_tests PRIVATE herd::mission GTest::gtest_main Threads::Threads herd_warnings)
 target_compile_definitions(reliability_tests PRIVATE HERD_BIN="$<TARGET_FILE:herd>"
                                                      HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_dependencies(reliability_tests herd)
-# The batch fault tests use threads (batches with -j 2): ThreadSanitizer runs them (scripts/test --sanitize=thread).
+# The batch fault tests (batches with -j 2) and plan_threads_test.cc use threads: ThreadSanitizer runs them (scripts/test --sanitize=thread).
 gtest_discover_tests(reliability_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS threads)
 
 # The caps on hostile input: single-threaded, and reading 1 GiB sparse files, so not part of the ThreadSanitizer run.
