@@ -47,27 +47,12 @@ nlohmann::json point(const Eigen::Vector3d& p, int dim) {
   return a;
 }
 
-// Writes a grid as map_server YAML + PGM (2-D) or .bt (3-D), chosen by the extension of `out`.
+// Writes a grid as the map files maps::encode_grid makes for `out` (its note on stderr).
 void write_grid(const Grid& grid, const std::string& out) {
-  const std::string ext = extension(out);
-  if (ext == ".yaml" || ext == ".yml") {
-    if (grid.dimension != 2)
-      throw InputError(out + ": a 3-D map cannot be written as a 2-D grid (write .bt, or convert with --z)");
-    const fs::path image = fs::path(out).replace_extension(".pgm");
-    write_atomic(image.string(), maps::encode_pgm(maps::image_from_grid(grid)));
-    write_atomic(out, maps::encode_ros_map_yaml(grid, image.filename().string()));
-  } else if (ext == ".bt") {
-    if (grid.dimension != 3)
-      throw InputError(out + ": a 2-D map cannot be written as .bt (write .yaml, or convert with --height)");
-    const Eigen::Vector3d snapped = (grid.origin / grid.resolution).array().round().matrix() * grid.resolution;
-    if ((snapped - grid.origin).norm() > 1e-9 * grid.resolution)
-      StderrLine() << "herd: note: " << out << ": origin moved by (" << snapped.x() - grid.origin.x() << ", "
-                   << snapped.y() - grid.origin.y() << ", " << snapped.z() - grid.origin.z()
-                   << ") m onto OctoMap's voxel lattice\n";
-    write_atomic(out, maps::encode_octomap_bt(grid));
-  } else {
-    throw InputError(out + ": unsupported output format '" + ext + "' (expected .yaml, .bt or .json)");
-  }
+  std::string note;
+  const std::vector<maps::MapFileBytes> files = maps::encode_grid(grid, out, &note);
+  if (!note.empty()) StderrLine() << "herd: note: " << out << ": " << note << "\n";
+  for (const maps::MapFileBytes& f : files) write_atomic(f.path, f.bytes);
 }
 
 // `herd map info` of an OctoMap: its tree walked, never made dense (any size loads; memory is the file).

@@ -41,6 +41,11 @@ bool certify_carrot(const Corridor& cor, const Controller& controller, ControlSt
   return cor.field->clearance(h) >= level;
 }
 
+void route_points(const std::vector<Vec3>& waypoints, const Vec3& goal, std::vector<Vec3>* pts) {
+  *pts = waypoints;
+  if (pts->empty() || (pts->back() - goal).norm() > 1e-9) pts->push_back(goal);
+}
+
 double polyline_distance(const std::vector<Vec3>& pts, const Vec3& p) {
   if (pts.empty()) return std::numeric_limits<double>::infinity();
   double best = (pts[0] - p).norm();

@@ -53,6 +53,15 @@ struct CorridorState {
 bool certify_carrot(const Corridor& corridor, const Controller& controller, ControlState state, Vec3 h,
                     const Vec3& carrot, int dim, std::vector<Vec3>* path);
 
+//! The route a mission follows, as a polyline: its waypoints, then its goal unless that repeats the last
+//! waypoint (within 1e-9 m) [m]. Into *pts (its storage reused).
+void route_points(const std::vector<Vec3>& waypoints, const Vec3& goal, std::vector<Vec3>* pts);
+inline std::vector<Vec3> route_points(const std::vector<Vec3>& waypoints, const Vec3& goal) {
+  std::vector<Vec3> pts;
+  route_points(waypoints, goal, &pts);
+  return pts;
+}
+
 //! Distance from p to the polyline `pts` [m] (to the point when it has one vertex; +inf when empty).
 double polyline_distance(const std::vector<Vec3>& pts, const Vec3& p);
 

@@ -50,17 +50,11 @@ StepScratch& scratch() {
   return s;
 }
 
-// The route as a polyline: waypoints, then the goal (unless it repeats the last waypoint).
-void route_points(const Mission& mission, std::vector<Vec3>* pts) {
-  *pts = mission.waypoints;
-  if (pts->empty() || ((*pts).back() - mission.goal).norm() > 1e-9) pts->push_back(mission.goal);
-}
-
 // Lookahead target: project h on the polyline (forward only), then walk `lookahead` further along it.
 Vec3 lookahead_target(const Mission& mission, const Vec3& h, double lookahead, State* state,
                       double* s_out = nullptr) {
   std::vector<Vec3>& pts = scratch().route;
-  route_points(mission, &pts);
+  route_points(mission.waypoints, mission.goal, &pts);
   if (pts.size() == 1) {
     state->target = mission.waypoints.size();
     return pts[0];

@@ -25,15 +25,6 @@ std::string trim(const std::string& s) {
   return s.substr(a, b - a + 1);
 }
 
-// The trial's scenario JSON: seed of the trial, trajectory switch, then the sweep values.
-json trial_scenario_json(const json& scenario, const json& parameters, std::uint64_t seed, bool trajectory) {
-  json j = scenario;
-  set_dotted(&j, "simulation.seed", seed);
-  set_dotted(&j, "simulation.record_trajectory", trajectory);
-  for (auto it = parameters.begin(); it != parameters.end(); ++it) set_dotted(&j, it.key(), it.value());
-  return j;
-}
-
 std::uint64_t base_seed(const Scenario& sc) { return sc.model.sim.seed; }
 
 // parse_scenario with the sweep named in the message.
@@ -123,6 +114,25 @@ Shard parse_shard(const std::string& spec) {
   return s;
 }
 
+json trial_scenario_json(const json& scenario, const json& parameters, std::uint64_t seed, bool trajectory) {
+  json j = scenario;
+  set_dotted(&j, "simulation.seed", seed);
+  set_dotted(&j, "simulation.record_trajectory", trajectory);
+  for (auto it = parameters.begin(); it != parameters.end(); ++it) set_dotted(&j, it.key(), it.value());
+  return j;
+}
+
+std::string result_status(const Result& r) {
+  switch (r.failure.stage) {
+    case Stage::kPlan: return "plan_failed";
+    case Stage::kStart: return "start_blocked";
+    case Stage::kApproach: return "approach_failed";
+    default: break;
+  }
+  if (r.simulation) return control::to_string(r.simulation->outcome.status);
+  return to_string(r.plan.status);
+}
+
 std::uint64_t trial_seed(std::uint64_t scenario_seed, std::uint64_t trial) {
   return control::Rng::substream(scenario_seed, trial).next() & ((std::uint64_t{1} << 53) - 1);
 }
@@ -152,16 +162,6 @@ json header_json(const json& scenario, const std::string& file, const std::vecto
           {"scenario_file", file},
           {"scenario", scenario},
           {"sweep_keys", sweep_keys}};
-}
-
-// The status of a batch line: simulation.status when the loop ran, else the stage that stopped the mission.
-std::string line_status(const Result& r) {
-  switch (r.failure.stage) {
-    case Stage::kPlan: return "plan_failed";
-    case Stage::kStart: return "start_blocked";
-    case Stage::kApproach: return "approach_failed";
-    default: return control::to_string(r.simulation->outcome.status);
-  }
 }
 
 // The sweep combinations (first axis slowest) and the sorted swept keys; throws InputError on overlaps.
@@ -208,7 +208,7 @@ json batch_line(const Result& r, int trial, std::uint64_t seed, const json& para
   l["trial"] = trial;
   l["seed"] = seed;
   l["parameters"] = parameters;
-  l["status"] = line_status(r);
+  l["status"] = result_status(r);
   if (r.failure.stage != Stage::kNone)
     l["failure"] = {{"stage", to_string(r.failure.stage)}, {"reason", r.failure.reason}, {"message", r.failure.message}};
   const bool ran = r.simulation && r.simulation->started;

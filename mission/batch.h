@@ -38,6 +38,15 @@ SweepAxis parse_sweep(const std::string& spec);
 //! Parses "I/N"; throws InputError.
 Shard parse_shard(const std::string& spec);
 
+//! A trial's scenario JSON: the scenario with the trial's seed (simulation.seed), the trajectory switch
+//! (simulation.record_trajectory), then the sweep values (dotted keys). `herd view` re-runs a trial with it.
+nlohmann::json trial_scenario_json(const nlohmann::json& scenario, const nlohmann::json& parameters,
+                                   std::uint64_t seed, bool trajectory);
+
+//! A result's status (a batch line's "status", Python's Result.status): the stage that stopped the mission
+//! (plan_failed, start_blocked, approach_failed), else simulation.status when the loop ran, else the plan's status.
+std::string result_status(const Result& r);
+
 //! Seed of trial `trial` of a batch of a scenario with seed `scenario_seed` (53 bits, so JSON keeps it exact).
 std::uint64_t trial_seed(std::uint64_t scenario_seed, std::uint64_t trial);
 

@@ -10,6 +10,7 @@
 
 #include "herd/control/simulation.h"
 #include "herd/mission/scenario.h"
+#include "herd/planning/planner.h"
 
 namespace herd::mission {
 
@@ -35,16 +36,12 @@ struct Failure {
 enum class PlanStatus { kExact, kApproximate, kFailed, kSkipped };
 const char* to_string(PlanStatus status);
 
-//! Where the plan's time went [s], wall clock (the result's plan.timing; absent with --no-timing): the map's
-//! loading (read, distance_field; shared by every mission on that world) and the parts of planning::plan.
-struct PlanTimingReport {
+//! Where the plan's time went [s], wall clock (the result's plan.timing; absent with --no-timing): the parts of
+//! planning::plan (planning::PlanTiming: search, improve, solve, verify, analysis) and the map's loading (shared
+//! by every mission on that world).
+struct PlanTimingReport : planning::PlanTiming {
   double read{0.0};            //!< reading and decoding the map file
   double distance_field{0.0};  //!< the map's distance field
-  double search{0.0};          //!< shortest-route search on the clearance grid
-  double improve{0.0};         //!< shortcutting and tightening
-  double solve{0.0};           //!< OMPL (0 when it did not run)
-  double verify{0.0};          //!< verification with the fast field and FCL (exact geometry made on the way)
-  double analysis{0.0};        //!< bottleneck analysis
 };
 
 //! The result's "plan" object.

@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "herd/control/corridor.h"
+#include "herd/control/strategy.h"
 #include "herd/maps/map_file.h"
 #include "herd/maps/octomap_file.h"
 #include "herd/mission/internal/closed_loop.h"
@@ -19,17 +21,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-double route_length(const std::vector<Vec3>& route) {
-  double length = 0.0;
-  for (std::size_t i = 0; i + 1 < route.size(); ++i) length += (route[i + 1] - route[i]).norm();
-  return length;
-}
-
-// The scenario's waypoints, then the goal.
+// The scenario's waypoints, then the goal (once: a last waypoint at the goal is the goal).
 std::vector<Vec3> given_route(const Scenario& sc) {
-  std::vector<Vec3> route = sc.mission.waypoints;
-  route.push_back(sc.mission.goal);
-  return route;
+  return control::route_points(sc.mission.waypoints, sc.mission.goal);
 }
 
 PlanReport skipped_plan(const Scenario& sc, const std::string& reason) {
@@ -89,7 +83,7 @@ void size_run(Scenario* sc, const std::vector<Vec3>& route, bool planned_route) 
     const bool shepherd = model.controller.strategy == control::StrategyKind::kStrombom;
     const double cruise = shepherd ? 0.5 * model.herd.strombom.step * model.herd.strombom.length_scale / model.herd.strombom.tick
                                    : model.controller.gain * std::max(0.1, model.sim.lookahead - model.controller.offset);
-    model.sim.duration = std::max(model.sim.duration, 150.0 + 4.0 * route_length(route) / cruise);
+    model.sim.duration = std::max(model.sim.duration, 150.0 + 4.0 * planning::polyline_length(route) / cruise);
     for (const control::MovingObstacle& o : sc->moving.obstacles)  // a held herd waits at most until it has passed
       if (!o.loop) model.sim.duration += std::max(0.0, o.t.back());
     sc->duration_given = true;
@@ -132,9 +126,11 @@ bool plan_route(const maps::World& world, const RunOptions& opt, Result* result,
   result->plan = plan_report(res, opt.timing);
   if (opt.timing) {
     const maps::LoadTimes load = world.load_times();
-    const planning::PlanTiming& t = res.timing;
-    result->plan.timing = PlanTimingReport{load.read, load.distance_field, t.search, t.improve,
-                                           t.solve,   t.verify,            t.analysis};
+    PlanTimingReport t;
+    static_cast<planning::PlanTiming&>(t) = res.timing;
+    t.read = load.read;
+    t.distance_field = load.distance_field;
+    result->plan.timing = t;
   }
   if (result->timing) result->timing->plan = seconds_since(t0);
   if (res.status != planning::PlanStatus::kExact) {
@@ -263,14 +259,20 @@ std::size_t WorldCache::size() const {
 }
 
 double scenario_footprint(const Scenario& sc, double resolution, double cut_factor) {
+  planning::FootprintParams fp;
   if (sc.model.controller.strategy == control::StrategyKind::kStrombom) {
-    // Stroembom: the collected herd (f(N)) plus the driving distance r_a sqrt(N) behind it, plus a herder body.
+    // Stroembom: the herder circles at the collected herd (f(N)) plus the driving distance r_a sqrt(N) behind
+    // it; no offset point and no ring tracking.
     const double r_a = sc.model.controller.strombom.agent_radius * sc.model.herd.strombom.length_scale;
-    const double n = static_cast<double>(sc.sheep.size());
-    return r_a * std::pow(n, 2.0 / 3.0) + r_a * std::sqrt(n) + sc.model.herders.body_radius + sc.planner.margin;
+    const std::size_t n = sc.sheep.size();
+    fp.control_radius = control::strombom::collect_threshold(r_a, n) + r_a * std::sqrt(static_cast<double>(n));
+    fp.herder_body_radius = sc.model.herders.body_radius;
+    fp.margin = sc.planner.margin;
+    fp.offset = 0.0;
+    fp.tracking = 0.0;
+    return planning::footprint_radius(fp);
   }
   const TrackingBudget b = tracking_budget(sc, resolution);
-  planning::FootprintParams fp;
   fp.control_radius = b.ring - sc.model.herders.body_radius;
   fp.herder_body_radius = sc.model.herders.body_radius;
   fp.margin = sc.planner.margin;

@@ -219,11 +219,8 @@ std::string scenario_path(const json& header, const std::string& path) {
 
 //! Re-runs the trial: the header's scenario with the trial's seed and parameters, the trajectory recorded.
 mission::Result rerun(const json& header, const json& line, const std::string& path) {
-  json sc = header["scenario"];
-  mission::set_dotted(&sc, "simulation.seed", line.at("seed"));
-  mission::set_dotted(&sc, "simulation.record_trajectory", true);
-  const json params = line.value("parameters", json::object());
-  for (auto it = params.begin(); it != params.end(); ++it) mission::set_dotted(&sc, it.key(), it.value());
+  const json sc = mission::trial_scenario_json(header["scenario"], line.value("parameters", json::object()),
+                                               line.at("seed").get<std::uint64_t>(), true);
   const mission::Scenario s = mission::parse_scenario(sc, scenario_path(header, path));
   mission::WorldCache worlds;
   return mission::run_mission(s, worlds, {});

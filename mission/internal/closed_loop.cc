@@ -8,6 +8,7 @@
 #include <optional>
 #include <sstream>
 
+#include "herd/control/corridor.h"
 #include "herd/control/error.h"
 #include "herd/mission/run.h"
 
@@ -29,18 +30,6 @@ std::string fmt(double v, int prec = 3) {
 // Distance from p to the polyline pts [m].
 double polyline_distance(const std::vector<Vec3>& pts, const Vec3& p) {
   return pts.empty() ? 0.0 : control::polyline_distance(pts, p);
-}
-
-double polyline_length(const std::vector<Vec3>& r) {
-  double l = 0.0;
-  for (std::size_t i = 0; i + 1 < r.size(); ++i) l += (r[i + 1] - r[i]).norm();
-  return l;
-}
-
-std::vector<Vec3> route_of(const control::Mission& m) {
-  std::vector<Vec3> pts = m.waypoints;
-  if (pts.empty() || (pts.back() - m.goal).norm() > 1e-9) pts.push_back(m.goal);
-  return pts;
 }
 
 // True if the body of radius `body` sweeping the segment a-b stays clear (sampled at half a cell).
@@ -87,7 +76,7 @@ class ApproachRouter {
       if (routes_[j].size() < 2) continue;
       mode_[j] = kRouting;
       st->herder_override[j] = routes_[j][1];
-      events->push_back({static_cast<int>(j), 0.0, "exact", polyline_length(routes_[j]), ""});
+      events->push_back({static_cast<int>(j), 0.0, "exact", planning::polyline_length(routes_[j]), ""});
     }
   }
 
@@ -168,7 +157,7 @@ class ObstacleMonitor : public control::StepMonitor {
   double stall_time() const { return stall_time_; }
 
   void start(const control::Mission& mission, control::State* st, const std::vector<std::vector<Vec3>>& routes) {
-    route_ = route_of(mission);
+    route_ = control::route_points(mission.waypoints, mission.goal);
     router_.start(st, routes, &report_.approach);
     prev_sheep_ = st->sheep;  // the first step's sweep starts here
     prev_herders_ = st->herders;
@@ -186,7 +175,7 @@ class ObstacleMonitor : public control::StepMonitor {
     min_herd_ = std::min(min_herd_, herd_c);
     min_herder_ = std::min(min_herder_, herder_c);
     const Vec3 mean = control::herd_mean(st->sheep);
-    const double dev = polyline_distance(route_of(*mission), mean);
+    const double dev = polyline_distance(control::route_points(mission->waypoints, mission->goal), mean);
     max_dev_ = std::max(max_dev_, dev);
     sum_dev_ += dev;
     t_.push_back(st->t);
@@ -279,7 +268,7 @@ class ObstacleMonitor : public control::StepMonitor {
       if (res.status == planning::PlanStatus::kExact) {
         mission->waypoints = res.waypoints;
         if (!mission->waypoints.empty()) mission->waypoints.pop_back();  // the goal is the mission's own
-        route_ = route_of(*mission);
+        route_ = control::route_points(mission->waypoints, mission->goal);
         st->route_progress = 0.0;
         st->target = 0;
         st->corridor = control::CorridorState{};  // a new carrot is certified on the new route
@@ -326,7 +315,7 @@ class ObstacleMonitor : public control::StepMonitor {
     const Vec3 mean = control::herd_mean(st.sheep);
     *reason = "no progress along the route for " + fmt(stall_time_, 1) + " s (herd at " +
               position_json(mean, sc_.model.controller.dimension).dump() + ", " + fmt(progress, 2) + " m along a " +
-              fmt(polyline_length(route_), 2) + " m route, clearance " + fmt(world_.clearance(mean)) + " m)";
+              fmt(planning::polyline_length(route_), 2) + " m route, clearance " + fmt(world_.clearance(mean)) + " m)";
     return true;
   }
 
@@ -438,7 +427,7 @@ ClosedLoop::ClosedLoop(const Scenario& sc, const maps::World* world, const std::
     monitor_->start(mission, &st, options.approach);
     h0_ = min_clearance(*world, sc.sheep, model.herd.body_radius).first;
     d0_ = min_clearance(*world, sc.herders, model.herders.body_radius).first;
-    dev0_ = polyline_distance(route_of(mission), control::herd_mean(sc.sheep));
+    dev0_ = polyline_distance(control::route_points(mission.waypoints, mission.goal), control::herd_mean(sc.sheep));
   }
   if (!sc.moving.obstacles.empty()) {
     const double fp = options.footprint > 0.0 ? options.footprint : scenario_footprint(sc, world ? world->resolution() : 0.0);

@@ -24,12 +24,6 @@ std::string fmt(double v, int prec) {
   return os.str();
 }
 
-std::vector<Vec3> route_of(const control::Mission& m) {
-  std::vector<Vec3> pts = m.waypoints;
-  if (pts.empty() || (pts.back() - m.goal).norm() > 1e-9) pts.push_back(m.goal);
-  return pts;
-}
-
 // Distance from p to the part of the polyline between arc lengths s0 and s1 [m].
 double piece_distance(const std::vector<Vec3>& pts, double s0, double s1, const Vec3& p) {
   double best = std::numeric_limits<double>::infinity(), acc = 0.0;
@@ -105,7 +99,7 @@ double MovingMonitor::size_speeds(const TrackingBudget& b) {
 }
 
 void MovingMonitor::start(const control::Mission& mission, control::State* st) {
-  first_route_ = route_of(mission);
+  first_route_ = control::route_points(mission.waypoints, mission.goal);
   start_ = control::herd_mean(st->sheep);
   prev_sheep_ = st->sheep;
   prev_herders_ = st->herders;
@@ -114,7 +108,7 @@ void MovingMonitor::start(const control::Mission& mission, control::State* st) {
 
 // The route the herd follows, from where it started when it is the first one (free space: start, goal).
 std::vector<Vec3> MovingMonitor::route(const control::Mission& mission) const {
-  std::vector<Vec3> r = route_of(mission);
+  std::vector<Vec3> r = control::route_points(mission.waypoints, mission.goal);
   if (r == first_route_ && (r.front() - start_).norm() > 1e-9) r.insert(r.begin(), start_);
   return r;
 }

@@ -16,9 +16,6 @@ struct PyResult {
   std::shared_ptr<Cache> cache{std::make_shared<Cache>()};
 };
 
-//! The status of a result: simulation.status when the loop ran, else plan_failed / start_blocked /
-//! approach_failed, else (plan only) the plan's status.
-std::string result_status(const mission::Result& r);
 //! The world of `scenario`: `world` when given (checked against the scenario's dimension), else the cache's.
 std::shared_ptr<const maps::World> world_for(const mission::Scenario& scenario, py::handle world);
 

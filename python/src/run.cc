@@ -17,18 +17,6 @@
 
 namespace herd::py_bind {
 
-std::string result_status(const mission::Result& r) {
-  using mission::Stage;
-  switch (r.failure.stage) {
-    case Stage::kPlan: return "plan_failed";
-    case Stage::kStart: return "start_blocked";
-    case Stage::kApproach: return "approach_failed";
-    default: break;
-  }
-  if (r.simulation) return control::to_string(r.simulation->outcome.status);
-  return mission::to_string(r.plan.status);
-}
-
 std::shared_ptr<const maps::World> world_for(const mission::Scenario& sc, py::handle world) {
   if (world.is_none()) return world_cache().get(sc);
   if (!py::isinstance<PyWorld>(world)) throw py::type_error("world: expected a herd.World or None");
@@ -107,7 +95,7 @@ py::object outcome(const PyResult& r) {
 }
 
 std::string repr(const PyResult& r) {
-  std::string s = "Result(status='" + result_status(*r.result) + "', scenario='" + r.result->scenario.name + "'";
+  std::string s = "Result(status='" + mission::result_status(*r.result) + "', scenario='" + r.result->scenario.name + "'";
   if (r.result->simulation) {
     char buf[64];
     std::snprintf(buf, sizeof buf, ", time=%.2f s, samples=%zu", r.result->simulation->outcome.time, trajectory(r).t.size());
@@ -282,7 +270,7 @@ PyResult result_from_pickle(const std::string& text, py::handle nonfinite) {
 
 void bind_run(py::module_& m) {
   py::class_<PyResult>(m, "Result", "What a mission produced (docs/cli.md, herd.result/1). Arrays are new copies.")
-      .def_property_readonly("status", [](const PyResult& r) { return result_status(*r.result); },
+      .def_property_readonly("status", [](const PyResult& r) { return mission::result_status(*r.result); },
                              "reached_goal, timeout, collision, diverged, cancelled; plan_failed, start_blocked, "
                              "approach_failed; or the plan's status (herd.plan).")
       .def_property_readonly("ok", [](const PyResult& r) { return r.result->ok(); })

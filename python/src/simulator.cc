@@ -3,8 +3,10 @@
 #include "result.h"
 #include "scenario.h"
 
+#include "herd/control/corridor.h"
 #include "herd/control/error.h"
 #include "herd/control/simulation.h"
+#include "herd/mission/batch.h"
 
 #include <cmath>
 #include <cstdint>
@@ -150,7 +152,7 @@ class PySimulator {
   }
 
   std::string status() const {
-    if (result_) return result_status(*result_->result);
+    if (result_) return mission::result_status(*result_->result);
     const control::Simulation* sim = run_->simulation();
     if (!sim) return "stopped";  // before the loop: result() says why
     if (!sim->done()) return "running";
@@ -217,18 +219,16 @@ class PySimulator {
   }
 
  public:
-  // The route the loop follows (its waypoints, then the goal) [m]: (K, dim).
+  // The route the loop follows (its waypoints, then the goal unless it repeats the last one) [m]: (K, dim).
   Array route() const {
     const control::Simulation* sim = run_->simulation();
     std::vector<Vec3> r;
     if (sim) {
-      r = sim->mission().waypoints;
-      r.push_back(sim->mission().goal);
+      r = control::route_points(sim->mission().waypoints, sim->mission().goal);
     } else if (result_ && result_->result->simulation && !result_->result->simulation->route.empty()) {
       r = result_->result->simulation->route;
     } else {
-      r = scenario_->mission.waypoints;
-      r.push_back(scenario_->mission.goal);
+      r = control::route_points(scenario_->mission.waypoints, scenario_->mission.goal);
     }
     return positions(r, dimension());
   }

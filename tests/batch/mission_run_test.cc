@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 
+#include "herd/control/corridor.h"
 #include "herd/control/simulation.h"
 #include "herd/mission/run.h"
 
@@ -58,6 +59,27 @@ TEST(MissionRun, AMissionThatStopsBeforeTheLoopHasNoSimulation) {
   EXPECT_EQ(run.simulation(), nullptr);
   EXPECT_EQ(run.advance(10), 0u);
   EXPECT_EQ(run.finish().failure.stage, Stage::kPlan);
+}
+
+// The route a mission follows has its goal once: a last waypoint at the goal is the goal (control::route_points,
+// which the given route of a skipped plan, the closed loop, the moving-obstacle monitor and Python all use; the
+// given route once appended the goal again).
+TEST(MissionRun, ALastWaypointAtTheGoalIsTheGoalOnce) {
+  using control::Vec3;
+  const Vec3 goal(10.0, 4.0, 0.0), mid(5.0, 0.0, 0.0);
+  EXPECT_EQ(control::route_points({}, goal), std::vector<Vec3>{goal});
+  EXPECT_EQ(control::route_points({mid}, goal), (std::vector<Vec3>{mid, goal}));
+  EXPECT_EQ(control::route_points({mid, goal}, goal), (std::vector<Vec3>{mid, goal}));
+  EXPECT_EQ(control::route_points({mid, goal + Vec3(1e-6, 0, 0)}, goal).size(), 3u);  // 1 um apart: kept
+
+  Scenario sc = load_scenario(kScenarios + "fig5.json");
+  sc.mission.waypoints = {mid, sc.mission.goal};  // as a caller may set them (the scenario file drops such a goal)
+  sc.waypoints_given = true;
+  RunOptions opt;
+  opt.plan_only = true;
+  const Result r = run_mission(sc, nullptr, opt);
+  EXPECT_EQ(r.plan.status, PlanStatus::kSkipped);
+  EXPECT_EQ(r.plan.waypoints, (std::vector<Vec3>{mid, sc.mission.goal}));
 }
 
 }  // namespace
