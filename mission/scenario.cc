@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "herd/mission/internal/schema.h"
 #include "herd/mission/io.h"
 #include "herd/control/random.h"
 
@@ -16,158 +17,176 @@ using control::Vec3;
 using nlohmann::json;
 
 namespace {
+using namespace schema;  // NOLINT: the archives and specs of the schema
 
-std::string brief(const json& v) {
-  std::string s = v.dump();
-  if (s.size() > 60) s = s.substr(0, 57) + "...";
-  return s;
+const Choices<control::NoiseDistribution> kDistributions{{"uniform", control::NoiseDistribution::kUniformSymmetric},
+                                                         {"uniform01", control::NoiseDistribution::kUniformPositive},
+                                                         {"gaussian", control::NoiseDistribution::kGaussian}};
+const Choices<control::SuccessRule> kSuccess{{"center", control::SuccessRule::kCenter}, {"all", control::SuccessRule::kAll}};
+const Choices<control::HerdModelKind> kHerdModels{{"potential", control::HerdModelKind::kPotential},
+                                                  {"strombom", control::HerdModelKind::kStrombom}};
+const Choices<control::WallResponse> kWalls{{"none", control::WallResponse::kNone}, {"slide", control::WallResponse::kSlide}};
+const Choices<control::VehicleKind> kVehicles{{"integrator", control::VehicleKind::kIntegrator},
+                                              {"double_integrator", control::VehicleKind::kDoubleIntegrator},
+                                              {"unicycle", control::VehicleKind::kUnicycle}};
+const Choices<control::StrategyKind> kStrategies{{"point_offset", control::StrategyKind::kPointOffset},
+                                                 {"strombom", control::StrategyKind::kStrombom}};
+const Choices<control::SpeedBranch> kBranches{{"full", control::SpeedBranch::kFullMonotone},
+                                              {"paper", control::SpeedBranch::kPaper}};
+const Choices<bool> kPolicies{{"avoid", true}, {"ignore", false}};
+
+// simulation (read first: the seed drives random initial conditions). goal_tolerance is echoed as goal.tolerance.
+template <class A> void visit_simulation(A& a, Scenario& sc) {
+  control::SimParams& s = sc.model.sim;
+  a.number("dt", s.dt, positive("s"));
+  a.number("duration", s.duration, positive("s"));
+  a.integer("seed", s.seed, 0, 9007199254740991LL, any());
+  a.number("goal_tolerance", s.goal_tolerance, positive("m").never());
+  a.boolean("stop_at_goal", s.stop_at_goal, any());
+  a.number("waypoint_tolerance", s.waypoint_tolerance, positive("m"));
+  a.number("lookahead", s.lookahead, non_negative("m"));
+  a.number("sample_interval", s.sample_interval, positive("s"));
+  a.boolean("record_trajectory", s.record_trajectory, any());
+  a.number("divergence_distance", s.divergence_distance, non_negative("m").shown_as("0 (auto)"));
+  a.integer("threads", s.threads, 1, control::kMaxThreads, any().changed().shown_as("auto"));
+  a.text("herd_sampling", sc.herd_sampling, {"auto", "all", "subset"}, any().changed());
+  a.integer("herd_sample_size", sc.herd_sample_size, 1, 100000, any().changed());
 }
 
-// A JSON object read strictly: typed getters with defaults, and every key not read is an error.
-class Obj {
- public:
-  Obj(const json& j, std::string path, const std::string& file) : j_(j), path_(std::move(path)), file_(file) {
-    if (!j_.is_object()) fail(path_.empty() ? "the scenario" : path_, "must be a JSON object", j_);
-  }
-
-  [[noreturn]] void fail(const std::string& key, const std::string& rule, const json& got) const {
-    throw InputError(file_, key, rule + ", got " + brief(got));
-  }
-  [[noreturn]] void fail_msg(const std::string& key, const std::string& msg) const {
-    throw InputError(file_, key, msg);
-  }
-  std::string key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
-  bool has(const std::string& k) const { return j_.contains(k) && !j_.at(k).is_null(); }
-  const json& raw(const std::string& k) {
-    used_.insert(k);
-    return j_.at(k);
-  }
-
-  double number(const std::string& k, double def) { return has(k) ? number(k) : (used_.insert(k), def); }
-  double number(const std::string& k) {
-    if (!j_.contains(k)) fail_msg(key(k), "is required");
-    const json& v = raw(k);
-    if (!v.is_number()) fail(key(k), "must be a number", v);
-    const double d = v.get<double>();
-    if (!std::isfinite(d)) fail(key(k), "must be finite", v);
-    return d;
-  }
-  double positive(const std::string& k, double def) {
-    const double d = number(k, def);
-    if (!(d > 0.0)) fail(key(k), "must be > 0", json(d));
-    return d;
-  }
-  double non_negative(const std::string& k, double def) {
-    const double d = number(k, def);
-    if (!(d >= 0.0)) fail(key(k), "must be >= 0", json(d));
-    return d;
-  }
-  long long integer(const std::string& k, long long def, long long lo, long long hi) {
-    if (!has(k)) {
-      used_.insert(k);
-      return def;
-    }
-    return integer(k, lo, hi);
-  }
-  long long integer(const std::string& k, long long lo, long long hi) {
-    if (!j_.contains(k)) fail_msg(key(k), "is required");
-    const json& v = raw(k);
-    if (!v.is_number_integer() && !(v.is_number_float() && std::floor(v.get<double>()) == v.get<double>()))
-      fail(key(k), "must be an integer", v);
-    const double d = v.get<double>();
-    if (d < static_cast<double>(lo) || d > static_cast<double>(hi))
-      fail(key(k), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", v);
-    return static_cast<long long>(d);
-  }
-  bool boolean(const std::string& k, bool def) {
-    if (!has(k)) {
-      used_.insert(k);
-      return def;
-    }
-    const json& v = raw(k);
-    if (!v.is_boolean()) fail(key(k), "must be true or false", v);
-    return v.get<bool>();
-  }
-  std::string string(const std::string& k, const std::string& def, const std::vector<std::string>& allowed = {}) {
-    if (!has(k)) {
-      used_.insert(k);
-      return def;
-    }
-    const json& v = raw(k);
-    if (!v.is_string()) fail(key(k), "must be a string", v);
-    const std::string s = v.get<std::string>();
-    if (!allowed.empty()) {
-      bool ok = false;
-      std::string list;
-      for (const auto& a : allowed) {
-        ok = ok || a == s;
-        list += (list.empty() ? "" : ", ") + a;
-      }
-      if (!ok) fail(key(k), "must be one of " + list, v);
-    }
-    return s;
-  }
-  Vec3 point_value(const json& v, const std::string& k, int dim) const {
-    if (!v.is_array() || static_cast<int>(v.size()) != dim)
-      fail(k, "must be an array of " + std::to_string(dim) + " numbers (dimension " + std::to_string(dim) + ")", v);
-    Vec3 p = Vec3::Zero();
-    for (int c = 0; c < dim; ++c) {
-      if (!v[c].is_number() || !std::isfinite(v[c].get<double>())) fail(k, "must hold finite numbers", v);
-      p[c] = v[c].get<double>();
-    }
-    return p;
-  }
-  Vec3 point(const std::string& k, int dim) {
-    if (!j_.contains(k)) fail_msg(key(k), "is required");
-    return point_value(raw(k), key(k), dim);
-  }
-  std::vector<Vec3> points(const std::string& k, int dim, std::size_t min_count, long long max_count) {
-    const json& v = raw(k);
-    if (!v.is_array()) fail(key(k), "must be an array of positions", v);
-    if (v.size() < min_count) fail(key(k), "must hold at least " + std::to_string(min_count) + " positions", v);
-    if (v.size() > static_cast<std::size_t>(max_count))
-      fail_msg(key(k), "must hold at most " + std::to_string(max_count) + " positions, got " + std::to_string(v.size()));
-    std::vector<Vec3> out;
-    for (std::size_t i = 0; i < v.size(); ++i) out.push_back(point_value(v[i], key(k) + "[" + std::to_string(i) + "]", dim));
-    return out;
-  }
-  Obj object(const std::string& k) {
-    if (!j_.contains(k)) fail_msg(key(k), "is required");
-    return Obj(raw(k), key(k), file_);
-  }
-  std::optional<Obj> optional_object(const std::string& k) {
-    if (!has(k)) {
-      used_.insert(k);
-      return std::nullopt;
-    }
-    return Obj(raw(k), key(k), file_);
-  }
-  void done() const {
-    for (auto it = j_.begin(); it != j_.end(); ++it)
-      if (!used_.count(it.key())) fail_msg(key(it.key()), "unknown key (misspelt? see docs/scenario.md)");
-  }
-  const std::string& file() const { return file_; }
-
- private:
-  const json& j_;
-  std::string path_;
-  const std::string& file_;
-  std::set<std::string> used_;
-};
-
-control::NoiseDistribution noise_distribution(const std::string& s) {
-  if (s == "uniform01") return control::NoiseDistribution::kUniformPositive;
-  if (s == "gaussian") return control::NoiseDistribution::kGaussian;
-  return control::NoiseDistribution::kUniformSymmetric;
+template <class A> void visit_goal(A& a, Scenario& sc) {
+  a.point("position", sc.mission.goal, any("m").needed());
+  a.number("tolerance", sc.model.sim.goal_tolerance, positive("m"));
+  a.choice("success", sc.model.sim.success, kSuccess, any().changed());
 }
-const char* noise_distribution_name(control::NoiseDistribution d) {
-  switch (d) {
-    case control::NoiseDistribution::kUniformPositive: return "uniform01";
-    case control::NoiseDistribution::kGaussian: return "gaussian";
-    default: return "uniform";
-  }
+
+// herd.strombom: Stroembom's agent model (docs/strategies.md), lengths in paper units.
+template <class A> void visit_strombom_herd(A& a, control::StrombomHerdParams& p) {
+  a.number("agent_radius", p.agent_radius, positive());
+  a.number("herder_radius", p.herder_radius, positive());
+  a.number("agent_repulsion", p.agent_repulsion, non_negative());
+  a.number("herder_repulsion", p.herder_repulsion, non_negative());
+  a.number("attraction", p.attraction, non_negative());
+  a.number("inertia", p.inertia, non_negative());
+  a.number("noise", p.noise, non_negative());
+  a.number("step", p.step, positive());
+  a.number("graze_probability", p.graze_probability, non_negative());
+  a.integer("neighbours", p.neighbours, 0, 100000, any());
+  a.number("tick", p.tick, positive("s"));
+  a.number("length_scale", p.length_scale, positive("m"));
 }
-const std::vector<std::string> kDistributions{"uniform", "uniform01", "gaussian"};
+
+// herd, after its positions or generator (read_herd).
+template <class A> void visit_herd(A& a, control::HerdParams& h) {
+  a.number("repulsion_gain", h.repulsion_gain, positive("m^3/s"));
+  a.number("min_distance", h.min_distance, positive("m"));
+  a.number("body_radius", h.body_radius, non_negative("m"));
+  a.choice("model", h.model, kHerdModels, any().changed());
+  const bool strombom = h.model == control::HerdModelKind::kStrombom;
+  a.section("strombom", any().echo_if(strombom), [&](auto& s) { visit_strombom_herd(s, h.strombom); });
+  a.section("flocking", any(), [&](auto& f) {
+    f.boolean("enabled", h.flocking, any());
+    f.number("repulsion", h.flock_repulsion, non_negative("m^3/s"));
+    f.number("attraction", h.flock_attraction, non_negative("1/s"));
+    f.integer("exact_below", h.flock_exact_below, 0, 1000000000, any().changed());  // docs/large-herds.md
+    f.number("tolerance", h.flock_tolerance, positive().changed());
+    f.number("cutoff", h.flock_cutoff, non_negative("m").changed().shown_as("derived"));
+  });
+  a.section("walls", any().changed(), [&](auto& w) {
+    w.choice("response", h.walls.response, kWalls, any());
+    w.number("range", h.walls.range, positive("m"));
+  });
+  a.section("noise", any(), [&](auto& n) {
+    n.number("motion", h.motion_noise.magnitude, non_negative("m/s"));
+    n.choice("distribution", h.motion_noise.distribution, kDistributions, any());
+    n.number("hold", h.motion_noise.hold, non_negative("s"));
+  });
+}
+
+// herders, before their placement (read_herders); vehicle keys docs/vehicles.md, limits absent = none.
+template <class A> void visit_herders(A& a, control::HerderParams& d) {
+  a.integer("count", d.count, 1, kMaxHerders, any().needed());
+  a.number("tracking_gain", d.tracking_gain, positive("1/s"));
+  a.number("body_radius", d.body_radius, non_negative("m"));
+  a.number("max_speed", d.max_speed, positive("m/s").changed().shown_as("none"));
+  a.number("measurement_noise", d.measurement_noise.magnitude, non_negative("m"));
+  a.choice("measurement_noise_distribution", d.measurement_noise.distribution, kDistributions, any());
+  a.number("measurement_noise_hold", d.measurement_noise.hold, non_negative("s"));
+  a.boolean("perfect_tracking", d.perfect_tracking, any());
+  a.choice("vehicle", d.vehicle, kVehicles, any().changed());
+  a.number("max_acceleration", d.max_acceleration, positive("m/s^2").changed().shown_as("none"));
+  a.number("max_turn_rate", d.max_turn_rate, positive("rad/s").changed().shown_as("none"));
+  a.number("unicycle_offset", d.unicycle_offset, positive("m").changed());
+  a.number("control_period", d.control_period, non_negative("s").changed());
+  a.number("measurement_delay", d.measurement_delay, non_negative("s").changed());
+  a.number("actuation_noise", d.actuation_noise, non_negative("m/s").changed());
+  control::AvoidanceParams& av = d.avoidance;
+  a.section("avoidance", any().echo_if(av.enabled), [&](auto& s) {
+    if constexpr (std::decay_t<decltype(s)>::kReading) av.enabled = true;  // the object given turns it on
+    s.boolean("enabled", av.enabled, any());
+    s.number("time_horizon", av.time_horizon, positive("s"));
+    s.number("margin", av.margin, non_negative("m"));
+    s.number("obstacle_range", av.obstacle_range, positive("m"));
+    s.number("obstacle_push", av.obstacle_push, non_negative("m/s"));
+  });
+}
+
+// controller.strombom: Stroembom's shepherd (docs/strategies.md).
+template <class A> void visit_strombom_strategy(A& a, control::StrombomStrategyParams& p) {
+  a.number("agent_radius", p.agent_radius, positive());
+  a.number("speed", p.speed, positive());
+  a.number("stop_factor", p.stop_factor, non_negative());
+  a.number("drive_arc", p.drive_arc, non_negative("rad"));
+  a.number("noise", p.noise, non_negative());
+}
+
+// controller, but radius and the initial orientation (read_controller).
+template <class A> void visit_controller(A& a, control::ControllerParams& c) {
+  a.choice("strategy", c.strategy, kStrategies, any().changed());
+  const bool strombom = c.strategy == control::StrategyKind::kStrombom;
+  a.section("strombom", any().echo_if(strombom), [&](auto& s) { visit_strombom_strategy(s, c.strombom); });
+  a.number("gain", c.gain, positive("1/s"));
+  a.number("offset", c.offset, positive("m"));
+  a.choice("branch", c.branch, kBranches, any());
+  a.number("spread_beta", c.spread_beta, positive("rad").echo_if(c.dimension == 3).shown_as("pi"));
+}
+
+template <class A> void visit_planner(A& a, PlannerSpec& p) {
+  a.boolean("shortest", p.shortest, any().changed());
+  a.text("algorithm", p.algorithm, {}, any());
+  a.number("time_limit", p.time_limit, positive("s").at_most(3600.0, "must be at most 3600 s (docs/cli.md)"));
+  a.number("margin", p.margin, non_negative("m"));
+  a.number("clearance_weight", p.clearance_weight, non_negative());
+  a.number("waypoint_spacing", p.waypoint_spacing, positive("m"));
+  a.integer("max_replans", p.max_replans, 0, 100, any());
+  a.number("corridor_tolerance", p.corridor_tolerance, non_negative("m").shown_as("0 (auto)"));
+}
+
+template <class A> void visit_moving_avoidance(A& a, MovingSpec& mv) {
+  a.choice("policy", mv.avoid, kPolicies, any());
+  a.number("horizon", mv.horizon, non_negative("s").shown_as("0 (auto)"));
+  a.number("margin", mv.margin, non_negative("m"));
+}
+
+// moving_random: never echoed (the echo holds the drawn paths).
+template <class A> void visit_moving_random(A& a, MovingSpec& mv) {
+  a.number("time_shift", mv.time_shift, non_negative("s"));
+  a.number("speed_spread", mv.speed_spread, non_negative().below(1.0, "must be < 1 (speeds are scaled by 1 +- it)"));
+}
+
+// The schema's sections as the echo writes them (positions, radius, map, waypoints and obstacles are added by
+// to_json).
+template <class A> void visit_scenario(A& a, Scenario& sc) {
+  a.section("simulation", any(), [&](auto& s) { visit_simulation(s, sc); });
+  a.section("goal", any().needed(), [&](auto& s) { visit_goal(s, sc); });
+  a.section("herd", any().needed(), [&](auto& s) { visit_herd(s, sc.model.herd); });
+  a.section("herders", any().needed(), [&](auto& s) { visit_herders(s, sc.model.herders); });
+  a.section("controller", any(), [&](auto& s) { visit_controller(s, sc.model.controller); });
+  a.section("planner", any(), [&](auto& s) { visit_planner(s, sc.planner); });
+  const MovingSpec& mv = sc.moving;
+  a.section("moving_avoidance", any().echo_if(mv.given || !mv.obstacles.empty()),
+            [&](auto& s) { visit_moving_avoidance(s, sc.moving); });
+  a.section("moving_random", any().never(), [&](auto& s) { visit_moving_random(s, sc.moving); });
+}
 
 // Uniform in the disc/ball of the given radius around c.
 Vec3 uniform_in_ball(control::Rng& rng, const Vec3& c, double radius, int dim) {
@@ -210,68 +229,26 @@ json points_json(const std::vector<Vec3>& ps, int dim) {
   return a;
 }
 
-// simulation (first: the seed drives random initial conditions).
+// Reads a section of the schema from an object; every key not read is an error.
+template <class F> void read_section(Obj& o, int dim, F&& visit) {
+  Reader r(o, dim);
+  visit(r);
+  o.done();
+}
+
 void read_simulation(Obj& root, Scenario& sc) {
-  control::Model& m = sc.model;
   if (auto s = root.optional_object("simulation")) {
-    m.sim.dt = s->positive("dt", m.sim.dt);
     sc.duration_given = s->has("duration");
-    m.sim.duration = s->positive("duration", m.sim.duration);
-    m.sim.seed = static_cast<std::uint64_t>(s->integer("seed", 1, 0, 9007199254740991LL));
-    m.sim.goal_tolerance = s->positive("goal_tolerance", m.sim.goal_tolerance);
-    m.sim.stop_at_goal = s->boolean("stop_at_goal", m.sim.stop_at_goal);
-    m.sim.waypoint_tolerance = s->positive("waypoint_tolerance", m.sim.waypoint_tolerance);
-    m.sim.lookahead = s->non_negative("lookahead", m.sim.lookahead);
-    m.sim.sample_interval = s->positive("sample_interval", m.sim.sample_interval);
-    m.sim.record_trajectory = s->boolean("record_trajectory", m.sim.record_trajectory);
-    m.sim.divergence_distance = s->non_negative("divergence_distance", m.sim.divergence_distance);
-    m.sim.threads = static_cast<int>(s->integer("threads", 0, 1, control::kMaxThreads));
-    sc.herd_sampling = s->string("herd_sampling", "auto", {"auto", "all", "subset"});
-    sc.herd_sample_size = static_cast<int>(s->integer("herd_sample_size", kHerdSampleSize, 1, 100000));
-    s->done();
+    read_section(*s, sc.model.controller.dimension, [&](Reader& r) { visit_simulation(r, sc); });
   }
 }
 
-// herd.strombom: Stroembom's agent model (docs/strategies.md); every key optional.
-void read_strombom_herd(Obj& o, control::StrombomHerdParams* p) {
-  p->agent_radius = o.positive("agent_radius", p->agent_radius);
-  p->herder_radius = o.positive("herder_radius", p->herder_radius);
-  p->agent_repulsion = o.non_negative("agent_repulsion", p->agent_repulsion);
-  p->herder_repulsion = o.non_negative("herder_repulsion", p->herder_repulsion);
-  p->attraction = o.non_negative("attraction", p->attraction);
-  p->inertia = o.non_negative("inertia", p->inertia);
-  p->noise = o.non_negative("noise", p->noise);
-  p->step = o.positive("step", p->step);
-  p->graze_probability = o.non_negative("graze_probability", p->graze_probability);
-  p->neighbours = static_cast<int>(o.integer("neighbours", p->neighbours, 0, 100000));
-  p->tick = o.positive("tick", p->tick);
-  p->length_scale = o.positive("length_scale", p->length_scale);
-  o.done();
-}
-
-// controller.strombom: Stroembom's shepherd (docs/strategies.md); every key optional.
-void read_strombom_strategy(Obj& o, control::StrombomStrategyParams* p) {
-  p->agent_radius = o.positive("agent_radius", p->agent_radius);
-  p->speed = o.positive("speed", p->speed);
-  p->stop_factor = o.non_negative("stop_factor", p->stop_factor);
-  p->drive_arc = o.non_negative("drive_arc", p->drive_arc);
-  p->noise = o.non_negative("noise", p->noise);
-  o.done();
-}
-
-// goal.
 void read_goal(Obj& root, Scenario& sc, int dim) {
-  control::Model& m = sc.model;
   Obj g = root.object("goal");
-  sc.mission.goal = g.point("position", dim);
-  if (g.has("tolerance")) m.sim.goal_tolerance = g.positive("tolerance", m.sim.goal_tolerance);
-  else g.number("tolerance", 0.0);
-  m.sim.success = g.string("success", "center", {"center", "all"}) == "all" ? control::SuccessRule::kAll
-                                                                           : control::SuccessRule::kCenter;
-  g.done();
+  read_section(g, dim, [&](Reader& r) { visit_goal(r, sc); });
 }
 
-// herd: positions or a generator, repulsion, flocking, motion noise.
+// herd: positions or a generator, then the schema's keys.
 void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
   control::Model& m = sc.model;
   Obj h = root.object("herd");
@@ -300,87 +277,18 @@ void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
       }
     }
   }
-  m.herd.repulsion_gain = h.positive("repulsion_gain", m.herd.repulsion_gain);
-  m.herd.min_distance = h.positive("min_distance", m.herd.min_distance);
-  m.herd.body_radius = h.non_negative("body_radius", m.herd.body_radius);
-  m.herd.model = h.string("model", "potential", {"potential", "strombom"}) == "strombom"
-                     ? control::HerdModelKind::kStrombom
-                     : control::HerdModelKind::kPotential;
-  if (auto st = h.optional_object("strombom")) read_strombom_herd(*st, &m.herd.strombom);
-  if (auto f = h.optional_object("flocking")) {
-    m.herd.flocking = f->boolean("enabled", m.herd.flocking);
-    m.herd.flock_repulsion = f->non_negative("repulsion", m.herd.flock_repulsion);
-    m.herd.flock_attraction = f->non_negative("attraction", m.herd.flock_attraction);
-    m.herd.flock_exact_below = static_cast<int>(f->integer("exact_below", m.herd.flock_exact_below, 0, 1000000000));
-    m.herd.flock_tolerance = f->positive("tolerance", m.herd.flock_tolerance);
-    if (f->has("cutoff")) m.herd.flock_cutoff = f->non_negative("cutoff", 0.0);
-    else f->number("cutoff", 0.0);
-    f->done();
-  }
-  if (auto w = h.optional_object("walls")) {  // docs/large-herds.md
-    m.herd.walls.response = w->string("response", "none", {"none", "slide"}) == "slide" ? control::WallResponse::kSlide
-                                                                                      : control::WallResponse::kNone;
-    m.herd.walls.range = w->positive("range", m.herd.walls.range);
-    w->done();
-  }
-  if (auto nz = h.optional_object("noise")) {
-    m.herd.motion_noise.magnitude = nz->non_negative("motion", 0.0);
-    m.herd.motion_noise.distribution = noise_distribution(nz->string("distribution", "uniform", kDistributions));
-    m.herd.motion_noise.hold = nz->non_negative("hold", 0.0);
-    nz->done();
-  }
+  Reader r(h, dim);
+  visit_herd(r, m.herd);
   h.done();
-}
-
-// herders.vehicle and the realism keys (docs/vehicles.md); every key optional, limits absent = none.
-const std::vector<std::string> kVehicles{"integrator", "double_integrator", "unicycle"};
-control::VehicleKind vehicle_kind(const std::string& s) {
-  if (s == "double_integrator") return control::VehicleKind::kDoubleIntegrator;
-  if (s == "unicycle") return control::VehicleKind::kUnicycle;
-  return control::VehicleKind::kIntegrator;
-}
-const char* vehicle_name(control::VehicleKind k) {
-  switch (k) {
-    case control::VehicleKind::kDoubleIntegrator: return "double_integrator";
-    case control::VehicleKind::kUnicycle: return "unicycle";
-    default: return "integrator";
-  }
-}
-void read_vehicle(Obj& d, control::HerderParams* p) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  p->vehicle = vehicle_kind(d.string("vehicle", "integrator", kVehicles));
-  p->max_acceleration = d.has("max_acceleration") ? d.positive("max_acceleration", 1.0) : (d.number("max_acceleration", 0.0), kInf);
-  p->max_turn_rate = d.has("max_turn_rate") ? d.positive("max_turn_rate", 1.0) : (d.number("max_turn_rate", 0.0), kInf);
-  p->unicycle_offset = d.positive("unicycle_offset", p->unicycle_offset);
-  p->control_period = d.non_negative("control_period", p->control_period);
-  p->measurement_delay = d.non_negative("measurement_delay", p->measurement_delay);
-  p->actuation_noise = d.non_negative("actuation_noise", p->actuation_noise);
-  if (auto a = d.optional_object("avoidance")) {
-    control::AvoidanceParams& av = p->avoidance;
-    av.enabled = a->boolean("enabled", true);
-    av.time_horizon = a->positive("time_horizon", av.time_horizon);
-    av.margin = a->non_negative("margin", av.margin);
-    av.obstacle_range = a->positive("obstacle_range", av.obstacle_range);
-    av.obstacle_push = a->non_negative("obstacle_push", av.obstacle_push);
-    a->done();
-  }
 }
 
 // herders: count, tracking, noise, placement (formation placement is resolved in place_on_formation).
 void read_herders(Obj& root, Scenario& sc, int dim, control::Rng& herder_rng) {
   control::Model& m = sc.model;
   Obj d = root.object("herders");
-  const int count = static_cast<int>(d.integer("count", 1, kMaxHerders));
-  m.herders.count = count;
-  m.herders.tracking_gain = d.positive("tracking_gain", m.herders.tracking_gain);
-  m.herders.body_radius = d.non_negative("body_radius", m.herders.body_radius);
-  m.herders.max_speed = d.has("max_speed") ? d.positive("max_speed", 1.0) : (d.number("max_speed", 0.0), std::numeric_limits<double>::infinity());
-  m.herders.measurement_noise.magnitude = d.non_negative("measurement_noise", 0.0);
-  m.herders.measurement_noise.distribution =
-      noise_distribution(d.string("measurement_noise_distribution", "uniform", kDistributions));
-  m.herders.measurement_noise.hold = d.non_negative("measurement_noise_hold", 0.0);
-  m.herders.perfect_tracking = d.boolean("perfect_tracking", false);
-  read_vehicle(d, &m.herders);
+  Reader r(d, dim);
+  visit_herders(r, m.herders);
+  const int count = m.herders.count;
   // On a map, random placement would land herders in walls: they start on the ring unless told otherwise.
   const std::string placement = d.string("placement", root.has("map") ? "formation" : "random", {"random", "formation"});
   const double box = d.positive("spread", 10.0);
@@ -418,12 +326,8 @@ void read_controller(Obj& root, Scenario& sc, const std::string& file) {
   auto c = root.optional_object("controller");
   json empty = json::object();
   Obj cc = c ? *c : Obj(empty, "controller", file);
-  m.controller.strategy = cc.string("strategy", "point_offset", {"point_offset", "strombom"}) == "strombom"
-                              ? control::StrategyKind::kStrombom
-                              : control::StrategyKind::kPointOffset;
-  if (auto st = cc.optional_object("strombom")) read_strombom_strategy(*st, &m.controller.strombom);
-  m.controller.gain = cc.positive("gain", m.controller.gain);
-  m.controller.offset = cc.positive("offset", m.controller.offset);
+  Reader r(cc, m.controller.dimension);
+  visit_controller(r, m.controller);
   if (cc.has("radius")) {
     m.controller.radius = cc.positive("radius", 1.0);
   } else {
@@ -432,9 +336,6 @@ void read_controller(Obj& root, Scenario& sc, const std::string& file) {
     m.controller.radius = control::control_radius_for_footprint(rs, std::max(2, m.herders.count));
     sc.radius_from_footprint = true;
   }
-  const std::string branch = cc.string("branch", "full", {"full", "paper"});
-  m.controller.branch = branch == "paper" ? control::SpeedBranch::kPaper : control::SpeedBranch::kFullMonotone;
-  m.controller.spread_beta = cc.positive("spread_beta", m.controller.spread_beta);
   if (cc.has("initial_orientation")) {
     const Vec3 e = cc.point("initial_orientation", 3);
     sc.initial_orientation = e;
@@ -469,19 +370,8 @@ void read_map_and_planner(Obj& root, Scenario& sc, const std::string& file) {
     mp->done();
     sc.map = spec;
   }
-  if (auto pl = root.optional_object("planner")) {
-    PlannerSpec& ps = sc.planner;
-    ps.shortest = pl->boolean("shortest", ps.shortest);
-    ps.algorithm = pl->string("algorithm", ps.algorithm);
-    ps.time_limit = pl->positive("time_limit", ps.time_limit);
-    if (ps.time_limit > 3600.0) pl->fail(pl->key("time_limit"), "must be at most 3600 s (docs/cli.md)", json(ps.time_limit));
-    ps.margin = pl->non_negative("margin", ps.margin);
-    ps.clearance_weight = pl->non_negative("clearance_weight", ps.clearance_weight);
-    ps.waypoint_spacing = pl->positive("waypoint_spacing", ps.waypoint_spacing);
-    ps.max_replans = static_cast<int>(pl->integer("max_replans", ps.max_replans, 0, 100));
-    ps.corridor_tolerance = pl->non_negative("corridor_tolerance", ps.corridor_tolerance);
-    pl->done();
-  }
+  if (auto pl = root.optional_object("planner"))
+    read_section(*pl, sc.model.controller.dimension, [&](Reader& r) { visit_planner(r, sc.planner); });
 }
 
 // moving_obstacles[i].path: [[t, x, y(, z)], ...] with strictly increasing finite times.
@@ -525,11 +415,8 @@ control::MovingObstacle read_moving_obstacle(const json& v, const std::string& k
 // moving_random {time_shift, speed_spread}: each obstacle's path shifted in time by U(-S, S) and its speed scaled
 // by U(1 - s, 1 + s) about its first point, drawn from simulation.seed (batch trials draw anew); the echo holds the
 // drawn paths.
-void randomise_moving(Obj& o, Scenario& sc) {
-  const double shift = o.non_negative("time_shift", 0.0);  // [s]
-  const double spread = o.non_negative("speed_spread", 0.0);
-  if (spread >= 1.0) o.fail(o.key("speed_spread"), "must be < 1 (speeds are scaled by 1 +- it)", json(spread));
-  o.done();
+void randomise_moving(Scenario& sc) {
+  const double shift = sc.moving.time_shift, spread = sc.moving.speed_spread;
   control::Rng rng = control::Rng::substream(sc.model.sim.seed, 29);
   for (control::MovingObstacle& m : sc.moving.obstacles) {
     const double dt = rng.uniform(-shift, shift), factor = rng.uniform(1.0 - spread, 1.0 + spread);
@@ -550,13 +437,13 @@ void read_moving(Obj& root, Scenario& sc, const std::string& file, int dim) {
   } else {
     root.number("moving_obstacles", 0.0);
   }
-  if (auto rnd = root.optional_object("moving_random")) randomise_moving(*rnd, sc);
+  if (auto rnd = root.optional_object("moving_random")) {
+    read_section(*rnd, dim, [&](Reader& r) { visit_moving_random(r, sc.moving); });
+    randomise_moving(sc);
+  }
   if (auto a = root.optional_object("moving_avoidance")) {
     sc.moving.given = true;
-    sc.moving.avoid = a->string("policy", "avoid", {"avoid", "ignore"}) == "avoid";
-    sc.moving.horizon = a->non_negative("horizon", 0.0);
-    sc.moving.margin = a->non_negative("margin", 0.0);
-    a->done();
+    read_section(*a, dim, [&](Reader& r) { visit_moving_avoidance(r, sc.moving); });
   }
 }
 
@@ -659,176 +546,75 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   return sc;
 }
 
+std::uint64_t scenario_seed(const json& j, const std::string& file) {
+  Scenario sc;
+  Obj root(j, "", file);
+  read_simulation(root, sc);
+  return sc.model.sim.seed;
+}
+
 Scenario load_scenario(const std::string& file) { return parse_scenario(read_scenario_file(file), file); }
 
 namespace {
 
-const char* distribution_name(const control::NoiseParams& n) { return noise_distribution_name(n.distribution); }
-
-json herd_json(const Scenario& s, int dim) {
-  const control::HerdParams& h = s.model.herd;
-  return {{"positions", points_json(s.sheep, dim)},
-          {"repulsion_gain", h.repulsion_gain},
-          {"min_distance", h.min_distance},
-          {"body_radius", h.body_radius},
-          {"flocking", {{"enabled", h.flocking}, {"repulsion", h.flock_repulsion}, {"attraction", h.flock_attraction}}},
-          {"noise", {{"motion", h.motion_noise.magnitude}, {"distribution", distribution_name(h.motion_noise)},
-                     {"hold", h.motion_noise.hold}}}};
+// The schema's echo of a default scenario: what Echo::kChanged compares with.
+const json& default_echo() {
+  static const json d = [] {
+    Scenario def;
+    json j = json::object();
+    Writer w(&j, nullptr, def.model.controller.dimension);
+    visit_scenario(w, def);
+    return j;
+  }();
+  return d;
 }
 
-// herd.model and herd.strombom, written only when the model is Stroembom's (older results stay as they were).
-void add_strombom_herd_json(const control::HerdParams& h, json* herd) {
-  if (h.model != control::HerdModelKind::kStrombom) return;
-  const control::StrombomHerdParams& p = h.strombom;
-  (*herd)["model"] = "strombom";
-  (*herd)["strombom"] = {{"agent_radius", p.agent_radius},   {"herder_radius", p.herder_radius},
-                         {"agent_repulsion", p.agent_repulsion}, {"herder_repulsion", p.herder_repulsion},
-                         {"attraction", p.attraction},       {"inertia", p.inertia},
-                         {"noise", p.noise},                 {"step", p.step},
-                         {"graze_probability", p.graze_probability}, {"neighbours", p.neighbours},
-                         {"tick", p.tick},                   {"length_scale", p.length_scale}};
-}
-
-// Vehicle keys (docs/vehicles.md), written only when not the default so older results stay as they were.
-void add_vehicle_json(const control::HerderParams& d, json* j) {
-  const control::HerderParams def;
-  if (d.vehicle != def.vehicle) (*j)["vehicle"] = vehicle_name(d.vehicle);
-  if (std::isfinite(d.max_acceleration)) (*j)["max_acceleration"] = d.max_acceleration;
-  if (std::isfinite(d.max_turn_rate)) (*j)["max_turn_rate"] = d.max_turn_rate;
-  if (d.unicycle_offset != def.unicycle_offset) (*j)["unicycle_offset"] = d.unicycle_offset;
-  if (d.control_period != def.control_period) (*j)["control_period"] = d.control_period;
-  if (d.measurement_delay != def.measurement_delay) (*j)["measurement_delay"] = d.measurement_delay;
-  if (d.actuation_noise != def.actuation_noise) (*j)["actuation_noise"] = d.actuation_noise;
-  const control::AvoidanceParams& a = d.avoidance;
-  if (a.enabled)
-    (*j)["avoidance"] = {{"enabled", true},
-                         {"time_horizon", a.time_horizon},
-                         {"margin", a.margin},
-                         {"obstacle_range", a.obstacle_range},
-                         {"obstacle_push", a.obstacle_push}};
-}
-
-json herders_json(const Scenario& s, int dim) {
-  const control::HerderParams& d = s.model.herders;
-  json j = {{"count", d.count},
-            {"positions", points_json(s.herders, dim)},
-            {"tracking_gain", d.tracking_gain},
-            {"body_radius", d.body_radius},
-            {"measurement_noise", d.measurement_noise.magnitude},
-            {"measurement_noise_distribution", distribution_name(d.measurement_noise)},
-            {"measurement_noise_hold", d.measurement_noise.hold},
-            {"perfect_tracking", d.perfect_tracking}};
-  if (std::isfinite(d.max_speed)) j["max_speed"] = d.max_speed;
-  add_vehicle_json(d, &j);
-  return j;
-}
-
-json controller_json(const Scenario& s, int dim) {
-  const control::ControllerParams& c = s.model.controller;
-  json j = {{"gain", c.gain},
-            {"offset", c.offset},
-            {"radius", c.radius},
-            {"branch", c.branch == control::SpeedBranch::kPaper ? "paper" : "full"}};
-  if (dim == 3) j["spread_beta"] = c.spread_beta;
-  if (s.initial_orientation) j["initial_orientation"] = point_json(*s.initial_orientation, 3);
-  if (c.strategy == control::StrategyKind::kStrombom) {  // written only when chosen: older results stay as they were
-    j["strategy"] = "strombom";
-    j["strombom"] = {{"agent_radius", c.strombom.agent_radius}, {"speed", c.strombom.speed},
-                     {"stop_factor", c.strombom.stop_factor}, {"drive_arc", c.strombom.drive_arc},
-                     {"noise", c.strombom.noise}};
-  }
-  return j;
-}
-
-json planner_json(const PlannerSpec& p) {
-  json j = {{"algorithm", p.algorithm},         {"time_limit", p.time_limit},
-            {"margin", p.margin},               {"clearance_weight", p.clearance_weight},
-            {"waypoint_spacing", p.waypoint_spacing}, {"max_replans", p.max_replans},
-            {"corridor_tolerance", p.corridor_tolerance}};
-  if (!p.shortest) j["shortest"] = false;  // echoed only when not the default: older results stay byte-identical
-  return j;
-}
-
-// Large-herd keys (docs/large-herds.md), written only when not the default so older results stay as they were.
-void add_large_herd_json(const Scenario& s, json* j) {
-  const control::HerdParams& h = s.model.herd;
-  const control::HerdParams def;
-  json& f = (*j)["herd"]["flocking"];
-  if (h.flock_exact_below != def.flock_exact_below) f["exact_below"] = h.flock_exact_below;
-  if (h.flock_tolerance != def.flock_tolerance) f["tolerance"] = h.flock_tolerance;
-  if (h.flock_cutoff >= 0.0) f["cutoff"] = h.flock_cutoff;
-  if (h.walls.response != def.walls.response || h.walls.range != def.walls.range)
-    (*j)["herd"]["walls"] = {{"response", h.walls.response == control::WallResponse::kSlide ? "slide" : "none"},
-                             {"range", h.walls.range}};
-  json& sim = (*j)["simulation"];
-  if (s.model.sim.threads > 0) sim["threads"] = s.model.sim.threads;
-  if (s.herd_sampling != "auto") sim["herd_sampling"] = s.herd_sampling;
-  if (s.herd_sample_size != kHerdSampleSize) sim["herd_sample_size"] = s.herd_sample_size;
-}
-
-// moving_obstacles and moving_avoidance, written only when given so that older results stay as they were.
-void add_moving_json(const Scenario& s, json* j) {
-  const MovingSpec& mv = s.moving;
-  const int dim = s.model.controller.dimension;
-  if (!mv.obstacles.empty()) {
-    json list = json::array();
-    for (const control::MovingObstacle& o : mv.obstacles) {
-      json path = json::array();
-      for (std::size_t k = 0; k < o.t.size(); ++k) {
-        json e = json::array({o.t[k]});
-        for (int c = 0; c < dim; ++c) e.push_back(o.p[k][c]);
-        path.push_back(e);
-      }
-      json ob = {{"radius", o.radius}, {"path", path}};
-      if (o.loop) ob["repeat"] = "loop";
-      list.push_back(ob);
+json obstacles_json(const std::vector<control::MovingObstacle>& obstacles, int dim) {
+  json list = json::array();
+  for (const control::MovingObstacle& o : obstacles) {
+    json path = json::array();
+    for (std::size_t k = 0; k < o.t.size(); ++k) {
+      json e = json::array({o.t[k]});
+      for (int c = 0; c < dim; ++c) e.push_back(o.p[k][c]);
+      path.push_back(e);
     }
-    (*j)["moving_obstacles"] = list;
+    json ob = {{"radius", o.radius}, {"path", path}};
+    if (o.loop) ob["repeat"] = "loop";
+    list.push_back(ob);
   }
-  if (!mv.obstacles.empty() || mv.given)
-    (*j)["moving_avoidance"] = {{"policy", mv.avoid ? "avoid" : "ignore"}, {"horizon", mv.horizon}, {"margin", mv.margin}};
+  return list;
 }
 
-json simulation_json(const control::SimParams& m) {
-  return {{"dt", m.dt},
-          {"duration", m.duration},
-          {"seed", m.seed},
-          {"stop_at_goal", m.stop_at_goal},
-          {"waypoint_tolerance", m.waypoint_tolerance},
-          {"lookahead", m.lookahead},
-          {"sample_interval", m.sample_interval},
-          {"record_trajectory", m.record_trajectory},
-          {"divergence_distance", m.divergence_distance}};
+json map_json(const MapSpec& m, int dim) {
+  json j = {{"file", m.file}, {"unknown", m.unknown_is_free ? "free" : "obstacle"}};
+  if (m.bounds) j["bounds"] = {{"min", point_json(m.bounds->first, dim)}, {"max", point_json(m.bounds->second, dim)}};
+  return j;
 }
 
 }  // namespace
 
+std::vector<KeyInfo> scenario_keys() {
+  Scenario def;
+  std::vector<KeyInfo> keys;
+  Describer d(&keys, "");
+  visit_scenario(d, def);
+  return keys;
+}
+
 json to_json(const Scenario& s) {
   const int dim = s.model.controller.dimension;
-  json j;
+  json j = json::object();
+  Writer w(&j, &default_echo(), dim);
+  visit_scenario(w, const_cast<Scenario&>(s));  // NOLINT: the Writer only reads
   j["name"] = s.name;
   j["dimension"] = dim;
-  j["goal"] = {{"position", point_json(s.mission.goal, dim)}, {"tolerance", s.model.sim.goal_tolerance}};
-  if (s.model.sim.success == control::SuccessRule::kAll) j["goal"]["success"] = "all";
-  j["herd"] = herd_json(s, dim);
-  add_strombom_herd_json(s.model.herd, &j["herd"]);
-  j["herders"] = herders_json(s, dim);
-  j["controller"] = controller_json(s, dim);
-  if (s.map) j["map"] = {{"file", s.map->file}, {"unknown", s.map->unknown_is_free ? "free" : "obstacle"}};
-  if (s.map && s.map->bounds) {
-    const int d = s.model.controller.dimension;
-    auto arr = [d](const control::Vec3& v) {
-      json a = json::array();
-      for (int i = 0; i < d; ++i) a.push_back(v[i]);
-      return a;
-    };
-    j["map"]["bounds"] = {{"min", arr(s.map->bounds->first)}, {"max", arr(s.map->bounds->second)}};
-  }
-  j["planner"] = planner_json(s.planner);
+  j["herd"]["positions"] = points_json(s.sheep, dim);
+  j["herders"]["positions"] = points_json(s.herders, dim);
+  j["controller"]["radius"] = s.model.controller.radius;
+  if (s.initial_orientation) j["controller"]["initial_orientation"] = point_json(*s.initial_orientation, 3);
+  if (s.map) j["map"] = map_json(*s.map, dim);
   if (s.waypoints_given) j["waypoints"] = points_json(s.mission.waypoints, dim);
-  j["simulation"] = simulation_json(s.model.sim);
-  add_large_herd_json(s, &j);
-  add_moving_json(s, &j);
+  if (!s.moving.obstacles.empty()) j["moving_obstacles"] = obstacles_json(s.moving.obstacles, dim);
   return j;
 }
 

@@ -52,6 +52,8 @@ struct MovingSpec {
   double horizon{0.0};    //!< moving_avoidance.horizon: prediction horizon [s]; 0 = auto
   double margin{0.0};     //!< moving_avoidance.margin: clearance kept beyond the footprint [m]
   bool given{false};      //!< moving_avoidance was given (echoed then even with no obstacles)
+  double time_shift{0.0};   //!< moving_random.time_shift: paths shifted in time by U(-S, S) [s]
+  double speed_spread{0.0}; //!< moving_random.speed_spread: speeds scaled by U(1 - s, 1 + s)
 };
 
 //! A scenario with every default resolved and every random initial condition drawn.
@@ -80,6 +82,8 @@ struct Scenario {
 
 //! Parses and validates; throws InputError ("FILE: key 'a.b': rule, got X").
 Scenario parse_scenario(const nlohmann::json& j, const std::string& file);
+//! simulation.seed of a scenario JSON, validated with its section as parse_scenario() does (nothing else is read).
+std::uint64_t scenario_seed(const nlohmann::json& j, const std::string& file);
 //! Reads FILE and parses it.
 Scenario load_scenario(const std::string& file);
 //! Places the herders on the formation at rest facing the first leg of `route` (herd-centre waypoints, the goal
@@ -87,6 +91,19 @@ Scenario load_scenario(const std::string& file);
 void place_on_formation(Scenario* scenario, const std::vector<control::Vec3>& route);
 //! The resolved scenario as JSON (what the result echoes under "scenario"); parse_scenario() accepts it.
 nlohmann::json to_json(const Scenario& s);
+
+//! One key of the scenario schema (docs/scenario.md, "The schema"): what its table row must say.
+struct KeyInfo {
+  std::string key;               //!< dotted, e.g. "herd.flocking.cutoff"
+  std::string type;              //!< number, integer, boolean, string or position
+  nlohmann::json default_value;  //!< the value when absent (null when required)
+  std::string shown;             //!< the default as the table writes it when a sentinel ("auto"), else empty
+  std::string unit;              //!< e.g. "m", "1/s"; empty when none
+  std::vector<std::string> choices;  //!< the allowed strings, empty = any
+  bool required{false};
+};
+//! The schema's keys, in the order the parser reads them.
+std::vector<KeyInfo> scenario_keys();
 
 //! Sets a dotted key (e.g. "herd.noise.motion") in a scenario JSON; throws InputError if the path is not an
 //! object path. Used by `herd batch --sweep`.

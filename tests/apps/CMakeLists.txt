@@ -1,4 +1,4 @@
-set(HERD_APP_TESTS cli_test.cc scenario_test.cc strategies_test.cc large_herd_scenario_test.cc)
+set(HERD_APP_TESTS cli_test.cc scenario_test.cc scenario_schema_test.cc strategies_test.cc large_herd_scenario_test.cc)
 if(TARGET herd_planning)
   list(APPEND HERD_APP_TESTS closed_loop_test.cc vehicles_test.cc stress_test.cc tracking_test.cc strombom_closed_loop_test.cc
     moving_obstacles_test.cc)
