@@ -256,8 +256,9 @@ json batch_line(const Result& r, int trial, std::uint64_t seed, const json& para
 
 json run_trial(const BatchSpec& spec, const json& parameters, int trial, WorldCache& worlds,
                const std::atomic<bool>* cancel) {
-  const Scenario base = parse_scenario(spec.scenario, spec.scenario_file);
-  const std::uint64_t seed = trial_seed(base_seed(base), static_cast<std::uint64_t>(trial));
+  // The scenario is parsed once, as the trial's: the base seed is read from its simulation section alone.
+  const std::uint64_t base = scenario_seed(spec.scenario, spec.scenario_file);
+  const std::uint64_t seed = trial_seed(base, static_cast<std::uint64_t>(trial));
   Scenario sc =
       parse_trial(trial_scenario_json(spec.scenario, parameters, seed, spec.trajectory), spec.scenario_file, parameters);
   // One trial per thread: an auto simulation.threads runs each trial on its own thread (results are the same).
