@@ -55,9 +55,9 @@ void HerderAvoidance::filter(const Model& model, const State& st, std::vector<Ve
   const double R = 2.0 * model.herders.body_radius + a.margin, dt = model.sim.dt;
   const double vmax = std::isfinite(model.herders.max_speed) ? model.herders.max_speed : 1e300;
   const double reach = R + 2.0 * vmax * a.time_horizon;
-  thread_local std::vector<OrcaPlane> planes;
-  thread_local std::vector<Vec3> out;
-  out = *vel;
+  std::vector<OrcaPlane> own;
+  std::vector<OrcaPlane>& planes = planes_ ? *planes_ : own;
+  std::vector<Vec3>& out = *vel;  // out[j] depends on (*vel)[j] only: filtered in place
   for (std::size_t j = 0; j < m; ++j) {
     planes.clear();
     const Vec3 vj = j < st.herder_velocity.size() ? st.herder_velocity[j] : Vec3::Zero();
@@ -67,7 +67,7 @@ void HerderAvoidance::filter(const Model& model, const State& st, std::vector<Ve
       planes.push_back(orca_plane(st.herders[j], vj, st.herders[k], vk, R, a.time_horizon, dt));
     }
     // Cyclic projection onto the half-planes (a few sweeps) from the preferred velocity u_j.
-    Vec3 v = (*vel)[j];
+    Vec3 v = out[j];
     for (int sweep = 0; sweep < 8 && !planes.empty(); ++sweep) {
       bool moved = false;
       for (const OrcaPlane& h : planes) {
@@ -97,7 +97,6 @@ void HerderAvoidance::filter(const Model& model, const State& st, std::vector<Ve
       out[j] += w * a.obstacle_push * n;
     }
   }
-  *vel = out;
 }
 
 }  // namespace herd::control

@@ -3,21 +3,39 @@
 // map. step() uses it when herders.avoidance.enabled and no other SafetyLayer is given.
 #pragma once
 
+#include <vector>
+
 #include "herd/control/obstacles.h"
-#include "herd/control/simulation.h"
+#include "herd/control/params.h"
+#include "herd/control/state.h"
+#include "herd/control/vec.h"
 
 namespace herd::control {
 
+//! The optional safety link of the step chain: may change the herder velocities the vehicle asks for (e.g.
+//! herder-herder or obstacle avoidance) before the external command and the integration.
+class SafetyLayer {
+ public:
+  virtual ~SafetyLayer() = default;
+  //! Adjusts `herder_velocity[j]` [m/s] for the state at the start of the step.
+  virtual void filter(const Model& model, const State& state, std::vector<Vec3>* herder_velocity) const = 0;
+};
+
+struct OrcaPlane;
+
 class HerderAvoidance final : public SafetyLayer {
  public:
-  //! `obstacles` may be null (free space: herder-herder avoidance only).
-  explicit HerderAvoidance(const ObstacleField* obstacles) : obstacles_(obstacles) {}
+  //! `obstacles` may be null (free space: herder-herder avoidance only). `planes`: a buffer reused across calls
+  //! (a Workspace's; null: one per call); one HerderAvoidance with a buffer serves one thread at a time.
+  explicit HerderAvoidance(const ObstacleField* obstacles, std::vector<OrcaPlane>* planes = nullptr)
+      : obstacles_(obstacles), planes_(planes) {}
   //! herder_velocity[j] (the command u_j) -> the velocity closest to it found by cyclic projection on the ORCA
   //! half-planes of every other herder within reach, then the obstacle push; 2-D (x, y).
   void filter(const Model& model, const State& state, std::vector<Vec3>* herder_velocity) const override;
 
  private:
   const ObstacleField* obstacles_;
+  std::vector<OrcaPlane>* planes_;
 };
 
 //! One ORCA half-plane for the agent at p_a moving at v_a against the agent at p_b moving at v_b (combined radius

@@ -18,7 +18,8 @@ int formation_count(const Model& model) {
 Controller::Controller(const Model& model)
     : p_(model.controller),
       map_(model.controller.dimension, formation_count(model), model.controller.radius, model.herd.repulsion_gain,
-           model.controller.branch, model.controller.spread_beta) {}
+           model.controller.branch, model.controller.spread_beta),
+      polar_(polar_angles(map_.herders(), map_.spread_beta())) {}
 
 Mat3 Controller::rotation(const ControlState& s) const {
   if (p_.dimension == 2) return rotation_zyx(0.0, 0.0, s.psi);
@@ -53,10 +54,9 @@ void Controller::integrate(ControlState* s, const ControlOutput& out, double dt)
 
 void Controller::desired_positions(const ControlOutput& out, const std::vector<Vec3>& est,
                                    std::vector<Vec3>* desired) const {
-  thread_local std::vector<Vec3> offsets;
-  formation_offsets(map_.herders(), p_.radius, out.spread, map_.spread_beta(), &offsets);
-  desired->resize(offsets.size());
-  for (std::size_t j = 0; j < offsets.size(); ++j) (*desired)[j] = est[est.size() == 1 ? 0 : j] + out.R * offsets[j];
+  formation_offsets(p_.radius, out.spread, polar_, desired);  // rho_j, then d_j* in place
+  for (std::size_t j = 0; j < desired->size(); ++j)
+    (*desired)[j] = est[est.size() == 1 ? 0 : j] + out.R * (*desired)[j];
 }
 
 ControlState Controller::facing(const Vec3& from, const Vec3& to) const {

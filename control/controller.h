@@ -49,6 +49,7 @@ class Controller {
  private:
   ControllerParams p_;
   SpeedMap map_;
+  PolarAngles polar_;  //!< the formation's polar angles (fixed by the herders and Delta_beta)
 };
 
 }  // namespace herd::control

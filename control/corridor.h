@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "herd/control/controller.h"
-#include "herd/control/formation.h"
 #include "herd/control/obstacles.h"
+#include "herd/control/vec.h"
 
 namespace herd::control {
 

@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "herd/control/formation.h"
+#include "herd/control/vec.h"
 #include "herd/control/params.h"
 
 namespace herd::control::flocking {

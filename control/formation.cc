@@ -27,35 +27,30 @@ Vec3 euler_rates(double roll, double pitch, const Vec3& w) {
   return Vec3(w.x() + sf * tt * w.y() + cf * tt * w.z(), cf * w.y() - sf * w.z(), (sf * w.y() + cf * w.z()) / ct);
 }
 
+PolarAngles polar_angles(int m, double spread_beta) {
+  PolarAngles p;
+  const double c0 = -0.5, dc = 1.0 / (m - 1);
+  for (int j = 0; j < m; ++j) {
+    const double b = spread_beta * (c0 + j * dc);  // polar angle of herder j [rad]
+    p.cos_b.push_back(std::cos(b));
+    p.sin_b.push_back(std::sin(b));
+  }
+  return p;
+}
+
 void formation_offsets(int m, double r, double spread, double spread_beta, std::vector<Vec3>* offsets) {
+  formation_offsets(r, spread, polar_angles(m, spread_beta), offsets);
+}
+
+void formation_offsets(double r, double spread, const PolarAngles& polar, std::vector<Vec3>* offsets) {
+  const int m = static_cast<int>(polar.cos_b.size());
   offsets->resize(m);
   // exp(i spread c_j) by recurrence over the equally spaced c_j (as in SpeedMap).
   const double c0 = -0.5, dc = 1.0 / (m - 1);
   double zr = std::cos(spread * c0), zi = std::sin(spread * c0);
   const double wr = std::cos(spread * dc), wi = std::sin(spread * dc);
-  // cos/sin of the polar angles depend on (m, spread_beta) only: computed once per thread, not every step (one
-  // thread-local object: one TLS lookup per call, which is a function call inside a shared library).
-  struct PolarCache {
-    int m{-1};
-    double beta{0.0};
-    std::vector<double> cos_b, sin_b;
-  };
-  thread_local PolarCache cache;
-  std::vector<double>& cos_b = cache.cos_b;
-  std::vector<double>& sin_b = cache.sin_b;
-  if (cache.m != m || cache.beta != spread_beta) {
-    cos_b.resize(m);
-    sin_b.resize(m);
-    for (int j = 0; j < m; ++j) {
-      const double b = spread_beta * (c0 + j * dc);
-      cos_b[j] = std::cos(b);
-      sin_b[j] = std::sin(b);
-    }
-    cache.m = m;
-    cache.beta = spread_beta;
-  }
   for (int j = 0; j < m; ++j) {
-    const double cb = cos_b[j], sb = sin_b[j];
+    const double cb = polar.cos_b[j], sb = polar.sin_b[j];
     (*offsets)[j] = Vec3(-r * zr * cb, -r * zi * cb, -r * sb);
     const double nr = zr * wr - zi * wi;
     zi = zr * wi + zi * wr;

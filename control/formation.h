@@ -1,15 +1,11 @@
 // Geometry of the herder formation and the body frame of the reduced vehicle.
 #pragma once
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
-
 #include <vector>
 
-namespace herd::control {
+#include "herd/control/vec.h"
 
-using Vec3 = Eigen::Vector3d;
-using Mat3 = Eigen::Matrix3d;
+namespace herd::control {
 
 //! ZYX rotation R = Rz(yaw) Ry(pitch) Rx(roll) (ERRATA row 7, Sec. III-A).
 Mat3 rotation_zyx(double roll, double pitch, double yaw);
@@ -22,6 +18,13 @@ Vec3 euler_rates(double roll, double pitch, const Vec3& omega_body);
 //! Delta_beta (0 in 2-D): rho_j = -r [cos(Da_j) cos(Db_j), sin(Da_j) cos(Db_j), sin(Db_j)], Da_j = Delta c_j.
 //! d_j* = s + R rho_j is the corrected eq. 11 (2-D, R = Rz(psi); ERRATA row 4) and eq. 24 (ERRATA row 13).
 void formation_offsets(int herders, double radius, double spread, double spread_beta, std::vector<Vec3>* offsets);
+//! cos and sin of the polar angles Delta_beta c_j of the m herders (they depend on m and Delta_beta only).
+struct PolarAngles {
+  std::vector<double> cos_b, sin_b;
+};
+PolarAngles polar_angles(int herders, double spread_beta);
+//! formation_offsets with the polar angles computed once (the Controller keeps them): the same offsets.
+void formation_offsets(double radius, double spread, const PolarAngles& polar, std::vector<Vec3>* offsets);
 
 //! Potential-field velocity of a point s repelled by herders d_j (eq. 2, ERRATA row 1):
 //! G sum_j (s - d_j)/max(|s - d_j|, eps)^3.

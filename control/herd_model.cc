@@ -4,9 +4,11 @@
 #include <cmath>
 
 #include "herd/control/flocking.h"
+#include "herd/control/formation.h"
 #include "herd/control/neighbours.h"
 #include "herd/control/parallel.h"
-#include "herd/control/simulation.h"
+#include "herd/control/state.h"
+#include "herd/control/workspace.h"
 
 namespace herd::control {
 namespace {
@@ -18,16 +20,16 @@ constexpr double kTiny = 1e-12;
 //! flocking pair by pair (as before, bit for bit); larger ones use flocking.h. Sheep are split over threads.
 class PotentialHerd : public HerdModel {
  public:
-  void velocities(const Model& model, State* st, std::vector<Vec3>* out) const override {
+  void velocities(const Model& model, State* st, Workspace* ws, std::vector<Vec3>* out) const override {
     const HerdParams& hp = model.herd;
     const std::size_t n = st->sheep.size();
     out->resize(n);
     const int threads = resolve_threads(model.sim.threads, n);
     if (hp.flocking && n > 1 && n >= static_cast<std::size_t>(hp.flock_exact_below)) {
-      fast(model, *st, threads, out);
+      fast(model, *st, threads, ws, out);
       return;
     }
-    parallel_for(n, threads, [&](std::size_t begin, std::size_t end) {
+    parallel_for(ws->pool, n, threads, [&](std::size_t begin, std::size_t end) {
       for (std::size_t i = begin; i < end; ++i) (*out)[i] = exact(hp, *st, i);
     });
   }
@@ -49,15 +51,15 @@ class PotentialHerd : public HerdModel {
   }
 
   // Large herds: eq. 2 exact, repulsion through the tree (|error| <= tau A_i), attraction -c_att (s_i - s_bar).
-  static void fast(const Model& model, const State& st, int threads, std::vector<Vec3>* out) {
+  static void fast(const Model& model, const State& st, int threads, Workspace* ws, std::vector<Vec3>* out) {
     const HerdParams& hp = model.herd;
-    thread_local flocking::RepulsionTree built;  // per simulating thread; the workers read it through `tree`
+    flocking::RepulsionTree& built = ws->repulsion;  // built here; the workers read it through `tree`
     const flocking::RepulsionTree& tree = built;
     built.build(st.sheep, model.controller.dimension, hp.flock_tolerance,
                flocking::cutoff(hp), hp.min_distance);
     const Vec3 mean = herd_mean(st.sheep);
     const std::vector<int>& order = tree.order();  // tree order: consecutive sheep walk the same nodes (cache)
-    parallel_for(st.sheep.size(), threads, [&](std::size_t begin, std::size_t end) {
+    parallel_for(ws->pool, st.sheep.size(), threads, [&](std::size_t begin, std::size_t end) {
       for (std::size_t k = begin; k < end; ++k) {
         const auto i = static_cast<std::size_t>(order[k]);
         (*out)[i] = repulsion_velocity(st.sheep[i], st.herders, hp.repulsion_gain, hp.min_distance) +
@@ -73,13 +75,13 @@ class PotentialHerd : public HerdModel {
 //! synchronous: every agent decides from the positions at the tick.
 class StrombomHerd : public HerdModel {
  public:
-  void velocities(const Model& model, State* st, std::vector<Vec3>* out) const override {
+  void velocities(const Model& model, State* st, Workspace* ws, std::vector<Vec3>* out) const override {
     const StrombomHerdParams& p = model.herd.strombom;
     const int dim = model.controller.dimension;
     const std::size_t n = st->sheep.size();
     if (st->sheep_heading.size() != n) start(dim, st);
     if (st->t + 0.5 * model.sim.dt >= st->herd_tick_at) {
-      tick(model, dim, st);
+      tick(model, dim, st, ws);
       while (st->herd_tick_at <= st->t + 0.5 * model.sim.dt) st->herd_tick_at += p.tick;
     }
     *out = st->sheep_velocity;
@@ -101,7 +103,7 @@ class StrombomHerd : public HerdModel {
   };
 
   static Sight look(const StrombomHerdParams& p, const State& st, const NeighbourIndex* index, const Vec3& total,
-                    std::size_t i, std::vector<std::size_t>* scratch) {
+                    std::size_t i, NeighbourScratch* scratch) {
     const double L = p.length_scale;
     const std::size_t n = st.sheep.size();
     Sight s;
@@ -119,27 +121,29 @@ class StrombomHerd : public HerdModel {
   }
 
   // Every agent's sight; herds of at least kStrombomIndexed through a k-d tree (else pair by pair, as before).
-  static std::vector<Sight> sights(const Model& model, const State& st) {
+  static std::vector<Sight> sights(const Model& model, const State& st, Workspace* ws) {
     const std::size_t n = st.sheep.size();
     std::vector<Sight> out(n);
-    thread_local NeighbourIndex index;  // per simulating thread; the workers only read it
+    NeighbourIndex& index = ws->neighbours;  // built here; the workers only read it
     const bool indexed = n >= kStrombomIndexed;
     if (indexed) index.build(st.sheep, model.controller.dimension);
     Vec3 total = Vec3::Zero();  // sum of the agents [m]
     for (const Vec3& a : st.sheep) total += a;
     const NeighbourIndex* use = indexed ? &index : nullptr;
-    parallel_for(n, resolve_threads(model.sim.threads, n), [&](std::size_t begin, std::size_t end) {
-      std::vector<std::size_t> scratch;
-      for (std::size_t i = begin; i < end; ++i) out[i] = look(model.herd.strombom, st, use, total, i, &scratch);
+    const int threads = resolve_threads(model.sim.threads, n);
+    ws->queries.resize(chunk_count(n, threads));  // one per chunk: the workers query at once
+    parallel_for(ws->pool, n, threads, [&](std::size_t begin, std::size_t end) {
+      NeighbourScratch* scratch = &ws->queries[chunk_index(begin, n, threads)];
+      for (std::size_t i = begin; i < end; ++i) out[i] = look(model.herd.strombom, st, use, total, i, scratch);
     });
     return out;
   }
 
-  static void tick(const Model& model, int dim, State* st) {
+  static void tick(const Model& model, int dim, State* st, Workspace* ws) {
     const StrombomHerdParams& p = model.herd.strombom;
     const double L = p.length_scale, speed = p.step * L / p.tick;
     const std::size_t n = st->sheep.size();
-    const std::vector<Sight> seen = sights(model, *st);
+    const std::vector<Sight> seen = sights(model, *st, ws);
     std::vector<Vec3> heading(n);
     std::vector<double> moving(n, 0.0);
     for (std::size_t i = 0; i < n; ++i) {  // the random draws, in agent order
@@ -193,22 +197,22 @@ Vec3 local_centre(const std::vector<Vec3>& agents, std::size_t i, int n) {
 }
 
 Vec3 local_centre(const std::vector<Vec3>& agents, const NeighbourIndex& index, const Vec3& total, std::size_t i,
-                  int n, std::vector<std::size_t>* scratch) {
+                  int n, NeighbourScratch* scratch) {
   const std::size_t others = agents.size() - 1;
   if (others == 0) return agents[i];
   const auto count = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, n)), others);
   if (count == others) return (total - agents[i]) / static_cast<double>(others);  // every other agent
   index.nearest(i, count, scratch);
   Vec3 sum = Vec3::Zero();
-  for (std::size_t k : *scratch) sum += agents[k];
-  return sum / static_cast<double>(scratch->size());
+  for (std::size_t k : scratch->found) sum += agents[k];
+  return sum / static_cast<double>(scratch->found.size());
 }
 
 Vec3 agent_repulsion(const std::vector<Vec3>& agents, const NeighbourIndex& index, std::size_t i, double r_a,
-                     std::vector<std::size_t>* scratch) {
+                     NeighbourScratch* scratch) {
   index.within(i, r_a, scratch);
   Vec3 sum = Vec3::Zero();
-  for (std::size_t k : *scratch) sum += unit(agents[i] - agents[k]);
+  for (std::size_t k : scratch->found) sum += unit(agents[i] - agents[k]);
   return unit(sum);
 }
 

@@ -7,22 +7,25 @@
 
 #include "herd/control/params.h"
 #include "herd/control/random.h"
-#include "herd/control/formation.h"
+#include "herd/control/vec.h"
 
 namespace herd::control {
 
 struct State;
+struct Workspace;
 class NeighbourIndex;
+struct NeighbourScratch;
 
 //! Stroembom herds of at least this many agents find neighbours through a k-d tree; smaller ones pair by pair.
 constexpr std::size_t kStrombomIndexed = 64;
 
-//! A herd model. Implementations are stateless; per-sheep state (headings, ticks) lives in State.
+//! A herd model. Implementations are stateless; per-sheep state (headings, ticks) lives in State, their scratch
+//! (trees, neighbour index, worker threads) in the Workspace.
 class HerdModel {
  public:
   virtual ~HerdModel() = default;
   //! Sheep velocities s_dot_i [m/s] into `v` (resized to the herd); may update the model's state in `state`.
-  virtual void velocities(const Model& model, State* state, std::vector<Vec3>* v) const = 0;
+  virtual void velocities(const Model& model, State* state, Workspace* ws, std::vector<Vec3>* v) const = 0;
 };
 
 //! The model of `kind` (a process-wide, stateless instance).
@@ -37,12 +40,12 @@ Vec3 local_centre(const std::vector<Vec3>& agents, std::size_t i, int n);
 //! The same through `index` (built over `agents`) with `total` = sum of the agents [m]: the same neighbours,
 //! summed in index order; every other agent as (total - a_i)/(N - 1). O(log N) instead of O(N).
 Vec3 local_centre(const std::vector<Vec3>& agents, const NeighbourIndex& index, const Vec3& total, std::size_t i,
-                  int n, std::vector<std::size_t>* scratch);
+                  int n, NeighbourScratch* scratch);
 //! R_a: sum of unit vectors away from every other agent within r_a, normalised (0 if none).
 Vec3 agent_repulsion(const std::vector<Vec3>& agents, std::size_t i, double r_a);
 //! The same through `index` (built over `agents`): bit for bit the pairwise result (same terms, same order).
 Vec3 agent_repulsion(const std::vector<Vec3>& agents, const NeighbourIndex& index, std::size_t i, double r_a,
-                     std::vector<std::size_t>* scratch);
+                     NeighbourScratch* scratch);
 //! R_s: sum of unit vectors away from every herder within r_s, normalised (0 if none).
 Vec3 herder_repulsion(const Vec3& agent, const std::vector<Vec3>& herders, double r_s);
 //! n for the local centre of mass: herd.strombom.neighbours, or N - 1 (all the others) when it is 0.

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "herd/control/formation.h"
+#include "herd/control/vec.h"
 
 namespace herd::control {
 

@@ -25,6 +25,8 @@ struct NeighbourIndex::Impl {
 
 NeighbourIndex::NeighbourIndex() : impl_(std::make_unique<Impl>()) {}
 NeighbourIndex::~NeighbourIndex() = default;
+NeighbourIndex::NeighbourIndex(NeighbourIndex&&) noexcept = default;
+NeighbourIndex& NeighbourIndex::operator=(NeighbourIndex&&) noexcept = default;
 
 void NeighbourIndex::build(const std::vector<Vec3>& points, int dim) {
   impl_->cloud.points = &points;
@@ -33,10 +35,11 @@ void NeighbourIndex::build(const std::vector<Vec3>& points, int dim) {
   impl_->tree = std::make_unique<Impl::Tree>(dim, impl_->cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
 }
 
-void NeighbourIndex::within(std::size_t i, double r, std::vector<std::size_t>* out) const {
+void NeighbourIndex::within(std::size_t i, double r, NeighbourScratch* s) const {
   const std::vector<Vec3>& p = *impl_->cloud.points;
+  std::vector<std::size_t>* out = &s->found;
+  std::vector<std::pair<std::size_t, double>>& hits = s->hits;
   out->clear();
-  thread_local std::vector<std::pair<std::size_t, double>> hits;  // reused: no allocation per query
   const double r2 = r * r * (1.0 + 1e-9) + 1e-300;  // a margin: the caller's own |e| < r decides
   impl_->tree->radiusSearch(p[i].data(), r2, hits, nanoflann::SearchParams(32, 0.0f, false));
   for (const auto& h : hits)
@@ -44,11 +47,12 @@ void NeighbourIndex::within(std::size_t i, double r, std::vector<std::size_t>* o
   std::sort(out->begin(), out->end());
 }
 
-void NeighbourIndex::nearest(std::size_t i, std::size_t k, std::vector<std::size_t>* out) const {
+void NeighbourIndex::nearest(std::size_t i, std::size_t k, NeighbourScratch* s) const {
   const std::vector<Vec3>& p = *impl_->cloud.points;
   const std::size_t want = std::min(k, p.size() - 1) + 1;  // + the point itself
+  std::vector<std::size_t>* out = &s->found;
+  std::vector<double>& d2 = s->d2;
   out->resize(want);
-  thread_local std::vector<double> d2;  // squared distances [m^2], reused
   d2.resize(want);
   const std::size_t got = impl_->tree->knnSearch(p[i].data(), want, out->data(), d2.data());
   out->resize(got);

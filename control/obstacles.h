@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "herd/control/formation.h"
+#include "herd/control/vec.h"
 #include "herd/control/params.h"
 
 namespace herd::control {

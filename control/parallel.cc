@@ -10,13 +10,11 @@
 #include "herd/control/params.h"
 
 namespace herd::control {
-namespace {
 
-//! Workers kept alive across calls (one pool per calling thread, so concurrent simulations never share one).
 //! A call publishes a job and a generation number; worker w runs chunk w + 1 of it, the caller chunk 0.
-class Pool {
+class ThreadPool::Impl {
  public:
-  ~Pool() {
+  ~Impl() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stop_ = true;
@@ -76,9 +74,16 @@ class Pool {
   const std::function<void(std::size_t, std::size_t)>* fn_{nullptr};
   std::size_t n_{0}, chunks_{1}, pending_{0}, generation_{0};
   bool stop_{false};
+
+ public:
+  std::size_t workers() const { return workers_.size(); }
 };
 
-}  // namespace
+ThreadPool::ThreadPool() = default;
+ThreadPool::~ThreadPool() = default;
+ThreadPool::ThreadPool(ThreadPool&&) noexcept = default;
+ThreadPool& ThreadPool::operator=(ThreadPool&&) noexcept = default;
+std::size_t ThreadPool::workers() const { return impl_ ? impl_->workers() : 0; }
 
 int resolve_threads(int requested, std::size_t n) {
   if (requested > 0) return requested;
@@ -86,14 +91,25 @@ int resolve_threads(int requested, std::size_t n) {
   return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, static_cast<unsigned>(kMaxThreads)));
 }
 
-void parallel_for(std::size_t n, int threads, const std::function<void(std::size_t, std::size_t)>& fn) {
-  const std::size_t t = std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(threads), n));
+std::size_t chunk_count(std::size_t n, int threads) {
+  return std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(std::max(threads, 1)), n));
+}
+
+std::size_t chunk_index(std::size_t begin, std::size_t n, int threads) {
+  // Chunk c starts at floor(c n / t) with t <= n, so c = ceil(begin t / n).
+  const std::size_t t = chunk_count(n, threads);
+  return n == 0 ? 0 : (begin * t + n - 1) / n;
+}
+
+void parallel_for(ThreadPool& pool, std::size_t n, int threads,
+                  const std::function<void(std::size_t, std::size_t)>& fn) {
+  const std::size_t t = chunk_count(n, threads);
   if (t == 1) {
     fn(0, n);
     return;
   }
-  thread_local Pool pool;  // started on first use, kept for the calling thread's lifetime
-  pool.run(n, t, fn);
+  if (!pool.impl_) pool.impl_ = std::make_unique<ThreadPool::Impl>();  // started on first use
+  pool.impl_->run(n, t, fn);
 }
 
 }  // namespace herd::control

@@ -4,13 +4,38 @@
 
 #include <cstddef>
 #include <functional>
+#include <memory>
 
 namespace herd::control {
+
+//! Worker threads kept alive across calls, started on first use. Each Workspace owns one (one per simulation:
+//! concurrent simulations never share workers); one pool serves one calling thread at a time.
+class ThreadPool {
+ public:
+  ThreadPool();
+  ~ThreadPool();
+  ThreadPool(ThreadPool&&) noexcept;
+  ThreadPool& operator=(ThreadPool&&) noexcept;
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+  //! Workers started so far.
+  std::size_t workers() const;
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+  friend void parallel_for(ThreadPool&, std::size_t, int, const std::function<void(std::size_t, std::size_t)>&);
+};
 
 //! Threads for a herd of n: `requested` when > 0, else all cores for n >= kParallelHerd and 1 below.
 int resolve_threads(int requested, std::size_t n);
 //! Calls fn(begin, end) on `threads` contiguous chunks of [0, n) (chunk 0 on the calling thread) and waits.
-//! Chunk c > 0 runs on worker c of the calling thread's pool, started on first use and kept alive across calls.
-void parallel_for(std::size_t n, int threads, const std::function<void(std::size_t, std::size_t)>& fn);
+//! Chunk c > 0 runs on worker c of `pool` (started on first use, kept alive across calls).
+void parallel_for(ThreadPool& pool, std::size_t n, int threads,
+                  const std::function<void(std::size_t, std::size_t)>& fn);
+//! The chunks parallel_for makes of n items on `threads` threads (1 .. n, at least 1).
+std::size_t chunk_count(std::size_t n, int threads);
+//! The chunk of parallel_for(n, threads) that starts at `begin` (0 .. chunk_count - 1): per-chunk buffers.
+std::size_t chunk_index(std::size_t begin, std::size_t n, int threads);
 
 }  // namespace herd::control

@@ -41,15 +41,6 @@ void redraw_if_due(const NoiseParams& noise, double t, double dt, int dim, Rng& 
   *redraw_at = noise.hold > 0.0 ? t + noise.hold : t;
 }
 
-// Per-thread scratch buffers of step() (one thread-local object: one TLS lookup per step in a shared library).
-struct StepScratch {
-  std::vector<Vec3> route, estimates, herder_vel, sheep_vel, asked, herders0, sheep0, rollout, slots0;
-};
-StepScratch& scratch() {
-  thread_local StepScratch s;
-  return s;
-}
-
 // The route as a polyline: waypoints, then the goal (unless it repeats the last waypoint).
 void route_points(const Mission& mission, std::vector<Vec3>* pts) {
   *pts = mission.waypoints;
@@ -57,9 +48,9 @@ void route_points(const Mission& mission, std::vector<Vec3>* pts) {
 }
 
 // Lookahead target: project h on the polyline (forward only), then walk `lookahead` further along it.
-Vec3 lookahead_target(const Mission& mission, const Vec3& h, double lookahead, State* state,
+Vec3 lookahead_target(const Mission& mission, const Vec3& h, double lookahead, State* state, Workspace* ws,
                       double* s_out = nullptr) {
-  std::vector<Vec3>& pts = scratch().route;
+  std::vector<Vec3>& pts = ws->route;
   route_points(mission, &pts);
   if (pts.size() == 1) {
     state->target = mission.waypoints.size();
@@ -137,11 +128,11 @@ Vec3 route_point(const std::vector<Vec3>& pts, double s, std::size_t* seg) {
 // nominal rollout keeps the herd centre at the corridor clearance; the carrot never moves back along the route.
 // Re-chosen when the offset point has moved half a sampling step; in between the held rollout stays certified.
 Vec3 certified_carrot(const Mission& mission, const Corridor& cor, const Controller& controller, const Vec3& h,
-                      const Vec3& p, double lookahead, int dim, State* st) {
+                      const Vec3& p, double lookahead, int dim, State* st, Workspace* ws) {
   CorridorState& cs = st->corridor;
   double s_nom = 0.0;
-  const Vec3 nominal = lookahead_target(mission, h, lookahead, st, &s_nom);
-  const std::vector<Vec3>& pts = scratch().route;  // filled by lookahead_target
+  const Vec3 nominal = lookahead_target(mission, h, lookahead, st, ws, &s_nom);
+  const std::vector<Vec3>& pts = ws->route;  // filled by lookahead_target
   const bool first = cs.carrot_s < 0.0;
   if (!first) {
     cs.deviation = std::max(polyline_distance(cs.path, h), cor.clearance - cor.field->clearance(h));
@@ -154,7 +145,7 @@ Vec3 certified_carrot(const Mission& mission, const Corridor& cor, const Control
     }
   }
   cs.checked_at = p;
-  std::vector<Vec3>& trial = scratch().rollout;
+  std::vector<Vec3>& trial = ws->rollout;
   auto at = [&](double s, std::size_t* seg) { return s >= s_nom ? nominal : route_point(pts, s, seg); };
   auto ok = [&](double s) {
     std::size_t seg = 0;
@@ -223,13 +214,13 @@ void count_contacts(const Model& model, const std::vector<Vec3>& herders0, const
     for (std::size_t b = a + 1; b < m; ++b) {
       const bool touch = swept_distance(herders0[a], st->herders[a], herders0[b], st->herders[b]) < 2.0 * rd;
       char& was = st->herder_touching[a * m + b];
-      st->herder_contacts += touch && !was;
+      st->report.herder_contacts += touch && !was;
       was = touch;
     }
     for (std::size_t i = 0; i < n; ++i) {
       const bool touch = swept_distance(herders0[a], st->herders[a], sheep0[i], st->sheep[i]) < rd + rs;
       char& was = st->sheep_touching[a * n + i];
-      st->sheep_contacts += touch && !was;
+      st->report.sheep_contacts += touch && !was;
       was = touch;
     }
   }
@@ -257,19 +248,6 @@ Vec3 delayed_herd_centre(double delay, const Vec3& now, State* st) {
   return hist[st->history_head].second;
 }
 
-Vec3 herd_mean(const std::vector<Vec3>& sheep) {
-  Vec3 m = Vec3::Zero();
-  for (const Vec3& s : sheep) m += s;
-  return sheep.empty() ? m : Vec3(m / static_cast<double>(sheep.size()));
-}
-
-double herd_spread(const std::vector<Vec3>& sheep) {
-  const Vec3 m = herd_mean(sheep);
-  double r = 0.0;
-  for (const Vec3& s : sheep) r = std::max(r, (s - m).norm());
-  return r;
-}
-
 State initial_state(const Model& model, const Controller& controller, const Mission& mission,
                     std::vector<Vec3> sheep, std::vector<Vec3> herders, const std::optional<Vec3>& euler) {
   State s;
@@ -290,7 +268,7 @@ State initial_state(const Model& model, const Controller& controller, const Miss
   } else {
     s.control = controller.facing(h, aim);
   }
-  s.current_target = first;
+  s.report.current_target = first;
   // Vehicles start at rest; a vehicle with a heading faces the herd centre.
   const std::size_t m = s.herders.size();
   s.herder_velocity.assign(m, Vec3::Zero());
@@ -303,143 +281,182 @@ State initial_state(const Model& model, const Controller& controller, const Miss
   return s;
 }
 
-void step(const Model& model, const Controller& controller, const Mission& mission, State* st,
-          const SafetyLayer* safety, const ObstacleField* obstacles, const Corridor* corridor) {
-  const int dim = model.controller.dimension;
-  const double dt = model.sim.dt;
-  const std::size_t n = st->sheep.size(), m = st->herders.size();
+namespace {
+
+// The stages of step(), in chain order; each reads the state at the start of the step and its stage's inputs.
+
+// Herd estimates (eq. 26, delayed by herders.measurement_delay): each herder's into ws->estimates (one entry when
+// they all agree); returns their mean h, the shared controller state's estimate [m].
+Vec3 estimate_herd(const Model& model, State* st, Workspace* ws) {
   const HerderParams& hd = model.herders;
   const Vec3 mean = hd.measurement_delay > 0.0 ? delayed_herd_centre(hd.measurement_delay, herd_mean(st->sheep), st)
                                                : herd_mean(st->sheep);
-  StepScratch& buffers = scratch();
-
-  // Each herder's estimate of the herd position, eq. 26; the shared controller state uses their average.
-  std::vector<Vec3>& estimates = buffers.estimates;
-  const NoiseParams& meas = model.herders.measurement_noise;
-  Vec3 h = mean;
-  if (meas.magnitude > 0.0) {
-    redraw_if_due(meas, st->t, dt, dim, st->rng, &st->measurement_redraw_at, &st->measurement_x);
-    estimates.resize(m);
-    h = Vec3::Zero();
-    for (std::size_t j = 0; j < m; ++j) {
-      estimates[j] = mean + meas.magnitude * st->measurement_x[j];
-      h += estimates[j];
-    }
-    h /= static_cast<double>(m);
-  } else {
+  std::vector<Vec3>& estimates = ws->estimates;
+  const NoiseParams& meas = hd.measurement_noise;
+  if (meas.magnitude <= 0.0) {
     estimates.assign(1, mean);
+    return mean;
   }
+  const std::size_t m = st->herders.size();
+  redraw_if_due(meas, st->t, model.sim.dt, model.controller.dimension, st->rng, &st->measurement_redraw_at,
+                &st->measurement_x);
+  estimates.resize(m);
+  Vec3 h = Vec3::Zero();
+  for (std::size_t j = 0; j < m; ++j) {
+    estimates[j] = mean + meas.magnitude * st->measurement_x[j];
+    h += estimates[j];
+  }
+  return h / static_cast<double>(m);
+}
 
-  // Route target: waypoint switching on the tracked point, or a lookahead carrot along the route.
-  const HerderStrategy& strategy = herder_strategy(model.controller.strategy);
-  Vec3 target;
-  const bool certified = corridor && corridor->field && corridor->clearance > 0.0 &&
-                         model.controller.strategy == StrategyKind::kPointOffset;
-  if (st->hold) {
-    target = strategy.tracked_point(model, controller, *st, h);  // speed command 0 [m]
-  } else if (model.sim.lookahead > 0.0 && certified) {
+// Route target [m]: held (the tracked point itself), a certified or plain lookahead carrot, or waypoint switching
+// on the tracked point. `certified`: the corridor when the carrot is certified, else null.
+Vec3 route_target(const Model& model, const Controller& controller, const Mission& mission,
+                  const HerderStrategy& strategy, const Corridor* certified, const Vec3& h, State* st,
+                  Workspace* ws) {
+  if (st->input.hold) return strategy.tracked_point(model, controller, *st, h);  // speed command 0 [m]
+  if (model.sim.lookahead > 0.0 && certified) {
     const Vec3 p = strategy.tracked_point(model, controller, *st, h);
-    const double l = model.controller.offset, grow = corridor->ramp > 0.0 ? std::min(1.0, st->t / corridor->ramp) : 1.0;
+    const double l = model.controller.offset;
+    const double grow = certified->ramp > 0.0 ? std::min(1.0, st->t / certified->ramp) : 1.0;
     const double reach = l + (std::max(model.sim.lookahead, l) - l) * grow;
-    target = certified_carrot(mission, *corridor, controller, h, p, reach, dim, st);
-  } else if (model.sim.lookahead > 0.0) {
-    target = lookahead_target(mission, h, model.sim.lookahead, st);
-  } else {
-    const Vec3 tracked = strategy.tracked_point(model, controller, *st, h);
-    while (st->target < mission.waypoints.size() &&
-           (tracked - mission.waypoints[st->target]).norm() < model.sim.waypoint_tolerance)
-      ++st->target;
-    target = st->target < mission.waypoints.size() ? mission.waypoints[st->target] : mission.goal;
+    return certified_carrot(mission, *certified, controller, h, p, reach, model.controller.dimension, st, ws);
   }
-  st->current_target = target;
+  if (model.sim.lookahead > 0.0) return lookahead_target(mission, h, model.sim.lookahead, st, ws);
+  const Vec3 tracked = strategy.tracked_point(model, controller, *st, h);
+  while (st->target < mission.waypoints.size() &&
+         (tracked - mission.waypoints[st->target]).norm() < model.sim.waypoint_tolerance)
+    ++st->target;
+  return st->target < mission.waypoints.size() ? mission.waypoints[st->target] : mission.goal;
+}
 
-  // Strategy: one slot per herder; a monitor's per-herder override (approach routes) replaces it.
-  // The slots of the step before: their velocity feeds a double integrator forward (copied only for one).
-  const bool braking = hd.vehicle == VehicleKind::kDoubleIntegrator && std::isfinite(hd.max_acceleration) &&
-                       !hd.perfect_tracking;
-  if (braking) buffers.slots0 = st->desired;
-  const double spread_rate = certified ? corridor->max_spread_rate : std::numeric_limits<double>::infinity();
-  strategy.desired(model, StrategyInput{controller, h, estimates, target, spread_rate}, st);
-  for (std::size_t j = 0; j < st->herder_override.size() && j < m; ++j)
-    if (st->herder_override[j]) st->desired[j] = *st->herder_override[j];
+// A double integrator with a finite max_acceleration brakes onto its slot and gets the slot's velocity fed.
+bool braking(const HerderParams& hd) {
+  return hd.vehicle == VehicleKind::kDoubleIntegrator && std::isfinite(hd.max_acceleration) && !hd.perfect_tracking;
+}
 
-  // Vehicle: corrected tracking law d_dot = K_d (d* - d) (eqs. 13/25, ERRATA row 5), speed-limited; then the
-  // external command, when one is given.
-  std::vector<Vec3>& herder_vel = buffers.herder_vel;
+// Strategy: one slot per herder into st->report.desired (the step before's kept in ws->slots0 for a braking
+// vehicle); a monitor's per-herder override (approach routes) replaces it.
+void herder_slots(const Model& model, const Controller& controller, const HerderStrategy& strategy,
+                  const Corridor* certified, const Vec3& h, const Vec3& target, State* st, Workspace* ws) {
+  if (braking(model.herders)) ws->slots0 = st->report.desired;
+  const double spread_rate = certified ? certified->max_spread_rate : std::numeric_limits<double>::infinity();
+  strategy.desired(model, StrategyInput{controller, h, ws->estimates, target, spread_rate}, st);
+  const std::size_t m = st->herders.size();
+  for (std::size_t j = 0; j < st->input.herder_override.size() && j < m; ++j)
+    if (st->input.herder_override[j]) st->report.desired[j] = *st->input.herder_override[j];
+}
+
+// Vehicle: corrected tracking law d_dot = K_d (d* - d) (eqs. 13/25, ERRATA row 5), speed-limited, into
+// ws->herder_vel [m/s]. Perfect tracking puts each herder not under an external command on its slot instead.
+void track_slots(const Model& model, State* st, Workspace* ws) {
+  const HerderParams& hd = model.herders;
+  const std::size_t m = st->herders.size();
+  std::vector<Vec3>& herder_vel = ws->herder_vel;
   herder_vel.resize(m);
-  if (model.herders.perfect_tracking) {
+  if (hd.perfect_tracking) {
     // A herder under an external command is not placed on its slot: the command moves it (below).
+    const auto& command = st->input.herder_command;
     for (std::size_t j = 0; j < m; ++j)
-      if (j >= st->herder_command.size() || !st->herder_command[j]) st->herders[j] = st->desired[j];
+      if (j >= command.size() || !command[j]) st->herders[j] = st->report.desired[j];
     for (auto& v : herder_vel) v.setZero();
-  } else {
-    // A double integrator gets its slot's velocity fed forward and a correction no faster than it can brake to rest
-    // on the slot, |K_d e| <= sqrt(2 a |e|) (the braking curve): K_d e alone overshoots a moving slot and can grow
-    // into a limit cycle when a_max is low. A slot that jumps farther than max_speed dt in one step (a new
-    // formation, an approach route's end) is not fed. (Unicycles keep K_d e: the same law made their start on
-    // small rings worse, measured on the stress worlds, docs/closed_loop.md.)
-    const bool feed = braking && buffers.slots0.size() == m && st->t > 0.0;
-    for (std::size_t j = 0; j < m; ++j) {
-      const Vec3 e = st->desired[j] - st->herders[j];
-      Vec3 v = model.herders.tracking_gain * e;
-      if (braking) {
-        const double cap = std::sqrt(2.0 * hd.max_acceleration * e.norm()), n = v.norm();
-        if (n > cap) v *= cap / n;
-        if (feed) {
-          const Vec3 moved = st->desired[j] - buffers.slots0[j];
-          if (moved.norm() <= hd.max_speed * dt) v += moved / dt;
-        }
+    return;
+  }
+  // A double integrator gets its slot's velocity fed forward and a correction no faster than it can brake to rest
+  // on the slot, |K_d e| <= sqrt(2 a |e|) (the braking curve): K_d e alone overshoots a moving slot and can grow
+  // into a limit cycle when a_max is low. A slot that jumps farther than max_speed dt in one step (a new
+  // formation, an approach route's end) is not fed. (Unicycles keep K_d e: the same law made their start on
+  // small rings worse, measured on the stress worlds, docs/closed_loop.md.)
+  const double dt = model.sim.dt;
+  const bool brake = braking(hd), feed = brake && ws->slots0.size() == m && st->t > 0.0;
+  for (std::size_t j = 0; j < m; ++j) {
+    const Vec3 e = st->report.desired[j] - st->herders[j];
+    Vec3 v = hd.tracking_gain * e;
+    if (brake) {
+      const double cap = std::sqrt(2.0 * hd.max_acceleration * e.norm()), n = v.norm();
+      if (n > cap) v *= cap / n;
+      if (feed) {
+        const Vec3 moved = st->report.desired[j] - ws->slots0[j];
+        if (moved.norm() <= hd.max_speed * dt) v += moved / dt;
       }
-      const double speed = v.norm();
-      if (speed > model.herders.max_speed) v *= model.herders.max_speed / speed;
-      herder_vel[j] = v;
     }
+    const double speed = v.norm();
+    if (speed > hd.max_speed) v *= hd.max_speed / speed;
+    herder_vel[j] = v;
   }
-  // Zero-order hold: the herder controller runs at its instants, the command is held in between.
-  if (hd.control_period > 0.0) {
-    if (st->t + 0.5 * dt >= st->control_at || st->held_command.size() != m) {
-      st->held_command = herder_vel;
-      st->control_at = st->t + hd.control_period;
-    } else {
-      herder_vel = st->held_command;
-    }
+}
+
+// Zero-order hold: the herder controller runs at its instants (herders.control_period), the command is held in
+// between.
+void hold_commands(const Model& model, State* st, Workspace* ws) {
+  const HerderParams& hd = model.herders;
+  if (hd.control_period <= 0.0) return;
+  if (st->t + 0.5 * model.sim.dt >= st->control_at || st->held_command.size() != ws->herder_vel.size()) {
+    st->held_command = ws->herder_vel;
+    st->control_at = st->t + hd.control_period;
+  } else {
+    ws->herder_vel = st->held_command;
   }
-  const HerderAvoidance builtin(obstacles);
-  if (!safety && hd.avoidance.enabled) safety = &builtin;
-  if (safety) {
-    std::vector<Vec3>& asked = buffers.asked;  // the commands before the safety layer, to count its interventions
-    asked = herder_vel;
-    if (st->herder_velocity.size() != m) st->herder_velocity.assign(m, Vec3::Zero());
-    safety->filter(model, *st, &herder_vel);
-    for (std::size_t j = 0; j < m; ++j) st->safety_interventions += (herder_vel[j] - asked[j]).norm() > 1e-12;
-  }
-  // The external command replaces the strategy's velocity; herders.max_speed and then the vehicle model (below)
-  // still apply to it.
-  for (std::size_t j = 0; j < st->herder_command.size() && j < m; ++j)
-    if (st->herder_command[j]) {
-      Vec3 u = *st->herder_command[j];
+}
+
+// Safety layer: the one given, else HerderAvoidance when herders.avoidance.enabled; counts the herder-steps it
+// changed.
+void apply_safety(const Model& model, const SafetyLayer* safety, const ObstacleField* obstacles, State* st,
+                  Workspace* ws) {
+  const HerderAvoidance builtin(obstacles, &ws->planes);
+  if (!safety && model.herders.avoidance.enabled) safety = &builtin;
+  if (!safety) return;
+  const std::size_t m = st->herders.size();
+  std::vector<Vec3>& asked = ws->asked;  // the commands before the safety layer, to count its interventions
+  asked = ws->herder_vel;
+  if (st->herder_velocity.size() != m) st->herder_velocity.assign(m, Vec3::Zero());
+  safety->filter(model, *st, &ws->herder_vel);
+  for (std::size_t j = 0; j < m; ++j) st->report.safety_interventions += (ws->herder_vel[j] - asked[j]).norm() > 1e-12;
+}
+
+// The external command replaces the strategy's velocity (herders.max_speed and then the vehicle model still apply
+// to it); then the actuation noise.
+void command_herders(const Model& model, State* st, Workspace* ws) {
+  const HerderParams& hd = model.herders;
+  const std::size_t m = st->herders.size();
+  std::vector<Vec3>& herder_vel = ws->herder_vel;
+  const auto& command = st->input.herder_command;
+  for (std::size_t j = 0; j < command.size() && j < m; ++j)
+    if (command[j]) {
+      Vec3 u = *command[j];
       const double speed = u.norm();
       if (speed > hd.max_speed) u *= hd.max_speed / speed;
       herder_vel[j] = u;
     }
   if (hd.actuation_noise > 0.0)
     for (std::size_t j = 0; j < m; ++j)
-      herder_vel[j] += hd.actuation_noise * draw_unit_noise(st->rng, NoiseDistribution::kUniformSymmetric, dim);
+      herder_vel[j] += hd.actuation_noise * draw_unit_noise(st->rng, NoiseDistribution::kUniformSymmetric,
+                                                            model.controller.dimension);
+}
 
-  // Herd model (eq. 2 and flocking, or Stroembom's agents), then motion noise (Sec. V-C).
+// Herd model (eq. 2 and flocking, or Stroembom's agents), then motion noise (Sec. V-C) and the wall slide, into
+// ws->sheep_vel [m/s]. `walls`: the obstacles when the herd slides along them, else null.
+void move_herd(const Model& model, const ObstacleField* walls, State* st, Workspace* ws) {
   const HerdParams& hp = model.herd;
-  redraw_if_due(hp.motion_noise, st->t, dt, dim, st->rng, &st->motion_redraw_at, &st->motion_x);
-  std::vector<Vec3>& sheep_vel = buffers.sheep_vel;
-  herd_model(hp.model).velocities(model, st, &sheep_vel);
+  redraw_if_due(hp.motion_noise, st->t, model.sim.dt, model.controller.dimension, st->rng, &st->motion_redraw_at,
+                &st->motion_x);
+  std::vector<Vec3>& sheep_vel = ws->sheep_vel;
+  herd_model(hp.model).velocities(model, st, ws, &sheep_vel);
   if (hp.motion_noise.magnitude > 0.0)
-    for (std::size_t i = 0; i < n; ++i) sheep_vel[i] += hp.motion_noise.magnitude * st->motion_x[i];
+    for (std::size_t i = 0; i < st->sheep.size(); ++i) sheep_vel[i] += hp.motion_noise.magnitude * st->motion_x[i];
+  if (walls) slide_along_walls(hp, *walls, st->sheep, &sheep_vel);
+}
 
-  const bool walls = obstacles && hp.walls.response == WallResponse::kSlide;
-  if (walls) slide_along_walls(hp, *obstacles, st->sheep, &sheep_vel);
-
-  buffers.herders0 = st->herders;  // positions at the start of the step: contacts are checked along the sweep
-  buffers.sheep0 = st->sheep;
-  for (std::size_t i = 0; i < n; ++i) st->sheep[i] += dt * sheep_vel[i];
+// Integration over dt: sheep by Euler, herders through their vehicle model (positions at the start of the step
+// kept in ws->herders0 / ws->sheep0 for the contact sweep); 2-D runs stay in z = 0; sheep pushed out of walls.
+void integrate(const Model& model, const ObstacleField* walls, State* st, Workspace* ws) {
+  const HerderParams& hd = model.herders;
+  const double dt = model.sim.dt;
+  const std::size_t n = st->sheep.size(), m = st->herders.size();
+  ws->herders0 = st->herders;
+  ws->sheep0 = st->sheep;
+  for (std::size_t i = 0; i < n; ++i) st->sheep[i] += dt * ws->sheep_vel[i];
+  const std::vector<Vec3>& herder_vel = ws->herder_vel;
   if (hd.vehicle == VehicleKind::kIntegrator || hd.perfect_tracking) {
     for (std::size_t j = 0; j < m; ++j) st->herders[j] += dt * herder_vel[j];
     st->herder_velocity.assign(herder_vel.begin(), herder_vel.end());
@@ -457,14 +474,35 @@ void step(const Model& model, const Controller& controller, const Mission& missi
       st->herder_speed[j] = v.speed;
     }
   }
-  if (dim == 2) {
+  if (model.controller.dimension == 2) {
     for (auto& s : st->sheep) s.z() = 0.0;
     for (auto& d : st->herders) d.z() = 0.0;
   }
-  if (walls) st->wall_corrections += keep_out_of_walls(hp, *obstacles, &st->sheep);
-  count_contacts(model, buffers.herders0, buffers.sheep0, st);
-  strategy.advance(model, controller, st, dt);
-  st->t += dt;
+  if (walls) st->report.wall_corrections += keep_out_of_walls(model.herd, *walls, &st->sheep);
+}
+
+}  // namespace
+
+void step(const Model& model, const Controller& controller, const Mission& mission, State* st, Workspace* ws,
+          const SafetyLayer* safety, const ObstacleField* obstacles, const Corridor* corridor) {
+  const HerderStrategy& strategy = herder_strategy(model.controller.strategy);
+  const bool certify = corridor && corridor->field && corridor->clearance > 0.0 &&
+                       model.controller.strategy == StrategyKind::kPointOffset;
+  const Corridor* certified = certify ? corridor : nullptr;
+  const ObstacleField* walls = obstacles && model.herd.walls.response == WallResponse::kSlide ? obstacles : nullptr;
+  const Vec3 h = estimate_herd(model, st, ws);
+  const Vec3 target = route_target(model, controller, mission, strategy, certified, h, st, ws);
+  st->report.current_target = target;
+  herder_slots(model, controller, strategy, certified, h, target, st, ws);
+  track_slots(model, st, ws);
+  hold_commands(model, st, ws);
+  apply_safety(model, safety, obstacles, st, ws);
+  command_herders(model, st, ws);
+  move_herd(model, walls, st, ws);
+  integrate(model, walls, st, ws);
+  count_contacts(model, ws->herders0, ws->sheep0, st);
+  strategy.advance(model, controller, st, model.sim.dt);
+  st->t += model.sim.dt;
 }
 
 const char* to_string(RunStatus s) {
@@ -562,7 +600,7 @@ void Simulation::step_once() {
   const SimParams& sp = model_.sim;
   const std::size_t k = k_;
   prev_herders_ = st_.herders;
-  step(model_, controller_, mission_, &st_, options_.safety, options_.obstacles,
+  step(model_, controller_, mission_, &st_, &ws_, options_.safety, options_.obstacles,
        options_.corridor.field ? &options_.corridor : nullptr);
   ++out_.steps;
   ++k_;
@@ -617,10 +655,10 @@ Outcome Simulation::finish() {
   out.status = status_;
   out.reason = status_ == RunStatus::kReachedGoal ? "" : reason_;
   out.time = st_.t;
-  out.wall_corrections = st_.wall_corrections;
-  out.safety_interventions = st_.safety_interventions;
-  out.herder_contacts = st_.herder_contacts;
-  out.sheep_contacts = st_.sheep_contacts;
+  out.wall_corrections = st_.report.wall_corrections;
+  out.safety_interventions = st_.report.safety_interventions;
+  out.herder_contacts = st_.report.herder_contacts;
+  out.sheep_contacts = st_.report.sheep_contacts;
   out.final_goal_distance = (herd_mean(st_.sheep) - mission_.goal).norm();
   out.final_offset_distance = offset_distance();
   out.final_all_in_goal = true;

@@ -1,6 +1,7 @@
 // The closed-loop simulator: herd, herders and controller stepped together with a fixed explicit-Euler step.
-// Model (parameters) and State are separate; step() advances a State; simulate() runs to termination and can be
-// driven by a StepMonitor (collision checks, replanning) from libraries that know about maps.
+// Model and Controller (parameters), State (control/state.h) and Workspace (scratch, control/workspace.h) are
+// apart; step() advances a State through a Workspace; simulate() runs to termination and can be driven by a
+// StepMonitor (collision checks, replanning) from libraries that know about maps.
 #pragma once
 
 #include <atomic>
@@ -10,78 +11,15 @@
 #include <string>
 #include <vector>
 
+#include "herd/control/avoidance.h"
 #include "herd/control/controller.h"
 #include "herd/control/corridor.h"
 #include "herd/control/obstacles.h"
 #include "herd/control/params.h"
-#include "herd/control/random.h"
+#include "herd/control/state.h"
+#include "herd/control/workspace.h"
 
 namespace herd::control {
-
-//! Where the herd must go: intermediate waypoints (herd-centre targets), then the goal.
-struct Mission {
-  Vec3 goal{Vec3::Zero()};          //!< goal point g [m]
-  std::vector<Vec3> waypoints;      //!< targets before the goal, in order [m]
-};
-
-//! Mutable state of one run.
-struct State {
-  double t{0.0};                       //!< time [s]
-  std::vector<Vec3> sheep;             //!< s_i [m]
-  std::vector<Vec3> herders;           //!< d_j [m]
-  ControlState control;                //!< heading / orientation
-  std::size_t target{0};               //!< index into waypoints; == waypoints.size() means the goal
-  double route_progress{0.0};          //!< arc length of the herd's projection on the route (lookahead mode) [m]
-  Rng rng{1};                          //!< every random draw of the run
-  std::vector<Vec3> motion_x;          //!< held motion-noise draws X per sheep
-  std::vector<Vec3> measurement_x;     //!< held measurement-noise draws X_j per herder
-  double motion_redraw_at{0.0};        //!< next redraw time of motion noise [s]
-  double measurement_redraw_at{0.0};   //!< next redraw time of measurement noise [s]
-  //! Optional per-herder guidance: when herder_override[j] is set, herder j tracks that point instead of its
-  //! formation slot (a StepMonitor uses this to route a herder around obstacles on its way to the ring).
-  std::vector<std::optional<Vec3>> herder_override;
-  //! Optional external command: when herder_command[j] is set, herder j moves at that velocity [m/s] this step,
-  //! whatever its strategy and vehicle ask (the last link of the step chain, e.g. a Python controller).
-  std::vector<std::optional<Vec3>> herder_command;
-  //! Set by a StepMonitor (the moving-obstacle layer): the herd is held, the offset point is its own target (herd
-  //! speed command 0, herders keep the ring) and the route target does not advance.
-  bool hold{false};
-  // Herd-model state (Stroembom): heading and held velocity per sheep, next tick time.
-  std::vector<Vec3> sheep_heading;     //!< unit heading H_i
-  std::vector<Vec3> sheep_velocity;    //!< velocity held until the next tick [m/s]
-  double herd_tick_at{0.0};            //!< next tick of the herd model [s]
-  std::size_t wall_corrections{0};     //!< sheep-steps moved out of a wall so far (herd.walls slide)
-  //! Strategy state: what each herder does (0 = drive / formation, 1 = collect).
-  std::vector<int> herder_mode;
-  //! Stroembom shepherd's heading noise: a unit vector eps_j per herder, held for one herd.strombom.tick, drawn
-  //! from its own stream (seeded from simulation.seed): the herd's draws do not depend on controller.strombom.noise.
-  std::vector<Vec3> herder_noise;
-  double shepherd_tick_at{0.0};        //!< next redraw of herder_noise [s]
-  Rng shepherd_rng{1};                 //!< the shepherd's noise draws
-  // Herder vehicles and realism (docs/vehicles.md; control/vehicle.h).
-  std::vector<Vec3> herder_velocity;   //!< each herder's velocity over the last step [m/s]
-  std::vector<double> herder_heading;  //!< psi_j [rad] (unicycle)
-  std::vector<double> herder_speed;    //!< |v_j| or the unicycle's signed forward speed [m/s]
-  std::vector<Vec3> held_command;      //!< command u_j held between controller instants (control_period)
-  double control_at{0.0};              //!< next herder-controller instant [s]
-  std::vector<std::pair<double, Vec3>> herd_history;  //!< (t, herd centre) kept for measurement_delay
-  std::size_t history_head{0};         //!< first live entry of herd_history
-  std::size_t safety_interventions{0}; //!< herder-steps whose command the safety layer changed
-  std::size_t herder_contacts{0};      //!< herder-herder contacts begun (bodies overlapping)
-  std::size_t sheep_contacts{0};       //!< herder-sheep contacts begun (bodies overlapping)
-  std::vector<char> herder_touching;   //!< per herder pair: overlapping at the last step
-  std::vector<char> sheep_touching;    //!< per herder-sheep pair: overlapping at the last step
-  CorridorState corridor;              //!< certified route following (control/corridor.h)
-  // Diagnostics of the last step.
-  Vec3 current_target{Vec3::Zero()};   //!< point the offset point was driven to [m]
-  ControlOutput last_control;          //!< controller output of the last step
-  std::vector<Vec3> desired;           //!< d_j* of the last step [m]
-};
-
-//! Herd mean s_bar [m].
-Vec3 herd_mean(const std::vector<Vec3>& sheep);
-//! Largest distance of a sheep from the herd mean [m].
-double herd_spread(const std::vector<Vec3>& sheep);
 
 //! herders.measurement_delay: records (state->t, now) and returns the newest recorded herd centre at least `delay`
 //! old (the oldest one while the delay has not elapsed yet) [m].
@@ -92,15 +30,6 @@ State initial_state(const Model& model, const Controller& controller, const Miss
                     std::vector<Vec3> sheep, std::vector<Vec3> herders,
                     const std::optional<Vec3>& euler = std::nullopt);
 
-//! The optional safety link of the step chain: may change the herder velocities the vehicle asks for (e.g.
-//! herder-herder or obstacle avoidance) before the external command and the integration.
-class SafetyLayer {
- public:
-  virtual ~SafetyLayer() = default;
-  //! Adjusts `herder_velocity[j]` [m/s] for the state at the start of the step.
-  virtual void filter(const Model& model, const State& state, std::vector<Vec3>* herder_velocity) const = 0;
-};
-
 //! One explicit-Euler step of length model.sim.dt through the step chain (docs/strategies.md, docs/vehicles.md):
 //! herd estimates (eq. 26, delayed by herders.measurement_delay) -> route target -> herder strategy (slots) ->
 //! tracking law u_j (held over herders.control_period) -> safety layer (the one given, else HerderAvoidance when
@@ -108,7 +37,8 @@ class SafetyLayer {
 //! integration (sheep: Euler; herders: their vehicle model, control/vehicle.h).
 //! `obstacles` (when given and herd.walls.response is slide): the herd model's wall response
 //! (slide_along_walls on the sheep velocities, keep_out_of_walls after the integration; control/obstacles.h).
-void step(const Model& model, const Controller& controller, const Mission& mission, State* state,
+//! `ws`: the step's scratch (any Workspace, fresh or used: the result is the same), used by one thread at a time.
+void step(const Model& model, const Controller& controller, const Mission& mission, State* state, Workspace* ws,
           const SafetyLayer* safety = nullptr, const ObstacleField* obstacles = nullptr,
           const Corridor* corridor = nullptr);
 
@@ -195,7 +125,7 @@ class Simulation {
   //! kRunning until the run has ended; then how it ended.
   RunStatus status() const { return status_; }
   const State& state() const { return st_; }
-  //! The state, to set per-step inputs (State::herder_command) before advance().
+  //! The state, to set per-step inputs (State::input, e.g. herder_command) before advance().
   State& mutable_state() { return st_; }
   const Mission& mission() const { return mission_; }
   const Model& model() const { return model_; }
@@ -216,6 +146,7 @@ class Simulation {
   const Controller& controller_;
   Mission mission_;
   State st_;
+  Workspace ws_;  //!< this simulation's scratch and worker threads (never shared with another simulation)
   SimulateOptions options_;
   Outcome out_;
   std::size_t total_steps_{0}, stride_{1}, k_{0};

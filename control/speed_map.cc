@@ -7,6 +7,8 @@
 #include <sstream>
 #include <tuple>
 
+#include "herd/control/formation.h"
+
 namespace herd::control {
 namespace {
 constexpr double kPi = 3.14159265358979323846;

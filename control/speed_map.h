@@ -5,7 +5,7 @@
 #include <optional>
 #include <vector>
 
-#include "herd/control/formation.h"
+#include "herd/control/vec.h"
 
 #include "herd/control/params.h"
 

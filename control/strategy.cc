@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "herd/control/herd_model.h"
-#include "herd/control/simulation.h"
+#include "herd/control/state.h"
 
 namespace herd::control {
 namespace {
@@ -16,18 +16,18 @@ class PointOffset : public HerderStrategy {
   void desired(const Model& model, const StrategyInput& in, State* st) const override {
     ControlOutput out = in.controller.compute(st->control, in.herd, in.target);
     if (std::isfinite(in.max_spread_rate) && st->t > 0.0) {  // the spread of the step before, moved at most so far
-      const double prev = st->last_control.spread, d = in.max_spread_rate * model.sim.dt;
+      const double prev = st->report.last_control.spread, d = in.max_spread_rate * model.sim.dt;
       out.spread = std::clamp(out.spread, prev - d, prev + d);
     }
-    in.controller.desired_positions(out, in.estimates, &st->desired);
-    st->last_control = out;
+    in.controller.desired_positions(out, in.estimates, &st->report.desired);
+    st->report.last_control = out;
   }
   Vec3 tracked_point(const Model& model, const Controller& controller, const State& st,
                      const Vec3& herd) const override {
     return herd + model.controller.offset * controller.rotation(st.control).col(0);
   }
   void advance(const Model&, const Controller& controller, State* st, double dt) const override {
-    controller.integrate(&st->control, st->last_control, dt);
+    controller.integrate(&st->control, st->report.last_control, dt);
   }
 };
 
@@ -46,21 +46,22 @@ class StrombomShepherd : public HerderStrategy {
     const std::vector<std::size_t> far = strombom::strays(st->sheep, centre, r_a);
     const std::size_t collectors = std::min(m, far.size());
     const std::size_t drivers = m - collectors;
-    st->desired.resize(m);
+    st->report.desired.resize(m);
     st->herder_mode.assign(m, 0);
     if (p.noise > 0.0) redraw_noise(model, st);
     for (std::size_t j = 0; j < m; ++j) {
       if (j < collectors) {
-        st->desired[j] = strombom::collecting_point(st->sheep[far[j]], centre, r_a);
+        st->report.desired[j] = strombom::collecting_point(st->sheep[far[j]], centre, r_a);
         st->herder_mode[j] = 1;
       } else {
         const std::size_t k = j - collectors;
         const double angle = drivers > 1 ? (static_cast<double>(k) / (drivers - 1) - 0.5) * p.drive_arc : 0.0;
-        st->desired[j] = strombom::driving_point(centre, in.target, r_a, n, angle);
+        st->report.desired[j] = strombom::driving_point(centre, in.target, r_a, n, angle);
       }
-      if (near_an_agent(st->herders[j], st->sheep, p.stop_factor * r_a)) st->desired[j] = st->herders[j];
+      if (near_an_agent(st->herders[j], st->sheep, p.stop_factor * r_a)) st->report.desired[j] = st->herders[j];
       else if (p.noise > 0.0)
-        st->desired[j] = strombom::noisy_slot(st->herders[j], st->desired[j], p.noise, st->herder_noise[j]);
+        st->report.desired[j] =
+            strombom::noisy_slot(st->herders[j], st->report.desired[j], p.noise, st->herder_noise[j]);
     }
   }
   Vec3 tracked_point(const Model&, const Controller&, const State&, const Vec3& herd) const override { return herd; }

@@ -26,7 +26,7 @@ struct StrategyInput {
 class HerderStrategy {
  public:
   virtual ~HerderStrategy() = default;
-  //! Desired herder positions d_j* [m] into state->desired (resized to the herders); may update strategy state.
+  //! Desired herder positions d_j* [m] into state->report.desired (resized to the herders); may update strategy state.
   virtual void desired(const Model& model, const StrategyInput& in, State* state) const = 0;
   //! The point whose distance to the goal decides success under goal.success = center, for herd position
   //! `herd` [m]; waypoints switch on it too.

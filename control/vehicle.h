@@ -3,7 +3,7 @@
 // The step chain (control/simulation.h) calls advance() once per step, after the safety layer.
 #pragma once
 
-#include "herd/control/formation.h"
+#include "herd/control/vec.h"
 #include "herd/control/params.h"
 
 namespace herd::control {

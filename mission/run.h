@@ -85,7 +85,7 @@ class MissionRun {
   bool done() const;
   //! Steps the loop up to `steps` steps; returns the steps run (0 when done()).
   std::size_t advance(std::size_t steps);
-  //! The running loop (nullptr unless looping()): its state, and State::herder_command for the next steps.
+  //! The running loop (nullptr unless looping()): its state, and State::input.herder_command for the next steps.
   control::Simulation* simulation();
   //! The scenario as run (run sizing applied: simulation.duration, lookahead).
   const Scenario& scenario() const;

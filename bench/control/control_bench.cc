@@ -38,8 +38,9 @@ void step_bench(benchmark::State& bs, int dim, int m, int n, double r) {
   const Setup s = make(dim, m, n, r);
   const Controller ctrl(s.model);
   State st = initial_state(s.model, ctrl, s.mission, s.sheep, s.dogs);
+  Workspace ws;  // the steps' scratch
   for (auto _ : bs) {
-    step(s.model, ctrl, s.mission, &st);
+    step(s.model, ctrl, s.mission, &st, &ws);
     benchmark::DoNotOptimize(st.sheep.data());
   }
   bs.SetItemsProcessed(bs.iterations());
@@ -63,10 +64,11 @@ void strombom_bench(benchmark::State& bs, bool tick) {
   for (auto& p : s.sheep) p *= 0.2 * std::sqrt(static_cast<double>(n));  // the same density for every N
   const Controller ctrl(s.model);
   State st = initial_state(s.model, ctrl, s.mission, s.sheep, s.dogs);
+  Workspace ws;  // the steps' scratch
   for (auto _ : bs) {
     if (tick) st.herd_tick_at = st.t;  // force the decision step
     else st.herd_tick_at = st.t + 1e9;
-    step(s.model, ctrl, s.mission, &st);
+    step(s.model, ctrl, s.mission, &st, &ws);
     benchmark::DoNotOptimize(st.sheep.data());
   }
   bs.SetItemsProcessed(bs.iterations() * n);
@@ -90,7 +92,7 @@ void BM_StrombomNeighbourSearch(benchmark::State& bs) {
   for (const Vec3& a : s.sheep) total += a;
   const int k = bs.range(2) == 0 ? n : static_cast<int>(bs.range(2));  // neighbours of the local centre
   NeighbourIndex index;
-  std::vector<std::size_t> scratch;
+  NeighbourScratch scratch;
   for (auto _ : bs) {
     Vec3 acc = Vec3::Zero();
     if (bs.range(1) == 1) index.build(s.sheep, 2);

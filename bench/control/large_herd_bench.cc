@@ -42,8 +42,9 @@ void large_herd_step(benchmark::State& bs) {
   mission.goal = Vec3(10.0 * radius, 0.0, 0.0);
   const Controller ctrl(m);
   State st = initial_state(m, ctrl, mission, sheep, dogs);
+  Workspace ws;  // the steps' scratch and worker threads
   for (auto _ : bs) {
-    step(m, ctrl, mission, &st);
+    step(m, ctrl, mission, &st, &ws);
     benchmark::DoNotOptimize(st.sheep.data());
   }
   bs.counters["agent_steps/s"] =
@@ -68,9 +69,10 @@ void thread_handout(benchmark::State& bs) {
   auto work = [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) x[i] += 1.0;
   };
+  ThreadPool pool;
   for (auto _ : bs) {
     if (bs.range(0) == 0) {
-      parallel_for(x.size(), 2, work);
+      parallel_for(pool, x.size(), 2, work);
     } else {
       std::thread th([&] { work(1, 2); });
       work(0, 1);

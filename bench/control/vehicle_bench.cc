@@ -30,10 +30,11 @@ void BM_VehicleStep(benchmark::State& bs) {
   for (int j = 0; j < model.herders.count; ++j) dogs.push_back(Vec3(-2.0 + 0.3 * j, 1.0 - 0.2 * j, 0.0));
   const State start = initial_state(model, ctrl, mission, {Vec3(0, 0, 0)}, dogs);
   State st = start;
+  Workspace ws;  // the steps' scratch
   std::size_t k = 0;
   for (auto _ : bs) {
     if (++k % 20000 == 0) st = start;  // stay near the start (bounded herd history)
-    step(model, ctrl, mission, &st);
+    step(model, ctrl, mission, &st, &ws);
     benchmark::DoNotOptimize(st.herders.data());
   }
   static const char* kNames[] = {"integrator", "double_integrator", "unicycle"};

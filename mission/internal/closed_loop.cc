@@ -82,11 +82,11 @@ class ApproachRouter {
     next_.assign(routes_.size(), 1);
     mode_.assign(routes_.size(), kFree);
     attempts_.assign(routes_.size(), 0);
-    st->herder_override.assign(st->herders.size(), std::nullopt);
+    st->input.herder_override.assign(st->herders.size(), std::nullopt);
     for (std::size_t j = 0; j < routes_.size(); ++j) {
       if (routes_[j].size() < 2) continue;
       mode_[j] = kRouting;
-      st->herder_override[j] = routes_[j][1];
+      st->input.herder_override[j] = routes_[j][1];
       events->push_back({static_cast<int>(j), 0.0, "exact", polyline_length(routes_[j]), ""});
     }
   }
@@ -105,20 +105,21 @@ class ApproachRouter {
     const auto& r = routes_[j];
     while (next_[j] + 1 < r.size() && (st->herders[j] - r[next_[j]]).norm() < kApproachSwitch) ++next_[j];
     if (next_[j] + 1 >= r.size() && (st->herders[j] - r.back()).norm() < kApproachSwitch) {
-      st->herder_override[j].reset();
+      st->input.herder_override[j].reset();
       mode_[j] = kVerify;
     } else {
-      st->herder_override[j] = r[next_[j]];
+      st->input.herder_override[j] = r[next_[j]];
     }
   }
 
-  // st->desired[j] is the slot again (computed without the override in this step).
+  // st->report.desired[j] is the slot again (computed without the override in this step).
   void verify(std::size_t j, const control::Model& model, control::State* st, std::vector<ApproachEvent>* events) {
     mode_[j] = kFree;
-    if (segment_clear(world_, st->herders[j], st->desired[j], model.herders.body_radius) || attempts_[j] >= 3) return;
+    const Vec3& slot = st->report.desired[j];
+    if (segment_clear(world_, st->herders[j], slot, model.herders.body_radius) || attempts_[j] >= 3) return;
     ++attempts_[j];
     planning::PlanRequest req =
-        plan_request(sc_, st->herders[j], st->desired[j], model.herders.body_radius + kApproachSwitch + 0.05);
+        plan_request(sc_, st->herders[j], slot, model.herders.body_radius + kApproachSwitch + 0.05);
     req.params.seed = sc_.model.sim.seed + 7919ULL * (j + 1) + 104729ULL * attempts_[j];
     const planning::PlanResult res = planning::plan(world_, req);
     ApproachEvent e{static_cast<int>(j), st->t, planning::to_string(res.status), std::nullopt, ""};
@@ -126,7 +127,7 @@ class ApproachRouter {
       routes_[j] = res.waypoints;
       next_[j] = 1;
       mode_[j] = kRouting;
-      st->herder_override[j] = routes_[j][1];
+      st->input.herder_override[j] = routes_[j][1];
       e.length = res.length;
     } else {
       e.reason = res.message;
@@ -208,8 +209,8 @@ class ObstacleMonitor : public control::StepMonitor {
     max_tracking_ = std::max(max_tracking_, budget_ ? cs.max_deviation : 0.0);
     // Herders behind their slots, from the step when every herder has first reached its slot (the ring formed).
     double lag = 0.0;
-    for (std::size_t j = 0; j < st->herders.size() && j < st->desired.size(); ++j)
-      lag = std::max(lag, (st->herders[j] - st->desired[j]).norm());
+    for (std::size_t j = 0; j < st->herders.size() && j < st->report.desired.size(); ++j)
+      lag = std::max(lag, (st->herders[j] - st->report.desired[j]).norm());
     if (budget_ && !ring_formed_) ring_formed_ = lag <= budget_->lag;
     if (ring_formed_) max_lag_ = std::max(max_lag_, lag);
     // Left the corridor: replan from where the herd is (bounded, at most once per 5 s).
@@ -314,7 +315,7 @@ class ObstacleMonitor : public control::StepMonitor {
   // No progress along the route (carrot or herd projection) by stall_progress_ within stall_time_.
   bool stalled(const control::State& st, std::string* reason) {
     last_holds_ = st.corridor.holds;
-    if (st.hold) progress_at_ = st.t;  // held for a moving obstacle: not a stall
+    if (st.input.hold) progress_at_ = st.t;  // held for a moving obstacle: not a stall
     const double progress = std::max(st.route_progress, st.corridor.carrot_s);
     if (progress > best_progress_ + stall_progress_ || route_ != last_route_) {
       best_progress_ = progress;

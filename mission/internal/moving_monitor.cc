@@ -124,7 +124,7 @@ void MovingMonitor::set_hold(bool hold, control::State* st) {
     ++rep_.holds;
     hold_from_ = control::herd_mean(st->sheep);
   }
-  st->hold = held_ = hold;
+  st->input.hold = held_ = hold;
 }
 
 control::RunStatus MovingMonitor::after_step(const control::Model& model, control::Mission* mission,
@@ -133,7 +133,7 @@ control::RunStatus MovingMonitor::after_step(const control::Model& model, contro
     const control::RunStatus s = inner_->after_step(model, mission, st, reason);
     if (s != control::RunStatus::kRunning) return s;
   }
-  if (st->hold) {
+  if (st->input.hold) {
     rep_.hold_time += model.sim.dt;
     rep_.hold_travel = std::max(rep_.hold_travel, (control::herd_mean(st->sheep) - hold_from_).norm());
   }

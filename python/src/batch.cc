@@ -60,11 +60,12 @@ py::tuple batch(const PyScenario& s, int trials, const py::list& sweeps, int job
   spec.trajectory = trajectory;
   spec.success_flags = success_flags;
   mission::MemorySink sink;
+  const std::shared_ptr<mission::WorldCache> worlds = world_cache();  // held while the batch runs
   const mission::BatchReport report = interruptible([&](const std::atomic<bool>* cancel) {
     mission::BatchControl control;
     control.jobs = jobs;
     control.cancel = cancel;
-    return mission::run_batch(spec, sink, world_cache(), control);
+    return mission::run_batch(spec, sink, *worlds, control);
   });
   py::list lines;
   for (const auto& l : sink.lines) lines.append(to_py(l));

@@ -42,8 +42,10 @@ Array position(const Vec3& p, int dim);
 //! A (N, dim) array (or one point of shape (dim,)) into positions; InputError naming `key` (other shapes, NaN, inf).
 std::vector<Vec3> points_from(py::handle obj, int dim, const std::string& key, bool* single = nullptr);
 
-//! The worlds of the scenarios run from Python, loaded once per (map file, unknown policy). Thread-safe.
-mission::WorldCache& world_cache();
+//! The worlds of the scenarios run from Python, loaded once per (map file, unknown policy). Thread-safe. Shared
+//! ownership: the module holds it (a function-local static, released at exit) and each caller holds its copy for
+//! as long as it uses the cache, so a run still going at exit (GIL released) keeps it alive; no leak.
+std::shared_ptr<mission::WorldCache> world_cache();
 
 //! Runs fn(cancel) on a worker thread with the GIL released while this thread checks for Ctrl-C every 20 ms
 //! (PyErr_CheckSignals): on a signal the library's cancellation flag is set, fn is waited for and the Python

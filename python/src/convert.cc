@@ -81,9 +81,9 @@ std::vector<Vec3> points_from(py::handle obj, int dim, const std::string& key, b
   return out;
 }
 
-mission::WorldCache& world_cache() {
-  static auto* cache = new mission::WorldCache();  // never destroyed: worlds may be in use at exit
-  return *cache;
+std::shared_ptr<mission::WorldCache> world_cache() {
+  static const auto cache = std::make_shared<mission::WorldCache>();  // the module's reference, dropped at exit
+  return cache;
 }
 
 }  // namespace herd::py_bind

@@ -30,7 +30,7 @@ std::string result_status(const mission::Result& r) {
 }
 
 std::shared_ptr<const maps::World> world_for(const mission::Scenario& sc, py::handle world) {
-  if (world.is_none()) return world_cache().get(sc);
+  if (world.is_none()) return world_cache()->get(sc);
   if (!py::isinstance<PyWorld>(world)) throw py::type_error("world: expected a herd.World or None");
   const PyWorld& w = world.cast<const PyWorld&>();
   if (w.world->dimension() != sc.model.controller.dimension)

@@ -57,7 +57,7 @@ class PySimulator {
   // Ctrl-C is checked between chunks (the GIL is held on entry).
   std::size_t advance(std::size_t total, const std::optional<std::vector<Vec3>>& command, bool signals) {
     control::Simulation* sim = run_->simulation();
-    auto& cmd = sim->mutable_state().herder_command;
+    auto& cmd = sim->mutable_state().input.herder_command;
     if (command) cmd.assign(command->begin(), command->end());
     std::size_t ran = 0;
     bool interrupted = false;
@@ -84,7 +84,7 @@ class PySimulator {
   std::size_t advance_nogil(std::size_t total, const std::vector<Vec3>* command) {
     control::Simulation* sim = run_ && !result_ ? run_->simulation() : nullptr;
     if (!sim || sim->done()) return 0;
-    auto& cmd = sim->mutable_state().herder_command;
+    auto& cmd = sim->mutable_state().input.herder_command;
     if (command) cmd.assign(command->begin(), command->end());
     const std::size_t ran = sim->advance(total);
     cmd.clear();
@@ -207,12 +207,12 @@ class PySimulator {
     d["herd"] = positions(st.sheep, dim);
     d["herders"] = positions(st.herders, dim);
     d["offset_point"] = position(offset_point, dim);
-    d["target"] = position(st.current_target, dim);
+    d["target"] = position(st.report.current_target, dim);
     d["waypoint"] = st.target;
     std::vector<Vec3> v = st.herder_velocity;
     v.resize(st.herders.size(), Vec3::Zero());
     d["herder_velocity"] = positions(v, dim);
-    d["contacts"] = py::make_tuple(st.herder_contacts, st.sheep_contacts);
+    d["contacts"] = py::make_tuple(st.report.herder_contacts, st.report.sheep_contacts);
     return d;
   }
 
@@ -493,14 +493,14 @@ py::dict states_many(const py::sequence& list) {
         V(i, a, k) = static_cast<std::size_t>(a) < st.herder_velocity.size() ? st.herder_velocity[static_cast<std::size_t>(a)][k] : 0.0;
       }
     const Vec3 op = control::tracked_point(sim->model(), sim->controller(), st, control::herd_mean(st.sheep));
-    for (py::ssize_t k = 0; k < dim; ++k) T(i, k) = st.current_target[k], O(i, k) = op[k];
+    for (py::ssize_t k = 0; k < dim; ++k) T(i, k) = st.report.current_target[k], O(i, k) = op[k];
     t.mutable_at(i) = st.t;
     const Vec3 c0 = control::herd_mean(st.sheep);
     for (py::ssize_t k = 0; k < dim; ++k) M(i, k) = c0[k];
     spread.mutable_at(i) = control::herd_spread(st.sheep);
     wp.mutable_at(i) = static_cast<std::int64_t>(st.target);
-    C(i, 0) = static_cast<std::int64_t>(st.herder_contacts);
-    C(i, 1) = static_cast<std::int64_t>(st.sheep_contacts);
+    C(i, 0) = static_cast<std::int64_t>(st.report.herder_contacts);
+    C(i, 1) = static_cast<std::int64_t>(st.report.sheep_contacts);
   }
   py::dict d;
   d["herd"] = herd;

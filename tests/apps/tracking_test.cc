@@ -40,8 +40,8 @@ control::RunStatus one_commanded_step(const maps::World& world, double speed, mi
   const mission::Scenario sc = three_herders();
   MissionRun run(sc, &world, opt);
   control::State& st = run.simulation()->mutable_state();
-  st.herder_command.assign(st.herders.size(), std::nullopt);
-  st.herder_command[0] = control::Vec3(speed, 0.0, 0.0);
+  st.input.herder_command.assign(st.herders.size(), std::nullopt);
+  st.input.herder_command[0] = control::Vec3(speed, 0.0, 0.0);
   run.advance(1);
   *out = run.finish();
   return out->simulation->outcome.status;
@@ -68,8 +68,8 @@ TEST(Tracking, AHerderDrivenThroughASheepIsCountedWithEveryOptionOff) {
   auto run_with = [&](double speed) {
     MissionRun run(sc, nullptr);
     control::State& st = run.simulation()->mutable_state();
-    st.herder_command.assign(st.herders.size(), std::nullopt);
-    st.herder_command[0] = control::Vec3(speed, 0.0, 0.0);
+    st.input.herder_command.assign(st.herders.size(), std::nullopt);
+    st.input.herder_command[0] = control::Vec3(speed, 0.0, 0.0);
     run.advance(1);
     return run.finish().simulation->outcome.sheep_contacts;
   };
@@ -89,7 +89,7 @@ TEST(Tracking, AHerdThatMakesNoProgressEndsStalled) {
   std::size_t steps = 0;
   while (!run.done() && steps < 1000000) {
     control::State& st = run.simulation()->mutable_state();
-    st.herder_command.assign(st.herders.size(), control::Vec3::Zero());  // the herders hold still
+    st.input.herder_command.assign(st.herders.size(), control::Vec3::Zero());  // the herders hold still
     steps += run.advance(1);
   }
   const mission::Result r = run.finish();

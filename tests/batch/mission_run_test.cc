@@ -37,8 +37,8 @@ TEST(MissionRun, CommandedHerderIntoAWallIsACollision) {
   MissionRun run(sc, world.get());
   while (!run.done()) {
     control::State& st = run.simulation()->mutable_state();
-    st.herder_command.assign(st.herders.size(), std::nullopt);
-    st.herder_command[0] = control::Vec3(-2.0, 0.0, 0.0);  // west, into the room's wall [m/s]
+    st.input.herder_command.assign(st.herders.size(), std::nullopt);
+    st.input.herder_command[0] = control::Vec3(-2.0, 0.0, 0.0);  // west, into the room's wall [m/s]
     run.advance(1);
   }
   const Result r = run.finish();

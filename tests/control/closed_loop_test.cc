@@ -161,8 +161,8 @@ TEST(ClosedLoop, ExternalHerderCommandIsHonoured) {
   Mission mission;
   const std::vector<Vec3> dogs{Vec3(-2, 1, 0), Vec3(-2, -1, 0), Vec3(-3, 0, 0), Vec3(1, 2, 0)};
   Simulation sim(model, ctrl, mission, initial_state(model, ctrl, mission, {Vec3(6, 6, 0)}, dogs));
-  sim.mutable_state().herder_command.assign(4, std::nullopt);
-  sim.mutable_state().herder_command[2] = Vec3(0.5, -1.0, 0.0);
+  sim.mutable_state().input.herder_command.assign(4, std::nullopt);
+  sim.mutable_state().input.herder_command[2] = Vec3(0.5, -1.0, 0.0);
   EXPECT_EQ(sim.advance(10), 10u);
   EXPECT_LT((sim.state().herders[2] - (dogs[2] + 10 * model.sim.dt * Vec3(0.5, -1.0, 0.0))).norm(), 1e-12);
   EXPECT_GT((sim.state().herders[0] - dogs[0]).norm(), 0.01);  // the others follow their strategy

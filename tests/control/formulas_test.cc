@@ -160,11 +160,12 @@ TEST(Formulas, CorrectedTrackingLawConverges) {
   mission.goal = Vec3(30, 0, 0);
   std::vector<Vec3> dogs{Vec3(-8, 8, 0), Vec3(8, 8, 0), Vec3(-8, -8, 0), Vec3(8, -8, 0)};
   State st = initial_state(model, ctrl, mission, {Vec3(0, 0, 0)}, dogs);
+  Workspace ws;  // the steps' scratch
   double first_error = 0.0;
   for (int k = 0; k < 300; ++k) {
-    step(model, ctrl, mission, &st);
+    step(model, ctrl, mission, &st, &ws);
     double err = 0.0;
-    for (int j = 0; j < 4; ++j) err = std::max(err, (st.herders[j] - st.desired[j]).norm());
+    for (int j = 0; j < 4; ++j) err = std::max(err, (st.herders[j] - st.report.desired[j]).norm());
     if (k == 0) first_error = err;
     if (k == 299) {
       EXPECT_LT(err, 0.3) << "tracking error after 3 s (lag ~ v/K_d)";

@@ -7,8 +7,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <chrono>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 #include "herd/control/flocking.h"
@@ -127,7 +129,8 @@ std::vector<Vec3> run_steps(Model m, std::size_t n, int threads, int steps) {
   std::vector<Vec3> herders;
   for (int j = 0; j < m.herders.count; ++j) herders.push_back(Vec3(-6.0, 2.0 * j - 6.0, 0.0));
   State st = initial_state(m, ctrl, mission, herd, herders);
-  for (int k = 0; k < steps; ++k) step(m, ctrl, mission, &st);
+  Workspace ws;  // the steps' scratch
+  for (int k = 0; k < steps; ++k) step(m, ctrl, mission, &st, &ws);
   return st.sheep;
 }
 
@@ -168,10 +171,11 @@ TEST(LargeHerd, SmallHerdsKeepTheExactPairwiseSumBitForBit) {
   // Below herd.flocking.exact_below the velocities are the pairwise formula, in its order, bit for bit.
   Model m = large_model(2);
   State st;
+  Workspace ws;  // the steps' scratch
   st.sheep = random_herd(300, 2, 3.0, 0, 21);
   st.herders = {Vec3(-5, 0, 0), Vec3(0, -5, 0)};
   std::vector<Vec3> v;
-  herd_model(HerdModelKind::kPotential).velocities(m, &st, &v);
+  herd_model(HerdModelKind::kPotential).velocities(m, &st, &ws, &v);
   const HerdParams& hp = m.herd;
   const std::size_t n = st.sheep.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -201,20 +205,128 @@ TEST(LargeHerd, ThousandSheepSpreadStaysWithinOnePercentOfTheExactRun) {
   EXPECT_LE(std::abs(s_fast - s_exact), 0.01 * s_exact);
 }
 
+// Runs that use every Workspace buffer, two of a kind so that a buffer shared between them would mix them up:
+// potential herds of 700 and 600 sheep on 2 threads (far field through the RepulsionTree), Stroembom herds of 150
+// and 100 agents (the NeighbourIndex), and a 3-D point-offset run with measurement noise (formation polar
+// angles, per-herder estimates).
+struct WorkspaceRun {
+  std::string name;
+  Model model;
+  Mission mission;
+  std::vector<Vec3> sheep, herders;
+};
+std::vector<WorkspaceRun> workspace_runs() {
+  std::vector<WorkspaceRun> runs;
+  for (std::size_t n : {700u, 600u}) {
+    WorkspaceRun r{"far field, " + std::to_string(n) + " sheep", large_model(2), {}, {}, {}};
+    r.model.sim.threads = 2;
+    r.sheep = random_herd(n, 2, 0.15 * std::sqrt(static_cast<double>(n)), 0, n);
+    runs.push_back(r);
+  }
+  for (std::size_t n : {150u, 100u}) {
+    WorkspaceRun r{"Stroembom, " + std::to_string(n) + " agents", large_model(2), {}, {}, {}};
+    r.model.herd.model = HerdModelKind::kStrombom;
+    r.model.controller.strategy = StrategyKind::kStrombom;
+    r.model.sim.dt = 0.05;  // a tick (1 s) every 20 steps
+    r.sheep = random_herd(n, 2, 12.0, 3, n);
+    runs.push_back(r);
+  }
+  WorkspaceRun r3{"3-D point offset", large_model(3), {}, {}, {}};
+  r3.model.herders.measurement_noise.magnitude = 0.05;
+  r3.sheep = random_herd(20, 3, 1.0, 0, 7);
+  runs.push_back(r3);
+  for (WorkspaceRun& r : runs) {
+    r.mission.goal = Vec3(30.0, 0.0, 0.0);
+    for (int j = 0; j < r.model.herders.count; ++j) r.herders.push_back(Vec3(-8.0, 2.0 * j - 6.0, 0.3 * j));
+    if (r.model.controller.dimension == 2)
+      for (Vec3& d : r.herders) d.z() = 0.0;
+  }
+  return runs;
+}
+
+// Every step's positions, sheep then herders [m].
+using Track = std::vector<std::vector<Vec3>>;
+void record(const State& st, Track* track) {
+  std::vector<Vec3> at = st.sheep;
+  at.insert(at.end(), st.herders.begin(), st.herders.end());
+  track->push_back(std::move(at));
+}
+
+void expect_bitwise(const Track& alone, const Track& together, const char* what) {
+  ASSERT_EQ(alone.size(), together.size()) << what;
+  for (std::size_t k = 0; k < alone.size(); ++k)
+    for (std::size_t i = 0; i < alone[k].size(); ++i)
+      for (int a = 0; a < 3; ++a)
+        ASSERT_EQ(alone[k][i][a], together[k][i][a]) << what << ": step " << k << " body " << i << " axis " << a;
+}
+
+TEST(StepWorkspace, SimulationsSteppedAlternatelyOnOneThreadMatchEachSteppedAlone) {
+  // A buffer shared between simulations (a thread_local, a static) shows as a difference here.
+  const std::vector<WorkspaceRun> runs = workspace_runs();
+  std::vector<Controller> ctrl;
+  for (const WorkspaceRun& r : runs) ctrl.emplace_back(r.model);
+  const int steps = 120;
+  auto start = [&](std::size_t i) {
+    const WorkspaceRun& r = runs[i];
+    return std::make_unique<Simulation>(r.model, ctrl[i], r.mission,
+                                        initial_state(r.model, ctrl[i], r.mission, r.sheep, r.herders));
+  };
+  std::vector<Track> alone(runs.size()), together(runs.size()), shared(runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    auto sim = start(i);
+    for (int k = 0; k < steps; ++k) {
+      ASSERT_EQ(sim->advance(1), 1u);
+      record(sim->state(), &alone[i]);
+    }
+  }
+  std::vector<std::unique_ptr<Simulation>> sims;
+  for (std::size_t i = 0; i < runs.size(); ++i) sims.push_back(start(i));
+  for (int k = 0; k < steps; ++k)
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      ASSERT_EQ(sims[i]->advance(1), 1u);
+      record(sims[i]->state(), &together[i]);
+    }
+  // One Workspace for all three runs, stepped in turn: it carries nothing from one step to the next.
+  Workspace ws;
+  std::vector<State> states;
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    states.push_back(initial_state(runs[i].model, ctrl[i], runs[i].mission, runs[i].sheep, runs[i].herders));
+  for (int k = 0; k < steps; ++k)
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      step(runs[i].model, ctrl[i], runs[i].mission, &states[i], &ws);
+      record(states[i], &shared[i]);
+    }
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const char* name = runs[i].name.c_str();
+    expect_bitwise(alone[i], together[i], name);
+    expect_bitwise(alone[i], shared[i], name);
+    EXPECT_NE(alone[i].front(), alone[i].back()) << name << ": the herd moved";
+  }
+}
+
 TEST(LargeHerd, ThreadCountResolves) {
   EXPECT_EQ(resolve_threads(3, 10), 3);
   EXPECT_EQ(resolve_threads(0, 10), 1);
   EXPECT_GE(resolve_threads(0, kParallelHerd), 1);
   std::vector<int> hit(1001, 0);
-  parallel_for(hit.size(), 3, [&](std::size_t b, std::size_t e) {
+  ThreadPool pool;
+  parallel_for(pool, hit.size(), 3, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) ++hit[i];
   });
   EXPECT_EQ(std::count(hit.begin(), hit.end(), 1), 1001);
+  // Every chunk is told apart by its first item (per-chunk buffers): chunk c of t starts at floor(c n / t).
+  for (std::size_t n : {1u, 2u, 7u, 100u, 1001u})
+    for (int threads = 1; threads <= 9; ++threads) {
+      const std::size_t t = chunk_count(n, threads);
+      EXPECT_EQ(t, std::min<std::size_t>(n, static_cast<std::size_t>(threads)));
+      for (std::size_t c = 0; c < t; ++c) EXPECT_EQ(chunk_index(c * n / t, n, threads), c) << n << " " << threads;
+    }
 }
 
 TEST(LargeHerd, AnErrorOnTheCallingThreadWaitsForTheWorkersAndReachesTheCaller) {
   std::vector<int> hit(3, 0);
-  EXPECT_THROW(parallel_for(3, 3,
+  ThreadPool pool;
+  EXPECT_THROW(parallel_for(pool, 3, 3,
                             [&](std::size_t b, std::size_t) {
                               if (b == 0) throw std::runtime_error("chunk 0");
                               std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -222,15 +334,17 @@ TEST(LargeHerd, AnErrorOnTheCallingThreadWaitsForTheWorkersAndReachesTheCaller) 
                             }),
                std::runtime_error);
   EXPECT_EQ(hit[1] + hit[2], 2);
-  parallel_for(3, 3, [&](std::size_t b, std::size_t) { hit[b] = 2; });  // the pool still works
+  parallel_for(pool, 3, 3, [&](std::size_t b, std::size_t) { hit[b] = 2; });  // the pool still works
   EXPECT_EQ(std::count(hit.begin(), hit.end(), 2), 3);
 }
 
 TEST(LargeHerd, WorkerThreadsAreKeptAcrossCalls) {
   // The pool: chunk c of every call runs on the same worker thread (none started per step), never on the caller.
   std::vector<std::thread::id> first(3), again(3);
+  ThreadPool pool;
+  EXPECT_EQ(pool.workers(), 0u);  // started on first use
   for (auto* ids : {&first, &again})
-    parallel_for(3, 3, [&](std::size_t b, std::size_t) { (*ids)[b] = std::this_thread::get_id(); });
+    parallel_for(pool, 3, 3, [&](std::size_t b, std::size_t) { (*ids)[b] = std::this_thread::get_id(); });
   EXPECT_EQ(first[0], std::this_thread::get_id());
   for (std::size_t c = 1; c < 3; ++c) {
     EXPECT_NE(first[c], std::this_thread::get_id());
@@ -239,10 +353,11 @@ TEST(LargeHerd, WorkerThreadsAreKeptAcrossCalls) {
   EXPECT_NE(first[1], first[2]);
   std::vector<int> hit(7, 0);  // fewer chunks than workers next: the idle worker must not count itself done
   for (int rep = 0; rep < 50; ++rep)
-    parallel_for(hit.size(), 1 + rep % 3, [&](std::size_t b, std::size_t e) {
+    parallel_for(pool, hit.size(), 1 + rep % 3, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) ++hit[i];
     });
   EXPECT_EQ(std::count(hit.begin(), hit.end(), 50), 7);
+  EXPECT_EQ(pool.workers(), 2u);
 }
 
 TEST(LargeHerd, BadParametersNameTheKey) {

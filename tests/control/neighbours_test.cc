@@ -48,14 +48,15 @@ TEST(NeighbourIndex, SameSetsAsTheBruteForceOnRandomHerdsWithOutliers) {
       const auto p = random_agents(n, dim, 0.5 * std::pow(static_cast<double>(n), 1.0 / dim), 5 + n);
       NeighbourIndex index;
       index.build(p, dim);
-      std::vector<std::size_t> got;
+      NeighbourScratch q;
+      const std::vector<std::size_t>& got = q.found;
       std::size_t found = 0;
       for (std::size_t i = 0; i < n; ++i) {
-        index.within(i, 2.0, &got);
+        index.within(i, 2.0, &q);
         ASSERT_EQ(got, brute_within(p, i, 2.0)) << "dim " << dim << " n " << n << " agent " << i;
         found += got.size();
         for (std::size_t k : {std::size_t{1}, std::size_t{7}, n + 5}) {
-          index.nearest(i, k, &got);
+          index.nearest(i, k, &q);
           ASSERT_EQ(got, brute_nearest(p, i, k)) << "dim " << dim << " n " << n << " agent " << i << " k " << k;
         }
       }
@@ -73,7 +74,7 @@ TEST(NeighbourIndex, RepulsionBitForBitAndLocalCentreToRoundingAgainstThePairwis
     index.build(p, dim);
     Vec3 total = Vec3::Zero();
     for (const Vec3& a : p) total += a;
-    std::vector<std::size_t> scratch;
+    NeighbourScratch scratch;
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 ra = strombom::agent_repulsion(p, index, i, 2.0, &scratch);
       const Vec3 ref = strombom::agent_repulsion(p, i, 2.0);

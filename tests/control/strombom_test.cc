@@ -77,6 +77,7 @@ std::vector<double> lone_agent_steps(const std::vector<Vec3>& herders, int ticks
   m.sim.dt = 0.05;
   m.sim.seed = seed;
   State st;
+  Workspace ws;  // the steps' scratch
   st.sheep = {Vec3::Zero()};
   st.herders = herders;
   st.rng.reseed(seed);
@@ -85,7 +86,7 @@ std::vector<double> lone_agent_steps(const std::vector<Vec3>& herders, int ticks
   for (int k = 0; k < ticks; ++k) {
     const Vec3 before = st.sheep[0];
     for (int s = 0; s < 20; ++s) {
-      herd_model(HerdModelKind::kStrombom).velocities(m, &st, &v);
+      herd_model(HerdModelKind::kStrombom).velocities(m, &st, &ws, &v);
       st.sheep[0] += m.sim.dt * v[0];
       st.t += m.sim.dt;
     }
@@ -216,10 +217,11 @@ TEST(StrombomHerding, GrazingAgentsMoveWithTheGrazingProbability) {
   mission.goal = Vec3(1000.0, 0.0, 0.0);
   const Controller ctrl(m);
   State st = initial_state(m, ctrl, mission, sheep, {Vec3(-500.0, -500.0, 0.0)});
+  Workspace ws;  // the steps' scratch
   std::size_t moved = 0, total = 0;
   for (int tick = 0; tick < 50; ++tick) {
     const std::vector<Vec3> before = st.sheep;
-    for (int k = 0; k < 20; ++k) step(m, ctrl, mission, &st);  // one tick = 1 s = 20 steps
+    for (int k = 0; k < 20; ++k) step(m, ctrl, mission, &st, &ws);  // one tick = 1 s = 20 steps
     st.herders[0] = Vec3(-500.0, -500.0, 0.0);
     for (std::size_t i = 0; i < sheep.size(); ++i) {
       const double d = (st.sheep[i] - before[i]).norm();
@@ -273,14 +275,15 @@ TEST(StepChain, SafetyLayerThenExternalCommandThenIntegration) {
   const Controller ctrl(m);
   const std::vector<Vec3> sheep{Vec3::Zero()}, dogs{{-3.0, 1.0, 0.0}, {-3.0, -1.0, 0.0}};
   State a = initial_state(m, ctrl, mission, sheep, dogs), b = a;
-  step(m, ctrl, mission, &a);
+  Workspace ws;  // the steps' scratch
+  step(m, ctrl, mission, &a, &ws);
   const Halve halve;
-  step(m, ctrl, mission, &b, &halve);
+  step(m, ctrl, mission, &b, &ws, &halve);
   for (int j = 0; j < 2; ++j)  // half the displacement of the plain step
     EXPECT_LT(((b.herders[j] - dogs[j]) - 0.5 * (a.herders[j] - dogs[j])).norm(), 1e-12);
   State c = initial_state(m, ctrl, mission, sheep, dogs);
-  c.herder_command = {Vec3(1.0, 2.0, 0.0), std::nullopt};
-  step(m, ctrl, mission, &c, &halve);
+  c.input.herder_command = {Vec3(1.0, 2.0, 0.0), std::nullopt};
+  step(m, ctrl, mission, &c, &ws, &halve);
   EXPECT_LT((c.herders[0] - (dogs[0] + m.sim.dt * Vec3(1.0, 2.0, 0.0))).norm(), 1e-12);  // the command wins
   EXPECT_LT((c.herders[1] - b.herders[1]).norm(), 1e-12);                                 // the other: filtered
 }

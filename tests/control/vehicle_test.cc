@@ -130,10 +130,11 @@ TEST(Realism, ControlPeriodHoldsTheCommandBetweenControllerInstants) {
   s.model.herders.control_period = 0.05;  // five steps of 0.01 s
   const Controller ctrl(s.model);
   State st = initial_state(s.model, ctrl, s.mission, s.sheep, s.herders);
+  Workspace ws;  // the steps' scratch
   std::vector<Vec3> last;
   int changes = 0;
   for (int k = 0; k < 200; ++k) {
-    step(s.model, ctrl, s.mission, &st);
+    step(s.model, ctrl, s.mission, &st, &ws);
     if (k > 0 && st.herder_velocity != last) {
       ++changes;
       EXPECT_EQ(k % 5, 0) << "the command changed between controller instants at step " << k;
@@ -159,11 +160,12 @@ TEST(Realism, ActuationNoiseIsBoundedAndPresent) {
   s.model.herders.actuation_noise = 0.05;
   const Controller ctrl(s.model);
   State st = initial_state(s.model, ctrl, s.mission, s.sheep, s.herders);
-  st.herder_command.assign(3, Vec3::Zero());  // the command is zero: what moves the herders is the noise
+  Workspace ws;  // the steps' scratch
+  st.input.herder_command.assign(3, Vec3::Zero());  // the command is zero: what moves the herders is the noise
   double largest = 0.0;
   for (int k = 0; k < 500; ++k) {
     const std::vector<Vec3> before = st.herders;
-    step(s.model, ctrl, s.mission, &st);
+    step(s.model, ctrl, s.mission, &st, &ws);
     for (std::size_t j = 0; j < 3; ++j) {
       const Vec3 v = (st.herders[j] - before[j]) / s.model.sim.dt;
       ASSERT_LE(v.cwiseAbs().maxCoeff(), 0.05 + 1e-12);
@@ -188,21 +190,22 @@ TEST(Safety, OrcaKeepsHeadOnHerdersApartAndOffItCollides) {
     Mission mission;
     mission.goal = Vec3(50, 50, 0);
     State st = initial_state(model, ctrl, mission, {Vec3(50, 0, 0)}, {Vec3(-1, 0.001, 0), Vec3(1, -0.001, 0)});
-    st.herder_override = {Vec3(1, 0, 0), Vec3(-1, 0, 0)};
+    Workspace ws;  // the steps' scratch
+    st.input.herder_override = {Vec3(1, 0, 0), Vec3(-1, 0, 0)};
     double closest = 1e9;
     for (int k = 0; k < 1500; ++k) {
-      step(model, ctrl, mission, &st);
+      step(model, ctrl, mission, &st, &ws);
       closest = std::min(closest, (st.herders[0] - st.herders[1]).norm());
     }
     if (avoid) {
       EXPECT_GT(closest, 2.0 * 0.05) << "bodies overlapped";
-      EXPECT_EQ(st.herder_contacts, 0u);
-      EXPECT_GT(st.safety_interventions, 0u);
+      EXPECT_EQ(st.report.herder_contacts, 0u);
+      EXPECT_GT(st.report.safety_interventions, 0u);
       EXPECT_LT((st.herders[0] - Vec3(1, 0, 0)).norm(), 0.1);  // and they still get past each other
       EXPECT_LT((st.herders[1] - Vec3(-1, 0, 0)).norm(), 0.1);
     } else {
       EXPECT_LT(closest, 0.01);
-      EXPECT_EQ(st.herder_contacts, 1u);
+      EXPECT_EQ(st.report.herder_contacts, 1u);
     }
   }
 }
@@ -227,18 +230,19 @@ TEST(Safety, ObstaclePushKeepsAUnicycleOutOfAWall) {
   mission.goal = Vec3(-50, 0, 0);
   const Wall wall;
   State st = initial_state(model, ctrl, mission, {Vec3(-50, 5, 0)}, {Vec3(0, 0, 0), Vec3(0, 1, 0)});
-  st.herder_override = {Vec3(2, 0.3, 0), Vec3(2, 1.5, 0)};  // slots beyond the wall
+  Workspace ws;  // the steps' scratch
+  st.input.herder_override = {Vec3(2, 0.3, 0), Vec3(2, 1.5, 0)};  // slots beyond the wall
   double worst = 1e9;
   for (int k = 0; k < 2000; ++k) {
-    step(model, ctrl, mission, &st, nullptr, &wall);
+    step(model, ctrl, mission, &st, &ws, nullptr, &wall);
     for (const Vec3& d : st.herders) worst = std::min(worst, wall.clearance(d) - 0.05);
   }
   EXPECT_GT(worst, 0.0) << "a herder body entered the wall";
   EXPECT_LT(worst, 0.2);  // it did press toward the wall
   // Without the obstacle field the same commands drive through it.
   State free = initial_state(model, ctrl, mission, {Vec3(-50, 5, 0)}, {Vec3(0, 0, 0), Vec3(0, 1, 0)});
-  free.herder_override = st.herder_override;
-  for (int k = 0; k < 2000; ++k) step(model, ctrl, mission, &free);
+  free.input.herder_override = st.input.herder_override;
+  for (int k = 0; k < 2000; ++k) step(model, ctrl, mission, &free, &ws);
   EXPECT_LT(wall.clearance(free.herders[0]), 0.0);
 }
 

@@ -101,13 +101,14 @@ Loop drive_into(const ObstacleField& field, int dim, const Vec3& goal, bool wall
   std::vector<Vec3> dogs;
   for (int j = 0; j < model.herders.count; ++j) dogs.push_back(Vec3(-2.0 - 0.3 * j, 0.2 * j - 0.4, dim == 3 ? 0.1 * j : 0.0));
   State st = initial_state(model, ctrl, mission, {Vec3(-1, 0, 0)}, dogs);
+  Workspace ws;  // the steps' scratch
   Loop out;
   for (int k = 0; k < 6000; ++k) {
-    step(model, ctrl, mission, &st, nullptr, give_field ? &field : nullptr);
+    step(model, ctrl, mission, &st, &ws, nullptr, give_field ? &field : nullptr);
     out.min_clearance = std::min(out.min_clearance, field.clearance(st.sheep[0]));
   }
   out.final_sheep = st.sheep[0];
-  out.corrections = st.wall_corrections;
+  out.corrections = st.report.wall_corrections;
   return out;
 }
 
