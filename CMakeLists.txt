@@ -46,8 +46,8 @@ file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${HERD_BUILD_INCLUDE_DIR}/herd SYMBOLIC)
 add_library(herd_warnings INTERFACE)
 target_compile_options(herd_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
-# One direction of dependency: apps -> render -> mission -> planning -> maps; mission -> control.
-foreach(dir control maps planning mission render apps)
+# One direction of dependency: apps -> render -> mission -> planning -> maps; mission -> control; all -> core.
+foreach(dir core control maps planning mission render apps)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST HERD_SKIP_DIRS)
     add_subdirectory(${dir})
   endif()
@@ -86,7 +86,7 @@ if(HERD_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-# Installed package: find_package(herd) gives herd::control, herd::maps, herd::planning, herd::mission, herd::render.
+# Installed package: find_package(herd) gives herd::core, herd::control, herd::maps, herd::planning, herd::mission, herd::render.
 include(CMakePackageConfigHelpers)
 install(EXPORT herdTargets NAMESPACE herd:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/herd)
 configure_package_config_file(cmake/herdConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/herdConfig.cmake

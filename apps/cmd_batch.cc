@@ -18,7 +18,7 @@ namespace {
 void check_output_path(const std::string& output) {
   namespace fs = std::filesystem;
   if (output.empty() || output == "-")
-    throw InputError("", "-o", "a results file is required (batches append to it and resume from it; stdout cannot)");
+    throw InputError("herd batch", "-o", "a results file is required (batches append to it and resume from it; stdout cannot)");
   std::error_code ec;
   if (fs::is_directory(output, ec)) throw InputError(output, "", "output path is a directory");
   const fs::path out(output);
@@ -67,15 +67,15 @@ void add_batch_command(CLI::App& app, CommandRunner& runner) {
       refuse_output_over_input(a->output, a->inputs);
       if (a->merge) {
         if (a->trials != 0 || !a->sweeps.empty())
-          throw InputError("--merge: takes results files and -o only (no --trials or --sweep)");
+          throw InputError("herd batch", "--merge", "takes results files and -o only (no --trials or --sweep)");
         const std::size_t n = merge_results(a->inputs, a->output);
         if (!a->quiet) StderrLine() << "herd: batch: merged " << n << " trial lines into " << a->output << "\n";
         return kOk;
       }
       if (a->inputs.size() != 1)
-        throw InputError("batch: expected one scenario file, got " + std::to_string(a->inputs.size()) +
+        throw InputError("herd batch", "SCENARIO", "expected one scenario file, got " + std::to_string(a->inputs.size()) +
                          " (use --merge to merge results files)");
-      if (a->trials < 1) throw InputError("--trials: required, must be >= 1, got " + std::to_string(a->trials));
+      if (a->trials < 1) throw InputError("herd batch", "--trials", "required, must be >= 1, got " + std::to_string(a->trials));
       BatchSpec spec;
       spec.scenario_file = a->inputs.front();
       spec.scenario = read_scenario_file(spec.scenario_file);

@@ -41,12 +41,10 @@ void add_bench_plan_command(CLI::App& app, CommandRunner& runner) {
       const auto req = herd_plan_request(sc, world->resolution());  // the footprint herd run plans for
       try {
         planning::benchmark_planners(*world, req, planners, a->runs, a->time_limit, a->log);
-      } catch (const std::invalid_argument& e) {
-        throw InputError(std::string("--planners: ") + e.what());
-      } catch (const herd::Error&) {
-        throw;
-      } catch (const std::runtime_error& e) {
-        throw EnvironmentError(a->log, e.what());
+      } catch (const InputError& e) {
+        // An unknown planner, or none, is named by the option that gave it.
+        if (e.key() != "planner.algorithm" && e.key() != "planners") throw;
+        throw InputError("herd bench-plan", "--planners", e.rule());
       }
       StderrLine() << "herd: wrote " << a->log << " (" << planners.size() << " planners x " << a->runs
                    << " runs); summarise with ompl_benchmark_statistics.py " << a->log << "\n";

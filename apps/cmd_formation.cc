@@ -35,12 +35,12 @@ void add_formation_command(CLI::App& app, CommandRunner& runner) {
     const bool speed_given = speed->count() > 0;
     runner = [a, speed_given] {
       if (speed_given && !std::isfinite(a->speed))
-        throw InputError("--speed", "", "must be a finite number of m/s, got " + std::to_string(a->speed));
+        throw InputError("herd formation", "--speed", "must be a finite number of m/s, got " + std::to_string(a->speed));
       for (const auto& [name, v] : {std::pair<const char*, double>{"--radius", a->radius}, {"--gain", a->gain},
                                     {"--spread-beta", a->spread_beta}})
-        if (!std::isfinite(v)) throw InputError(name, "", "must be a finite number, got " + std::to_string(v));
+        if (!std::isfinite(v)) throw InputError("herd formation", name, "must be a finite number, got " + std::to_string(v));
       if (a->branch != "full" && a->branch != "paper")
-        throw InputError("--branch: must be full or paper, got " + a->branch);
+        throw InputError("herd formation", "--branch", "must be full or paper, got " + a->branch);
       const auto branch = a->branch == "paper" ? control::SpeedBranch::kPaper : control::SpeedBranch::kFullMonotone;
       control::FormationSizing f;
       try {
@@ -55,7 +55,7 @@ void add_formation_command(CLI::App& app, CommandRunner& runner) {
                                 {"dimension", "--dim"}, {"controller.spread_beta", "--spread-beta"},
                                 {"speed", "--speed"}})
           if (option == from) option = to;
-        throw InputError(option + ": " + e.rule());
+        throw InputError("herd formation", option, e.rule());
       }
       nlohmann::json off = nlohmann::json::array();
       for (const auto& o : f.offsets) {

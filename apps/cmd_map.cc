@@ -30,7 +30,7 @@ maps::LoadOptions parse_unknown(const std::string& unknown) {
   } else if (unknown == "free") {
     o.unknown = maps::UnknownPolicy::kFree;
   } else {
-    throw InputError("--unknown: must be 'obstacle' or 'free', got '" + unknown + "'");
+    throw InputError("herd map", "--unknown", "must be 'obstacle' or 'free', got '" + unknown + "'");
   }
   return o;
 }
@@ -52,13 +52,13 @@ void write_grid(const Grid& grid, const std::string& out) {
   const std::string ext = extension(out);
   if (ext == ".yaml" || ext == ".yml") {
     if (grid.dimension != 2)
-      throw InputError(out + ": a 3-D map cannot be written as a 2-D grid (write .bt, or convert with --z)");
+      throw InputError(out, "", "a 3-D map cannot be written as a 2-D grid (write .bt, or convert with --z)");
     const fs::path image = fs::path(out).replace_extension(".pgm");
     write_atomic(image.string(), maps::encode_pgm(maps::image_from_grid(grid)));
     write_atomic(out, maps::encode_ros_map_yaml(grid, image.filename().string()));
   } else if (ext == ".bt") {
     if (grid.dimension != 3)
-      throw InputError(out + ": a 2-D map cannot be written as .bt (write .yaml, or convert with --height)");
+      throw InputError(out, "", "a 2-D map cannot be written as .bt (write .yaml, or convert with --height)");
     const Eigen::Vector3d snapped = (grid.origin / grid.resolution).array().round().matrix() * grid.resolution;
     if ((snapped - grid.origin).norm() > 1e-9 * grid.resolution)
       StderrLine() << "herd: note: " << out << ": origin moved by (" << snapped.x() - grid.origin.x() << ", "
@@ -66,7 +66,7 @@ void write_grid(const Grid& grid, const std::string& out) {
                    << ") m onto OctoMap's voxel lattice\n";
     write_atomic(out, maps::encode_octomap_bt(grid));
   } else {
-    throw InputError(out + ": unsupported output format '" + ext + "' (expected .yaml, .bt or .json)");
+    throw InputError(out, "", "unsupported output format '" + ext + "' (expected .yaml, .bt or .json)");
   }
 }
 
@@ -100,7 +100,7 @@ maps::MapRegion parse_bounds(const std::vector<double>& v) {
   maps::MapRegion r;
   if (v.empty()) return r;
   if (v.size() != 4 && v.size() != 6)
-    throw InputError("--bounds: expected X0,Y0,X1,Y1 (2-D) or X0,Y0,Z0,X1,Y1,Z1 (3-D) [m], got " +
+    throw InputError("herd map", "--bounds", "expected X0,Y0,X1,Y1 (2-D) or X0,Y0,Z0,X1,Y1,Z1 (3-D) [m], got " +
                      std::to_string(v.size()) + " numbers");
   const int d = static_cast<int>(v.size()) / 2;
   maps::Bounds b;
@@ -108,7 +108,7 @@ maps::MapRegion parse_bounds(const std::vector<double>& v) {
     b.min[a] = v[static_cast<std::size_t>(a)];
     b.max[a] = v[static_cast<std::size_t>(a + d)];
     if (!std::isfinite(b.min[a]) || !std::isfinite(b.max[a]) || !(b.max[a] > b.min[a]))
-      throw InputError("--bounds: the maximum must exceed the minimum on every axis (finite numbers)");
+      throw InputError("herd map", "--bounds", "the maximum must exceed the minimum on every axis (finite numbers)");
   }
   if (d == 2) {
     b.min.z() = -1e9;
@@ -161,10 +161,10 @@ void add_convert(CLI::App& map, CommandRunner& runner) {
       if (region.bounds && maps::map_format(a->in) == maps::MapFormat::kPrimitives) grid = maps::crop(grid, *region.bounds);
       const std::string ext = extension(a->out);
       if (grid.dimension == 2 && ext == ".bt") {
-        if (!(a->height > 0.0)) throw InputError("--height: must be > 0 to extrude a 2-D map into .bt");
+        if (!(a->height > 0.0)) throw InputError("herd map", "--height", "must be > 0 to extrude a 2-D map into .bt");
         grid = maps::extrude(grid, a->height);
       } else if (grid.dimension == 3 && (ext == ".yaml" || ext == ".yml")) {
-        if (std::isnan(a->z)) throw InputError("--z: needed to cut a 2-D layer out of a 3-D map");
+        if (std::isnan(a->z)) throw InputError("herd map", "--z", "needed to cut a 2-D layer out of a 3-D map");
         grid = maps::slice(grid, a->z);
       }
       write_grid(grid, a->out);
@@ -184,10 +184,10 @@ struct GenerateArgs {
 
 // `herd map generate campus3d`: the large outdoor stand-in, written as .bt without a dense grid.
 int write_campus(const GenerateArgs& a) {
-  if (extension(a.out) != ".bt") throw InputError("-o: campus3d is written as .bt only, got " + a.out);
+  if (extension(a.out) != ".bt") throw InputError("herd map", "-o", "campus3d is written as .bt only, got " + a.out);
   maps::CampusParams c;
   if (a.size.size() == 3) c.size = Eigen::Vector3d(a.size[0], a.size[1], a.size[2]);
-  if (!a.size.empty() && a.size.size() != 3) throw InputError("--size: campus3d needs X,Y,Z");
+  if (!a.size.empty() && a.size.size() != 3) throw InputError("herd map", "--size", "campus3d needs X,Y,Z");
   c.resolution = a.p.resolution;
   if (a.p.count > 0) c.buildings = a.p.count;
   c.seed = a.p.seed;
@@ -218,7 +218,7 @@ void add_generate(CLI::App& map, CommandRunner& runner) {
   cmd->callback([&runner, a] {
     runner = [a] {
       if (!a->size.empty()) {
-        if (a->size.size() < 2 || a->size.size() > 3) throw InputError("--size: expected X,Y or X,Y,Z");
+        if (a->size.size() < 2 || a->size.size() > 3) throw InputError("herd map", "--size", "expected X,Y or X,Y,Z");
         for (std::size_t i = 0; i < a->size.size(); ++i) a->p.size[static_cast<int>(i)] = a->size[i];
       }
       if (a->p.kind == "campus3d") return write_campus(*a);

@@ -15,15 +15,18 @@ namespace {
 //! "A:B" in seconds, either end may be empty ("60:" from 60 s to the end).
 void parse_span(const std::string& span, render::VideoOptions* v) {
   const auto colon = span.find(':');
-  if (colon == std::string::npos) throw InputError("--span", "", "expected START:END in seconds (e.g. 60:120, 60:)");
+  if (colon == std::string::npos)
+    throw InputError("herd render", "--span", "expected START:END in seconds (e.g. 60:120, 60:)");
+  bool ok = true;
   try {
     std::size_t used = 0;
     const std::string a = span.substr(0, colon), b = span.substr(colon + 1);
-    if (!a.empty() && (v->t_begin = std::stod(a, &used), used != a.size())) throw std::invalid_argument(a);
-    if (!b.empty() && (v->t_end = std::stod(b, &used), used != b.size())) throw std::invalid_argument(b);
-  } catch (const std::exception&) {
-    throw InputError("--span", "", "'" + span + "' is not START:END in seconds");
+    if (!a.empty()) ok = (v->t_begin = std::stod(a, &used), used == a.size());
+    if (ok && !b.empty()) ok = (v->t_end = std::stod(b, &used), used == b.size());
+  } catch (const std::exception&) {  // std::stod: not a number, or out of range
+    ok = false;
   }
+  if (!ok) throw InputError("herd render", "--span", "'" + span + "' is not START:END in seconds");
 }
 
 Progress* video_progress = nullptr;

@@ -54,7 +54,7 @@ void add_summarize_command(CLI::App& app, CommandRunner& runner) {
             fingerprint = fp;
             first = path;
           } else if (fp != fingerprint) {
-            throw InputError(path + ": holds results of a different scenario (fingerprint " + fp + ") than " + first +
+            throw InputError(path, "fingerprint", "holds results of a different scenario (fingerprint " + fp + ") than " + first +
                              " (" + fingerprint + ")");
           }
         }
@@ -65,7 +65,7 @@ void add_summarize_command(CLI::App& app, CommandRunner& runner) {
         }
       }
       if (conflicts) print_line("herd: warning: " + std::to_string(conflicts) + " repeated trial(s) differ; kept the first");
-      if (trials.empty()) throw InputError(a->inputs.front() + ": no trial lines to summarize");
+      if (trials.empty()) throw InputError(a->inputs.front(), "", "no trial lines to summarize");
       const nlohmann::json s = summarize(trials, opt);
       std::string text;
       if (a->format == "json") text = s.dump(1) + "\n";

@@ -10,7 +10,7 @@ namespace herd::app {
 
 namespace {
 const nlohmann::json& at(const nlohmann::json& j, const std::string& key, const std::string& file) {
-  if (!j.is_object() || !j.contains(key)) throw InputError(file + ": key '" + key + "': is required in a result");
+  if (!j.is_object() || !j.contains(key)) throw InputError(file, key, "is required in a result");
   return j.at(key);
 }
 //! j[key], or null when j is not an object holding it (const operator[] must not meet a missing key).
@@ -33,7 +33,7 @@ void add_summary_command(CLI::App& app, CommandRunner& runner) {
     runner = [file] {
       const nlohmann::json r = read_json_file(*file);
       if (!r.is_object() || !r.contains("schema") || r["schema"] != "herd.result/1")
-        throw InputError(*file + ": key 'schema': must be \"herd.result/1\"");
+        throw InputError(*file, "schema", "must be \"herd.result/1\"");
       std::ostringstream os;
       try {  // a key of another type than herd writes: named, exit 2
         const auto& sc = at(r, "scenario", *file);

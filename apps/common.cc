@@ -45,7 +45,7 @@ void refuse_output_over_input(const std::string& output, const std::vector<std::
   for (const auto& in : inputs) {
     std::error_code ec;
     if (fs::equivalent(output, in, ec) && !ec)
-      throw InputError(option + " " + output, "", "is the input file " + in + " (writing it would replace the " +
+      throw InputError(output, option, "is the input file " + in + " (writing it would replace the " +
                                                      "input): choose another output path");
   }
 }

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/control/printable.h"
 #include "herd/mission/io.h"
 

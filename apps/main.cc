@@ -48,6 +48,14 @@ int main(int argc, char** argv) {
   add_render_command(app, runner);
   add_view_command(app, runner);
 #endif
+  // Hidden, for tests/errors: breaks an internal invariant on purpose (exit 4, one line).
+  app.add_subcommand("_demand", "")->group("")->callback([&runner] {
+    runner = [] {
+      const bool invariant_holds = false;
+      HERD_DEMAND(invariant_holds);
+      return kOk;
+    };
+  });
   if (const int bad = first_non_utf8_argument(argc, argv)) {
     herd::print_line("herd: error: argument " + std::to_string(bad) + " ('" + std::string(argv[bad]) +
                      "') is not valid UTF-8: herd records paths and values in JSON, which must be UTF-8");
@@ -66,12 +74,12 @@ int main(int argc, char** argv) {
   try {
     return runner ? runner() : kBadInput;
   } catch (const herd::Error& e) {
-    const bool env = e.kind() == herd::Error::Kind::kEnvironment;
+    if (e.kind() == herd::Error::Kind::kInternal) {
+      herd::print_line(std::string("herd: internal error (a bug; please report it): ") + e.what());
+      return kInternal;
+    }
     herd::print_line(std::string("herd: error: ") + e.what());
-    return env ? kEnvironment : kBadInput;
-  } catch (const std::invalid_argument& e) {  // the planning library's parameter checks
-    herd::print_line(std::string("herd: error: ") + e.what());
-    return kBadInput;
+    return e.kind() == herd::Error::Kind::kEnvironment ? kEnvironment : kBadInput;
   } catch (const std::bad_alloc&) {
     herd::print_line("herd: error: out of memory");
     return kEnvironment;

@@ -8,8 +8,8 @@ target_compile_features(herd_control PUBLIC cxx_std_17)
 target_include_directories(herd_control PUBLIC
   $<BUILD_INTERFACE:${HERD_BUILD_INCLUDE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(herd_control PUBLIC Eigen3::Eigen Threads::Threads PRIVATE $<BUILD_INTERFACE:herd_warnings>
+target_link_libraries(herd_control PUBLIC herd::core Eigen3::Eigen Threads::Threads PRIVATE $<BUILD_INTERFACE:herd_warnings>
   $<BUILD_INTERFACE:nanoflann::nanoflann>)  # header-only, used in neighbours.cc only
 install(TARGETS herd_control EXPORT herdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(FILES error.h printable.h params.h random.h speed_map.h formation.h controller.h herd_model.h strategy.h simulation.h flocking.h parallel.h neighbours.h obstacles.h vehicle.h avoidance.h corridor.h moving.h
+install(FILES printable.h params.h random.h speed_map.h formation.h controller.h herd_model.h strategy.h simulation.h flocking.h parallel.h neighbours.h obstacles.h vehicle.h avoidance.h corridor.h moving.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/herd/control)

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 
 namespace herd::control {
 

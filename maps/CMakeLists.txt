@@ -30,7 +30,7 @@ target_include_directories(herd_maps PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(herd_maps SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(herd_maps
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC herd::core Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE herd::control fcl ${OCTOMAP_LIBRARIES} yaml-cpp PNG::PNG JPEG::JPEG $<BUILD_INTERFACE:herd_warnings>)
 install(TARGETS herd_maps EXPORT herdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 # Public headers only (distance_field.h, exact_geometry.h and file_bytes.h are internal).

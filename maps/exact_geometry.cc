@@ -47,7 +47,7 @@ void ExactGeometry::add_cells(const Grid& grid, const std::vector<bool>& mask) {
   // OctoMap keys run 0..65535 with key 32768 at coordinate 0; cell (i, j, k) gets key (i, j, k) and the whole
   // tree is moved so that key 0 sits on the grid's origin.
   if (grid.nx > 65535 || grid.ny > 65535 || grid.nz > 65535)
-    throw MapError("exact geometry: grids wider than 65535 cells along an axis are not supported");
+    throw MapError("exact geometry", "grids wider than 65535 cells along an axis are not supported");
   auto tree = std::make_shared<octomap::OcTree>(grid.resolution);
   const float occupied = tree->getClampingThresMaxLog();
   bool any = false;

@@ -19,7 +19,8 @@ class Random {
   std::mt19937_64 engine_;
 };
 
-[[noreturn]] void fail(const std::string& why) { throw MapError("generate: " + why); }
+//! A bad generator parameter `key` (e.g. "door"): "generate: key 'door': RULE".
+[[noreturn]] void fail(const std::string& key, const std::string& why) { throw MapError("generate", key, why); }
 
 Scene empty_scene(const GenerateParams& p, int dim) {
   Scene s;
@@ -90,9 +91,9 @@ Generated room(const GenerateParams& p) {
 Generated maze(const GenerateParams& p) {
   const double pitch = p.gap + p.wall;
   const double fx = std::floor((p.size.x() - p.wall) / pitch), fy = std::floor((p.size.y() - p.wall) / pitch);
-  if (fx * fy > 1e6) fail("maze: more than 10^6 maze cells; use a wider gap");
+  if (fx * fy > 1e6) fail("gap", "maze: more than 10^6 maze cells; use a wider gap");
   const int cx = static_cast<int>(fx), cy = static_cast<int>(fy);
-  if (cx < 2 || cy < 1) fail("maze: size too small for corridors of width gap + wall");
+  if (cx < 2 || cy < 1) fail("size", "maze: size too small for corridors of width gap + wall");
   GenerateParams q = p;
   q.size.x() = cx * pitch + p.wall;
   q.size.y() = cy * pitch + p.wall;
@@ -150,7 +151,7 @@ Generated maze(const GenerateParams& p) {
 
 // A wall across the middle (perpendicular to x) with one door `door` wide, centred in y.
 Generated gate(const GenerateParams& p) {
-  if (!(p.door > 0.0) || p.door >= p.size.y()) fail("gate: door must be in (0, size y)");
+  if (!(p.door > 0.0) || p.door >= p.size.y()) fail("door", "gate: must be in (0, size y)");
   Generated g = mid_start_goal(empty_scene(p, 2), 2, p.keep_out + 1.0);
   const double x0 = 0.5 * (p.size.x() - p.wall), x1 = x0 + p.wall;
   const double y0 = 0.5 * (p.size.y() - p.door), y1 = y0 + p.door;
@@ -179,8 +180,8 @@ Generated columns3d(const GenerateParams& p) {
 // Horizontal floors `wall` thick, each with a square opening `door` wide at alternating ends; start below, goal above.
 Generated floors3d(const GenerateParams& p) {
   const int floors = p.count < 0 ? 2 : p.count;
-  if (floors < 1) fail("floors3d: count must be >= 1");
-  if (!(p.door > 0.0) || p.door >= std::min(p.size.x(), p.size.y())) fail("floors3d: door must be smaller than the world");
+  if (floors < 1) fail("count", "floors3d: must be >= 1");
+  if (!(p.door > 0.0) || p.door >= std::min(p.size.x(), p.size.y())) fail("door", "floors3d: must be smaller than the world");
   Generated g;
   g.scene = empty_scene(p, 3);
   const double storey = p.size.z() / (floors + 1);
@@ -209,10 +210,10 @@ std::vector<std::string> generator_kinds() { return {"pillars", "room", "maze", 
 
 Generated generate(const GenerateParams& p) {
   for (int a = 0; a < 3; ++a)
-    if (!(p.size[a] > 0.0) || !std::isfinite(p.size[a])) fail("size must be > 0 along every axis");
-  if (!(p.resolution > 0.0)) fail("resolution must be > 0");
+    if (!(p.size[a] > 0.0) || !std::isfinite(p.size[a])) fail("size", "must be > 0 along every axis");
+  if (!(p.resolution > 0.0)) fail("resolution", "must be > 0");
   if (!(p.radius > 0.0) || !(p.gap > 0.0) || !(p.wall > 0.0) || p.keep_out < 0.0)
-    fail("radius, gap and wall must be > 0 and keep_out >= 0");
+    fail("radius", "radius, gap and wall must be > 0 and keep_out >= 0");
   if (p.kind == "pillars") return pillars(p);
   if (p.kind == "room") return room(p);
   if (p.kind == "maze") return maze(p);
@@ -222,7 +223,7 @@ Generated generate(const GenerateParams& p) {
   if (p.kind == "floors3d") return floors3d(p);
   std::string list;
   for (const auto& k : generator_kinds()) list += (list.empty() ? "" : ", ") + k;
-  fail("unknown kind '" + p.kind + "' (known: " + list + ")");
+  fail("kind", "unknown kind '" + p.kind + "' (known: " + list + ")");
 }
 
 }  // namespace herd::maps

@@ -57,18 +57,18 @@ CellCounts Grid::counts() const {
 }
 
 Grid extrude(const Grid& grid2d, double height) {
-  if (grid2d.dimension != 2) throw MapError("extrude: the grid is already 3-D");
+  if (grid2d.dimension != 2) throw MapError("extrude", "the grid is already 3-D");
   if (!(height > 0.0) || !std::isfinite(height)) {
     std::ostringstream msg;
-    msg << "extrude: height must be > 0, got " << height;
-    throw MapError(msg.str());
+    msg << "must be > 0, got " << height;
+    throw MapError("extrude", "height", msg.str());
   }
   const double layers = std::ceil(height / grid2d.resolution - 1e-9);
   if (layers * static_cast<double>(grid2d.cells.size()) > static_cast<double>(kMaxGridCells3d)) {
     std::ostringstream msg;
-    msg << "extrude: " << layers << " layers of " << grid2d.cells.size() << " cells exceed the limit of "
+    msg << layers << " layers of " << grid2d.cells.size() << " cells exceed the limit of "
         << kMaxGridCells3d << " voxels";
-    throw MapError(msg.str());
+    throw MapError("extrude", "height", msg.str());
   }
   const int nz = std::max(1, static_cast<int>(layers));
   Grid g = Grid::filled(3, grid2d.nx, grid2d.ny, nz, grid2d.resolution, grid2d.origin, Cell::kFree);
@@ -88,9 +88,9 @@ Grid crop(const Grid& grid, const Bounds& box) {
     if (hi[a] <= lo[a]) {
       const Bounds b = grid.bounds();
       std::ostringstream msg;
-      msg << "crop: the bounds [" << box.min.transpose() << "] .. [" << box.max.transpose()
+      msg << "the bounds [" << box.min.transpose() << "] .. [" << box.max.transpose()
           << "] m do not overlap the map's [" << b.min.transpose() << "] .. [" << b.max.transpose() << "] m";
-      throw MapError(msg.str());
+      throw MapError("crop", "bounds", msg.str());
     }
   }
   const Eigen::Vector3d origin = grid.origin + grid.resolution * Eigen::Vector3d(lo[0], lo[1], lo[2]);
@@ -105,13 +105,13 @@ Grid crop(const Grid& grid, const Bounds& box) {
 }
 
 Grid slice(const Grid& grid3d, double z) {
-  if (grid3d.dimension != 3) throw MapError("slice: the grid is already 2-D");
+  if (grid3d.dimension != 3) throw MapError("slice", "the grid is already 2-D");
   const int k = static_cast<int>(std::floor((z - grid3d.origin.z()) / grid3d.resolution));
   if (!std::isfinite(z) || k < 0 || k >= grid3d.nz) {
     std::ostringstream msg;
-    msg << "slice: z must lie in [" << grid3d.origin.z() << ", "
+    msg << "must lie in [" << grid3d.origin.z() << ", "
         << grid3d.origin.z() + grid3d.nz * grid3d.resolution << "), got " << z;
-    throw MapError(msg.str());
+    throw MapError("slice", "z", msg.str());
   }
   Grid g = Grid::filled(2, grid3d.nx, grid3d.ny, 1, grid3d.resolution, grid3d.origin, Cell::kFree);
   const std::size_t layer = g.cells.size();

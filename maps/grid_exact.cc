@@ -49,7 +49,7 @@ struct GridExact::Tiles {
 GridExact::GridExact(const Grid& grid, const std::vector<bool>& blocked, const DistanceField& field)
     : grid_(grid), blocked_(blocked), field_(field), tiles_(std::make_unique<Tiles>()) {
   if (grid.nx > 65535 || grid.ny > 65535 || grid.nz > 65535)
-    throw MapError("exact geometry: grids wider than 65535 cells along an axis are not supported");
+    throw MapError("exact geometry", "grids wider than 65535 cells along an axis are not supported");
   tile_ = grid.dimension == 3 ? 16 : 32;
   nt_[0] = (grid.nx + tile_ - 1) / tile_;
   nt_[1] = (grid.ny + tile_ - 1) / tile_;

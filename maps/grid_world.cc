@@ -86,8 +86,8 @@ class GridWorld final : public World {
 
 std::unique_ptr<World> make_grid_world(Grid grid, const LoadOptions& options) {
   if (grid.nx <= 0 || grid.ny <= 0 || grid.nz <= 0 || grid.cells.size() != static_cast<std::size_t>(grid.nx) * grid.ny * grid.nz)
-    throw MapError("grid: cell count does not match its size");
-  if (!(grid.resolution > 0.0) || !std::isfinite(grid.resolution)) throw MapError("grid: resolution must be > 0");
+    throw MapError("grid", "cells", "cell count does not match its size");
+  if (!(grid.resolution > 0.0) || !std::isfinite(grid.resolution)) throw MapError("grid", "resolution", "must be > 0");
   return std::make_unique<GridWorld>(std::move(grid), options, std::chrono::steady_clock::now());
 }
 

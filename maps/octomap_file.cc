@@ -374,12 +374,12 @@ Grid read_octomap(const std::string& path, const MapRegion& region) {
 }
 
 std::string encode_octomap_bt(const Grid& grid) {
-  if (grid.dimension != 3) throw MapError("writing .bt: the grid is 2-D; extrude it to a height first");
+  if (grid.dimension != 3) throw MapError("writing .bt", "the grid is 2-D; extrude it to a height first");
   octomap::OcTree tree(grid.resolution);
   const double res = grid.resolution;
   const Eigen::Vector3d base = (grid.origin / res).array().round().matrix();
   if ((base.array().abs() + Eigen::Array3d(grid.nx, grid.ny, grid.nz)).maxCoeff() >= 32767)
-    throw MapError("writing .bt: the grid does not fit OctoMap's key range of 32767 voxels either side of 0");
+    throw MapError("writing .bt", "the grid does not fit OctoMap's key range of 32767 voxels either side of 0");
   const float occ = tree.getClampingThresMaxLog(), free = tree.getClampingThresMinLog();
   for (int k = 0; k < grid.nz; ++k)
     for (int j = 0; j < grid.ny; ++j)

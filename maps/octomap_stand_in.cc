@@ -95,7 +95,7 @@ class Random {
 std::string campus_octomap_bt(const CampusParams& p) {
   const double r = p.resolution;
   if (!(r > 0.0) || !(p.size.minCoeff() >= 4.0 * r) || (p.size / r).maxCoeff() >= 32767.0 || p.buildings < 0)
-    throw MapError("campus3d: size must be >= 4 voxels and < 32767 voxels along each axis, resolution > 0");
+    throw MapError("campus3d", "size", "must be >= 4 voxels and < 32767 voxels along each axis, resolution > 0");
   const long long n[3] = {std::lround(p.size.x() / r), std::lround(p.size.y() / r), std::lround(p.size.z() / r)};
   const KeyBox box{{kZeroKey, kZeroKey, kZeroKey}, {kZeroKey + n[0], kZeroKey + n[1], kZeroKey + n[2]}};
   std::vector<KeyBox> solids{{{box.lo[0], box.lo[1], kZeroKey}, {box.hi[0], box.hi[1], kZeroKey + 1}}};  // ground

@@ -182,12 +182,12 @@ bool encode_into(PngIo& io, png_structp png, png_infop info, const RasterImage& 
 std::string encode_png(const RasterImage& img, PngLayout layout) {
   if (img.channels < 1 || img.channels > 4 || (img.maxval != 255 && img.maxval != 65535) || img.width <= 0 ||
       img.height <= 0 || img.px.size() != static_cast<std::size_t>(img.width) * img.height * img.channels)
-    throw MapError("writing PNG: needs 1-4 channels of 8 or 16 bits (maxval 255 or 65535) and width*height*channels samples");
+    throw MapError("writing PNG", "needs 1-4 channels of 8 or 16 bits (maxval 255 or 65535) and width*height*channels samples");
   std::vector<png_color> palette;
   std::vector<png_byte> alpha, bytes;
   if (layout == PngLayout::kPalette) {
     if (img.channels < 3 || img.maxval != 255 || !make_palette(img, palette, alpha, bytes))
-      throw MapError("writing PNG: a palette needs 8-bit RGB or RGBA pixels of at most 256 colours");
+      throw MapError("writing PNG", "a palette needs 8-bit RGB or RGBA pixels of at most 256 colours");
   } else {
     for (std::uint16_t v : img.px) {
       if (img.maxval > 255) bytes.push_back(static_cast<png_byte>(v >> 8));  // PNG is big-endian
@@ -198,11 +198,11 @@ std::string encode_png(const RasterImage& img, PngLayout layout) {
   PngIo io;
   io.out = &out;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &io, on_error, on_warning);
-  if (png == nullptr) throw MapError("writing PNG: cannot start libpng");
+  if (png == nullptr) throw MapError("writing PNG", "cannot start libpng");
   png_infop info = png_create_info_struct(png);
   const bool ok = info != nullptr && encode_into(io, png, info, img, layout, palette, alpha, bytes);
   png_destroy_write_struct(&png, info ? &info : nullptr);
-  if (!ok) throw MapError(std::string("writing PNG: ") + io.error);
+  if (!ok) throw MapError("writing PNG", io.error);
   return out;
 }
 

@@ -205,7 +205,7 @@ Grid rasterize(const Scene& s, double resolution) {
   const double fx = cells_along(0), fy = cells_along(1), fz = s.dimension == 3 ? cells_along(2) : 1.0;
   const double limit = static_cast<double>(s.dimension == 2 ? kMaxGridCells2d : kMaxGridCells3d);
   if (fx * fy * fz > limit)
-    throw MapError("rasterize: a raster at " + std::to_string(res) + " m would exceed " +
+    throw MapError("rasterize", "resolution", "a raster at " + std::to_string(res) + " m would exceed " +
                    std::to_string(static_cast<std::size_t>(limit)) + " cells; use a coarser resolution");
   const int nx = static_cast<int>(fx), ny = static_cast<int>(fy), nz = static_cast<int>(fz);
   Grid g = Grid::filled(s.dimension, nx, ny, nz, res, s.bounds.min, Cell::kFree);

@@ -41,7 +41,7 @@ Grid World::to_grid(double resolution) const {
   const double fx = cells_along(0), fy = cells_along(1), fz = d == 3 ? cells_along(2) : 1.0;
   const double limit = static_cast<double>(d == 2 ? kMaxGridCells2d : kMaxGridCells3d);
   if (fx * fy * fz > limit)
-    throw MapError("to_grid: a raster at " + std::to_string(res) + " m would exceed " +
+    throw MapError("to_grid", "resolution", "a raster at " + std::to_string(res) + " m would exceed " +
                    std::to_string(static_cast<std::size_t>(limit)) + " cells; use a coarser resolution");
   const int nx = static_cast<int>(fx), ny = static_cast<int>(fy), nz = static_cast<int>(fz);
   Grid g = Grid::filled(d, nx, ny, nz, res, b.min, Cell::kFree);

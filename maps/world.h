@@ -12,7 +12,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 
 namespace herd::maps {
 
@@ -21,7 +21,6 @@ struct Grid;
 //! A map file that cannot be used: the message names the file, the key or offset, and the rule broken.
 class MapError : public herd::Error {
  public:
-  using herd::Error::Error;
   //! A bad map file: `file`, then the rule it breaks (with the offset or key inside the file, if any).
   MapError(std::string file, std::string rule) : herd::Error(Kind::kInput, std::move(file), "", std::move(rule)) {}
   //! A bad key of a map description (ROS YAML, primitives JSON).

@@ -9,7 +9,7 @@
 #include <sstream>
 #include <thread>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/control/random.h"
 #include "herd/mission/io.h"
 
@@ -52,18 +52,18 @@ Scenario parse_trial(const json& j, const std::string& file, const json& paramet
 SweepAxis parse_sweep(const std::string& spec) {
   const auto eq = spec.find('=');
   if (eq == std::string::npos)
-    throw InputError("--sweep '" + spec + "': expected KEY=V1,V2,... (e.g. herd.noise.motion=0,0.5,1)");
+    throw InputError("", "--sweep", "'" + spec + "': expected KEY=V1,V2,... (e.g. herd.noise.motion=0,0.5,1)");
   SweepAxis axis;
   axis.key = trim(spec.substr(0, eq));
-  if (axis.key.empty()) throw InputError("--sweep '" + spec + "': empty key before '='");
+  if (axis.key.empty()) throw InputError("", "--sweep", "'" + spec + "': empty key before '='");
   for (char c : axis.key)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.'))
-      throw InputError("--sweep '" + spec + "': key '" + axis.key +
+      throw InputError("", "--sweep", "'" + spec + "': key '" + axis.key +
                        "' must be a dotted path of names (letters, digits, '_'), such as herd.noise.motion");
   if (axis.key.front() == '.' || axis.key.back() == '.' || axis.key.find("..") != std::string::npos)
-    throw InputError("--sweep '" + spec + "': key '" + axis.key + "' has an empty path component");
+    throw InputError("", "--sweep", "'" + spec + "': key '" + axis.key + "' has an empty path component");
   if (axis.key == "simulation.seed")
-    throw InputError("--sweep '" + spec + "': simulation.seed cannot be swept: each trial's seed is derived from "
+    throw InputError("", "--sweep", "'" + spec + "': simulation.seed cannot be swept: each trial's seed is derived from "
                      "the scenario's simulation.seed and the trial index (use --trials)");
   const std::string rest = spec.substr(eq + 1);
   std::vector<std::string> tokens;
@@ -91,14 +91,14 @@ SweepAxis parse_sweep(const std::string& spec) {
   tokens.push_back(cur);
   for (const auto& raw : tokens) {
     const std::string t = trim(raw);
-    if (t.empty()) throw InputError("--sweep '" + spec + "': empty value in the list for key '" + axis.key + "'");
+    if (t.empty()) throw InputError("", "--sweep", "'" + spec + "': empty value in the list for key '" + axis.key + "'");
     if (json_depth(t) > kMaxJsonDepth)
-      throw InputError("--sweep '" + spec.substr(0, 60) + "': a value for key '" + axis.key +
+      throw InputError("", "--sweep", "'" + spec.substr(0, 60) + "': a value for key '" + axis.key +
                        "' is JSON nested deeper than the limit of " + std::to_string(kMaxJsonDepth) + " levels");
     json v = json::parse(t, nullptr, false);
     if (v.is_discarded()) v = t;  // a bare word such as uniform01
     for (const auto& prev : axis.values)
-      if (prev == v) throw InputError("--sweep '" + spec + "': value " + t + " is listed twice for key '" + axis.key + "'");
+      if (prev == v) throw InputError("", "--sweep", "'" + spec + "': value " + t + " is listed twice for key '" + axis.key + "'");
     axis.values.push_back(v);
   }
   return axis;
@@ -112,13 +112,13 @@ Shard parse_shard(const std::string& spec) {
   const std::string a = slash == std::string::npos ? "" : spec.substr(0, slash);
   const std::string b = slash == std::string::npos ? "" : spec.substr(slash + 1);
   if (!digits(a) || !digits(b))
-    throw InputError("--shard '" + spec + "': expected I/N with integers 0 <= I < N (e.g. 0/4 ... 3/4)");
+    throw InputError("", "--shard", "'" + spec + "': expected I/N with integers 0 <= I < N (e.g. 0/4 ... 3/4)");
   Shard s;
   s.index = std::stoi(a);
   s.count = std::stoi(b);
-  if (s.count < 1) throw InputError("--shard '" + spec + "': the shard count N must be >= 1");
+  if (s.count < 1) throw InputError("", "--shard", "'" + spec + "': the shard count N must be >= 1");
   if (s.index >= s.count)
-    throw InputError("--shard '" + spec + "': the shard index I must be in [0, N) = [0, " + std::to_string(s.count) +
+    throw InputError("", "--shard", "'" + spec + "': the shard index I must be in [0, N) = [0, " + std::to_string(s.count) +
                      ") (shards are numbered from 0)");
   return s;
 }

@@ -6,7 +6,7 @@
 #include <iomanip>
 #include <sstream>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/io.h"
 #include "herd/mission/results_file.h"
 #include "herd/mission/statistics.h"

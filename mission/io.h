@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <string>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 
 namespace herd::mission {
 

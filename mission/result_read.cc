@@ -5,7 +5,7 @@
 #include <limits>
 #include <utility>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/result.h"
 
 namespace herd::mission {

@@ -14,7 +14,7 @@
 #include <memory>
 #include <optional>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/control/printable.h"
 #include "herd/mission/io.h"
 
@@ -72,11 +72,11 @@ void check_headers(const std::vector<json>& headers, const std::string& path, co
   for (const auto& h : headers) {
     const std::string fp = h.value("fingerprint", "");
     if (fp != fingerprint)
-      throw InputError(path + ": holds results of a different scenario (fingerprint " + fp + ", " + what + " " +
+      throw InputError(path, "fingerprint", "holds results of a different scenario (fingerprint " + fp + ", " + what + " " +
                        fingerprint + "); use another results file");
     const auto keys = header_sweep_keys(h);
     if (keys != sweep_keys)
-      throw InputError(path + ": was written with sweep keys {" + join(keys) + "}, " + what + " sweeps {" +
+      throw InputError(path, "sweep_keys", "was written with sweep keys {" + join(keys) + "}, " + what + " sweeps {" +
                        join(sweep_keys) + "}; use another results file");
   }
 }
@@ -91,7 +91,7 @@ class MergeLock {
     if (fd_ < 0) return;  // missing or unreadable: the read that follows names it
     struct stat st {};
     if (::fstat(fd_, &st) == 0 && S_ISREG(st.st_mode) && ::flock(fd_, (exclusive ? LOCK_EX : LOCK_SH) | LOCK_NB) != 0)
-      throw InputError(path + ": a herd batch is writing this file; merge once it has ended");
+      throw InputError(path, "", "a herd batch is writing this file; merge once it has ended");
   }
   ~MergeLock() {
     if (fd_ >= 0) ::close(fd_);
@@ -165,7 +165,7 @@ ResultsFile parse_results(const std::string& text, const std::string& path) {
         rf.partial_last_line = true;
         break;
       }
-      throw InputError(path + ":" + std::to_string(line_no) + ": not a herd batch results line (" +
+      throw InputError(path + ":" + std::to_string(line_no), "", "not a herd batch results line (" +
                        (j.is_discarded() ? std::string("malformed JSON") : std::string("no 'trial' or 'schema'")) + ")");
     }
     check_results_line(j, path + ":" + std::to_string(line_no));
@@ -193,10 +193,10 @@ std::set<std::string> JsonlFileSink::open(const json& header) {
     *rf = read_results(path_);
     check_headers(rf->headers, path_, fingerprint, sweep_keys, "this batch");
     if (rf->headers.empty() && !rf->trials.empty())
-      throw InputError(path_ + ": has trial lines but no herd.batch/1 header; use another results file");
+      throw InputError(path_, "schema", "has trial lines but no herd.batch/1 header; use another results file");
     // A last line cut short is repaired only in a file herd wrote (with its header): anything else is kept.
     if (rf->headers.empty() && rf->partial_last_line)
-      throw InputError(path_ + ": is not a herd batch results file (no herd.batch/1 header; it would be cut): "
+      throw InputError(path_, "schema", "is not a herd batch results file (no herd.batch/1 header; it would be cut): "
                        "use another results file");
   };
   // Batches append to their file and read it back to resume: a device or a FIFO cannot be either.
@@ -208,7 +208,7 @@ std::set<std::string> JsonlFileSink::open(const json& header) {
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) throw EnvironmentError(path_, std::string("cannot open for appending: ") + std::strerror(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0)
-    throw InputError(path_ + ": another herd batch is writing this file (give each shard its own file)");
+    throw InputError(path_, "", "another herd batch is writing this file (give each shard its own file)");
   existing = ResultsFile{};
   inspect(&existing);  // again, now that we hold the lock
   struct stat st {};
@@ -236,7 +236,7 @@ void JsonlFileSink::close() {
 }
 
 std::size_t merge_results(const std::vector<std::string>& inputs, const std::string& output) {
-  if (inputs.empty()) throw InputError("--merge: give the results files to merge");
+  if (inputs.empty()) throw InputError("", "--merge", "give the results files to merge");
   std::optional<json> header;
   std::map<std::string, json> lines;  // sorted by key
   std::size_t conflicts = 0;
@@ -246,7 +246,7 @@ std::size_t merge_results(const std::vector<std::string>& inputs, const std::str
     locks.push_back(std::make_unique<MergeLock>(path, false));
     const ResultsFile rf = read_results(path);
     if (rf.partial_last_line) print_line("herd: warning: " + path + ": discarding a partial last line");
-    if (rf.headers.empty() && !rf.trials.empty()) throw InputError(path + ": has trial lines but no herd.batch/1 header");
+    if (rf.headers.empty() && !rf.trials.empty()) throw InputError(path, "schema", "has trial lines but no herd.batch/1 header");
     for (const auto& h : rf.headers) {
       if (!header) {
         header = h;
@@ -262,7 +262,7 @@ std::size_t merge_results(const std::vector<std::string>& inputs, const std::str
   if (conflicts)
     print_line("herd: warning: " + std::to_string(conflicts) + " trial(s) appear with different contents (kept the first; " +
                "different herd versions or --timing?)");
-  if (!header) throw InputError(inputs.front() + ": no herd.batch/1 results in the given files");
+  if (!header) throw InputError(inputs.front(), "schema", "no herd.batch/1 results in the given files");
   // Stable order: parameters (as JSON values), then trial index.
   std::vector<const json*> order;
   for (const auto& kv : lines) order.push_back(&kv.second);

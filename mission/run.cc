@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "herd/core/error.h"
 #include "herd/maps/map_file.h"
 #include "herd/maps/octomap_file.h"
 #include "herd/mission/internal/closed_loop.h"
@@ -404,7 +405,7 @@ const Scenario& MissionRun::scenario() const { return impl_->result.scenario; }
 
 Result MissionRun::finish() {
   Impl& im = *impl_;
-  if (im.finished) throw std::logic_error("MissionRun::finish called twice");
+  HERD_DEMAND(!im.finished);  // finish() is called once
   im.finished = true;
   if (im.closed_loop) {
     im.result.simulation = im.closed_loop->finish();

@@ -89,7 +89,7 @@ class MissionRun {
   control::Simulation* simulation();
   //! The scenario as run (run sizing applied: simulation.duration, lookahead).
   const Scenario& scenario() const;
-  //! Ends the mission (a running loop ends now) and returns its Result; call once.
+  //! Ends the mission (a running loop ends now) and returns its Result; call once (again: InternalError).
   Result finish();
 
  private:

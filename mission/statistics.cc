@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/result.h"
 
 namespace herd::mission {

@@ -10,7 +10,7 @@ target_include_directories(herd_planning PUBLIC
   $<BUILD_INTERFACE:${HERD_BUILD_INCLUDE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(herd_planning
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC herd::core Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE ${CMAKE_DL_LIBS} Threads::Threads $<BUILD_INTERFACE:herd_warnings>)
 
 # The OMPL glue, as objects for the plugin and for bench/planning (which drives OMPL directly). OMPL 1.5.2 has no
@@ -21,7 +21,7 @@ add_library(herd_ompl_objects OBJECT internal/ompl_problem.cc internal/herd_shor
   internal/clearance_grid.cc internal/route.cc)
 target_include_directories(herd_ompl_objects PUBLIC $<BUILD_INTERFACE:${HERD_BUILD_INCLUDE_DIR}>)
 target_include_directories(herd_ompl_objects SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
-target_link_libraries(herd_ompl_objects PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${OMPL_LIBRARIES}
+target_link_libraries(herd_ompl_objects PUBLIC herd::core Eigen3::Eigen nlohmann_json::nlohmann_json ${OMPL_LIBRARIES}
   PRIVATE $<BUILD_INTERFACE:herd_warnings>)
 add_library(herd_ompl MODULE internal/ompl_plugin.cc)
 target_link_libraries(herd_ompl PRIVATE herd_ompl_objects ${OMPL_LIBRARIES} $<BUILD_INTERFACE:herd_warnings>)

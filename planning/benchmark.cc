@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "herd/core/error.h"
 #include "herd/planning/internal/ompl_backend.h"
 #include "herd/planning/internal/route.h"
 #include "herd/planning/planner.h"
@@ -17,21 +18,21 @@ std::mutex& planning_mutex_for_benchmark();
 void benchmark_planners(const maps::World& world, const PlanRequest& request, const std::vector<std::string>& planners,
                         int runs, double time_limit, const std::string& log_path) {
   validate(request.params);
-  if (planners.empty()) throw std::invalid_argument("benchmark: the list of planners is empty");
+  if (planners.empty()) throw InputError("", "planners", "the list of planners is empty");
   for (const auto& p : planners) {
     PlannerParams check = request.params;
     check.algorithm = p;
     validate(check);  // throws naming the allowed planners
   }
-  if (runs < 1) throw std::invalid_argument("benchmark: runs = " + std::to_string(runs) + " must be >= 1");
+  if (runs < 1) throw InputError("", "runs", "must be >= 1, got " + std::to_string(runs));
   if (!(std::isfinite(time_limit) && time_limit > 0.0)) {
-    throw std::invalid_argument("benchmark: time_limit = " + std::to_string(time_limit) + " s must be > 0");
+    throw InputError("", "time_limit", "must be > 0, got " + std::to_string(time_limit) + " s");
   }
   const double f = request.footprint_radius;
-  if (!(std::isfinite(f) && f > 0.0)) throw std::invalid_argument("benchmark: footprint_radius must be > 0");
+  if (!(std::isfinite(f) && f > 0.0)) throw InputError("", "footprint_radius", "must be > 0");
   {
     std::ofstream probe(log_path, std::ios::app);
-    if (!probe) throw std::runtime_error("benchmark: cannot write " + log_path);
+    if (!probe) throw EnvironmentError(log_path, "cannot write the benchmark log");
   }
 
   std::lock_guard<std::mutex> lock(planning_mutex_for_benchmark());

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "herd/core/error.h"
 #include "herd/planning/internal/clearance_grid.h"
 #include "herd/planning/internal/ompl_backend.h"
 #include "herd/planning/internal/route.h"
@@ -38,8 +39,9 @@ std::string point_str(const Eigen::Vector3d& p, int dim) {
   return dim == 3 ? format("(%.2f, %.2f, %.2f)", p.x(), p.y(), p.z()) : format("(%.2f, %.2f)", p.x(), p.y());
 }
 
-void require(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument(what);
+//! Bad request: InputError naming the request `key` (e.g. "planner.time_limit") and the rule with the value.
+void require(bool ok, const char* key, const std::string& rule) {
+  if (!ok) throw InputError("", key, rule);
 }
 
 bool finite(const Eigen::Vector3d& p) { return p.allFinite(); }
@@ -108,14 +110,14 @@ std::mutex& planning_mutex_for_benchmark() { return planning_mutex(); }
 
 double footprint_radius(const FootprintParams& p) {
   auto check = [](double v, const char* name) {
-    require(std::isfinite(v) && v >= 0.0, format("footprint: %s = %g must be finite and >= 0", name, v));
+    require(std::isfinite(v) && v >= 0.0, name, format("must be finite and >= 0, got %g m", v));
   };
-  check(p.control_radius, "control_radius");
-  check(p.herder_body_radius, "herder_body_radius");
-  check(p.margin, "margin");
-  check(p.offset, "offset");
-  check(p.offset_factor, "offset_factor");
-  check(p.tracking, "tracking");
+  check(p.control_radius, "footprint.control_radius");
+  check(p.herder_body_radius, "footprint.herder_body_radius");
+  check(p.margin, "footprint.margin");
+  check(p.offset, "footprint.offset");
+  check(p.offset_factor, "footprint.offset_factor");
+  check(p.tracking, "footprint.tracking");
   return p.control_radius + p.herder_body_radius + p.margin + p.offset_factor * p.offset + p.tracking;
 }
 
@@ -125,19 +127,19 @@ void validate(const PlannerParams& p) {
   if (!known) {
     std::string allowed;
     for (const auto& n : internal::planner_names_list()) allowed += (allowed.empty() ? "" : ", ") + n;
-    throw std::invalid_argument("planner.algorithm: unknown planner \"" + p.algorithm + "\"; allowed: " + allowed);
+    throw InputError("", "planner.algorithm", "unknown planner \"" + p.algorithm + "\"; allowed: " + allowed);
   }
-  require(std::isfinite(p.time_limit) && p.time_limit > 0.0,
-          format("planner.time_limit = %g s must be finite and > 0", p.time_limit));
-  require(std::isfinite(p.clearance_weight) && p.clearance_weight >= 0.0,
-          format("planner.clearance_weight = %g must be finite and >= 0", p.clearance_weight));
-  require(std::isfinite(p.waypoint_spacing) && p.waypoint_spacing > 0.0,
-          format("planner.waypoint_spacing = %g m must be finite and > 0", p.waypoint_spacing));
-  require(std::isfinite(p.check_resolution) && p.check_resolution >= 0.0,
-          format("planner.check_resolution = %g m must be finite and >= 0 (0 = auto)", p.check_resolution));
+  require(std::isfinite(p.time_limit) && p.time_limit > 0.0, "planner.time_limit",
+          format("must be finite and > 0, got %g s", p.time_limit));
+  require(std::isfinite(p.clearance_weight) && p.clearance_weight >= 0.0, "planner.clearance_weight",
+          format("must be finite and >= 0, got %g", p.clearance_weight));
+  require(std::isfinite(p.waypoint_spacing) && p.waypoint_spacing > 0.0, "planner.waypoint_spacing",
+          format("must be finite and > 0, got %g m", p.waypoint_spacing));
+  require(std::isfinite(p.check_resolution) && p.check_resolution >= 0.0, "planner.check_resolution",
+          format("must be finite and >= 0 (0 = auto), got %g m", p.check_resolution));
   if (p.discretization_margin) {
     require(std::isfinite(*p.discretization_margin) && *p.discretization_margin >= 0.0,
-            format("planner.discretization_margin = %g m must be finite and >= 0", *p.discretization_margin));
+            "planner.discretization_margin", format("must be finite and >= 0, got %g m", *p.discretization_margin));
   }
 }
 
@@ -160,9 +162,9 @@ PlanResult plan(const maps::World& world, const PlanRequest& request) {
   const PlannerParams& params = request.params;
   validate(params);
   const double f = request.footprint_radius;
-  require(std::isfinite(f) && f > 0.0, format("footprint_radius = %g m must be finite and > 0", f));
-  require(finite(request.start), "start: position must be finite");
-  require(finite(request.goal), "goal: position must be finite");
+  require(std::isfinite(f) && f > 0.0, "footprint_radius", format("must be finite and > 0, got %g m", f));
+  require(finite(request.start), "start", "position must be finite");
+  require(finite(request.goal), "goal", "position must be finite");
 
   const int dim = world.dimension();
   Eigen::Vector3d start = request.start, goal = request.goal;

@@ -30,7 +30,7 @@ struct FootprintParams {
 };
 
 //! Footprint radius [m] = control_radius + herder_body_radius + margin + offset_factor * offset + tracking.
-//! Throws std::invalid_argument if a field is negative or not finite.
+//! Throws InputError (key "footprint.FIELD") if a field is negative or not finite.
 double footprint_radius(const FootprintParams& params);
 
 //! How to plan. Every field has a default; validate() names the field and the rule it breaks.
@@ -66,7 +66,7 @@ struct PlannerParams {
   bool analyze_on_success{false};
 };
 
-//! Throws std::invalid_argument naming the field, the value and the rule (e.g. "planner.time_limit ...").
+//! Throws InputError naming the field as key (e.g. "planner.time_limit"), the value and the rule.
 void validate(const PlannerParams& params);
 
 //! One planning query. Points are [x, y, z] [m]; z is ignored on 2-D worlds.
@@ -135,13 +135,13 @@ struct PlanResult {
 
 //! Plans a route for the herd centre from request.start to request.goal on `world`.
 //! Expected outcomes (blocked, no route, timeout) come back as a value; bad input (unknown algorithm, non-finite
-//! points, footprint <= 0, invalid params) throws std::invalid_argument naming the field.
+//! points, footprint <= 0, invalid params) throws InputError naming the field as key.
 //! Thread-safe, but calls are serialised (OMPL's seeding is process-global, docs/planning.md).
 PlanResult plan(const maps::World& world, const PlanRequest& request);
 
 //! Runs each planner `runs` times for `time_limit` [s] on one request through ompl::tools::Benchmark and writes
 //! OMPL's benchmark log to `log_path` (readable by ompl_benchmark_statistics.py and Planner Arena).
-//! Throws std::invalid_argument for unknown planners or bad values, std::runtime_error if the file can't be
+//! Throws InputError for unknown planners or bad values (key: the argument), EnvironmentError if the log can't be
 //! written.
 void benchmark_planners(const maps::World& world, const PlanRequest& request, const std::vector<std::string>& planners,
                         int runs, double time_limit, const std::string& log_path);

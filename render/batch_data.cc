@@ -7,7 +7,7 @@
 #include <sstream>
 #include <utility>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/io.h"
 #include "herd/mission/results_file.h"
 #include "herd/render/svg_writer.h"

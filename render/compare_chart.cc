@@ -2,7 +2,7 @@
 // Wilson 95 % intervals, and the median time to goal.
 #include <algorithm>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/render/render.h"
 #include "herd/render/svg_writer.h"
 

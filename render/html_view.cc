@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/batch.h"
 #include "herd/mission/io.h"
 #include "herd/mission/run.h"
@@ -129,13 +129,7 @@ ViewPage result_page(const RunView& r, const std::string& source, const ViewOpti
   MapData map;
   RenderOptions ro;
   ro.map_path = opt.map_path;
-  try {
-    map = load_map(r, source, ro, run_slabs(r, ro));
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    out.warnings.push_back(e.what());
-  }
+  map = load_map(r, source, ro, run_slabs(r, ro), [&](const std::string& w) { out.warnings.push_back(w); });
   const std::string title = r.name.empty() ? fs::path(source).filename().string() : r.name;
   out.html = page(title, head + run_section(r, map, opt, title)).str();
   return out;
@@ -166,7 +160,7 @@ void check_trial_option(const std::string& which) {
   const bool digits = !which.empty() && which.size() <= 18 &&
                       std::all_of(which.begin(), which.end(), [](char c) { return c >= '0' && c <= '9'; });
   if (which != "worst" && which != "best" && !digits)
-    throw InputError("--trial", "", "must be a trial index (a non-negative integer), worst or best");
+    throw InputError("herd view", "--trial", "must be a trial index (a non-negative integer), worst or best");
 }
 
 //! A line's key read as a type: exit 2 naming FILE:LINE and the key otherwise.

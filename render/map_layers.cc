@@ -6,10 +6,9 @@
 #include <filesystem>
 #include <limits>
 #include <map>
-#include <stdexcept>
 #include <utility>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 
 namespace herd::render::detail {
 namespace fs = std::filesystem;
@@ -88,8 +87,9 @@ void project_3d(const maps::Grid& g, int axis_u, int axis_v, const std::array<do
     if (L->cells[idx] == 0 && unknown_count[idx] == nw) L->cells[idx] = 2;
 }
 
-//! Loads the world; `explicit_map`: errors are bad input (--map), else warnings (runtime_error).
-std::unique_ptr<maps::World> load_world(const std::string& path, bool explicit_map, const RunView& r) {
+//! Loads the world; `explicit_map`: errors are bad input (--map), else warnings to `warn` (then null).
+std::unique_ptr<maps::World> load_world(const std::string& path, bool explicit_map, const RunView& r,
+                                        const maps::WarningSink& warn) {
   maps::LoadOptions lo;
   lo.unknown = r.map_unknown_free ? maps::UnknownPolicy::kFree : maps::UnknownPolicy::kObstacle;
   std::unique_ptr<maps::World> world;
@@ -97,13 +97,15 @@ std::unique_ptr<maps::World> load_world(const std::string& path, bool explicit_m
     world = maps::World::load(path, lo);
   } catch (const std::exception& e) {
     if (explicit_map) throw InputError(path, "", std::string("cannot load map for --map: ") + e.what());
-    throw std::runtime_error("map " + path + " not loaded (" + e.what() + "); drawn without obstacles");
+    warn("map " + path + " not loaded (" + e.what() + "); drawn without obstacles");
+    return nullptr;
   }
   if (world->dimension() != r.dim) {
     const std::string rule = "map is " + std::to_string(world->dimension()) + "-D but the result is " +
                              std::to_string(r.dim) + "-D";
     if (explicit_map) throw InputError(path, "", rule);
-    throw std::runtime_error(path + ": " + rule + "; drawn without obstacles");
+    warn(path + ": " + rule + "; drawn without obstacles");
+    return nullptr;
   }
   return world;
 }
@@ -128,7 +130,8 @@ Layer project_grid(const maps::Grid& g, int axis_u, int axis_v, const std::array
   return L;
 }
 
-MapData load_map(const RunView& r, const std::string& result_file, const RenderOptions& opt, const Slabs& slabs) {
+MapData load_map(const RunView& r, const std::string& result_file, const RenderOptions& opt, const Slabs& slabs,
+                 const maps::WarningSink& warn) {
   MapData m;
   std::string path = opt.map_path;
   const bool explicit_map = !path.empty();
@@ -139,20 +142,23 @@ MapData load_map(const RunView& r, const std::string& result_file, const RenderO
     if (path.empty()) {
       std::string list;
       for (const auto& t : tried) list += (list.empty() ? "" : ", ") + t;
-      throw std::runtime_error("map '" + r.map_file + "' not found (tried " + list +
-                               "); drawn without obstacles, give --map");
+      warn("map '" + r.map_file + "' not found (tried " + list + "); drawn without obstacles, give --map");
+      return m;
     }
   }
-  m.path = path;
-  m.world = load_world(path, explicit_map, r);
-  m.dim = m.world->dimension();
+  std::unique_ptr<maps::World> world = load_world(path, explicit_map, r, warn);
+  if (!world) return m;
   maps::Grid g;
   try {
-    g = m.world->to_grid(0.0);
+    g = world->to_grid(0.0);
   } catch (const std::exception& e) {
     if (explicit_map) throw InputError(path, "", std::string("cannot rasterise map for --map: ") + e.what());
-    throw std::runtime_error("map " + path + " not rasterised (" + e.what() + "); drawn without obstacles");
+    warn("map " + path + " not rasterised (" + e.what() + "); drawn without obstacles");
+    return m;
   }
+  m.path = path;
+  m.dim = world->dimension();
+  m.world = std::move(world);
   const maps::Bounds b = g.bounds();
   for (int k = 0; k < 3; ++k) {
     m.bmin[k] = b.min[k];
@@ -170,6 +176,7 @@ MapData load_map(const RunView& r, const std::string& result_file, const RenderO
 }
 
 std::string layer_path(const Layer& L, std::uint8_t state) {
+  HERD_DEMAND(L.cells.size() == static_cast<std::size_t>(L.nu) * static_cast<std::size_t>(L.nv));  // rows read whole
   struct Rect {
     int u0, v0, w, h;
   };

@@ -48,9 +48,11 @@ std::string resolve_map_path(const RunView& r, const std::string& result_file, s
 //! do not hide the walls. Unbounded in 2-D.
 Slabs run_slabs(const RunView& r, const RenderOptions& opt);
 
-//! Loads and rasterises the map (--map or the scenario's). Throws InputError when --map cannot be used; any
-//! other exception means "drawn without obstacles" and its what() is the warning. Not loaded: free space.
-MapData load_map(const RunView& r, const std::string& result_file, const RenderOptions& opt, const Slabs& slabs);
+//! Loads and rasterises the map (--map or the scenario's). Throws InputError when --map cannot be used; the
+//! scenario's map that cannot be found, loaded or rasterised is one line to `warn` ("drawn without obstacles")
+//! and comes back not loaded (free space).
+MapData load_map(const RunView& r, const std::string& result_file, const RenderOptions& opt, const Slabs& slabs,
+                 const maps::WarningSink& warn);
 
 //! Projects a grid onto axes (u, v); 3-D: only voxels whose centre lies in `slab` of the collapsed axis.
 Layer project_grid(const maps::Grid& g, int axis_u, int axis_v, const std::array<double, 2>& slab);

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "herd/core/error.h"
+
 namespace herd::render::detail {
 
 Raster::Raster(int w, int h, const RenderColor& c) : width(w), height(h), rgb(3u * w * h) {
@@ -69,9 +71,10 @@ void chunk(std::string* png, const char* type, const std::string& data) {
 std::string png(int w, int h, int color_type, const std::string& rows, const std::string& palette) {
   uLongf n = compressBound(static_cast<uLong>(rows.size()));
   std::string z(n, '\0');
-  if (compress2(reinterpret_cast<Bytef*>(&z[0]), &n, reinterpret_cast<const Bytef*>(rows.data()),
-                static_cast<uLong>(rows.size()), 9) != Z_OK)
-    throw std::runtime_error("zlib compress2 failed");
+  const int rc = compress2(reinterpret_cast<Bytef*>(&z[0]), &n, reinterpret_cast<const Bytef*>(rows.data()),
+                           static_cast<uLong>(rows.size()), 9);
+  if (rc == Z_MEM_ERROR) throw EnvironmentError("", "out of memory (zlib compress2)");
+  HERD_DEMAND(rc == Z_OK);  // the buffer has compressBound's size
   z.resize(n);
   std::string out("\x89PNG\r\n\x1a\n", 8), ihdr;
   put32(&ihdr, static_cast<std::uint32_t>(w));

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/io.h"
 #include "herd/render/batch_data.h"
 #include "herd/render/charts.h"
@@ -131,13 +131,7 @@ RenderedSvg render_result_svg(const mission::Result& result, const std::string& 
   const RunView r = make_run_view(result);
   RenderedSvg out;
   MapData map;
-  try {
-    map = load_map(r, source, opt, run_slabs(r, opt));
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    out.warnings.push_back(e.what());
-  }
+  map = load_map(r, source, opt, run_slabs(r, opt), [&](const std::string& w) { out.warnings.push_back(w); });
   const std::vector<LegendEntry> legend = run_legend(r, map);
   const ResultLayout L = layout_result(r, panel_extent(r, map, opt), legend.size(), out.warnings.size());
 

@@ -14,7 +14,7 @@
 #include <iomanip>
 #include <sstream>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/io.h"
 #include "herd/render/map_layers.h"
 #include "herd/render/panels.h"
@@ -46,11 +46,11 @@ std::string whole(double v) {
 }
 
 void check_options(const VideoOptions& o) {
-  if (!(o.fps > 0.0 && o.fps <= 120.0)) throw InputError("--fps", "", "must be in (0, 120], got " + std::to_string(o.fps));
+  if (!(o.fps > 0.0 && o.fps <= 120.0)) throw InputError("herd render", "--fps", "must be in (0, 120], got " + std::to_string(o.fps));
   if (!(o.speedup > 0.0 && std::isfinite(o.speedup)))
-    throw InputError("--speedup", "", "must be a positive number, got " + std::to_string(o.speedup));
-  if (o.width < 64 || o.width > 4096) throw InputError("--width", "", "must be in [64, 4096] px");
-  if (!(o.t_begin < o.t_end)) throw InputError("--span", "", "the span's start must come before its end");
+    throw InputError("herd render", "--speedup", "must be a positive number, got " + std::to_string(o.speedup));
+  if (o.width < 64 || o.width > 4096) throw InputError("herd render", "--width", "must be in [64, 4096] px");
+  if (!(o.t_begin < o.t_end)) throw InputError("herd render", "--span", "the span's start must come before its end");
 }
 
 Prepared prepare(const mission::Result& result, const std::string& source, VideoOptions o) {
@@ -62,24 +62,18 @@ Prepared prepare(const mission::Result& result, const std::string& source, Video
   if (r.t.size() < 2) throw InputError(source, "simulation.trajectory", "a video needs a recorded trajectory (2 samples at least)");
   RenderOptions ro;
   ro.map_path = o.map_path;
-  try {
-    p.map = load_map(r, source, ro, run_slabs(r, ro));
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    p.plan.warnings.push_back(e.what());
-  }
+  p.map = load_map(r, source, ro, run_slabs(r, ro), [&](const std::string& w) { p.plan.warnings.push_back(w); });
   VideoPlan& v = p.plan;
   v.t0 = std::max(r.t.front(), o.t_begin);
   v.t1 = std::min(r.t.back(), o.t_end);
   if (!(v.t0 < v.t1))
-    throw InputError("--span", "", "the span misses the run (" + std::to_string(r.t.front()) + " s to " +
+    throw InputError("herd render", "--span", "the span misses the run (" + std::to_string(r.t.front()) + " s to " +
                                        std::to_string(r.t.back()) + " s)");
   v.fps = o.fps;
   v.speedup = o.speedup;
   const double frames = std::floor((v.t1 - v.t0) / o.speedup * o.fps + 1e-9) + 1.0;
   if (!(frames <= static_cast<double>(kMaxVideoFrames)))
-    throw InputError("--speedup", "", "the video would have " + whole(frames) + " frames, more than the " +
+    throw InputError("herd render", "--speedup", "the video would have " + whole(frames) + " frames, more than the " +
                                           "limit of " + std::to_string(kMaxVideoFrames) +
                                           " (raise --speedup, lower --fps or shorten --span)");
   v.frames = static_cast<std::size_t>(frames);

@@ -3,7 +3,7 @@ include(GoogleTest)
 # Test sources include their helpers as "tests/..."; the libraries' headers as <herd/...>.
 include_directories(${PROJECT_SOURCE_DIR})
 # Each area owns its folder of tests.
-foreach(dir control maps planning apps batch render view cmake_export reliability fuzz)
+foreach(dir control maps planning apps batch render view errors cmake_export reliability fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST HERD_SKIP_DIRS)
     add_subdirectory(${dir})
   endif()

@@ -8,7 +8,7 @@
 #include <optional>
 #include <sstream>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/run.h"
 
 namespace herd::mission::internal {
@@ -370,8 +370,8 @@ planning::PlanRequest plan_request(const Scenario& sc, const Vec3& start, const 
   req.params.waypoint_spacing = sc.planner.waypoint_spacing;
   try {
     planning::validate(req.params);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(sc.file + ": key " + e.what());
+  } catch (const Error& e) {
+    throw InputError(e.in_file(sc.file));
   }
   return req;
 }

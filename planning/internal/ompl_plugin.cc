@@ -9,6 +9,7 @@
 #include <ompl/tools/benchmark/Benchmark.h>
 
 #include "herd/planning/internal/herd_shortest.h"
+#include "herd/core/error.h"
 #include "herd/planning/internal/ompl_backend.h"
 #include "herd/planning/internal/ompl_problem.h"
 
@@ -136,7 +137,7 @@ void Backend::benchmark(const OmplBenchmark& b) const {
   ompl::tools::Benchmark::Request req(q.time_limit, 4096.0, static_cast<unsigned int>(b.runs), 0.05,
                                       /*displayProgress=*/false, /*saveConsoleOutput=*/false, /*simplify=*/true);
   bench.benchmark(req);
-  if (!bench.saveResultsToFile(b.log_path.c_str())) throw std::runtime_error("benchmark: cannot write " + b.log_path);
+  if (!bench.saveResultsToFile(b.log_path.c_str())) throw EnvironmentError(b.log_path, "cannot write the benchmark log");
 }
 
 }  // namespace

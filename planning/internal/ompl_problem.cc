@@ -2,6 +2,8 @@
 
 #include "herd/planning/internal/herd_shortest.h"
 
+#include "herd/core/error.h"
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -268,7 +270,7 @@ ob::PlannerPtr make_planner(const std::string& name, const ob::SpaceInformationP
   }
   std::string allowed;
   for (const auto& n : known_planners()) allowed += (allowed.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("planner.algorithm: unknown planner \"" + name + "\"; allowed: " + allowed);
+  throw InputError("", "planner.algorithm", "unknown planner \"" + name + "\"; allowed: " + allowed);
 }
 
 std::vector<Eigen::Vector3d> to_points(const og::PathGeometric& path, int dimension) {

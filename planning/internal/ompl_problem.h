@@ -90,7 +90,7 @@ std::unique_ptr<ompl::geometric::SimpleSetup> make_setup(std::shared_ptr<const C
                                                          double clearance_weight, const Eigen::Vector3d& start,
                                                          const Eigen::Vector3d& goal);
 
-//! Allocates a planner by name; throws std::invalid_argument listing the allowed names.
+//! Allocates a planner by name; throws InputError (key planner.algorithm) listing the allowed names.
 ompl::base::PlannerPtr make_planner(const std::string& name, const ompl::base::SpaceInformationPtr& si);
 
 //! False for BIT* and ABIT*: in OMPL 1.5.2 their batch sampling loops forever or crashes once the cost bound

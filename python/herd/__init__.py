@@ -10,7 +10,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import errors
-from .errors import EnvironmentError, Error, InputError, MapError  # noqa: A004
+from .errors import EnvironmentError, Error, InputError, InternalError, MapError  # noqa: A004
 from ._herd import Result, Scenario, Simulator, World, formation, plan, round6, run, simulate, trial_seed
 from ._herd import _batch, _summarize
 from ._table import columns as _columns
@@ -21,7 +21,8 @@ from .env import Box, Discrete, Env, VectorEnv  # noqa: E402
 __version__ = "0.3.0"
 __all__ = ["Scenario", "Result", "Simulator", "World", "BatchResult", "Env", "VectorEnv", "Box", "Discrete", "run",
            "plan", "simulate", "batch",
-           "formation", "round6", "trial_seed", "Error", "InputError", "MapError", "EnvironmentError"]
+           "formation", "round6", "trial_seed", "Error", "InputError", "MapError", "EnvironmentError",
+           "InternalError"]
 
 Sweep = Union[Dict[str, Sequence[Any]], Sequence[str], None]
 

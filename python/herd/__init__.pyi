@@ -4,7 +4,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, TypedDict, Union
 import numpy as np
 import numpy.typing as npt
 
-from .errors import EnvironmentError as EnvironmentError, Error as Error, InputError as InputError, MapError as MapError
+from .errors import EnvironmentError as EnvironmentError, Error as Error, InputError as InputError, InternalError as InternalError, MapError as MapError
 
 __version__: str
 Array = npt.NDArray[np.float64]

@@ -3,7 +3,7 @@
 
 class Error(Exception):
     """Base of every error herd raises on purpose: ``file``, ``key``, ``rule`` (empty when unknown) and
-    ``kind`` ("input" or "environment")."""
+    ``kind`` ("input", "environment" or "internal")."""
 
     file: str = ""
     key: str = ""
@@ -25,3 +25,10 @@ class EnvironmentError(Error, OSError):  # noqa: A001 - herd's name for it, as i
     """The environment failed: an output could not be written (the command line's exit 3)."""
 
     kind = "environment"
+
+
+class InternalError(Error, RuntimeError):
+    """A broken internal invariant, a bug in herd (the command line's exit 4): ``file`` is "SOURCE:LINE" of the
+    check, ``key`` the condition that failed."""
+
+    kind = "internal"

@@ -1,19 +1,19 @@
 // herd._batch: mission::run_batch into memory, on the library's own worker threads.
 #include "scenario.h"
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/batch.h"
 #include "herd/mission/statistics.h"
 
 namespace herd::py_bind {
 namespace {
 
-// One sweep through parse_sweep (its rules for keys and values); errors that name no key name the argument.
+// One sweep through parse_sweep (its rules for keys and values); errors of the whole spec name the argument.
 mission::SweepAxis parsed(const std::string& spec) {
   try {
     return mission::parse_sweep(spec);
   } catch (const herd::Error& e) {
-    if (!e.key().empty()) throw;
+    if (!e.key().empty() && e.key() != "--sweep") throw;
     throw InputError("", "sweep", e.rule());
   }
 }

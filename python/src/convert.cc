@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/io.h"
 
 namespace herd::py_bind {

@@ -1,6 +1,6 @@
 #include "scenario.h"
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/batch.h"
 #include "herd/mission/io.h"
 

@@ -3,7 +3,7 @@
 #include "result.h"
 #include "scenario.h"
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/control/simulation.h"
 
 #include <cmath>

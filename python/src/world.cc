@@ -1,6 +1,6 @@
 #include "world.h"
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/maps/grid.h"
 #include "herd/maps/grid_world.h"
 

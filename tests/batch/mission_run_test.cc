@@ -46,7 +46,7 @@ TEST(MissionRun, CommandedHerderIntoAWallIsACollision) {
   EXPECT_EQ(r.simulation->outcome.status, control::RunStatus::kCollision);
   EXPECT_GE(r.simulation->collisions.herder_collisions, 1);
   EXPECT_EQ(r.failure.stage, Stage::kSimulation);
-  EXPECT_THROW(run.finish(), std::logic_error);
+  EXPECT_THROW(run.finish(), herd::InternalError);
 }
 
 TEST(MissionRun, AMissionThatStopsBeforeTheLoopHasNoSimulation) {

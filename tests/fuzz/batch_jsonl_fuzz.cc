@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/results_file.h"
 
 namespace {

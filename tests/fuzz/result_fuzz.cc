@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/io.h"
 #include "herd/mission/result.h"
 #include "herd/render/render.h"

@@ -7,7 +7,7 @@
 #include <string>
 #include <cstdlib>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/io.h"
 #include "herd/mission/scenario.h"
 

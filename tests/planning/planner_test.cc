@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "herd/core/error.h"
 #include "herd/planning/internal/ompl_backend.h"
 #include "herd/planning/planner.h"
 #include "tests/planning/analytic_world.h"
@@ -73,7 +74,12 @@ TEST(Footprint, RuleAddsRingBodyMarginAndOffsetTerm) {
   p.offset_factor = 0.0;
   EXPECT_DOUBLE_EQ(footprint_radius(p), 1.3);
   p.margin = -0.1;
-  EXPECT_THROW(footprint_radius(p), std::invalid_argument);
+  try {
+    footprint_radius(p);
+    FAIL() << "expected herd::InputError";
+  } catch (const herd::InputError& e) {
+    EXPECT_EQ(e.key(), "footprint.margin");
+  }
 }
 
 TEST(Params, UnknownPlannerNamesTheAllowedOnes) {
@@ -82,9 +88,10 @@ TEST(Params, UnknownPlannerNamesTheAllowedOnes) {
   req.params.algorithm = "RRTfoo";
   try {
     plan(w, req);
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
+    FAIL() << "expected herd::InputError";
+  } catch (const herd::InputError& e) {
+    EXPECT_EQ(e.key(), "planner.algorithm");
+    const std::string what = e.rule();
     EXPECT_NE(what.find("RRTfoo"), std::string::npos);
     for (const auto& n : {"RRTConnect", "RRTstar", "InformedRRTstar", "BITstar", "PRMstar", "LazyPRMstar"}) {
       EXPECT_NE(what.find(n), std::string::npos) << n;
@@ -92,18 +99,24 @@ TEST(Params, UnknownPlannerNamesTheAllowedOnes) {
   }
 }
 
-TEST(Params, BadValuesThrow) {
+TEST(Params, BadValuesThrowInputErrorsNamingTheKey) {
   const AnalyticWorld w = room();
+  auto key_of = [&w](const PlanRequest& req) {
+    try {
+      plan(w, req);
+    } catch (const herd::InputError& e) {
+      return e.key();
+    }
+    return std::string("(no error)");
+  };
   PlanRequest req = request(V(2, 2, 0), V(18, 2, 0), 0.5);
   req.params.time_limit = 0.0;
-  EXPECT_THROW(plan(w, req), std::invalid_argument);
-  req = request(V(2, 2, 0), V(18, 2, 0), -1.0);
-  EXPECT_THROW(plan(w, req), std::invalid_argument);
-  req = request(V(NAN, 2, 0), V(18, 2, 0), 0.5);
-  EXPECT_THROW(plan(w, req), std::invalid_argument);
+  EXPECT_EQ(key_of(req), "planner.time_limit");
+  EXPECT_EQ(key_of(request(V(2, 2, 0), V(18, 2, 0), -1.0)), "footprint_radius");
+  EXPECT_EQ(key_of(request(V(NAN, 2, 0), V(18, 2, 0), 0.5)), "start");
   req = request(V(2, 2, 0), V(18, 2, 0), 0.5);
   req.params.waypoint_spacing = 0.0;
-  EXPECT_THROW(plan(w, req), std::invalid_argument);
+  EXPECT_EQ(key_of(req), "planner.waypoint_spacing");
 }
 
 TEST(Plan, RouteAcrossTheRoomKeepsTheFootprintClear) {
@@ -297,7 +310,8 @@ TEST(Benchmark, WritesAnOmplLog) {
   EXPECT_NE(log.find("geometric_RRTConnect"), std::string::npos);
   EXPECT_NE(log.find("geometric_PRMstar"), std::string::npos);
   EXPECT_NE(log.find("route min clearance REAL"), std::string::npos);
-  EXPECT_THROW(benchmark_planners(w, req, {"Nope"}, 1, 0.1, path), std::invalid_argument);
+  EXPECT_THROW(benchmark_planners(w, req, {"Nope"}, 1, 0.1, path), herd::InputError);
+  EXPECT_THROW(benchmark_planners(w, req, {"RRTConnect"}, 1, 0.1, path + "/no/such/folder.log"), herd::EnvironmentError);
 }
 
 TEST(Status, Names) {

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <string>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/maps/file_bytes.h"
 #include "herd/maps/octomap_file.h"
 #include "herd/maps/pgm.h"

@@ -14,7 +14,7 @@
 #include <filesystem>
 #include <string>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/io.h"
 #include "tests/reliability/support.h"
 

@@ -15,7 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/result.h"
 #include "herd/mission/run.h"
 #include "herd/mission/scenario.h"
