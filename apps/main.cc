@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
     return runner ? runner() : kBadInput;
   } catch (const herd::Error& e) {
     if (e.kind() == herd::Error::Kind::kInternal) {
-      herd::print_line(std::string("herd: internal error (a bug; please report it): ") + e.what());
+      herd::print_line(std::string("herd: internal error: ") + e.what());  // the rule says "a bug; please report it"
       return kInternal;
     }
     herd::print_line(std::string("herd: error: ") + e.what());

@@ -75,7 +75,7 @@ TEST(ErrorTable, EachKindExitsWithItsCodeAndOneLineNamingFileKeyAndRule) {
     EXPECT_EQ(r.code, cli["exit"].get<int>()) << r.err;
     ASSERT_EQ(count_lines(r.err), 1) << r.err;
     const bool internal = c["kind"] == "internal";
-    const std::string prefix = internal ? "herd: internal error (a bug; please report it): " : "herd: error: ";
+    const std::string prefix = internal ? "herd: internal error: " : "herd: error: ";
     // "FILE: key 'KEY': RULE", the file and rule being prefixes (a path, a line number, an OS error follow).
     const std::string file = expand(cli["file"].get<std::string>(), dir), key = cli["key"].get<std::string>();
     const std::string rule = expand(cli["rule"].get<std::string>(), dir);
