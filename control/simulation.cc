@@ -41,8 +41,6 @@ void redraw_if_due(const NoiseParams& noise, double t, double dt, int dim, Rng& 
   *redraw_at = noise.hold > 0.0 ? t + noise.hold : t;
 }
 
-}
-
 // Lookahead target: project h on the polyline (forward only), then walk `lookahead` further along it.
 Vec3 lookahead_target(const Mission& mission, const Vec3& h, double lookahead, State* state, Workspace* ws,
                       double* s_out = nullptr) {

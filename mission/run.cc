@@ -7,6 +7,7 @@
 
 #include "herd/control/corridor.h"
 #include "herd/control/strategy.h"
+#include "herd/core/error.h"
 #include "herd/maps/map_file.h"
 #include "herd/maps/octomap_file.h"
 #include "herd/mission/internal/closed_loop.h"
@@ -406,7 +407,7 @@ const Scenario& MissionRun::scenario() const { return impl_->result.scenario; }
 
 Result MissionRun::finish() {
   Impl& im = *impl_;
-  if (im.finished) throw std::logic_error("MissionRun::finish called twice");
+  HERD_DEMAND(!im.finished);  // finish() is called once
   im.finished = true;
   if (im.closed_loop) {
     im.result.simulation = im.closed_loop->finish();

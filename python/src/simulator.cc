@@ -4,7 +4,7 @@
 #include "scenario.h"
 
 #include "herd/control/corridor.h"
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/control/simulation.h"
 #include "herd/mission/batch.h"
 
