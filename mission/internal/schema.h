@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/control/params.h"
 #include "herd/mission/scenario.h"
 

@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "herd/control/error.h"
+#include "herd/core/error.h"
 #include "herd/mission/scenario.h"
 
 namespace herd::mission {
