@@ -1,4 +1,4 @@
-cmake_minimum_required(VERSION 3.16)
+cmake_minimum_required(VERSION 3.18)
 project(herd VERSION 0.2.0 DESCRIPTION "Robotic herding with planned routes" LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -13,7 +13,6 @@ option(HERD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HERD_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(HERD_BUILD_HEAVY_TESTS "Build the tests labelled heavy (the sanitized suites skip them)" ON)
 option(HERD_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
-set(HERD_SKIP_DIRS "" CACHE STRING "Folders to leave out of the build (developer convenience), e.g. maps;planning")
 # Sanitized builds (scripts/test --sanitize): every target of the build, tests included, gets the flags; the
 # installed package does not carry them (tests/cmake_export passes them to its consumer by hand).
 set(HERD_SANITIZE "" CACHE STRING "Sanitizers for the whole build: address;undefined, or thread (docs/reliability.md)")
@@ -36,11 +35,11 @@ find_package(ompl REQUIRED)  # no CMake target in 1.5.2: OMPL_INCLUDE_DIRS / OMP
 find_package(Threads REQUIRED)
 find_package(nanoflann REQUIRED)  # k-d tree for the Stroembom neighbour search (header-only, libnanoflann-dev)
 
-# Public headers are included as <herd/control/...>, <herd/maps/...>, <herd/mission/...>: in the build tree through
-# build/include/herd -> the source root, once installed from include/herd/.
-set(HERD_BUILD_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
-file(MAKE_DIRECTORY ${HERD_BUILD_INCLUDE_DIR})
-file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${HERD_BUILD_INCLUDE_DIR}/herd SYMBOLIC)
+# Includes resolve in the source tree (README "Layout"): a library's public headers live in <lib>/include/herd/<lib>/
+# and are included as "herd/<lib>/x.h" (the same path once installed); private headers sit beside the sources and are
+# included by their path from the repository root ("maps/distance_field.h"), which only the build tree sees.
+include_directories(${PROJECT_SOURCE_DIR})
+include(cmake/HerdLibrary.cmake)
 
 # Warnings travel through an INTERFACE target (not exported).
 add_library(herd_warnings INTERFACE)
@@ -48,9 +47,7 @@ target_compile_options(herd_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
 # One direction of dependency: apps -> render -> mission -> planning -> maps; mission -> control; all -> core.
 foreach(dir core control maps planning mission render apps)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST HERD_SKIP_DIRS)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()
 
 if(HERD_BUILD_TESTS)
@@ -61,7 +58,7 @@ endif()
 # builds (python cannot load a sanitized module). Pinned to Debian's interpreter, whose numpy and pybind11 it uses.
 set(HERD_BUILD_PYTHON AUTO CACHE STRING "Build the Python package: AUTO (when pybind11 is found), ON or OFF")
 set(HERD_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter the package is built for and tested with")
-if(HERD_BUILD_PYTHON AND NOT HERD_SANITIZE AND NOT HERD_BUILD_FUZZ AND NOT "python" IN_LIST HERD_SKIP_DIRS)
+if(HERD_BUILD_PYTHON AND NOT HERD_SANITIZE AND NOT HERD_BUILD_FUZZ)
   set(Python_EXECUTABLE ${HERD_PYTHON_EXECUTABLE})
   set(PYTHON_EXECUTABLE ${HERD_PYTHON_EXECUTABLE})
   set(PYBIND11_FINDPYTHON ON)
@@ -74,7 +71,7 @@ if(HERD_BUILD_PYTHON AND NOT HERD_SANITIZE AND NOT HERD_BUILD_FUZZ AND NOT "pyth
   else()
     find_package(pybind11 2.6 CONFIG REQUIRED)
   endif()
-  if(pybind11_FOUND AND TARGET herd_mission)
+  if(pybind11_FOUND)
     message(STATUS "herd: Python package for ${HERD_PYTHON_EXECUTABLE} (pybind11 ${pybind11_VERSION})")
     add_subdirectory(python)
   else()

@@ -8,8 +8,8 @@
 
 #include "herd/mission/batch.h"
 #include "herd/mission/results_file.h"
-#include "herd/apps/commands.h"
-#include "herd/apps/common.h"
+#include "apps/commands.h"
+#include "apps/common.h"
 
 namespace herd::app {
 

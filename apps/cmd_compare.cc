@@ -5,8 +5,8 @@
 #include <iostream>
 #include <memory>
 
-#include "herd/apps/commands.h"
-#include "herd/apps/common.h"
+#include "apps/commands.h"
+#include "apps/common.h"
 #include "herd/mission/compare.h"
 
 namespace herd::app {

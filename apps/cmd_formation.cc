@@ -4,8 +4,8 @@
 #include <optional>
 #include <sstream>
 
-#include "herd/apps/commands.h"
-#include "herd/apps/common.h"
+#include "apps/commands.h"
+#include "apps/common.h"
 #include "herd/mission/result.h"
 #include "herd/control/formation.h"
 #include "herd/control/speed_map.h"

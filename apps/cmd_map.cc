@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <iostream>
 
-#include "herd/apps/commands.h"
-#include "herd/apps/common.h"
+#include "apps/commands.h"
+#include "apps/common.h"
 #include "herd/maps/generate.h"
 #include "herd/maps/grid.h"
 #include "herd/maps/grid_world.h"

@@ -1,6 +1,6 @@
 // `herd plan SCENARIO.json [-o PLAN.json]`: a route for the herd footprint, no simulation.
-#include "herd/apps/commands.h"
-#include "herd/apps/mission_cli.h"
+#include "apps/commands.h"
+#include "apps/mission_cli.h"
 
 namespace herd::app {
 

@@ -4,8 +4,8 @@
 #include <memory>
 #include <string>
 
-#include "herd/apps/commands.h"
-#include "herd/apps/common.h"
+#include "apps/commands.h"
+#include "apps/common.h"
 #include "herd/render/render.h"
 #include "herd/render/view.h"
 

@@ -1,7 +1,7 @@
 // `herd run SCENARIO.json [-o RESULT.json]`: plan (unless waypoints are given), then the closed loop along the
 // route with collision monitoring and replanning: mission::run_mission. The product's main job.
-#include "herd/apps/commands.h"
-#include "herd/apps/mission_cli.h"
+#include "apps/commands.h"
+#include "apps/mission_cli.h"
 
 namespace herd::app {
 

@@ -1,7 +1,7 @@
 // `herd simulate SCENARIO.json [-o RESULT.json]`: the closed loop only, to the goal or along the waypoints (on
 // a map with the same collision monitoring as `herd run`, but no planning).
-#include "herd/apps/commands.h"
-#include "herd/apps/mission_cli.h"
+#include "apps/commands.h"
+#include "apps/mission_cli.h"
 
 namespace herd::app {
 

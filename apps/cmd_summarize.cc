@@ -6,8 +6,8 @@
 
 #include "herd/mission/results_file.h"
 #include "herd/mission/statistics.h"
-#include "herd/apps/commands.h"
-#include "herd/apps/common.h"
+#include "apps/commands.h"
+#include "apps/common.h"
 
 namespace herd::app {
 

@@ -3,8 +3,8 @@
 #include <iostream>
 #include <sstream>
 
-#include "herd/apps/commands.h"
-#include "herd/apps/common.h"
+#include "apps/commands.h"
+#include "apps/common.h"
 
 namespace herd::app {
 

@@ -1,4 +1,4 @@
-#include "herd/apps/common.h"
+#include "apps/common.h"
 
 #include <signal.h>
 #include <unistd.h>

@@ -5,8 +5,8 @@
 #include <sstream>
 #include <string>
 
-#include "herd/apps/commands.h"
-#include "herd/apps/common.h"
+#include "apps/commands.h"
+#include "apps/common.h"
 
 namespace {
 
@@ -44,10 +44,8 @@ int main(int argc, char** argv) {
   add_batch_command(app, runner);
   add_summarize_command(app, runner);
   add_compare_command(app, runner);
-#ifdef HERD_HAVE_RENDER_COMMAND
   add_render_command(app, runner);
   add_view_command(app, runner);
-#endif
   // Hidden, for tests/errors: breaks an internal invariant on purpose (exit 4, one line).
   app.add_subcommand("_demand", "")->group("")->callback([&runner] {
     runner = [] {

@@ -1,4 +1,4 @@
-#include "herd/apps/mission_cli.h"
+#include "apps/mission_cli.h"
 
 #include <iostream>
 

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "herd/apps/common.h"
+#include "apps/common.h"
 #include "herd/mission/run.h"
 
 namespace herd::app {

@@ -1,6 +1,4 @@
 find_package(benchmark REQUIRED)
-foreach(dir control maps planning mission apps batch render baseline python)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST HERD_SKIP_DIRS)
-    add_subdirectory(${dir})
-  endif()
+foreach(dir control maps planning mission batch baseline python)
+  add_subdirectory(${dir})
 endforeach()

@@ -118,7 +118,7 @@ Vec3 route_point(const std::vector<Vec3>& pts, double s, std::size_t* seg) {
   return pts.back();
 }
 
-// Certified carrot (control/corridor.h): the farthest route point up to the nominal lookahead carrot whose
+// Certified carrot (herd/control/corridor.h): the farthest route point up to the nominal lookahead carrot whose
 // nominal rollout keeps the herd centre at the corridor clearance; the carrot never moves back along the route.
 // Re-chosen when the offset point has moved half a sampling step; in between the held rollout stays certified.
 Vec3 certified_carrot(const Mission& mission, const Corridor& cor, const Controller& controller, const Vec3& h,

@@ -1,4 +1,4 @@
-#include "herd/maps/distance_field.h"
+#include "maps/distance_field.h"
 
 #include <algorithm>
 #include <cmath>

@@ -8,7 +8,7 @@
 #include <mutex>
 #include <vector>
 
-#include "herd/maps/big_buffer.h"
+#include "maps/big_buffer.h"
 #include "herd/maps/grid.h"
 
 namespace herd::maps {

@@ -1,4 +1,4 @@
-#include "herd/maps/exact_geometry.h"
+#include "maps/exact_geometry.h"
 
 #include <fcl/fcl.h>
 #include <fcl/geometry/octree/octree.h>

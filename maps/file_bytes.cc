@@ -1,4 +1,4 @@
-#include "herd/maps/file_bytes.h"
+#include "maps/file_bytes.h"
 
 #include <filesystem>
 #include <fstream>

@@ -1,4 +1,4 @@
-#include "herd/maps/grid_exact.h"
+#include "maps/grid_exact.h"
 
 #include <fcl/fcl.h>
 

@@ -10,8 +10,8 @@
 #include <mutex>
 #include <vector>
 
-#include "herd/maps/distance_field.h"
-#include "herd/maps/exact_geometry.h"
+#include "maps/distance_field.h"
+#include "maps/exact_geometry.h"
 #include "herd/maps/grid.h"
 
 namespace herd::maps {

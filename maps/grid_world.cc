@@ -7,8 +7,8 @@
 #include <limits>
 #include <mutex>
 
-#include "herd/maps/distance_field.h"
-#include "herd/maps/grid_exact.h"
+#include "maps/distance_field.h"
+#include "maps/grid_exact.h"
 
 namespace herd::maps {
 namespace {

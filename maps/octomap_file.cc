@@ -9,7 +9,7 @@
 #include <sstream>
 #include <vector>
 
-#include "herd/maps/file_bytes.h"
+#include "maps/file_bytes.h"
 
 namespace herd::maps {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <cctype>
 
-#include "herd/maps/pgm_header.h"
+#include "maps/pgm_header.h"
 #include "herd/maps/world.h"
 
 namespace herd::maps {

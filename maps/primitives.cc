@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "herd/maps/file_bytes.h"
+#include "maps/file_bytes.h"
 
 namespace herd::maps {
 namespace {

@@ -9,10 +9,10 @@
 #include <sstream>
 #include <vector>
 
-#include "herd/maps/file_bytes.h"
+#include "maps/file_bytes.h"
 #include "herd/maps/image.h"
-#include "herd/maps/pgm_header.h"
-#include "herd/maps/warning.h"
+#include "maps/pgm_header.h"
+#include "maps/warning.h"
 
 namespace herd::maps {
 namespace {

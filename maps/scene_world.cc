@@ -1,7 +1,7 @@
 // The exact World of a primitives scene.
 #include <nlohmann/json.hpp>
 
-#include "herd/maps/exact_geometry.h"
+#include "maps/exact_geometry.h"
 #include "herd/maps/primitives.h"
 
 namespace herd::maps {

@@ -1,4 +1,4 @@
-#include "herd/maps/warning.h"
+#include "maps/warning.h"
 
 #include <iostream>
 #include <mutex>

@@ -10,7 +10,7 @@
 #include "herd/core/error.h"
 #include "herd/maps/map_file.h"
 #include "herd/maps/octomap_file.h"
-#include "herd/mission/internal/closed_loop.h"
+#include "mission/internal/closed_loop.h"
 #include "herd/planning/planner.h"
 
 namespace herd::mission {

@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "herd/mission/internal/schema.h"
+#include "mission/internal/schema.h"
 #include "herd/mission/io.h"
 #include "herd/control/random.h"
 

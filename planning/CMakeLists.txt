@@ -1,17 +1,10 @@
 # herd::planning: routes for the herd centre over a herd::maps::World. OMPL stays out of the library: its glue
 # (internal/ompl_problem.cc, internal/ompl_plugin.cc) is the plugin libherd_ompl.so, loaded on first use
 # (internal/ompl_loader.cc, docs/planning.md), so runs that never fall back to OMPL never load it.
-add_library(herd_planning STATIC
-  planner.cc benchmark.cc internal/clearance_grid.cc internal/route.cc internal/shortest.cc internal/ompl_loader.cc)
-add_library(herd::planning ALIAS herd_planning)
-set_target_properties(herd_planning PROPERTIES EXPORT_NAME planning OUTPUT_NAME herd_planning)
-target_compile_features(herd_planning PUBLIC cxx_std_17)
-target_include_directories(herd_planning PUBLIC
-  $<BUILD_INTERFACE:${HERD_BUILD_INCLUDE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(herd_planning
-  PUBLIC herd::core Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE ${CMAKE_DL_LIBS} Threads::Threads $<BUILD_INTERFACE:herd_warnings>)
+herd_add_library(planning
+  SOURCES planner.cc benchmark.cc internal/clearance_grid.cc internal/route.cc internal/shortest.cc internal/ompl_loader.cc
+  PUBLIC herd::core herd::maps Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE ${CMAKE_DL_LIBS} Threads::Threads)
 
 # The OMPL glue, as objects for the plugin and for bench/planning (which drives OMPL directly). OMPL 1.5.2 has no
 # CMake target; SYSTEM keeps its headers' warnings out of ours.
@@ -19,7 +12,7 @@ target_link_libraries(herd_planning
 # (it needs nothing from the process; RTLD_LOCAL keeps its copies apart from herd_planning's).
 add_library(herd_ompl_objects OBJECT internal/ompl_problem.cc internal/herd_shortest.cc internal/shortest.cc
   internal/clearance_grid.cc internal/route.cc)
-target_include_directories(herd_ompl_objects PUBLIC $<BUILD_INTERFACE:${HERD_BUILD_INCLUDE_DIR}>)
+target_include_directories(herd_ompl_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/maps/include)
 target_include_directories(herd_ompl_objects SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
 target_link_libraries(herd_ompl_objects PUBLIC herd::core Eigen3::Eigen nlohmann_json::nlohmann_json ${OMPL_LIBRARIES}
   PRIVATE $<BUILD_INTERFACE:herd_warnings>)
@@ -40,9 +33,3 @@ target_compile_definitions(herd_planning PRIVATE
   HERD_OMPL_PLUGIN_INSTALL="${CMAKE_INSTALL_FULL_LIBDIR}/herd/$<TARGET_FILE_NAME:herd_ompl>")
 install(TARGETS herd_ompl LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/herd)
 
-# planning only needs the World interface (maps/world.h); link the library once it exists.
-if(TARGET herd_maps)
-  target_link_libraries(herd_planning PUBLIC herd::maps)
-  install(TARGETS herd_planning EXPORT herdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(FILES planner.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/herd/planning)
-endif()

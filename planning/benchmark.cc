@@ -6,8 +6,8 @@
 #include <string>
 
 #include "herd/core/error.h"
-#include "herd/planning/internal/ompl_backend.h"
-#include "herd/planning/internal/route.h"
+#include "planning/internal/ompl_backend.h"
+#include "planning/internal/route.h"
 #include "herd/planning/planner.h"
 
 namespace herd::planning {

@@ -12,10 +12,10 @@
 #include <utility>
 
 #include "herd/core/error.h"
-#include "herd/planning/internal/clearance_grid.h"
-#include "herd/planning/internal/ompl_backend.h"
-#include "herd/planning/internal/route.h"
-#include "herd/planning/internal/shortest.h"
+#include "planning/internal/clearance_grid.h"
+#include "planning/internal/ompl_backend.h"
+#include "planning/internal/route.h"
+#include "planning/internal/shortest.h"
 
 namespace herd::planning {
 

@@ -11,18 +11,9 @@ add_custom_command(OUTPUT ${HERD_VIEW_ASSETS_H}
   COMMENT "Embedding the viewer's script and style sheet"
   VERBATIM)  # the lists' semicolons reach cmake -P quoted, not as shell command separators
 find_package(ZLIB REQUIRED)
-add_library(herd_render STATIC
-  batch_data.cc charts.cc compare_chart.cc map_layers.cc panels.cc render.cc run_view.cc svg_writer.cc
-  raster.cc view_data.cc html.cc html_view.cc video.cc ${HERD_VIEW_ASSETS_H})
-add_library(herd::render ALIAS herd_render)
-set_target_properties(herd_render PROPERTIES EXPORT_NAME render OUTPUT_NAME herd_render)
-target_compile_features(herd_render PUBLIC cxx_std_17)
-target_include_directories(herd_render PUBLIC
-  $<BUILD_INTERFACE:${HERD_BUILD_INCLUDE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(herd_render
+herd_add_library(render
+  SOURCES batch_data.cc charts.cc compare_chart.cc map_layers.cc panels.cc render.cc run_view.cc svg_writer.cc
+  raster.cc view_data.cc html.cc html_view.cc video.cc ${HERD_VIEW_ASSETS_H}
   PUBLIC herd::mission nlohmann_json::nlohmann_json
-  PRIVATE herd::maps ZLIB::ZLIB $<BUILD_INTERFACE:herd_warnings>)
+  PRIVATE herd::maps ZLIB::ZLIB)
 target_include_directories(herd_render PRIVATE $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
-install(TARGETS herd_render EXPORT herdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(FILES render.h palette.h view.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/herd/render)

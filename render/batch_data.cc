@@ -1,5 +1,5 @@
 // Batch lines into trials and groups.
-#include "herd/render/batch_data.h"
+#include "render/batch_data.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include "herd/core/error.h"
 #include "herd/mission/io.h"
 #include "herd/mission/results_file.h"
-#include "herd/render/svg_writer.h"
+#include "render/svg_writer.h"
 
 namespace herd::render::detail {
 using nlohmann::json;

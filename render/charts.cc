@@ -1,5 +1,5 @@
 // Charts: generic line chart, the time series of a result, the batch charts.
-#include "herd/render/charts.h"
+#include "render/charts.h"
 
 #include <algorithm>
 #include <array>
@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "herd/mission/statistics.h"
-#include "herd/render/panels.h"
+#include "render/panels.h"
 
 namespace herd::render::detail {
 namespace col = render_colors;

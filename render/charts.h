@@ -6,11 +6,11 @@
 #include <string>
 #include <vector>
 
-#include "herd/render/batch_data.h"
-#include "herd/render/map_layers.h"
+#include "render/batch_data.h"
+#include "render/map_layers.h"
 #include "herd/render/render.h"
-#include "herd/render/run_view.h"
-#include "herd/render/svg_writer.h"
+#include "render/run_view.h"
+#include "render/svg_writer.h"
 
 namespace herd::render::detail {
 

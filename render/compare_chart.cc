@@ -4,7 +4,7 @@
 
 #include "herd/core/error.h"
 #include "herd/render/render.h"
-#include "herd/render/svg_writer.h"
+#include "render/svg_writer.h"
 
 namespace herd::render {
 namespace {

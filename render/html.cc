@@ -1,4 +1,4 @@
-#include "herd/render/html.h"
+#include "render/html.h"
 
 #include <array>
 #include <cstdint>

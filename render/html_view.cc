@@ -10,14 +10,14 @@
 #include "herd/mission/batch.h"
 #include "herd/mission/io.h"
 #include "herd/mission/run.h"
-#include "herd/render/batch_data.h"
-#include "herd/render/html.h"
-#include "herd/render/map_layers.h"
-#include "herd/render/run_view.h"
-#include "herd/render/svg_writer.h"
+#include "render/batch_data.h"
+#include "render/html.h"
+#include "render/map_layers.h"
+#include "render/run_view.h"
+#include "render/svg_writer.h"
 #include "herd/render/view.h"
 #include "herd/render/view_assets.h"  // generated: kViewJs, kViewCss (render/viewer/)
-#include "herd/render/view_data.h"
+#include "render/view_data.h"
 
 namespace herd::render {
 namespace fs = std::filesystem;

@@ -1,5 +1,5 @@
 // The map of a result picture: found, loaded, rasterised, projected, written as merged paths.
-#include "herd/render/map_layers.h"
+#include "render/map_layers.h"
 
 #include <algorithm>
 #include <cmath>

@@ -12,7 +12,7 @@
 #include "herd/maps/grid.h"
 #include "herd/maps/world.h"
 #include "herd/render/render.h"
-#include "herd/render/run_view.h"
+#include "render/run_view.h"
 
 namespace herd::render::detail {
 

@@ -1,5 +1,5 @@
 // The map panels of a result picture.
-#include "herd/render/panels.h"
+#include "render/panels.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // RGB rasters, PNG encoding with zlib, base64.
-#include "herd/render/raster.h"
+#include "render/raster.h"
 
 #include <zlib.h>
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "herd/render/map_layers.h"
+#include "render/map_layers.h"
 #include "herd/render/palette.h"
 
 namespace herd::render::detail {

@@ -8,12 +8,12 @@
 
 #include "herd/core/error.h"
 #include "herd/mission/io.h"
-#include "herd/render/batch_data.h"
-#include "herd/render/charts.h"
-#include "herd/render/map_layers.h"
-#include "herd/render/panels.h"
-#include "herd/render/run_view.h"
-#include "herd/render/svg_writer.h"
+#include "render/batch_data.h"
+#include "render/charts.h"
+#include "render/map_layers.h"
+#include "render/panels.h"
+#include "render/run_view.h"
+#include "render/svg_writer.h"
 
 namespace herd::render {
 namespace fs = std::filesystem;

@@ -1,10 +1,10 @@
 // The view of a typed result: what the pictures draw.
-#include "herd/render/run_view.h"
+#include "render/run_view.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "herd/render/svg_writer.h"
+#include "render/svg_writer.h"
 
 namespace herd::render::detail {
 

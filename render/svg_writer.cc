@@ -1,5 +1,5 @@
 // The SVG builder and its text helpers.
-#include "herd/render/svg_writer.h"
+#include "render/svg_writer.h"
 
 #include <algorithm>
 #include <cmath>

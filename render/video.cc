@@ -16,10 +16,10 @@
 
 #include "herd/core/error.h"
 #include "herd/mission/io.h"
-#include "herd/render/map_layers.h"
-#include "herd/render/panels.h"
-#include "herd/render/raster.h"
-#include "herd/render/run_view.h"
+#include "render/map_layers.h"
+#include "render/panels.h"
+#include "render/raster.h"
+#include "render/run_view.h"
 #include "herd/render/view.h"
 
 namespace herd::render {

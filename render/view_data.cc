@@ -1,12 +1,12 @@
 // The page's data: a run view decimated and rounded into compact JSON; the map as images and voxels.
-#include "herd/render/view_data.h"
+#include "render/view_data.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include "herd/render/palette.h"
-#include "herd/render/panels.h"
-#include "herd/render/raster.h"
+#include "render/panels.h"
+#include "render/raster.h"
 
 namespace herd::render::detail {
 using nlohmann::json;

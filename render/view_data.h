@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "herd/render/map_layers.h"
-#include "herd/render/run_view.h"
+#include "render/map_layers.h"
+#include "render/run_view.h"
 #include "herd/render/view.h"
 
 namespace herd::render::detail {

@@ -1,5 +1,5 @@
 // Cost per closed-loop step of each herder vehicle model against the integrator (docs/vehicles.md): one sheep and
-// m herders in free space (2-D), the step chain of control/simulation.h; "realism" adds the control period, the
+// m herders in free space (2-D), the step chain of herd/control/simulation.h; "realism" adds the control period, the
 // measurement delay, the actuation noise and the ORCA safety layer.
 #include <benchmark/benchmark.h>
 

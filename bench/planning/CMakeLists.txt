@@ -1,7 +1,4 @@
 # Planning benchmarks on the real maps in data/maps (needs herd::maps to load them).
-if(NOT TARGET herd_maps)
-  return()
-endif()
 add_executable(planning_bench planning_bench.cc)
 target_link_libraries(planning_bench PRIVATE herd::planning herd::maps herd_ompl_objects benchmark::benchmark
   $<BUILD_INTERFACE:herd_warnings>)

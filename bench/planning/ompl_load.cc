@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cstdio>
 
-#include "herd/planning/internal/ompl_backend.h"
+#include "planning/internal/ompl_backend.h"
 
 int main() {
   const auto t0 = std::chrono::steady_clock::now();

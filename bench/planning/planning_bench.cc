@@ -16,7 +16,7 @@
 #include <ompl/base/PlannerTerminationCondition.h>
 
 #include "herd/maps/world.h"
-#include "herd/planning/internal/ompl_problem.h"
+#include "planning/internal/ompl_problem.h"
 #include "herd/planning/planner.h"
 
 namespace {

@@ -1,6 +1,6 @@
-#include "herd/mission/internal/closed_loop.h"
-#include "herd/mission/internal/moving_monitor.h"
-#include "herd/mission/internal/world_field.h"
+#include "mission/internal/closed_loop.h"
+#include "mission/internal/moving_monitor.h"
+#include "mission/internal/world_field.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "herd/mission/internal/moving_monitor.h"
+#include "mission/internal/moving_monitor.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "herd/planning/internal/clearance_grid.h"
+#include "planning/internal/clearance_grid.h"
 
 #include <algorithm>
 #include <cmath>

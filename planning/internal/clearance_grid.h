@@ -11,7 +11,7 @@
 #include <optional>
 #include <vector>
 
-#include "herd/maps/big_buffer.h"
+#include "maps/big_buffer.h"
 #include "herd/maps/world.h"
 
 namespace herd::planning::internal {

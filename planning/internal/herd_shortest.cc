@@ -1,4 +1,4 @@
-#include "herd/planning/internal/herd_shortest.h"
+#include "planning/internal/herd_shortest.h"
 
 #include <algorithm>
 #include <chrono>
@@ -11,8 +11,8 @@
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/util/Exception.h>
 
-#include "herd/planning/internal/route.h"
-#include "herd/planning/internal/shortest.h"
+#include "planning/internal/route.h"
+#include "planning/internal/shortest.h"
 
 namespace ob = ompl::base;
 namespace og = ompl::geometric;

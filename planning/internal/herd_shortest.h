@@ -12,8 +12,8 @@
 #include <ompl/base/Planner.h>
 #include <ompl/geometric/PathGeometric.h>
 
-#include "herd/planning/internal/clearance_grid.h"
-#include "herd/planning/internal/ompl_problem.h"
+#include "planning/internal/clearance_grid.h"
+#include "planning/internal/ompl_problem.h"
 
 namespace herd::planning::internal {
 

@@ -11,7 +11,7 @@
 #include <sys/stat.h>
 #include <vector>
 
-#include "herd/planning/internal/ompl_backend.h"
+#include "planning/internal/ompl_backend.h"
 
 namespace herd::planning::internal {
 namespace {

@@ -9,10 +9,10 @@
 
 #include <ompl/tools/benchmark/Benchmark.h>
 
-#include "herd/planning/internal/herd_shortest.h"
+#include "planning/internal/herd_shortest.h"
 #include "herd/core/error.h"
-#include "herd/planning/internal/ompl_backend.h"
-#include "herd/planning/internal/ompl_problem.h"
+#include "planning/internal/ompl_backend.h"
+#include "planning/internal/ompl_problem.h"
 
 namespace herd::planning::internal {
 namespace {

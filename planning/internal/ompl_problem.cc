@@ -1,6 +1,6 @@
-#include "herd/planning/internal/ompl_problem.h"
+#include "planning/internal/ompl_problem.h"
 
-#include "herd/planning/internal/herd_shortest.h"
+#include "planning/internal/herd_shortest.h"
 
 #include "herd/core/error.h"
 

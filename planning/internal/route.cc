@@ -1,4 +1,4 @@
-#include "herd/planning/internal/route.h"
+#include "planning/internal/route.h"
 #include "herd/planning/planner.h"
 
 #include <algorithm>

@@ -1,6 +1,6 @@
-#include "herd/planning/internal/shortest.h"
+#include "planning/internal/shortest.h"
 
-#include "herd/maps/big_buffer.h"
+#include "maps/big_buffer.h"
 #include "herd/planning/planner.h"
 
 #include <algorithm>

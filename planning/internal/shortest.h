@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "herd/maps/world.h"
-#include "herd/planning/internal/clearance_grid.h"
+#include "planning/internal/clearance_grid.h"
 
 namespace herd::planning::internal {
 

@@ -1,4 +1,4 @@
-// herd.World: an immutable collision world (maps/world.h), shared with the missions that use it.
+// herd.World: an immutable collision world (herd/maps/world.h), shared with the missions that use it.
 #pragma once
 
 #include "common.h"

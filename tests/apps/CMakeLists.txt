@@ -1,8 +1,5 @@
-set(HERD_APP_TESTS cli_test.cc scenario_test.cc scenario_schema_test.cc strategies_test.cc large_herd_scenario_test.cc)
-if(TARGET herd_planning)
-  list(APPEND HERD_APP_TESTS closed_loop_test.cc vehicles_test.cc stress_test.cc tracking_test.cc strombom_closed_loop_test.cc
-    moving_obstacles_test.cc)
-endif()
+set(HERD_APP_TESTS cli_test.cc scenario_test.cc scenario_schema_test.cc strategies_test.cc large_herd_scenario_test.cc closed_loop_test.cc
+  vehicles_test.cc stress_test.cc tracking_test.cc strombom_closed_loop_test.cc moving_obstacles_test.cc)
 add_executable(app_tests ${HERD_APP_TESTS})
 target_link_libraries(app_tests PRIVATE herd::mission GTest::gtest_main herd_warnings)
 target_compile_definitions(app_tests PRIVATE
@@ -28,10 +25,8 @@ add_test(NAME Vehicles.DefaultsReproduceMainResultsByteForByte
 set_tests_properties(Vehicles.DefaultsReproduceMainResultsByteForByte PROPERTIES TIMEOUT 300)
 
 # Ctrl-C / SIGTERM end an OMPL solve (a child herd run with RRTstar and a long time limit): exit 130.
-if(TARGET herd_planning)
-  add_executable(plan_cancel_tests plan_cancel_test.cc)
-  target_link_libraries(plan_cancel_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main herd_warnings)
-  target_compile_definitions(plan_cancel_tests PRIVATE HERD_BIN="$<TARGET_FILE:herd>" HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-  add_dependencies(plan_cancel_tests herd)
-  gtest_discover_tests(plan_cancel_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
-endif()
+add_executable(plan_cancel_tests plan_cancel_test.cc)
+target_link_libraries(plan_cancel_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main herd_warnings)
+target_compile_definitions(plan_cancel_tests PRIVATE HERD_BIN="$<TARGET_FILE:herd>" HERD_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+add_dependencies(plan_cancel_tests herd)
+gtest_discover_tests(plan_cancel_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

@@ -1,4 +1,4 @@
-// Library-level tests of mission/batch.h: seeds, parsing of sweeps and shards, statistics, resumption, failing stages.
+// Library-level tests of herd/mission/batch.h: seeds, parsing of sweeps and shards, statistics, resumption, failing stages.
 #include "herd/mission/batch.h"
 
 #include <gtest/gtest.h>

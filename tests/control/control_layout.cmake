@@ -2,7 +2,7 @@
 #   1. no `thread_local` anywhere: a step's buffers live in a Workspace passed down explicitly;
 #   2. no header but simulation.h's own includes simulation.h: State is in state.h, Vec3 in vec.h.
 # Usage: cmake -DDIR=<source>/control -P control_layout.cmake
-file(GLOB sources "${DIR}/*.h" "${DIR}/*.cc")
+file(GLOB sources "${DIR}/*.h" "${DIR}/*.cc" "${DIR}/include/herd/control/*.h")
 if(NOT sources)
   message(FATAL_ERROR "control_layout: no sources under ${DIR}")
 endif()

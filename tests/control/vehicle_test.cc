@@ -1,4 +1,4 @@
-// Herder vehicles and realism (control/vehicle.h, control/avoidance.h, docs/vehicles.md): the closed forms of each
+// Herder vehicles and realism (herd/control/vehicle.h, herd/control/avoidance.h, docs/vehicles.md): the closed forms of each
 // model, the zero-order hold, the measurement delay, the actuation noise, the safety layer, and unicycle teams
 // herding in free space with their limits checked on the sampled trajectory.
 #include <gtest/gtest.h>

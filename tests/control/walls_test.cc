@@ -1,4 +1,4 @@
-// The herd's wall response (herd.walls, control/obstacles.h) against analytic obstacle fields: the default gradient,
+// The herd's wall response (herd.walls, herd/control/obstacles.h) against analytic obstacle fields: the default gradient,
 // the slide's closed form, and closed loops that drive sheep into a wall (2-D) and a ball (3-D).
 #include <gtest/gtest.h>
 

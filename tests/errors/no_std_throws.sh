@@ -1,5 +1,5 @@
 #!/bin/bash
-# The libraries throw herd errors only (core/error.h): no `throw std::...` in their sources, save std::bad_alloc
+# The libraries throw herd errors only (herd/core/error.h): no `throw std::...` in their sources, save std::bad_alloc
 # (out of memory, exit 3, caught as such) and rethrows of a captured std::exception_ptr.
 root=$1
 found=$(cd "$root" && grep -rnE 'throw std::[a-z_]+' --include='*.cc' --include='*.h' \

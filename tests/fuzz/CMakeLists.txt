@@ -1,7 +1,7 @@
 # libFuzzer entry points for the mission library's readers of outside input (the map readers' are in
 # tests/maps/fuzz). Built with -DHERD_BUILD_FUZZ=ON and clang; scripts/fuzz builds and runs them all with their seed
 # corpora (tests/fuzz/corpus/NAME); docs/reliability.md.
-if(NOT HERD_BUILD_FUZZ OR NOT TARGET herd_mission OR NOT TARGET herd_render)
+if(NOT HERD_BUILD_FUZZ)
   return()
 endif()
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -34,10 +34,8 @@ target_compile_definitions(maps_tests PRIVATE
   HERD_FUZZ_CORPUS_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz/corpus"
   HERD_CJPEG="${HERD_CJPEG}"
   HERD_DJPEG="${HERD_DJPEG}")
-if(TARGET herd)
-  target_compile_definitions(maps_tests PRIVATE HERD_BINARY="$<TARGET_FILE:herd>")
-  add_dependencies(maps_tests herd)
-endif()
+target_compile_definitions(maps_tests PRIVATE HERD_BINARY="$<TARGET_FILE:herd>")
+add_dependencies(maps_tests herd)
 gtest_discover_tests(maps_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The campus-size OctoMap (2 x 10^8 voxels in its box): minutes, label heavy (not in the sanitized suite).

@@ -6,7 +6,7 @@
 #include <ostream>
 #include <string>
 
-#include "herd/maps/file_bytes.h"
+#include "maps/file_bytes.h"
 #include "herd/maps/octomap_file.h"
 #include "herd/maps/pgm.h"
 #include "herd/maps/world.h"

@@ -3,7 +3,7 @@
 
 #include <random>
 
-#include "herd/maps/distance_field.h"
+#include "maps/distance_field.h"
 #include "herd/maps/grid.h"
 #include "tests/maps/test_support.h"
 

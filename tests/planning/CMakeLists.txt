@@ -1,9 +1,5 @@
-# Planning tests: analytic worlds (tests/planning/analytic_world.h) and the real maps in data/maps. maps/world.h has an
+# Planning tests: analytic worlds (tests/planning/analytic_world.h) and the real maps in data/maps. herd/maps/world.h has an
 # out-of-line virtual, so both need the herd::maps library.
-if(NOT TARGET herd_maps)
-  message(STATUS "planning tests skipped: herd_maps not available yet")
-  return()
-endif()
 add_executable(planning_tests planner_test.cc)
 target_link_libraries(planning_tests PRIVATE herd::planning herd::maps GTest::gtest_main
   $<BUILD_INTERFACE:herd_warnings>)

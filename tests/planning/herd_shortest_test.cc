@@ -11,8 +11,8 @@
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/util/Exception.h>
 
-#include "herd/planning/internal/herd_shortest.h"
-#include "herd/planning/internal/ompl_problem.h"
+#include "planning/internal/herd_shortest.h"
+#include "planning/internal/ompl_problem.h"
 #include "herd/planning/planner.h"
 #include "tests/planning/analytic_world.h"
 

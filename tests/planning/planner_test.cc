@@ -7,7 +7,7 @@
 #include <string>
 
 #include "herd/core/error.h"
-#include "herd/planning/internal/ompl_backend.h"
+#include "planning/internal/ompl_backend.h"
 #include "herd/planning/planner.h"
 #include "tests/planning/analytic_world.h"
 

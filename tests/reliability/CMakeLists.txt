@@ -1,12 +1,6 @@
 # Fault tests (docs/reliability.md): outputs that are not regular files, write errors, signals, kill -9 and resume,
 # a full disk, a scenario edited under a running batch, memory that stays flat over many plans, plans on two threads.
-if(NOT TARGET herd OR NOT TARGET herd_mission)
-  return()
-endif()
-set(HERD_RELIABILITY_TESTS output_test.cc batch_faults_test.cc)
-if(TARGET herd_planning)
-  list(APPEND HERD_RELIABILITY_TESTS memory_test.cc plan_threads_test.cc)
-endif()
+set(HERD_RELIABILITY_TESTS output_test.cc batch_faults_test.cc memory_test.cc plan_threads_test.cc)
 add_executable(reliability_tests ${HERD_RELIABILITY_TESTS})
 target_link_libraries(reliability_tests PRIVATE herd::mission GTest::gtest_main Threads::Threads herd_warnings)
 target_compile_definitions(reliability_tests PRIVATE HERD_BIN="$<TARGET_FILE:herd>"

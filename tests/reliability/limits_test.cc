@@ -9,7 +9,7 @@
 #include <string>
 
 #include "herd/core/error.h"
-#include "herd/maps/file_bytes.h"
+#include "maps/file_bytes.h"
 #include "herd/maps/octomap_file.h"
 #include "herd/maps/pgm.h"
 #include "herd/mission/io.h"

@@ -2,16 +2,9 @@
 # and mission::result_from_json, which the renderer reads results with. libpng is needed here only (decoding the
 # rasterised pictures), not by herd::render. The tools come from scripts/deps.sh (libxml2-utils, librsvg2-bin,
 # libpng-dev).
-find_package(PNG)
-find_program(HERD_XMLLINT xmllint)
-find_program(HERD_RSVG_CONVERT rsvg-convert)
-if(NOT PNG_FOUND OR NOT HERD_XMLLINT OR NOT HERD_RSVG_CONVERT)
-  message(WARNING "render tests skipped: need libpng-dev, xmllint and rsvg-convert (scripts/deps.sh)")
-  return()
-endif()
-if(NOT TARGET herd_render OR NOT TARGET herd)
-  return()
-endif()
+find_package(PNG REQUIRED)
+find_program(HERD_XMLLINT xmllint REQUIRED)
+find_program(HERD_RSVG_CONVERT rsvg-convert REQUIRED)
 add_executable(render_tests render_test.cc)
 target_link_libraries(render_tests PRIVATE herd::render herd::mission GTest::gtest_main PNG::PNG herd_warnings)
 target_compile_definitions(render_tests PRIVATE

@@ -2,11 +2,7 @@
 # deep links, console errors, no request leaving the file, size), the video through ffprobe and a decoded frame,
 # bad input. chromium, ffmpeg (ffprobe) and libpng-dev come from scripts/deps.sh; a test whose tool is missing
 # skips and says which.
-find_package(PNG)
-if(NOT PNG_FOUND OR NOT TARGET herd_render OR NOT TARGET herd)
-  message(WARNING "view tests skipped: need libpng-dev and herd::render (scripts/deps.sh)")
-  return()
-endif()
+find_package(PNG REQUIRED)
 find_program(HERD_CHROMIUM NAMES chromium chromium-browser)
 find_program(HERD_FFMPEG ffmpeg)
 find_program(HERD_FFPROBE ffprobe)

@@ -1,5 +1,5 @@
 // The closed-loop simulator: herd, herders and controller stepped together with a fixed explicit-Euler step.
-// Model and Controller (parameters), State (control/state.h) and Workspace (scratch, control/workspace.h) are
+// Model and Controller (parameters), State (herd/control/state.h) and Workspace (scratch, herd/control/workspace.h) are
 // apart; step() advances a State through a Workspace; simulate() runs to termination and can be driven by a
 // StepMonitor (collision checks, replanning) from libraries that know about maps.
 #pragma once
@@ -34,9 +34,9 @@ State initial_state(const Model& model, const Controller& controller, const Miss
 //! herd estimates (eq. 26, delayed by herders.measurement_delay) -> route target -> herder strategy (slots) ->
 //! tracking law u_j (held over herders.control_period) -> safety layer (the one given, else HerderAvoidance when
 //! herders.avoidance.enabled) -> external command -> actuation noise -> herd model (sheep velocities) ->
-//! integration (sheep: Euler; herders: their vehicle model, control/vehicle.h).
+//! integration (sheep: Euler; herders: their vehicle model, herd/control/vehicle.h).
 //! `obstacles` (when given and herd.walls.response is slide): the herd model's wall response
-//! (slide_along_walls on the sheep velocities, keep_out_of_walls after the integration; control/obstacles.h).
+//! (slide_along_walls on the sheep velocities, keep_out_of_walls after the integration; herd/control/obstacles.h).
 //! `ws`: the step's scratch (any Workspace, fresh or used: the result is the same), used by one thread at a time.
 void step(const Model& model, const Controller& controller, const Mission& mission, State* state, Workspace* ws,
           const SafetyLayer* safety = nullptr, const ObstacleField* obstacles = nullptr,
@@ -105,7 +105,7 @@ struct SimulateOptions {
   const ObstacleField* obstacles{nullptr};  //!< the world's obstacles, for the herd's wall response (herd.walls)
   //! When set and true, the run stops within 256 steps with status kCancelled (what was simulated is kept).
   const std::atomic<bool>* cancel{nullptr};
-  //! When corridor.field is set: the lookahead carrot is certified against it (control/corridor.h).
+  //! When corridor.field is set: the lookahead carrot is certified against it (herd/control/corridor.h).
   Corridor corridor;
 };
 

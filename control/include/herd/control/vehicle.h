@@ -1,6 +1,6 @@
 // Herder vehicles (docs/vehicles.md): how a herder's velocity command u [m/s] moves it. The integrator is the
 // paper's herder (d_dot = u); the double integrator and the unicycle add acceleration, speed and turn-rate limits.
-// The step chain (control/simulation.h) calls advance() once per step, after the safety layer.
+// The step chain (herd/control/simulation.h) calls advance() once per step, after the safety layer.
 #pragma once
 
 #include "herd/control/vec.h"

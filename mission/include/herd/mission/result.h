@@ -1,5 +1,5 @@
 // The typed result of a mission (plan, start check, approach, closed loop) and its one serialisation, the
-// herd.result/1 JSON of docs/cli.md. Built by run_mission (mission/run.h); read back by result_from_json.
+// herd.result/1 JSON of docs/cli.md. Built by run_mission (herd/mission/run.h); read back by result_from_json.
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -86,7 +86,7 @@ class World {
 
   //! Occupancy raster (e.g. for rendering or conversion): grid worlds return their own grid (argument ignored);
   //! others are sampled at cell centres with the given cell edge [m] (<= 0: the world's default).
-  //! Needs maps/grid.h.
+  //! Needs herd/maps/grid.h.
   virtual Grid to_grid(double resolution) const;
 
   //! Description for `herd map info`: dimension, resolution, bounds {min,max}, width/height for grids, counts.

@@ -70,7 +70,7 @@ struct State {
   std::vector<Vec3> herder_noise;
   double shepherd_tick_at{0.0};        //!< next redraw of herder_noise [s]
   Rng shepherd_rng{1};                 //!< the shepherd's noise draws
-  // Herder vehicles and realism (docs/vehicles.md; control/vehicle.h).
+  // Herder vehicles and realism (docs/vehicles.md; herd/control/vehicle.h).
   std::vector<Vec3> herder_velocity;   //!< each herder's velocity over the last step [m/s]
   std::vector<double> herder_heading;  //!< psi_j [rad] (unicycle)
   std::vector<double> herder_speed;    //!< |v_j| or the unicycle's signed forward speed [m/s]
@@ -80,7 +80,7 @@ struct State {
   std::size_t history_head{0};         //!< first live entry of herd_history
   std::vector<char> herder_touching;   //!< per herder pair: overlapping at the last step
   std::vector<char> sheep_touching;    //!< per herder-sheep pair: overlapping at the last step
-  CorridorState corridor;              //!< certified route following (control/corridor.h)
+  CorridorState corridor;              //!< certified route following (herd/control/corridor.h)
   StepInput input;                     //!< set before a step by the caller or a StepMonitor
   StepReport report;                   //!< written by the steps
 };

@@ -25,7 +25,7 @@
 namespace herd::mission {
 
 //! Worlds loaded once per (map file, unknown policy) and shared between missions; owned by the caller.
-//! Thread-safe. Worlds are immutable and thread-safe for queries (maps/world.h).
+//! Thread-safe. Worlds are immutable and thread-safe for queries (herd/maps/world.h).
 class WorldCache {
  public:
   //! The scenario's world (nullptr in free space): loaded on first use. Throws InputError/MapError on bad files

@@ -1,4 +1,4 @@
-// Parameters of the herding system (immutable description; state lives in control/simulation.h).
+// Parameters of the herding system (immutable description; state lives in herd/control/simulation.h).
 // Field names follow the scenario JSON keys (docs/scenario.md) so that errors can name them.
 #pragma once
 
