@@ -16,6 +16,6 @@ if(HERD_BUILD_HEAVY_TESTS)
   gtest_discover_tests(large_herd_heavy_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS heavy TIMEOUT 900)
 endif()
 
-# control/'s layout rules: no thread_local, no header reaching up to simulation.h (docs/architecture.md).
+# control/'s layout rules: no thread_local, no header reaching up to simulation.h (docs/controller.md).
 add_test(NAME ControlLayout.NoThreadLocalNoArrowUp
          COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/control -P ${CMAKE_CURRENT_SOURCE_DIR}/control_layout.cmake)

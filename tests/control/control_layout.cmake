@@ -1,4 +1,4 @@
-# The layout rules of control/ (issue 24; docs/architecture.md), checked over its sources:
+# The layout rules of control/ (docs/controller.md "Parameters, state and workspace"), checked over its sources:
 #   1. no `thread_local` anywhere: a step's buffers live in a Workspace passed down explicitly;
 #   2. no header but simulation.h's own includes simulation.h: State is in state.h, Vec3 in vec.h.
 # Usage: cmake -DDIR=<source>/control -P control_layout.cmake
