@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "herd/core/error.h"
-#include "herd/control/printable.h"
+#include "herd/core/printable.h"
 #include "herd/mission/io.h"
 
 namespace herd::app {

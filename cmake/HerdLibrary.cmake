@@ -2,22 +2,8 @@
 # One herd library: target herd_NAME (alias herd::NAME, exported as herd::NAME), static, C++17. Its public headers
 # live in NAME/include/herd/NAME/ and are installed from there; its private headers sit beside its sources and are
 # included by their path from the repository root (the top-level include directory, never installed).
-# Without SOURCES the library is header-only (INTERFACE; PUBLIC deps only).
 function(herd_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
-  if(NOT ARG_SOURCES)
-    add_library(herd_${name} INTERFACE)
-    add_library(herd::${name} ALIAS herd_${name})
-    set_target_properties(herd_${name} PROPERTIES EXPORT_NAME ${name})
-    target_compile_features(herd_${name} INTERFACE cxx_std_17)
-    target_include_directories(herd_${name} INTERFACE
-      $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-    target_link_libraries(herd_${name} INTERFACE ${ARG_PUBLIC})
-    install(TARGETS herd_${name} EXPORT herdTargets)
-    install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-    return()
-  endif()
   add_library(herd_${name} STATIC ${ARG_SOURCES})
   add_library(herd::${name} ALIAS herd_${name})
   set_target_properties(herd_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME herd_${name})

@@ -6,5 +6,5 @@ herd_add_library(maps
           jpeg_image.cc map_file.cc octomap_file.cc octomap_stand_in.cc pgm.cc png.cc primitives.cc ros_map.cc
           scene_world.cc stb_images.cc warning.cc world.cc
   PUBLIC herd::core Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE herd::control fcl ${OCTOMAP_LIBRARIES} yaml-cpp PNG::PNG JPEG::JPEG)
+  PRIVATE fcl ${OCTOMAP_LIBRARIES} yaml-cpp PNG::PNG JPEG::JPEG)
 target_include_directories(herd_maps SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})

@@ -3,7 +3,7 @@
 #include <iostream>
 #include <mutex>
 
-#include "herd/control/printable.h"
+#include "herd/core/printable.h"
 #include "herd/maps/world.h"
 
 namespace herd::maps {

@@ -15,7 +15,7 @@
 #include <optional>
 
 #include "herd/core/error.h"
-#include "herd/control/printable.h"
+#include "herd/core/printable.h"
 #include "herd/mission/io.h"
 
 namespace herd::mission {

@@ -1,4 +1,4 @@
-#include "herd/control/printable.h"
+#include "herd/core/printable.h"
 
 #include <cstdint>
 #include <cstdio>
