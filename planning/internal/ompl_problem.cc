@@ -197,6 +197,18 @@ class ClearedOnDestruction : public P {
   ~ClearedOnDestruction() override { this->P::clear(); }
 };
 
+// OMPL 1.5.2's Benchmark samples progress properties on a second thread while the planner runs; BIT*'s "current
+// free states" and "current graph vertices" walk its nearest-neighbour structures as they change and crashed
+// herd bench-plan (SIGSEGV in 3 of 20 runs). Those two are dropped; the counters and the cost stay.
+template <typename P>
+class WithoutGraphWalkingProgress : public P {
+ public:
+  explicit WithoutGraphWalkingProgress(const ob::SpaceInformationPtr& si) : P(si) {
+    for (const char* key : kGraphWalking) this->plannerProgressProperties_.erase(key);
+  }
+  static constexpr const char* kGraphWalking[] = {"current free states INTEGER", "current graph vertices INTEGER"};
+};
+
 }  // namespace
 
 ob::InformedSamplerPtr LengthClearanceObjective::allocInformedStateSampler(const ob::ProblemDefinitionPtr& problem,
@@ -244,8 +256,8 @@ const std::vector<std::pair<std::string, Alloc>>& registry() {
   static const std::vector<std::pair<std::string, Alloc>> r = {
       {"RRTConnect", alloc<og::RRTConnect>()},    {"RRT", alloc<og::RRT>()},
       {"RRTstar", alloc<og::RRTstar>()},          {"InformedRRTstar", alloc<og::InformedRRTstar>()},
-      {"SORRTstar", alloc<SortedRRTstar>()},      {"BITstar", alloc<og::BITstar>()},
-      {"ABITstar", alloc<og::ABITstar>()},        {"PRM", alloc<og::PRM>()},
+      {"SORRTstar", alloc<SortedRRTstar>()},      {"BITstar", alloc<WithoutGraphWalkingProgress<og::BITstar>>()},
+      {"ABITstar", alloc<WithoutGraphWalkingProgress<og::ABITstar>>()},        {"PRM", alloc<og::PRM>()},
       {"PRMstar", alloc<og::PRMstar>()},          {"LazyPRMstar", alloc<ClearedOnDestruction<og::LazyPRMstar>>()},
       {"BiTRRT", alloc<og::BiTRRT>()},            {"HerdShortest", alloc<HerdShortest>()},
   };

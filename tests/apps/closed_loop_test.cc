@@ -208,6 +208,9 @@ TEST(BenchPlanCommand, WritesOmplBenchmarkLog) {
   for (const char* k : {"Experiment", "planners", "HerdShortest", "RRTConnect", "RRTstar", "BITstar", "runs",
                         "time REAL", "solved BOOLEAN"})
     EXPECT_NE(text.find(k), std::string::npos) << k;
+  // BIT*'s graph-walking progress properties are not sampled: OMPL reads them on a second thread mid-run (a crash).
+  for (const char* k : {"current free states INTEGER", "current graph vertices INTEGER"})
+    EXPECT_EQ(text.find(k), std::string::npos) << k;
   EXPECT_EQ(run_herd("bench-plan '" + kScenarios + "depot-crossing.json' --planners Nope -o '" + log + "'").code, 2);
   // OMPL's own reader (Debian ompl-demos, installed by scripts/deps.sh) turns it into a database.
   ASSERT_TRUE(std::filesystem::exists("/usr/bin/ompl_benchmark_statistics")) << "ompl-demos: run scripts/deps.sh";
