@@ -16,13 +16,16 @@ bool certify_carrot(const Corridor& cor, const Controller& controller, ControlSt
     path->push_back(h);
   }
   // A herd centre that has drifted below rho (the realisation error) may follow a rollout that gets no closer.
-  const double level = std::min(cor.clearance, cor.field->clearance(h));
+  // A herd centre below rho must climb back at cor.climb per metre travelled (the level rises with `run`).
+  const double start = cor.field->clearance(h);
+  double run = 0.0;  // distance the herd centre has travelled [m]
+  auto level = [&] { return std::min(cor.clearance, start + cor.climb * run); };
   double t = 0.0, free = 0.0;  // free: distance the herd centre may still move before the next field query [m]
   for (int it = 0; it < 20000 && t < horizon; ++it) {
     if (free <= 0.0) {
       const double c = cor.field->clearance(h);
-      if (!(c >= level)) return false;
-      free = std::max(cor.step, (c - level) / cor.lipschitz);
+      if (!(c >= level())) return false;
+      free = std::max(cor.step, (c - level()) / (cor.lipschitz + cor.climb));
     }
     const ControlOutput out = controller.compute(s, h, carrot);  // out.p = p - c (eq. 12 / 18)
     if (out.p.norm() < 0.25 * cor.step) break;                      // the offset point has arrived
@@ -36,9 +39,10 @@ bool certify_carrot(const Corridor& cor, const Controller& controller, ControlSt
     controller.integrate(&s, out, dt);
     t += dt;
     free -= moved;
+    run += moved;
     if (path && moved > 0.0) path->push_back(h);
   }
-  return cor.field->clearance(h) >= level;
+  return cor.field->clearance(h) >= level();
 }
 
 void route_points(const std::vector<Vec3>& waypoints, const Vec3& goal, std::vector<Vec3>* pts) {

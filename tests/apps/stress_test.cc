@@ -5,7 +5,8 @@
 // HERD_STRESS_COUNT=K run K cases from seed N instead of the set's own (worlds nobody tuned for). Measuring aids:
 // HERD_STRESS_WARNED=1 checks the warned cases too (outside Assumption 1, the unicycle's small rings), marking them;
 // HERD_STRESS_ROWS=1 prints one row per checked case ("stress-row": seed, vehicle 0 integrator / 1 double integrator / 2 unicycle, dimension, r, l, L [m], herd
-// spread [m], sheep, herders' largest lag and its bound, deviation and its bound [m], warned, violated).
+// spread [m], sheep, herders' largest lag and its bound, deviation and its bound [m], warned, violated, status,
+// simulated time [s]).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -75,11 +76,12 @@ std::vector<std::string> check_case(std::uint64_t seed, const std::vector<std::s
   expect(worst >= 0.0, "a sampled body overlaps an occupied cell by " + std::to_string(-worst) + " m");
   if (std::getenv("HERD_STRESS_ROWS")) {
     const control::Model& m = c.scenario.model;
-    std::printf("stress-row %llu %d %d %.6f %.6f %.6f %.6f %zu %.6f %.6f %.6f %.6f %d %d\n",
+    std::printf("stress-row %llu %d %d %.6f %.6f %.6f %.6f %zu %.6f %.6f %.6f %.6f %d %d %s %.2f\n",
                 static_cast<unsigned long long>(seed), static_cast<int>(m.herders.vehicle),
                 m.controller.dimension, m.controller.radius, m.controller.offset, s.tracking->lookahead,
                 s.outcome.max_spread, c.scenario.sheep.size(), s.tracking->max_lag, s.tracking->lag_bound,
-                s.tracking->max_deviation, s.tracking->bound, assumption1 ? 0 : 1, bad.empty() ? 0 : 1);
+                s.tracking->max_deviation, s.tracking->bound, assumption1 ? 0 : 1, bad.empty() ? 0 : 1, status.c_str(),
+                s.outcome.time);
   }
   for (auto& b : bad) b = "HERD_STRESS_SEED=" + std::to_string(seed) + " " + c.describe() + ": " + b;
   return bad;
@@ -92,8 +94,9 @@ std::vector<std::string> real_maps() {
 
 // Runs `count` cases from seed `first`; every violation is printed with its seed. At most `allowed` of the exact
 // cases may fail (0 in the normal suite; the heavy set's known failures are listed in docs/closed_loop.md).
+void run_seeds(std::vector<std::uint64_t> seeds, double allowed);
+
 void run_cases(std::uint64_t first, int count, double allowed) {
-  Tally t;
   std::vector<std::uint64_t> seeds;
   if (const char* one = std::getenv("HERD_STRESS_SEED")) {
     seeds.push_back(std::strtoull(one, nullptr, 10));
@@ -103,6 +106,11 @@ void run_cases(std::uint64_t first, int count, double allowed) {
     if (const char* n = std::getenv("HERD_STRESS_COUNT")) count = std::atoi(n);
     for (int i = 0; i < count; ++i) seeds.push_back(first + static_cast<std::uint64_t>(i));
   }
+  run_seeds(std::move(seeds), allowed);
+}
+
+void run_seeds(std::vector<std::uint64_t> seeds, double allowed) {
+  Tally t;
   for (std::uint64_t seed : seeds) {
     std::vector<std::string> bad;
     try {
@@ -153,6 +161,11 @@ TEST(StressNoise, ContactRateAgainstMargin) {
 TEST(StressHeavy, ThreeHundredTightWorlds) { run_cases(1000, 300, 0.02); }
 #else
 TEST(Stress, TwentyTightWorldsReachTheGoalWithoutContact) { run_cases(1, 20, 0.0); }
+
+// The three fresh cases whose herd of 2-3 sheep ratcheted below rho at every re-choice (deviation 0.209, 0.246 and
+// 0.478 m against bounds of 0.19-0.21 m with a certificate that only asked "no closer"); the climb-back slope
+// (TrackingBudget::climb) keeps them within their bounds.
+TEST(Stress, SeveralSheepBelowRhoClimbBack) { run_seeds({5105, 9135, 9191}, 0.0); }
 #endif
 
 }  // namespace

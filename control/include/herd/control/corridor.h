@@ -29,6 +29,9 @@ struct Corridor {
   //! Largest change of the formation spread [rad/s] (infinity: none): r times it is the slots' sliding speed that
   //! the herders' lag budget allows, so that a carrot re-chosen farther on does not make the slots jump.
   double max_spread_rate{std::numeric_limits<double>::infinity()};
+  //! Climb-back slope: a rollout that starts below rho must regain clearance at least this fast per metre the
+  //! herd centre travels, until rho (0: it need only get no closer) [m/m].
+  double climb{0.0};
 };
 
 //! Certified-corridor state of one run (part of State).
@@ -49,7 +52,9 @@ struct CorridorState {
 
 //! Rolls the nominal closed loop out from (state, herd centre h) toward the fixed `carrot` until the offset point
 //! has converged (or 12 / k seconds) and returns true if the herd centre keeps field clearance >=
-//! min(corridor.clearance, its clearance now) on the way (a herd centre that drifted below rho gets no closer). The herd centre's samples, at most corridor.step apart, go to `path` (if given).
+//! min(corridor.clearance, c0 + corridor.climb d) on the way, c0 its clearance now and d the distance it has
+//! travelled (a herd centre that drifted below rho must climb back). The herd centre's samples, at most
+//! corridor.step apart, go to `path` (if given).
 bool certify_carrot(const Corridor& corridor, const Controller& controller, ControlState state, Vec3 h,
                     const Vec3& carrot, int dim, std::vector<Vec3>* path);
 
