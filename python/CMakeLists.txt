@@ -3,7 +3,8 @@
 # straight from the build tree (PYTHONPATH=build/python).
 set(HERD_PY_DIR ${CMAKE_CURRENT_BINARY_DIR})
 pybind11_add_module(herd_python MODULE NO_EXTRAS  # no LTO: the static libraries are not LTO objects
-  src/module.cc src/convert.cc src/errors.cc src/scenario.cc src/world.cc src/run.cc src/batch.cc src/simulator.cc)
+  src/module.cc src/convert.cc src/errors.cc src/scenario.cc src/world.cc src/run.cc src/batch.cc src/simulator.cc
+  src/env.cc)
 set_target_properties(herd_python PROPERTIES OUTPUT_NAME _herd LIBRARY_OUTPUT_DIRECTORY ${HERD_PY_DIR}/herd)
 target_link_libraries(herd_python PRIVATE herd::mission herd_warnings)
 # The static libraries stay inside the module: their symbols hidden, calls between them bound directly (no PLT).

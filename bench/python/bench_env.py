@@ -20,14 +20,19 @@ s = herd.Scenario.from_file("data/scenarios/fig5.json").with_values(
      "simulation.divergence_distance": 1e12})
 
 
-def timed(fn, min_time):
-    """(wall, cpu) per call of fn, repeated for about min_time seconds."""
+def timed(fn, min_time, windows=5):
+    """(wall, cpu) per call of fn: the medians over `windows` windows of about min_time / windows seconds each
+    (the machine is shared: a median resists a busy moment)."""
     fn()
-    n, t0, c0 = 0, time.perf_counter(), time.process_time()
-    while time.perf_counter() - t0 < min_time:
-        fn()
-        n += 1
-    return (time.perf_counter() - t0) / n, (time.process_time() - c0) / n
+    walls, cpus = [], []
+    for _ in range(windows):
+        n, t0, c0 = 0, time.perf_counter(), time.process_time()
+        while time.perf_counter() - t0 < min_time / windows or n == 0:
+            fn()
+            n += 1
+        walls.append((time.perf_counter() - t0) / n)
+        cpus.append((time.process_time() - c0) / n)
+    return statistics.median(walls), statistics.median(cpus)
 
 
 sim = herd.Simulator(s)

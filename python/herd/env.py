@@ -10,7 +10,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ._herd import Scenario, Simulator, World, _states_many, _step_many
+from ._herd import Scenario, Simulator, World, _EnvCore, _states_many, _step_many
 
 # Status codes of _states_many.
 STATUS = ("running", "reached_goal", "timeout", "collision", "diverged", "stalled", "cancelled", "stopped")
@@ -242,7 +242,8 @@ class Env:
             if n not in FEATURES:
                 raise _input_error("observation", f"unknown feature {n!r} (features: {', '.join(FEATURES)})")
         self.features = names
-        self._goal = np.asarray(scenario.goal["position"], dtype=np.float64)
+        self._scenario_goal = np.asarray(scenario.goal["position"], dtype=np.float64)
+        self._goal = self._scenario_goal
         self._dt = float(scenario.simulation["dt"])
         self._duration = float(scenario.simulation.get("duration", 0.0) or 0.0)
         self._needs_world = any(n.startswith("clearance") for n in names)
@@ -262,6 +263,7 @@ class Env:
         self._np_random: Optional[np.random.Generator] = None
         self._np_random_seed = scenario.seed  # np_random is made from it on first use (a reset need not build one)
         self._plans: Dict[Any, list] = {}
+        self._templates: Dict[Any, Tuple[Scenario, bool]] = {}  # by plan key: the parsed episode, seed-free?
         source = scenario.to_dict()
         self._plannable = scenario.map_file is not None and "waypoints" not in source and \
             "positions" in source.get("herd", {})
@@ -269,6 +271,11 @@ class Env:
         self._state = None
         self._route = None
         self.episode_seed: Optional[int] = None
+        # The C++ core (_EnvCore) steps the episode and computes observations and rewards, unless a reward
+        # callable or a map feature needs the Python path (_batch_advance, _batch_observation: the definition).
+        self._use_core = True
+        self._core: Optional[_EnvCore] = None
+        self._on_core = False
 
     @property
     def np_random(self) -> np.random.Generator:
@@ -306,10 +313,19 @@ class Env:
             raise _input_error("scenario", f"the mission stopped before its loop ({r.status}): "
                                            f"{(r.failure or {}).get('message', '')}")
         self.episode_seed = episode
-        self._route = self.sim.route
-        if values.keys() != {"simulation.seed"}:
-            self._goal = np.asarray(s.goal["position"], dtype=np.float64)
+        self._goal = self._scenario_goal if values.keys() == {"simulation.seed"} else \
+            np.asarray(s.goal["position"], dtype=np.float64)
         self._duration = self.sim.duration
+        self._ended = False
+        self._on_core = self._core_ready()
+        if self._on_core:
+            self._state = None
+            self._core.set_row(0, self.sim, self._goal, self._duration, episode)
+            obs, t, status, seeds, remaining = self._core.observe()
+            info = {"t": float(t[0]), "status": STATUS[status[0]], "episode_seed": int(seeds[0]),
+                    "remaining": float(remaining[0])}
+            return _row_obs(self, _core_obs(self, obs), 0), info
+        self._route = self.sim.route
         self._state = _episode_columns(_states_many([self.sim]), [self])
         self._prev_herd = self._state["herd"]
         self._ended = False
@@ -322,6 +338,16 @@ class Env:
             raise _input_error("step", "call reset() first")
         if self._ended:
             raise _input_error("step", "the episode has ended: call reset()")
+        if self._on_core:
+            a = None if action is None else self._checked(action)[None]
+            obs, reward, terminated, truncated, t, status, seeds, remaining, progress, new_contacts, ended = \
+                self._core.step(a)
+            self._ended = ended
+            info = {"t": float(t[0]), "status": STATUS[status[0]], "episode_seed": int(seeds[0]),
+                    "remaining": float(remaining[0]), "progress": float(progress[0]),
+                    "new_contacts": int(new_contacts[0])}
+            return _row_obs(self, _core_obs(self, obs), 0), float(reward[0]), bool(terminated[0]), \
+                bool(truncated[0]), info
         cmd = None if action is None else self._command(action)[None]
         _step_many([self.sim], cmd, self.steps_per_action, 1)
         new = _states_many([self.sim])
@@ -333,13 +359,15 @@ class Env:
 
     def render(self):
         """ansi: one line of text; rgb_array: an (H, W, 3) uint8 top view (matplotlib); None without a mode."""
-        if self.render_mode is None or self._state is None:
+        if self.render_mode is None or (self._state is None and not (self._on_core and self.sim is not None)):
             return None
-        st = {k: v[0] for k, v in self._state.items()}
+        state = self._state if self._state is not None else _states_many([self.sim])  # the core keeps its own
+        route = self._route if self._state is not None else self.sim.route
+        st = {k: v[0] for k, v in state.items()}
         if self.render_mode == "ansi":
             return (f"t = {st['t']:.2f} s {STATUS[int(st['status'])]}: herd at {np.round(st['herd_mean'], 3)}, "
                     f"goal {self._goal}, herders {np.round(st['herders'], 2).tolist()}")
-        return _rgb(st, self._route, self._goal, self.world)
+        return _rgb(st, route, self._goal, self.world)
 
     def close(self):
         self.sim = None
@@ -372,7 +400,7 @@ class Env:
             key = None
         route = self._plans.get(key) if key is not None else None
         if route is not None:
-            s = self.scenario.with_values(dict(values, waypoints=route))
+            s = self._reseeded(key, values, route)
             sim = Simulator(s, self.world)
             sim._keep_log(False)  # an episode's commands are not kept (no get_state for an Env's simulator)
             return s, sim
@@ -383,20 +411,55 @@ class Env:
             self._plans[key] = sim.route[:-1].tolist()
         return s, sim
 
+    def _reseeded(self, key: str, values: Dict[str, Any], route: list) -> Scenario:
+        """scenario.with_values(dict(values, waypoints=route)): the first one parsed is kept as a template, and when
+        the parse draws nothing from the seed (_seed_invariant: herd and herders given, no moving_random) later
+        episodes are copies of it at their seed (no JSON round trip)."""
+        template = self._templates.get(key)
+        if template is None:
+            s = self.scenario.with_values(dict(values, waypoints=route))
+            self._templates[key] = (s, s._seed_invariant())
+            return s
+        s, invariant = template
+        seed = values["simulation.seed"]
+        if invariant and 0 <= seed < 2 ** 53:
+            return s._with_seed(seed)
+        return self.scenario.with_values(dict(values, waypoints=route))
+
     def _sizes(self) -> Dict[str, int]:
         n, m, d = self.herd_count, self.herder_count, self.dimension
         return {"herd": n * d, "herd_velocity": n * d, "herd_mean": d, "herd_spread": 1, "herders": m * d,
                 "herders_relative": m * d, "herder_velocity": m * d, "offset_point": d, "goal": d, "target": d,
                 "time": 1, "clearance": m + 1, "clearance_gradient": (m + 1) * d}
 
-    def _command(self, action) -> np.ndarray:
+    def _checked(self, action) -> np.ndarray:
         a = np.asarray(action, dtype=np.float64)
         if a.shape != self.action_space.shape:
             raise _input_error("action", f"expected shape {self.action_space.shape}, got {a.shape}")
         if not np.all(np.isfinite(a)):
             raise _input_error("action", "must be finite numbers")
-        a = np.clip(a, self.action_space.low, self.action_space.high)
+        return a
+
+    def _command(self, action) -> np.ndarray:
+        a = np.clip(self._checked(action), self.action_space.low, self.action_space.high)
         return a * self.max_speed if self.action_mode == "normalized" else a
+
+    def _core_ready(self) -> bool:
+        """Whether the C++ core computes this env's steps (the default reward, map-free features); makes it."""
+        if not self._use_core or self.reward_fn is not None or self._needs_world:
+            return False
+        if self._core is None:
+            self._core = self._make_core(1, 1)
+        return True
+
+    def _make_core(self, rows: int, threads: int) -> _EnvCore:
+        """A core of `rows` envs of this configuration, stepped on `threads` threads."""
+        reward = [float(self.progress_weight), float(self.goal_bonus), float(self.contact_penalty),
+                  float(self.time_penalty)]
+        box = [float(self.action_space.low.flat[0]), float(self.action_space.high.flat[0]),
+               self.max_speed if self.action_mode == "normalized" else 0.0]
+        return _EnvCore(rows, list(self.features), self.herd_count, self.herder_count, self.dimension,
+                        self.steps_per_action, self._dt, reward, box, threads)
 
 
 
@@ -436,6 +499,13 @@ def _batch_observation(cfg: Env, envs: List[Env], st: Dict[str, np.ndarray], pre
     if cfg.dict_observation:
         return f
     return np.concatenate([f[k] for k in cfg.features], axis=1) if f else np.zeros((n, 0))
+
+
+def _core_obs(cfg: Env, obs: np.ndarray):
+    """The core's (N, D) observations as the env gives them: the array, or a dict of its feature columns."""
+    if cfg.dict_observation:
+        return {k: obs[:, sl] for k, sl in cfg.observation_layout.items()}
+    return obs
 
 
 def _row_obs(cfg: Env, obs, i: int):
@@ -551,7 +621,7 @@ class VectorEnv:
         self.seeds = [int(scenario.seed) + i for i in range(self.num_envs)] if seeds is None else [int(x) for x in seeds]
         self.envs = [Env(scenario, world, **env_kwargs) for _ in range(self.num_envs)]
         for a, b in zip(self.envs[1:], self.envs):
-            a._plans = b._plans  # one plan cache
+            a._plans, a._templates = b._plans, b._templates  # one plan cache
         import os
         self.threads = int(threads) if threads else (os.cpu_count() or 1)
         e = self.envs[0]
@@ -564,6 +634,10 @@ class VectorEnv:
             self.observation_space = e.observation_space
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._started = False
+        self._use_core = True  # as Env's: the C++ core unless a reward callable or a map feature needs Python
+        self._core: Optional[_EnvCore] = None
+        self._on_core = False
+        self._any_ended = False
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         """Resets every env: env i with seed + i (an int seed), seed[i] (a list), else with seeds[i] the first time
@@ -577,9 +651,20 @@ class VectorEnv:
                 s = seed[i]
             else:
                 s = (int(seed) + i) if seed is not None else (None if self._started else self.seeds[i])
+            e._use_core = self._use_core
             e.reset(seed=s, options=options)
         self._started = True
         self._autoreset[:] = False
+        self._on_core = self.envs[0]._on_core
+        if self._on_core:
+            if self._core is None:
+                self._core = self.envs[0]._make_core(self.num_envs, self.threads)
+            for i, e in enumerate(self.envs):
+                self._core.copy_row(i, e._core, 0)
+            self._any_ended = False
+            obs, t, status, seeds, remaining = self._core.observe()
+            return _core_obs(self.envs[0], obs), {"t": t, "status": _STATUS_ARRAY[status], "episode_seed": seeds,
+                                                  "remaining": remaining}
         self._state = _episode_columns(_states_many([e.sim for e in self.envs]), self.envs)
         obs = _batch_observation(self.envs[0], self.envs, self._state, self._state["herd"])
         return obs, _batch_info(self.envs[0], self.envs, self._state)
@@ -588,6 +673,8 @@ class VectorEnv:
         """actions (num_envs, m, dim) (or None: the built-in strategies) -> (obs, rewards, terminated, truncated,
         infos), each with num_envs rows (infos: a dict of arrays)."""
         n, envs, cfg = self.num_envs, self.envs, self.envs[0]
+        if self._on_core:
+            return self._step_core(actions)
         cmds = None
         if actions is not None:
             a = np.asarray(actions, dtype=np.float64)
@@ -647,6 +734,28 @@ class VectorEnv:
         self._state = state
         self._autoreset = term | trunc
         return obs, rew, term, trunc, infos
+
+    def _step_core(self, actions):
+        """step() on the C++ core: envs that ended at the last step are reset here (in Python, their Env.reset),
+        then one call steps the others and writes every row's observation, reward and flags."""
+        core, envs = self._core, self.envs
+        if self._any_ended:
+            for i in core.ended_rows():
+                envs[i].reset()
+                core.copy_row(i, envs[i]._core, 0)
+        a = None
+        if actions is not None:
+            a = np.asarray(actions, dtype=np.float64)
+            if a.shape != self.action_space.shape:
+                raise _input_error("actions", f"expected shape {self.action_space.shape}, got {a.shape}")
+        obs, reward, terminated, truncated, t, status, seeds, remaining, progress, new_contacts, ended = core.step(a)
+        self._any_ended = ended
+        if ended:
+            for k in np.flatnonzero(terminated | truncated):
+                envs[k]._ended = True
+        infos = {"t": t, "status": _STATUS_ARRAY[status], "episode_seed": seeds, "remaining": remaining,
+                 "progress": progress, "new_contacts": new_contacts}
+        return _core_obs(envs[0], obs), reward, terminated, truncated, infos
 
     def render(self):
         return [e.render() for e in self.envs]

@@ -95,5 +95,6 @@ void bind_world(py::module_& m);
 void bind_run(py::module_& m);
 void bind_batch(py::module_& m);
 void bind_simulator(py::module_& m);
+void bind_env(py::module_& m);
 
 }  // namespace herd::py_bind

@@ -10,4 +10,5 @@ PYBIND11_MODULE(_herd, m) {
   bind_run(m);
   bind_batch(m);
   bind_simulator(m);
+  bind_env(m);
 }

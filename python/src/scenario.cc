@@ -41,6 +41,36 @@ PyScenario with_values(const PyScenario& s, const py::dict& values) {
   return PyScenario::make(std::move(j), s.file);
 }
 
+// A copy at simulation.seed = seed without parsing again (Env.reset with a cached route): the same scenario as
+// with_values({"simulation.seed": seed}) when nothing the parser draws depends on the seed (seed_invariant).
+PyScenario with_seed(const PyScenario& s, std::uint64_t seed) {
+  PyScenario r;
+  r.source = s.source;
+  r.source["simulation"]["seed"] = seed;
+  auto parsed = std::make_shared<mission::Scenario>(*s.parsed);
+  parsed->model.sim.seed = seed;
+  r.parsed = std::move(parsed);
+  r.file = s.file;
+  return r;
+}
+
+// Whether the parse draws nothing from simulation.seed (no herd or herder box, no moving_random): the resolved
+// scenario at two other seeds equals this one but for the seed.
+bool seed_invariant(const PyScenario& s) {
+  auto resolved = [&](const mission::Scenario& sc) {
+    nlohmann::json j = mission::to_json(sc);
+    j["simulation"].erase("seed");
+    return j;
+  };
+  const nlohmann::json own = resolved(*s.parsed);
+  for (const std::uint64_t seed : {std::uint64_t{1}, std::uint64_t{2}}) {
+    nlohmann::json j = s.source;
+    mission::set_dotted(&j, "simulation.seed", seed);
+    if (resolved(mission::parse_scenario(j, s.file)) != own) return false;
+  }
+  return true;
+}
+
 py::object to_dict(const PyScenario& s, bool resolved) {
   if (!resolved) return to_py(s.source);
   nlohmann::json j = mission::to_json(*s.parsed);
@@ -70,6 +100,8 @@ void bind_scenario(py::module_& m) {
            "as the scenario does.")
       .def("with_values", &with_values, py::arg("values"),
            "A copy with dotted keys set, e.g. {'herd.noise.motion': 1.5} (as `herd batch --sweep`).")
+      .def("_with_seed", &with_seed, py::arg("seed"))
+      .def("_seed_invariant", &seed_invariant)
       .def_property_readonly("name", [](const PyScenario& s) { return s.parsed->name; })
       .def_property_readonly("file", [](const PyScenario& s) { return s.file; })
       .def_property_readonly("dimension", [](const PyScenario& s) { return s.parsed->model.controller.dimension; })

@@ -2,6 +2,7 @@
 // herder command per step.
 #include "result.h"
 #include "scenario.h"
+#include "simulator.h"
 
 #include "herd/control/corridor.h"
 #include "herd/core/error.h"
@@ -21,7 +22,9 @@
 namespace herd::py_bind {
 namespace {
 
-constexpr std::size_t kChunk = 4096;  // steps run between two checks for Ctrl-C
+constexpr std::size_t kChunk = kStepChunk;
+
+}  // namespace
 
 class PySimulator {
  public:
@@ -151,6 +154,26 @@ class PySimulator {
     return state_dict(st, control::tracked_point(sim->model(), sim->controller(), st, control::herd_mean(st.sheep)));
   }
 
+  // state() as plain numbers (no Python objects: callable without the GIL); status left to the caller.
+  void snapshot(SimSnapshot* o) const {
+    const control::Simulation* sim = run_->simulation();
+    const control::State& st = sim ? sim->state() : (last_ ? *last_ : initial());
+    const Vec3 mean = control::herd_mean(st.sheep);
+    o->offset_point = sim ? control::tracked_point(sim->model(), sim->controller(), st, mean) : last_offset_;
+    o->herd = st.sheep;
+    o->herders = st.herders;
+    o->herder_velocity.assign(st.herder_velocity.begin(),
+                              st.herder_velocity.begin() + static_cast<std::ptrdiff_t>(std::min(st.herder_velocity.size(), st.herders.size())));
+    o->herder_velocity.resize(st.herders.size(), Vec3::Zero());
+    o->target = st.report.current_target;
+    o->herd_mean = mean;
+    o->herd_spread = control::herd_spread(st.sheep);
+    o->t = st.t;
+    o->waypoint = static_cast<std::int64_t>(st.target);
+    o->herder_contacts = static_cast<std::int64_t>(st.report.herder_contacts);
+    o->sheep_contacts = static_cast<std::int64_t>(st.report.sheep_contacts);
+  }
+
   std::string status() const {
     if (result_) return mission::result_status(*result_->result);
     const control::Simulation* sim = run_->simulation();
@@ -163,6 +186,11 @@ class PySimulator {
   }
 
   bool done() const { return result_ || run_->done(); }
+  // status() == "running", without building the string.
+  bool running() const {
+    const control::Simulation* sim = result_ ? nullptr : run_->simulation();
+    return sim && !sim->done();
+  }
 
   PyResult result() {
     if (result_) return *result_;
@@ -220,17 +248,13 @@ class PySimulator {
 
  public:
   // The route the loop follows (its waypoints, then the goal unless it repeats the last one) [m]: (K, dim).
-  Array route() const {
-    const control::Simulation* sim = run_->simulation();
-    std::vector<Vec3> r;
-    if (sim) {
-      r = control::route_points(sim->mission().waypoints, sim->mission().goal);
-    } else if (result_ && result_->result->simulation && !result_->result->simulation->route.empty()) {
-      r = result_->result->simulation->route;
-    } else {
-      r = control::route_points(scenario_->mission.waypoints, scenario_->mission.goal);
-    }
-    return positions(r, dimension());
+  Array route() const { return positions(route_points(), dimension()); }
+  std::vector<Vec3> route_points() const {
+    if (const control::Simulation* sim = run_->simulation())
+      return control::route_points(sim->mission().waypoints, sim->mission().goal);
+    if (result_ && result_->result->simulation && !result_->result->simulation->route.empty())
+      return result_->result->simulation->route;
+    return control::route_points(scenario_->mission.waypoints, scenario_->mission.goal);
   }
 
  private:
@@ -294,6 +318,8 @@ class PySimulator {
   mutable Vec3 last_offset_{Vec3::Zero()};
 };
 
+namespace {
+
 // Status codes of _states_many (herd.env.STATUS).
 int status_code(const std::string& s) {
   static const char* names[] = {"running", "reached_goal", "timeout", "collision", "diverged", "stalled", "cancelled", "stopped"};
@@ -301,6 +327,25 @@ int status_code(const std::string& s) {
     if (s == names[i]) return i;
   return 7;
 }
+
+}  // namespace
+
+PySimulator& simulator_of(py::handle h) { return h.cast<PySimulator&>(); }
+std::size_t advance_nogil(PySimulator& s, std::size_t steps, const std::vector<Vec3>* command) {
+  const std::size_t ran = s.advance_nogil(steps, command);
+  s.commit_pending();
+  return ran;
+}
+void snapshot(const PySimulator& s, SimSnapshot* out) {
+  s.snapshot(out);
+  out->status = s.running() ? 0 : status_code(s.status());
+}
+std::vector<Vec3> route_of(const PySimulator& s) { return s.route_points(); }
+std::size_t herder_count(const PySimulator& s) { return s.herders(); }
+std::size_t sheep_count(const PySimulator& s) { return s.sheep(); }
+int dimension_of(const PySimulator& s) { return s.dimension(); }
+
+namespace {
 
 std::vector<PySimulator*> sims_of(const py::sequence& sims) {
   std::vector<PySimulator*> out;
@@ -380,6 +425,22 @@ class StepPool {
   std::uint64_t generation_{0};
 };
 
+}  // namespace
+
+void run_parallel(int workers, const std::function<void(int)>& fn) {
+  if (workers <= 1) fn(0);
+  else StepPool::instance().run(workers, fn);
+}
+
+// Pool threads only when there is work enough to pay for waking them (tens of microseconds on a busy machine):
+// about 256 steps (~0.15 ms for a fig5-size mission) per extra thread.
+int step_workers(std::size_t work, int threads, std::size_t rows) {
+  const int affordable = static_cast<int>(std::max<std::size_t>(1, work / 256));
+  return std::max(1, std::min({threads, static_cast<int>(rows), affordable}));
+}
+
+namespace {
+
 // VectorEnv's step: every simulator advanced `n` steps under its command (commands (N, m, dim), or None: the
 // strategies) on `threads` threads with the GIL released; Ctrl-C is checked every kChunk steps. Returns the steps
 // each ran (0 for a simulator that had ended).
@@ -413,11 +474,7 @@ py::array_t<std::int64_t> step_many(const py::sequence& list, py::handle command
   std::fill(r, r + count, 0);
   const auto total = static_cast<std::size_t>(n);
   std::size_t done_steps = 0;
-  // Pool threads only when there is work enough to pay for waking them (tens of microseconds on a busy machine):
-  // about 256 steps (~0.15 ms for a fig5-size mission) per extra thread.
-  const std::size_t work = count * std::min(total, kChunk);
-  const int affordable = static_cast<int>(std::max<std::size_t>(1, work / 256));
-  const int workers = std::max(1, std::min({threads, static_cast<int>(count), affordable}));
+  const int workers = step_workers(count * std::min(total, kChunk), threads, count);
   while (done_steps < total || (total == 0 && done_steps == 0)) {
     const std::size_t chunk = total == 0 ? 0 : std::min(kChunk, total - done_steps);
     {
@@ -426,8 +483,7 @@ py::array_t<std::int64_t> step_many(const py::sequence& list, py::handle command
         for (std::size_t i = static_cast<std::size_t>(first); i < count; i += static_cast<std::size_t>(workers))
           r[i] += static_cast<std::int64_t>(sims[i]->advance_nogil(chunk, cmds.empty() ? nullptr : &cmds[i]));
       };
-      if (workers == 1) work(0);
-      else StepPool::instance().run(workers, work);
+      run_parallel(workers, work);
     }
     for (PySimulator* s : sims) s->commit_pending();
     if (total == 0) break;
@@ -456,51 +512,30 @@ py::dict states_many(const py::sequence& list) {
   auto T = target.mutable_unchecked<2>();
   auto O = offset.mutable_unchecked<2>();
   auto C = contacts.mutable_unchecked<2>();
+  SimSnapshot snap;
   for (py::ssize_t i = 0; i < count; ++i) {
     PySimulator& s = *sims[static_cast<std::size_t>(i)];
     if (static_cast<py::ssize_t>(s.sheep()) != n || static_cast<py::ssize_t>(s.herders()) != m || s.dimension() != dim)
       throw InputError("", "simulators", "must all have the same herd, herders and dimension");
-    status.mutable_at(i) = status_code(s.status());
-    const control::Simulation* sim = s.simulation();
-    if (!sim) {  // ended: the last state, through the dict path
-      const py::dict d = s.state();
-      const Array h = d["herd"].cast<Array>(), hd = d["herders"].cast<Array>(), hv = d["herder_velocity"].cast<Array>();
-      for (py::ssize_t a = 0; a < n; ++a)
-        for (py::ssize_t k = 0; k < dim; ++k) H(i, a, k) = h.at(a, k);
-      for (py::ssize_t a = 0; a < m; ++a)
-        for (py::ssize_t k = 0; k < dim; ++k) D(i, a, k) = hd.at(a, k), V(i, a, k) = hv.at(a, k);
-      const Array tg = d["target"].cast<Array>(), op = d["offset_point"].cast<Array>();
-      for (py::ssize_t k = 0; k < dim; ++k) T(i, k) = tg.at(k), O(i, k) = op.at(k);
-      t.mutable_at(i) = d["t"].cast<double>();
-      std::vector<Vec3> sheep(static_cast<std::size_t>(n), Vec3::Zero());
-      for (py::ssize_t a = 0; a < n; ++a)
-        for (py::ssize_t k = 0; k < dim; ++k) sheep[static_cast<std::size_t>(a)][k] = h.at(a, k);
-      const Vec3 c0 = control::herd_mean(sheep);
-      for (py::ssize_t k = 0; k < dim; ++k) M(i, k) = c0[k];
-      spread.mutable_at(i) = control::herd_spread(sheep);
-      wp.mutable_at(i) = d["waypoint"].cast<std::int64_t>();
-      const auto c = d["contacts"].cast<py::tuple>();
-      C(i, 0) = c[0].cast<std::int64_t>();
-      C(i, 1) = c[1].cast<std::int64_t>();
-      continue;
-    }
-    const control::State& st = sim->state();
+    snapshot(s, &snap);
+    status.mutable_at(i) = snap.status;
     for (py::ssize_t a = 0; a < n; ++a)
-      for (py::ssize_t k = 0; k < dim; ++k) H(i, a, k) = st.sheep[static_cast<std::size_t>(a)][k];
+      for (py::ssize_t k = 0; k < dim; ++k) H(i, a, k) = snap.herd[static_cast<std::size_t>(a)][k];
     for (py::ssize_t a = 0; a < m; ++a)
       for (py::ssize_t k = 0; k < dim; ++k) {
-        D(i, a, k) = st.herders[static_cast<std::size_t>(a)][k];
-        V(i, a, k) = static_cast<std::size_t>(a) < st.herder_velocity.size() ? st.herder_velocity[static_cast<std::size_t>(a)][k] : 0.0;
+        D(i, a, k) = snap.herders[static_cast<std::size_t>(a)][k];
+        V(i, a, k) = snap.herder_velocity[static_cast<std::size_t>(a)][k];
       }
-    const Vec3 op = control::tracked_point(sim->model(), sim->controller(), st, control::herd_mean(st.sheep));
-    for (py::ssize_t k = 0; k < dim; ++k) T(i, k) = st.report.current_target[k], O(i, k) = op[k];
-    t.mutable_at(i) = st.t;
-    const Vec3 c0 = control::herd_mean(st.sheep);
-    for (py::ssize_t k = 0; k < dim; ++k) M(i, k) = c0[k];
-    spread.mutable_at(i) = control::herd_spread(st.sheep);
-    wp.mutable_at(i) = static_cast<std::int64_t>(st.target);
-    C(i, 0) = static_cast<std::int64_t>(st.report.herder_contacts);
-    C(i, 1) = static_cast<std::int64_t>(st.report.sheep_contacts);
+    for (py::ssize_t k = 0; k < dim; ++k) {
+      T(i, k) = snap.target[k];
+      O(i, k) = snap.offset_point[k];
+      M(i, k) = snap.herd_mean[k];
+    }
+    t.mutable_at(i) = snap.t;
+    spread.mutable_at(i) = snap.herd_spread;
+    wp.mutable_at(i) = snap.waypoint;
+    C(i, 0) = snap.herder_contacts;
+    C(i, 1) = snap.sheep_contacts;
   }
   py::dict d;
   d["herd"] = herd;
