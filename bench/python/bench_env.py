@@ -5,6 +5,9 @@
 - VectorEnv.step: num_envs environments, steps_per_action S, zero velocity commands; environment steps per second
   (num_envs x calls / time), simulation steps per second (x S), and its cost against the C++ loop's for the same
   simulation steps.
+- the same missions stepped in C++: herd._herd._step_many over the VectorEnv's num_envs simulators, the same
+  commands and threads, no observations or rewards (each mission's memory cold in the cache when its turn comes,
+  unlike the one mission of the C++ loop): what VectorEnv.step costs over the steps themselves.
 Usage: PYTHONPATH=build/python /usr/bin/python3 bench/python/bench_env.py [SECONDS_PER_CASE]"""
 import statistics
 import sys
@@ -41,17 +44,20 @@ cpp_wall, cpp_cpu = cpp_wall / 20000, cpp_cpu / 20000
 print(f"C++ loop (sim.step(20000), one mission): {1e6 * cpp_wall:.3f} us wall, {1e6 * cpp_cpu:.3f} us CPU per step "
       f"({1 / cpp_wall:.3g} steps/s)")
 print()
-print("| num_envs | steps_per_action | env steps/s | sim steps/s | wall per sim step | vs C++ loop (wall / CPU) |")
-print("|---:|---:|---:|---:|---:|---:|")
+print("| num_envs | steps_per_action | env steps/s | sim steps/s | wall per sim step | vs C++ loop (wall / CPU) "
+      "| vs the same missions in C++ (wall) |")
+print("|---:|---:|---:|---:|---:|---:|---:|")
 for spa in (1, 10):
     for n in (1, 16, 256):
         v = herd.VectorEnv(s, n, threads=2, steps_per_action=spa)
         v.reset(seed=0)
         a = np.zeros(v.action_space.shape)
         wall, cpu = timed(lambda: v.step(a), budget)
+        sims = [e.sim for e in v.envs]
+        same, _ = timed(lambda: herd._herd._step_many(sims, a, spa, 2), budget / 2)
         per_sim_step = wall / (n * spa)
         print(f"| {n} | {spa} | {n / wall:.3g} | {n * spa / wall:.3g} | {1e6 * per_sim_step:.3f} us | "
-              f"{per_sim_step / cpp_wall:.2f}x / {cpu / (n * spa) / cpp_cpu:.2f}x |")
+              f"{per_sim_step / cpp_wall:.2f}x / {cpu / (n * spa) / cpp_cpu:.2f}x | {wall / same:.2f}x |")
         v.close()
 
 print()
@@ -61,7 +67,7 @@ t0 = time.perf_counter()
 env.reset(seed=0)
 first = time.perf_counter() - t0
 times = []
-for k in range(1, 41):
+for k in range(1, 201):
     t0 = time.perf_counter()
     env.reset(seed=k)
     times.append(time.perf_counter() - t0)
@@ -70,7 +76,7 @@ print(f"Env.reset on depot-crossing: first (plans) {1e3 * first:.2f} ms; later (
 f = herd.Env(herd.Scenario.from_file("data/scenarios/fig5.json"))
 f.reset(seed=0)
 times = []
-for k in range(1, 41):
+for k in range(1, 201):
     t0 = time.perf_counter()
     f.reset(seed=k)
     times.append(time.perf_counter() - t0)

@@ -162,3 +162,12 @@ def test_reset_with_a_cached_route_runs_as_herd_run_at_that_seed():
             break
     ref = herd.run(s.with_values({"simulation.seed": 9, "waypoints": route}))
     assert env.sim.result().to_json() == ref.to_json()
+
+
+def test_an_episodes_goal_override_does_not_outlive_the_episode():
+    env = herd.Env(herd.Scenario.from_file(FIG5))
+    goal = env.observation_layout["goal"]
+    obs, _ = env.reset(seed=1, options={"values": {"goal.position": [1.0, 2.0]}})
+    assert np.array_equal(obs[goal], [1.0, 2.0])
+    obs, _ = env.reset(seed=2)  # the scenario's goal again (it kept the override before)
+    assert np.array_equal(obs[goal], [0.0, 0.0])
