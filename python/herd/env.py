@@ -448,18 +448,22 @@ class Env:
         """Whether the C++ core computes this env's steps (the default reward, map-free features); makes it."""
         if not self._use_core or self.reward_fn is not None or self._needs_world:
             return False
-        if self._core is None:
+        if self._core is None or self._core_config != self._config():
             self._core = self._make_core(1, 1)
         return True
 
+    def _config(self) -> tuple:
+        """What a core is made of (attributes changed after construction take effect at the next reset)."""
+        return (tuple(self.features), self.steps_per_action, self._dt, float(self.progress_weight),
+                float(self.goal_bonus), float(self.contact_penalty), float(self.time_penalty),
+                float(self.action_space.low.flat[0]), float(self.action_space.high.flat[0]),
+                self.max_speed if self.action_mode == "normalized" else 0.0)
+
     def _make_core(self, rows: int, threads: int) -> _EnvCore:
         """A core of `rows` envs of this configuration, stepped on `threads` threads."""
-        reward = [float(self.progress_weight), float(self.goal_bonus), float(self.contact_penalty),
-                  float(self.time_penalty)]
-        box = [float(self.action_space.low.flat[0]), float(self.action_space.high.flat[0]),
-               self.max_speed if self.action_mode == "normalized" else 0.0]
-        return _EnvCore(rows, list(self.features), self.herd_count, self.herder_count, self.dimension,
-                        self.steps_per_action, self._dt, reward, box, threads)
+        c = self._core_config = self._config()
+        return _EnvCore(rows, list(c[0]), self.herd_count, self.herder_count, self.dimension, c[1], c[2],
+                        list(c[3:7]), list(c[7:10]), threads)
 
 
 
@@ -657,8 +661,9 @@ class VectorEnv:
         self._autoreset[:] = False
         self._on_core = self.envs[0]._on_core
         if self._on_core:
-            if self._core is None:
+            if self._core is None or self._core_config != self.envs[0]._core_config:
                 self._core = self.envs[0]._make_core(self.num_envs, self.threads)
+                self._core_config = self.envs[0]._core_config
             for i, e in enumerate(self.envs):
                 self._core.copy_row(i, e._core, 0)
             self._any_ended = False

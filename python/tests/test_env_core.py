@@ -171,3 +171,16 @@ def test_an_episodes_goal_override_does_not_outlive_the_episode():
     assert np.array_equal(obs[goal], [1.0, 2.0])
     obs, _ = env.reset(seed=2)  # the scenario's goal again (it kept the override before)
     assert np.array_equal(obs[goal], [0.0, 0.0])
+
+
+def test_reward_settings_changed_after_construction_apply_from_the_next_reset():
+    s = herd.Scenario.from_file(FIG5)
+    core, slow = herd.Env(s), python_path(herd.Env(s))
+    for e in (core, slow):
+        e.reset(seed=1)
+        e.time_penalty, e.contact_penalty = 3.0, 1.0
+        e.reset(seed=2)
+    a = np.ones((4, 2))
+    x, y = core.step(a), slow.step(a)
+    assert_same(x, y, "changed")
+    assert x[1] < 0  # -3 per second
