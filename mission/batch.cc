@@ -203,55 +203,69 @@ std::set<std::string> MemorySink::open(const json& h) {
 
 void MemorySink::write(const json& line) { lines.push_back(line); }
 
-json batch_line(const Result& r, int trial, std::uint64_t seed, const json& parameters, bool trajectory) {
-  json l;
-  l["trial"] = trial;
-  l["seed"] = seed;
-  l["parameters"] = parameters;
-  l["status"] = result_status(r);
-  if (r.failure.stage != Stage::kNone)
-    l["failure"] = {{"stage", to_string(r.failure.stage)}, {"reason", r.failure.reason}, {"message", r.failure.message}};
-  const bool ran = r.simulation && r.simulation->started;
-  if (!ran) {
-    l["reason"] = r.failure.message;
-    l["time_to_goal"] = nullptr;
-    l["final_goal_distance"] = round6((control::herd_mean(r.scenario.sheep) - r.scenario.mission.goal).norm());
-    return l;
-  }
+namespace {
+
+std::optional<double> rounded(const std::optional<double>& v) {
+  return v ? std::optional<double>(round6(*v)) : std::nullopt;
+}
+
+// The outcome figures of a run whose closed loop started.
+void add_outcome(const Result& r, bool trajectory, TrialRecord* l) {
   const control::Outcome& o = r.simulation->outcome;
-  if (!o.reason.empty()) l["reason"] = o.reason;
-  l["time_to_goal"] = o.time_to_goal ? json(round6(*o.time_to_goal)) : json(nullptr);
-  l["final_goal_distance"] = round6(o.final_goal_distance);
-  l["final_offset_distance"] = round6(o.final_offset_distance);
-  l["min_offset_distance"] = round6(std::isfinite(o.min_offset_distance) ? o.min_offset_distance : o.final_offset_distance);
-  l["max_spread"] = round6(o.max_spread);
-  l["min_herder_separation"] = round6(o.min_herder_separation);
+  if (!o.reason.empty()) l->reason = o.reason;
+  l->time_to_goal = rounded(o.time_to_goal);
+  l->final_goal_distance = round6(o.final_goal_distance);
+  l->final_offset_distance = round6(o.final_offset_distance);
+  l->min_offset_distance = round6(std::isfinite(o.min_offset_distance) ? o.min_offset_distance : o.final_offset_distance);
+  l->max_spread = round6(o.max_spread);
+  l->min_herder_separation = round6(o.min_herder_separation);
   double total = 0.0;
   for (double d : o.herder_distance) total += d;
-  l["mean_herder_distance"] = round6(o.herder_distance.empty() ? 0.0 : total / o.herder_distance.size());
-  l["simulated_time"] = round6(o.time);
-  l["steps"] = o.steps;
+  l->mean_herder_distance = round6(o.herder_distance.empty() ? 0.0 : total / o.herder_distance.size());
+  l->simulated_time = round6(o.time);
+  l->steps = o.steps;
+  TrialCollisions& n = l->collisions.emplace();
   if (r.simulation->monitored) {
     const CollisionSummary& c = r.simulation->collisions;
-    l["collisions"] = {{"herd", c.herd_collisions}, {"herders", c.herder_collisions}};
-    l["min_clearance"] = {{"herd", c.herd_clearance ? json(round6(*c.herd_clearance)) : json(nullptr)},
-                          {"herders", c.herder_clearance ? json(round6(*c.herder_clearance)) : json(nullptr)}};
+    n.herd = static_cast<std::uint64_t>(c.herd_collisions);
+    n.herders = static_cast<std::uint64_t>(c.herder_collisions);
+    l->min_clearance = TrialClearance{rounded(c.herd_clearance), rounded(c.herder_clearance)};
   }
-  if (control::vehicle_features_on(r.scenario.model.herders)) {  // docs/vehicles.md; absent otherwise
-    l["safety_interventions"] = o.safety_interventions;
-  }
+  if (control::vehicle_features_on(r.scenario.model.herders))  // docs/vehicles.md; absent otherwise
+    l->safety_interventions = o.safety_interventions;
   // Body contacts between herders and with sheep are counted in every run (docs/closed_loop.md).
-  l["collisions"]["herder_herder"] = o.herder_contacts;
-  l["collisions"]["herder_sheep"] = o.sheep_contacts;
-  if (trajectory) {
-    json t = json::array(), od = json::array();
-    for (std::size_t k = 0; k < o.trajectory.t.size(); ++k) {
-      t.push_back(round6(o.trajectory.t[k]));
-      od.push_back(round6(o.trajectory.offset_distance[k]));
-    }
-    l["trajectory"] = {{"sample_interval", r.scenario.model.sim.sample_interval}, {"t", t}, {"offset_distance", od}};
+  n.herder_herder = o.herder_contacts;
+  n.herder_sheep = o.sheep_contacts;
+  if (!trajectory) return;
+  TrialTrajectory& t = l->trajectory.emplace();
+  t.sample_interval = r.scenario.model.sim.sample_interval;
+  for (std::size_t k = 0; k < o.trajectory.t.size(); ++k) {
+    t.t.push_back(round6(o.trajectory.t[k]));
+    t.offset_distance.push_back(round6(o.trajectory.offset_distance[k]));
   }
+}
+
+}  // namespace
+
+TrialRecord trial_record(const Result& r, int trial, std::uint64_t seed, const json& parameters, bool trajectory) {
+  TrialRecord l;
+  l.trial = static_cast<std::uint64_t>(trial);
+  l.seed = seed;
+  l.parameters = parameters;
+  l.status = result_status(r);
+  if (r.failure.stage != Stage::kNone)
+    l.failure = TrialFailure{to_string(r.failure.stage), r.failure.reason, r.failure.message};
+  if (r.simulation && r.simulation->started) {
+    add_outcome(r, trajectory, &l);
+    return l;
+  }
+  l.reason = r.failure.message;
+  l.final_goal_distance = round6((control::herd_mean(r.scenario.sheep) - r.scenario.mission.goal).norm());
   return l;
+}
+
+json batch_line(const Result& r, int trial, std::uint64_t seed, const json& parameters, bool trajectory) {
+  return to_json(trial_record(r, trial, seed, parameters, trajectory));
 }
 
 json run_trial(const BatchSpec& spec, const json& parameters, int trial, WorldCache& worlds,
@@ -267,15 +281,14 @@ json run_trial(const BatchSpec& spec, const json& parameters, int trial, WorldCa
   RunOptions opt;
   opt.cancel = cancel;
   const Result r = run_mission(sc, worlds, opt);
-  json line = batch_line(r, trial, seed, parameters, spec.trajectory);
+  TrialRecord line = trial_record(r, trial, seed, parameters, spec.trajectory);
   if (spec.success_flags) {
     const bool ran = r.simulation && r.simulation->started;
     const control::Outcome* o = ran ? &r.simulation->outcome : nullptr;
-    line["held"] = {{"center", o && o->final_offset_distance <= sc.model.sim.goal_tolerance},
-                    {"all", o && o->final_all_in_goal}};
+    line.held = TrialHeld{o && o->final_offset_distance <= sc.model.sim.goal_tolerance, o && o->final_all_in_goal};
   }
-  if (spec.timing) line["wall_time"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return line;
+  if (spec.timing) line.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return to_json(line);
 }
 
 namespace {

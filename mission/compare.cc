@@ -8,6 +8,7 @@
 
 #include "herd/core/error.h"
 #include "herd/mission/io.h"
+#include "herd/mission/records.h"
 #include "herd/mission/results_file.h"
 #include "herd/mission/statistics.h"
 
@@ -81,38 +82,40 @@ std::vector<Cell> cells_of(const CompareSpec& spec) {
 
 double median(std::vector<double> v) { return v.empty() ? std::nan("") : (std::sort(v.begin(), v.end()), quantile(v, 0.5)); }
 
-json rate(std::size_t k, std::size_t n) {
+SuccessRate rate(std::size_t k, std::size_t n) {
   const Interval ci = wilson_interval(k, n);
-  return {{"successes", k}, {"rate", n ? static_cast<double>(k) / n : 0.0}, {"wilson95", {ci.lo, ci.hi}}};
+  return {k, n ? static_cast<double>(k) / n : 0.0, {ci.lo, ci.hi}};
 }
 
-json number_or_null(double v) { return std::isfinite(v) ? json(round6(v)) : json(nullptr); }
+std::optional<double> number_or_null(double v) { return std::isfinite(v) ? std::optional<double>(round6(v)) : std::nullopt; }
 
 // The table row of one cell from its trial lines (in trial order, so that sums do not depend on who ran what).
-json row_of(const Cell& c, std::vector<json> lines) {
-  std::sort(lines.begin(), lines.end(),
-            [](const json& a, const json& b) { return a.value("trial", 0LL) < b.value("trial", 0LL); });
+CompareCell row_of(const Cell& c, const std::vector<json>& lines, const std::string& file) {
+  std::vector<TrialRecord> trials;
+  for (std::size_t i = 0; i < lines.size(); ++i) trials.push_back(trial_record_from_json(lines[i], file));
+  std::sort(trials.begin(), trials.end(), [](const TrialRecord& a, const TrialRecord& b) { return a.trial < b.trial; });
   std::size_t center = 0, all = 0;
   std::vector<double> ttg, dist, spread;
   double clearance = std::numeric_limits<double>::infinity();
-  json status = json::object();
-  for (const json& l : lines) {
-    center += l["held"].value("center", false);
-    all += l["held"].value("all", false);
-    status[l.value("status", "unknown")] = status.value(l.value("status", "unknown"), 0) + 1;
-    if (l.contains("time_to_goal") && l["time_to_goal"].is_number()) ttg.push_back(l["time_to_goal"].get<double>());
-    if (l.contains("mean_herder_distance")) dist.push_back(l["mean_herder_distance"].get<double>());
-    if (l.contains("max_spread")) spread.push_back(l["max_spread"].get<double>());
-    if (l.contains("min_clearance") && l["min_clearance"]["herd"].is_number())
-      clearance = std::min(clearance, l["min_clearance"]["herd"].get<double>());
+  CompareCell row{c.scenario_name, c.strategy, c.model, trials.size()};
+  for (const TrialRecord& l : trials) {
+    center += l.held && l.held->center;
+    all += l.held && l.held->all;
+    ++row.status[l.status];
+    if (l.time_to_goal) ttg.push_back(*l.time_to_goal);
+    if (l.mean_herder_distance) dist.push_back(*l.mean_herder_distance);
+    if (l.max_spread) spread.push_back(*l.max_spread);
+    if (l.min_clearance && l.min_clearance->herd) clearance = std::min(clearance, *l.min_clearance->herd);
   }
   double mean_dist = 0.0;
   for (double d : dist) mean_dist += d / static_cast<double>(dist.size());
-  return {{"scenario", c.scenario_name}, {"strategy", c.strategy}, {"herd_model", c.model}, {"trials", lines.size()},
-          {"success_center", rate(center, lines.size())}, {"success_all", rate(all, lines.size())},
-          {"status", status}, {"time_to_goal_median", number_or_null(median(ttg))},
-          {"herder_distance_mean", dist.empty() ? json(nullptr) : json(round6(mean_dist))},
-          {"max_spread_median", number_or_null(median(spread))}, {"min_clearance_herd", number_or_null(clearance)}};
+  row.success_center = rate(center, trials.size());
+  row.success_all = rate(all, trials.size());
+  row.time_to_goal_median = number_or_null(median(ttg));
+  if (!dist.empty()) row.herder_distance_mean = round6(mean_dist);
+  row.max_spread_median = number_or_null(median(spread));
+  row.min_clearance_herd = number_or_null(clearance);
+  return row;
 }
 
 // Merges the shard files of a cell (DIR/CELL.shard-*.jsonl, from `--shard` runs) into its results file.
@@ -155,7 +158,7 @@ json run_compare(const CompareSpec& spec, WorldCache& worlds, const BatchControl
     JsonlFileSink sink(out);
     const BatchReport rep = run_batch(b, sink, worlds, control);
     if (rep.cancelled) throw EnvironmentError(out, "interrupted; run the same command to resume");
-    if (!sharded) table["rows"].push_back(row_of(c, read_results(out).trials));
+    if (!sharded) table["rows"].push_back(to_json(row_of(c, read_results(out).trials, out)));
   }
   if (sharded) table["shard"] = std::to_string(spec.shard.index) + "/" + std::to_string(spec.shard.count);
   return table;
@@ -182,26 +185,28 @@ std::string md_cell(const std::string& s) {
 }  // namespace
 
 std::string compare_markdown(const json& t) {
-  auto pct = [](const json& r) {
+  auto pct = [](const SuccessRate& r) {
     std::ostringstream os;
-    os << std::fixed << std::setprecision(0) << 100.0 * r["rate"].get<double>() << "% [" << 100.0 * r["wilson95"][0].get<double>()
-       << ", " << 100.0 * r["wilson95"][1].get<double>() << "]";
+    os << std::fixed << std::setprecision(0) << 100.0 * r.rate << "% [" << 100.0 * r.wilson95.at(0) << ", "
+       << 100.0 * r.wilson95.at(1) << "]";
     return os.str();
   };
-  auto num = [](const json& v) {
-    if (!v.is_number()) return std::string("-");
+  auto num = [](const std::optional<double>& v) {
+    if (!v) return std::string("-");
     std::ostringstream os;
-    os << std::fixed << std::setprecision(1) << v.get<double>();
+    os << std::fixed << std::setprecision(1) << *v;
     return os.str();
   };
   std::ostringstream os;
   os << "| scenario | strategy | herd model | trials | success (centre) | success (all) | time to goal [s] | herder distance [m] | largest spread [m] | min clearance [m] |\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const json& r : t["rows"])
-    os << "| " << md_cell(r["scenario"].get<std::string>()) << " | " << md_cell(r["strategy"].get<std::string>())
-       << " | " << md_cell(r["herd_model"].get<std::string>()) << " | " << r["trials"] << " | " << pct(r["success_center"]) << " | "
-       << pct(r["success_all"]) << " | " << num(r["time_to_goal_median"]) << " | " << num(r["herder_distance_mean"])
-       << " | " << num(r["max_spread_median"]) << " | " << num(r["min_clearance_herd"]) << " |\n";
+  for (std::size_t i = 0; i < t["rows"].size(); ++i) {
+    const CompareCell r = compare_cell_from_json(t["rows"][i], "rows[" + std::to_string(i) + "]");
+    os << "| " << md_cell(r.scenario) << " | " << md_cell(r.strategy) << " | " << md_cell(r.herd_model) << " | "
+       << r.trials << " | " << pct(r.success_center) << " | " << pct(r.success_all) << " | "
+       << num(r.time_to_goal_median) << " | " << num(r.herder_distance_mean) << " | " << num(r.max_spread_median)
+       << " | " << num(r.min_clearance_herd) << " |\n";
+  }
   return os.str();
 }
 

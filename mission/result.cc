@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "mission/internal/outcome_fields.h"
+
 namespace herd::mission {
 using nlohmann::json;
 
@@ -194,25 +196,16 @@ json to_json(const SimulationReport& s, const Scenario& sc) {
   if (!o.reason.empty()) j["reason"] = o.reason;
   if (!s.started) return j;  // the start check failed: the loop never ran
   j["time_to_goal"] = opt(o.time_to_goal);
-  j["final_goal_distance"] = round6(o.final_goal_distance);
-  j["final_offset_distance"] = round6(o.final_offset_distance);
-  j["min_offset_distance"] = round6(o.min_offset_distance);
-  j["simulated_time"] = round6(o.time);
-  j["steps"] = o.steps;
+  for (const auto& n : outcome_fields::kNumbers) j[n.key] = round6(o.*n.member);
   j["collisions"] = {{"herd", s.collisions.herd_collisions}, {"herders", s.collisions.herder_collisions}};
   j["min_clearance"] = {{"herd", opt(s.collisions.herd_clearance)}, {"herders", opt(s.collisions.herder_clearance)}};
-  j["min_herder_separation"] = round6(o.min_herder_separation);
   j["herder_distance"] = rounded(o.herder_distance);
-  j["max_spread"] = round6(o.max_spread);
-  if (sc.model.controller.strategy == control::StrategyKind::kStrombom)
-    j["strategy"] = {{"name", "strombom"}, {"collect_steps", o.collect_steps}, {"drive_steps", o.drive_steps}};
-  if (sc.model.herd.walls.response == control::WallResponse::kSlide) j["wall_corrections"] = o.wall_corrections;
-  if (control::vehicle_features_on(sc.model.herders)) {  // docs/vehicles.md; absent otherwise (older results)
-    j["safety_interventions"] = o.safety_interventions;
+  if (sc.model.controller.strategy == control::StrategyKind::kStrombom) j["strategy"]["name"] = "strombom";
+  for (const auto& c : outcome_fields::kCounts) {
+    if (!outcome_fields::written(c.when, sc)) continue;
+    if (c.parent) j[c.parent][c.key] = o.*c.member;
+    else j[c.key] = o.*c.member;
   }
-  // Body contacts between herders and with sheep are counted in every run (docs/closed_loop.md).
-  j["collisions"]["herder_herder"] = o.herder_contacts;
-  j["collisions"]["herder_sheep"] = o.sheep_contacts;
   if (sc.model.sim.record_trajectory) {
     j["trajectory"] = trajectory_json(o.trajectory, sc.model.sim.sample_interval, sc.model.controller.dimension);
     add_herd_sampling(sc.model.sim.herd_sample, sc.sheep.size(), &j["trajectory"]);

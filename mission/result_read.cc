@@ -7,6 +7,7 @@
 
 #include "herd/core/error.h"
 #include "herd/mission/result.h"
+#include "mission/internal/outcome_fields.h"
 
 namespace herd::mission {
 using control::Vec3;
@@ -379,6 +380,17 @@ void read_collisions(const Reader& rd, const json& sim, CollisionSummary* c) {
   }
 }
 
+//! The outcome figures of mission/internal/outcome_fields.h (the list result.cc writes).
+void read_outcome_figures(const Reader& rd, const json& sim, control::Outcome* o) {
+  for (const auto& n : outcome_fields::kNumbers) o->*n.member = rd.metric(sim, n.key, std::string("simulation.") + n.key);
+  for (const auto& c : outcome_fields::kCounts) {
+    const json* holder = c.parent ? Reader::child(sim, c.parent) : &sim;
+    if (!holder || !holder->is_object()) continue;
+    const std::string path = std::string("simulation.") + (c.parent ? std::string(c.parent) + "." : "") + c.key;
+    o->*c.member = static_cast<std::size_t>(rd.opt_integer(*holder, c.key, path, 0, 0));
+  }
+}
+
 std::optional<SimulationReport> read_simulation(const Reader& rd, const json& root) {
   const json* sim = rd.object(root, "simulation", "simulation");
   if (!sim) return std::nullopt;
@@ -391,26 +403,10 @@ std::optional<SimulationReport> read_simulation(const Reader& rd, const json& ro
   for (const auto& kv : sim->items())
     if (kv.key() != "status" && kv.key() != "reason") s.started = true;
   o.time_to_goal = rd.opt_number(*sim, "time_to_goal", "simulation.time_to_goal");
-  o.final_goal_distance = rd.metric(*sim, "final_goal_distance", "simulation.final_goal_distance");
-  o.final_offset_distance = rd.metric(*sim, "final_offset_distance", "simulation.final_offset_distance");
-  o.min_offset_distance = rd.metric(*sim, "min_offset_distance", "simulation.min_offset_distance");
-  o.time = rd.metric(*sim, "simulated_time", "simulation.simulated_time");
-  o.steps = static_cast<std::size_t>(rd.opt_integer(*sim, "steps", "simulation.steps", 0, 0));
-  o.min_herder_separation = rd.metric(*sim, "min_herder_separation", "simulation.min_herder_separation");
-  o.max_spread = rd.metric(*sim, "max_spread", "simulation.max_spread");
-  o.wall_corrections =
-      static_cast<std::size_t>(rd.opt_integer(*sim, "wall_corrections", "simulation.wall_corrections", 0, 0));
+  read_outcome_figures(rd, *sim, &o);
   if (const json* hd = Reader::present(*sim, "herder_distance"))
     o.herder_distance = rd.numbers(*hd, "simulation.herder_distance", true);
   read_collisions(rd, *sim, &s.collisions);
-  if (const json* co = Reader::child(*sim, "collisions"); co && co->is_object()) {  // vehicle features (docs/vehicles.md)
-    o.herder_contacts = static_cast<std::size_t>(
-        rd.opt_integer(*co, "herder_herder", "simulation.collisions.herder_herder", 0, 0));
-    o.sheep_contacts = static_cast<std::size_t>(
-        rd.opt_integer(*co, "herder_sheep", "simulation.collisions.herder_sheep", 0, 0));
-  }
-  o.safety_interventions = static_cast<std::size_t>(
-      rd.opt_integer(*sim, "safety_interventions", "simulation.safety_interventions", 0, 0));
   read_monitor(rd, *sim, &s);
   read_moving(rd, *sim, &s);
   if (const json* tr = rd.object(*sim, "trajectory", "simulation.trajectory")) read_trajectory(rd, *tr, &s);

@@ -17,6 +17,7 @@
 #include "herd/core/error.h"
 #include "herd/core/printable.h"
 #include "herd/mission/io.h"
+#include "herd/mission/records.h"
 
 namespace herd::mission {
 namespace fs = std::filesystem;
@@ -113,8 +114,6 @@ void check_results_line(const json& j, const std::string& where) {
   };
   const auto is_string = [](const json& v) { return v.is_string(); };
   const auto is_object = [](const json& v) { return v.is_object(); };
-  const auto is_count = [](const json& v) { return v.is_number_unsigned(); };
-  const auto is_number = [](const json& v) { return v.is_number() || v.is_null(); };
   const auto strings = [](const json& v) {
     return v.is_array() && std::all_of(v.begin(), v.end(), [](const json& k) { return k.is_string(); });
   };
@@ -125,14 +124,7 @@ void check_results_line(const json& j, const std::string& where) {
     need("sweep_keys", strings, "must be an array of strings");
     return;
   }
-  need("trial", is_count, "must be a non-negative integer");
-  need("seed", is_count, "must be a non-negative integer");
-  need("status", is_string, "must be a string");
-  need("parameters", is_object, "must be an object");
-  for (const char* key : {"time_to_goal", "final_goal_distance", "final_offset_distance", "max_spread",
-                          "mean_herder_distance", "min_herder_separation", "min_offset_distance", "simulated_time",
-                          "steps", "wall_time"})
-    need(key, is_number, "must be a number or null");
+  (void)trial_record_from_json(j, where);  // the keys and types of docs/batch.md "Typed records"
 }
 
 ResultsFile read_results(const std::string& path) {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "herd/core/error.h"
+#include "herd/mission/records.h"
 #include "herd/mission/result.h"
 
 namespace herd::mission {
@@ -61,13 +62,11 @@ SuccessRule parse_success_rule(const std::string& spec) {
 
 namespace {
 
-bool is_success(const json& t, const SuccessRule& rule) {
+bool is_success(const TrialRecord& t, const SuccessRule& rule) {
   switch (rule.kind) {
-    case SuccessRule::Kind::kHeld: return t.value("status", "") == "reached_goal";
-    case SuccessRule::Kind::kReached: return t.contains("time_to_goal") && t["time_to_goal"].is_number();
-    case SuccessRule::Kind::kWithin:
-      return t.contains("final_offset_distance") && t["final_offset_distance"].is_number() &&
-             t["final_offset_distance"].get<double>() <= rule.distance;
+    case SuccessRule::Kind::kHeld: return t.status == "reached_goal";
+    case SuccessRule::Kind::kReached: return t.time_to_goal.has_value();
+    case SuccessRule::Kind::kWithin: return t.final_offset_distance && *t.final_offset_distance <= rule.distance;
   }
   return false;
 }
@@ -85,27 +84,53 @@ std::string rule_text(const SuccessRule& r) {
   return "";
 }
 
-json stats(std::vector<double> v) {
+MetricStats stats(std::vector<double> v) {
   std::sort(v.begin(), v.end());
-  json s = {{"n", v.size()}};
+  MetricStats s;
+  s.n = v.size();
   if (v.empty()) return s;
-  s["min"] = round6(v.front());
-  s["q10"] = round6(quantile(v, 0.10));
-  s["q25"] = round6(quantile(v, 0.25));
-  s["median"] = round6(quantile(v, 0.50));
-  s["q75"] = round6(quantile(v, 0.75));
-  s["q90"] = round6(quantile(v, 0.90));
-  s["max"] = round6(v.back());
+  s.min = round6(v.front());
+  s.q10 = round6(quantile(v, 0.10));
+  s.q25 = round6(quantile(v, 0.25));
+  s.median = round6(quantile(v, 0.50));
+  s.q75 = round6(quantile(v, 0.75));
+  s.q90 = round6(quantile(v, 0.90));
+  s.max = round6(v.back());
   return s;
 }
 
 std::string value_text(const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
 
-std::string num(const json& s, const char* key, int precision = 3) {
-  if (!s.contains(key) || !s[key].is_number()) return "-";
+std::string num(const std::optional<double>& v, int precision) {
+  if (!v) return "-";
   std::ostringstream os;
-  os << std::fixed << std::setprecision(precision) << s[key].get<double>();
+  os << std::fixed << std::setprecision(precision) << *v;
   return os.str();
+}
+
+// The text of a group's value of `key` ("null" when the group has none).
+std::string param_text(const Summary& g, const std::string& key) {
+  return value_text(g.parameters.contains(key) ? g.parameters[key] : json(nullptr));
+}
+
+// A quantile range "q25-q75", "-" when the metric has no values.
+std::string range(const MetricStats& m, int precision) {
+  return m.q25 ? num(m.q25, precision) + "-" + num(m.q75, precision) : "-";
+}
+
+// The CSV cells of one metric: n, then min, q10, q25, median, q75, q90, max ("" when absent).
+std::vector<std::string> metric_cells(const MetricStats& m) {
+  std::vector<std::string> r{std::to_string(m.n)};
+  for (const auto* q : {&m.min, &m.q10, &m.q25, &m.median, &m.q75, &m.q90, &m.max}) r.push_back(*q ? json(**q).dump() : "");
+  return r;
+}
+
+// The groups of a summary, typed.
+std::vector<Summary> groups_of(const json& s) {
+  std::vector<Summary> out;
+  for (std::size_t i = 0; i < s["groups"].size(); ++i)
+    out.push_back(summary_from_json(s["groups"][i], "summary groups[" + std::to_string(i) + "]"));
+  return out;
 }
 
 //! True when all of s is one number (strtod): "-1.5" is data, "-1+1" or "=A1" is not.
@@ -128,62 +153,76 @@ std::string csv_field(std::string s) {
 
 }  // namespace
 
-json summarize(const std::vector<json>& trials, const SummaryOptions& opt) {
+namespace {
+
+struct Acc {
+  std::size_t n{0}, success{0}, held{0}, reached{0};
+  std::map<std::string, std::uint64_t> status;
+  std::vector<double> ttg, fod, fgd, mod;
+};
+
+void add(const TrialRecord& t, const SuccessRule& rule, Acc* a) {
+  ++a->n;
+  a->success += is_success(t, rule) ? 1 : 0;
+  a->held += is_success(t, SuccessRule{SuccessRule::Kind::kHeld, 0.0}) ? 1 : 0;
+  a->reached += is_success(t, SuccessRule{SuccessRule::Kind::kReached, 0.0}) ? 1 : 0;
+  ++a->status[t.status];
+  const auto push = [](const std::optional<double>& v, std::vector<double>* to) {
+    if (v) to->push_back(*v);
+  };
+  push(t.time_to_goal, &a->ttg);
+  push(t.final_offset_distance, &a->fod);
+  push(t.final_goal_distance, &a->fgd);
+  push(t.min_offset_distance, &a->mod);
+}
+
+Summary group_summary(const std::vector<std::string>& by, const json& key, const Acc& a) {
+  Summary g;
+  for (std::size_t i = 0; i < by.size(); ++i) g.parameters[by[i]] = key[i];
+  g.n = a.n;
+  g.successes = a.success;
+  g.success_rate = a.n ? static_cast<double>(a.success) / a.n : 0.0;
+  const Interval ci = wilson_interval(a.success, a.n);
+  g.wilson95 = {ci.lo, ci.hi};
+  g.held = a.held;
+  g.reached = a.reached;
+  g.status = a.status;
+  g.time_to_goal = stats(a.ttg);
+  g.final_offset_distance = stats(a.fod);
+  g.final_goal_distance = stats(a.fgd);
+  g.min_offset_distance = stats(a.mod);
+  return g;
+}
+
+std::vector<TrialRecord> records_of(const std::vector<json>& trials) {
+  std::vector<TrialRecord> out;
+  for (std::size_t i = 0; i < trials.size(); ++i)
+    out.push_back(trial_record_from_json(trials[i], "trial line " + std::to_string(i + 1)));
+  return out;
+}
+
+}  // namespace
+
+json summarize(const std::vector<json>& lines, const SummaryOptions& opt) {
+  const std::vector<TrialRecord> trials = records_of(lines);
   std::set<std::string> swept;
   for (const auto& t : trials)
-    if (t.contains("parameters") && t["parameters"].is_object())
-      for (auto it = t["parameters"].begin(); it != t["parameters"].end(); ++it) swept.insert(it.key());
+    for (auto it = t.parameters.begin(); it != t.parameters.end(); ++it) swept.insert(it.key());
   std::vector<std::string> by = opt.by;
   if (by.empty()) by.assign(swept.begin(), swept.end());
   for (const auto& k : by)
     if (!swept.count(k))
       throw InputError("", "--by", k + " is not a swept key of these results (swept: " +
                        join(std::vector<std::string>(swept.begin(), swept.end())) + ")");
-  struct Acc {
-    std::size_t n{0}, success{0}, held{0}, reached{0};
-    std::map<std::string, std::size_t> status;
-    std::vector<double> ttg, fod, fgd, mod;
-  };
   std::map<json, Acc> groups;
   for (const auto& t : trials) {
     json key = json::array();
-    const json params = t.value("parameters", json::object());
-    for (const auto& k : by) key.push_back(params.contains(k) ? params[k] : json(nullptr));
-    Acc& a = groups[key];
-    ++a.n;
-    a.success += is_success(t, opt.success) ? 1 : 0;
-    a.held += is_success(t, SuccessRule{SuccessRule::Kind::kHeld, 0.0}) ? 1 : 0;
-    a.reached += is_success(t, SuccessRule{SuccessRule::Kind::kReached, 0.0}) ? 1 : 0;
-    ++a.status[t.value("status", "unknown")];
-    if (t.contains("time_to_goal") && t["time_to_goal"].is_number()) a.ttg.push_back(t["time_to_goal"].get<double>());
-    auto add = [&t](const char* k, std::vector<double>* v) {
-      if (t.contains(k) && t[k].is_number()) v->push_back(t[k].get<double>());
-    };
-    add("final_offset_distance", &a.fod);
-    add("final_goal_distance", &a.fgd);
-    add("min_offset_distance", &a.mod);
+    for (const auto& k : by) key.push_back(t.parameters.contains(k) ? t.parameters[k] : json(nullptr));
+    add(t, opt.success, &groups[key]);
   }
   json out = {{"schema", "herd.summary/1"}, {"by", by}, {"success_rule", rule_text(opt.success)},
               {"trials", trials.size()}, {"groups", json::array()}};
-  for (const auto& [key, a] : groups) {
-    json g;
-    json params = json::object();
-    for (std::size_t i = 0; i < by.size(); ++i) params[by[i]] = key[i];
-    g["parameters"] = params;
-    g["n"] = a.n;
-    g["successes"] = a.success;
-    g["success_rate"] = a.n ? static_cast<double>(a.success) / a.n : 0.0;
-    const Interval ci = wilson_interval(a.success, a.n);
-    g["wilson95"] = {ci.lo, ci.hi};
-    g["held"] = a.held;
-    g["reached"] = a.reached;
-    g["status"] = a.status;
-    g["time_to_goal"] = stats(a.ttg);
-    g["final_offset_distance"] = stats(a.fod);
-    g["final_goal_distance"] = stats(a.fgd);
-    g["min_offset_distance"] = stats(a.mod);
-    out["groups"].push_back(std::move(g));
-  }
+  for (const auto& [key, a] : groups) out["groups"].push_back(to_json(group_summary(by, key, a)));
   return out;
 }
 
@@ -194,23 +233,20 @@ std::string summary_table(const json& s) {
                                       "final_p_median", "final_p_q25-q75"};
   head.insert(head.end(), cols.begin(), cols.end());
   std::vector<std::vector<std::string>> rows{head};
-  for (const auto& g : s["groups"]) {
+  for (const Summary& g : groups_of(s)) {
     std::vector<std::string> r;
-    for (const auto& k : s["by"]) r.push_back(value_text(g["parameters"][k.get<std::string>()]));
-    r.push_back(std::to_string(g["n"].get<std::size_t>()));
-    r.push_back(std::to_string(g["successes"].get<std::size_t>()));
+    for (const auto& k : s["by"]) r.push_back(param_text(g, k.get<std::string>()));
+    r.push_back(std::to_string(g.n));
+    r.push_back(std::to_string(g.successes));
     std::ostringstream rate, ci;
-    rate << std::fixed << std::setprecision(1) << 100.0 * g["success_rate"].get<double>() << "%";
-    ci << std::fixed << std::setprecision(1) << "[" << 100.0 * g["wilson95"][0].get<double>() << ", "
-       << 100.0 * g["wilson95"][1].get<double>() << "]%";
+    rate << std::fixed << std::setprecision(1) << 100.0 * g.success_rate << "%";
+    ci << std::fixed << std::setprecision(1) << "[" << 100.0 * g.wilson95.at(0) << ", " << 100.0 * g.wilson95.at(1) << "]%";
     r.push_back(rate.str());
     r.push_back(ci.str());
-    const json& ttg = g["time_to_goal"];
-    const json& fod = g["final_offset_distance"];
-    r.push_back(num(ttg, "median", 2));
-    r.push_back(ttg.contains("q25") ? num(ttg, "q25", 2) + "-" + num(ttg, "q75", 2) : "-");
-    r.push_back(num(fod, "median", 3));
-    r.push_back(fod.contains("q25") ? num(fod, "q25", 3) + "-" + num(fod, "q75", 3) : "-");
+    r.push_back(num(g.time_to_goal.median, 2));
+    r.push_back(range(g.time_to_goal, 2));
+    r.push_back(num(g.final_offset_distance.median, 3));
+    r.push_back(range(g.final_offset_distance, 3));
     rows.push_back(std::move(r));
   }
   std::vector<std::size_t> width(head.size(), 0);
@@ -234,24 +270,22 @@ std::string summary_csv(const json& s) {
   for (const auto& k : s["by"]) head.push_back(k.get<std::string>());
   for (const char* c : {"n", "successes", "success_rate", "wilson95_lo", "wilson95_hi", "held", "reached"})
     head.push_back(c);
-  const std::vector<std::string> metrics{"time_to_goal", "final_offset_distance", "final_goal_distance"};
-  const std::vector<std::string> qs{"n", "min", "q10", "q25", "median", "q75", "q90", "max"};
-  for (const auto& m : metrics)
-    for (const auto& q : qs) head.push_back(m + "_" + q);
+  for (const char* m : {"time_to_goal", "final_offset_distance", "final_goal_distance"})
+    for (const char* q : {"n", "min", "q10", "q25", "median", "q75", "q90", "max"}) head.push_back(std::string(m) + "_" + q);
   for (std::size_t i = 0; i < head.size(); ++i) os << (i ? "," : "") << csv_field(head[i]);
   os << "\n";
-  for (const auto& g : s["groups"]) {
+  for (const Summary& g : groups_of(s)) {
     std::vector<std::string> r;
-    for (const auto& k : s["by"]) r.push_back(value_text(g["parameters"][k.get<std::string>()]));
-    r.push_back(std::to_string(g["n"].get<std::size_t>()));
-    r.push_back(std::to_string(g["successes"].get<std::size_t>()));
-    r.push_back(json(g["success_rate"]).dump());
-    r.push_back(json(g["wilson95"][0]).dump());
-    r.push_back(json(g["wilson95"][1]).dump());
-    r.push_back(std::to_string(g["held"].get<std::size_t>()));
-    r.push_back(std::to_string(g["reached"].get<std::size_t>()));
-    for (const auto& m : metrics)
-      for (const auto& q : qs) r.push_back(g[m].contains(q) ? g[m][q].dump() : "");
+    for (const auto& k : s["by"]) r.push_back(param_text(g, k.get<std::string>()));
+    r.push_back(std::to_string(g.n));
+    r.push_back(std::to_string(g.successes));
+    r.push_back(json(g.success_rate).dump());
+    r.push_back(json(g.wilson95.at(0)).dump());
+    r.push_back(json(g.wilson95.at(1)).dump());
+    r.push_back(std::to_string(g.held));
+    r.push_back(std::to_string(g.reached));
+    for (const MetricStats* m : {&g.time_to_goal, &g.final_offset_distance, &g.final_goal_distance})
+      for (std::string& c : metric_cells(*m)) r.push_back(std::move(c));
     for (std::size_t i = 0; i < r.size(); ++i) os << (i ? "," : "") << csv_field(r[i]);
     os << "\n";
   }

@@ -9,6 +9,7 @@
 
 #include "herd/core/error.h"
 #include "herd/mission/io.h"
+#include "herd/mission/records.h"
 #include "herd/mission/results_file.h"
 #include "render/svg_writer.h"
 
@@ -22,6 +23,7 @@ class LineSource {
  public:
   LineSource(const std::string& file, std::size_t line) : file_(file + ": line " + std::to_string(line)) {}
   [[noreturn]] void fail(const std::string& key, const std::string& rule) const { throw InputError(file_, key, rule); }
+  const std::string& where() const { return file_; }
 
  private:
   std::string file_;
@@ -75,33 +77,26 @@ std::optional<Trial> read_trial(const json& j, const LineSource& src) {
       src.fail("schema", "expected a batch header \"herd.batch/1\" or a trial line, got " + sch->dump());
     return std::nullopt;
   }
+  const mission::TrialRecord r = mission::trial_record_from_json(j, src.where());
   Trial tr;
-  const json* st = child(j, "status");
-  if (!st) src.fail("status", "is required (as simulation.status)");
-  if (!st->is_string()) src.fail("status", std::string("expected a string, got ") + st->type_name());
-  tr.success = st->get<std::string>() == "reached_goal";
-  tr.params = json::object();
-  if (const json* p = child(j, "parameters"); p && !p->is_null()) {
-    if (!p->is_object())
-      src.fail("parameters", std::string("expected an object {swept key: value}, got ") + p->type_name());
-    tr.params = *p;
-  }
-  if (const json* m = child(j, "metrics"); m && m->is_object())
+  tr.success = r.status == "reached_goal";
+  tr.params = r.parameters;
+  tr.time_to_goal = r.time_to_goal;
+  if (const json* m = child(j, "metrics"); !tr.time_to_goal && m && m->is_object())  // older lines
     tr.time_to_goal = opt_number(src, *m, "time_to_goal", "metrics.time_to_goal");
-  if (!tr.time_to_goal) tr.time_to_goal = opt_number(src, j, "time_to_goal", "time_to_goal");
-  // ||p||(t): under "trajectory" (herd batch --trajectory) or at the top level.
-  const json* traj = child(j, "trajectory");
-  const json* holder = traj && traj->is_object() ? traj : &j;
-  const std::string base = holder == &j ? "" : "trajectory.";
-  if (const json* od = child(*holder, "offset_distance"); od && od->is_array()) {
-    const json* tt = child(*holder, "t");
-    if (!tt) src.fail(base + "t", "is required beside " + base + "offset_distance");
-    tr.t = as_numbers(src, *tt, base + "t", false);
-    tr.od = as_numbers(src, *od, base + "offset_distance", true);
-    if (tr.t.size() != tr.od.size())
-      src.fail(base + "offset_distance", "expected " + std::to_string(tr.t.size()) + " entries (one per 't'), got " +
-                                             std::to_string(tr.od.size()));
+  if (r.trajectory) {
+    tr.t = r.trajectory->t;
+    tr.od = r.trajectory->offset_distance;
+  } else if (const json* od = child(j, "offset_distance"); od && od->is_array()) {  // ||p||(t) at the top level
+    const json* tt = child(j, "t");
+    if (!tt) src.fail("t", "is required beside offset_distance");
+    tr.t = as_numbers(src, *tt, "t", false);
+    tr.od = as_numbers(src, *od, "offset_distance", true);
   }
+  const std::string base = r.trajectory ? "trajectory." : "";
+  if (tr.t.size() != tr.od.size())
+    src.fail(base + "offset_distance", "expected " + std::to_string(tr.t.size()) + " entries (one per 't'), got " +
+                                           std::to_string(tr.od.size()));
   return tr;
 }
 

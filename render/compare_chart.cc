@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "herd/core/error.h"
+#include "herd/mission/records.h"
 #include "herd/render/render.h"
 #include "render/svg_writer.h"
 
@@ -16,25 +17,14 @@ using nlohmann::json;
 
 constexpr double kLeft = 300.0, kBarWidth = 400.0, kRow = 34.0, kTop = 70.0;
 
-// A rate object {"rate", "wilson95": [lo, hi]} of row `i`, checked.
-std::array<double, 3> rate_of(const json& row, const char* key, std::size_t i, const std::string& source) {
+// A success rate of row `i` as {rate, lo, hi}, checked.
+std::array<double, 3> rate_of(const mission::SuccessRate& s, const char* key, std::size_t i, const std::string& source) {
   const std::string path = "rows[" + std::to_string(i) + "]." + key;
-  if (!row.contains(key) || !row[key].is_object() || !row[key].contains("rate") || !row[key]["rate"].is_number() ||
-      !row[key].contains("wilson95") || !row[key]["wilson95"].is_array() || row[key]["wilson95"].size() != 2 ||
-      !row[key]["wilson95"][0].is_number() || !row[key]["wilson95"][1].is_number())
-    throw InputError(source, path, "expected {\"rate\": r, \"wilson95\": [lo, hi]}");
-  const double r = row[key]["rate"], lo = row[key]["wilson95"][0], hi = row[key]["wilson95"][1];
+  if (s.wilson95.size() != 2) throw InputError(source, path, "expected {\"rate\": r, \"wilson95\": [lo, hi]}");
+  const double r = s.rate, lo = s.wilson95[0], hi = s.wilson95[1];
   if (!(r >= 0.0 && r <= 1.0 && lo <= r + 1e-9 && r <= hi + 1e-9 && lo >= 0.0 && hi <= 1.0))
     throw InputError(source, path, "rates and interval ends must satisfy 0 <= lo <= rate <= hi <= 1");
   return {r, lo, hi};
-}
-
-std::string label_of(const json& row, std::size_t i, const std::string& source) {
-  for (const char* k : {"scenario", "strategy", "herd_model"})
-    if (!row.contains(k) || !row[k].is_string())
-      throw InputError(source, "rows[" + std::to_string(i) + "]." + k, "expected a string");
-  return row["scenario"].get<std::string>() + " / " + row["strategy"].get<std::string>() + " / " +
-         row["herd_model"].get<std::string>();
 }
 
 void bar(detail::Svg& svg, double y, const std::array<double, 3>& r, const RenderColor& c) {
@@ -66,12 +56,13 @@ RenderedSvg render_compare_svg(const json& table, const std::string& source) {
   }
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const double y = kTop + kRow * static_cast<double>(i);
-    svg.text(20, y + 16, xml_escape(detail::shorten(label_of(rows[i], i, source), 44)), "font-size=\"12\"");
-    bar(svg, y, rate_of(rows[i], "success_center", i, source), render_colors::kSuccess);
-    bar(svg, y + 13, rate_of(rows[i], "success_all", i, source), render_colors::kHerders);
-    const json& t = rows[i].contains("time_to_goal_median") ? rows[i]["time_to_goal_median"] : json(nullptr);
-    svg.text(kLeft + kBarWidth + 12, y + 16, t.is_number() ? "ttg " + fixed(t.get<double>(), 1) + " s" : "ttg -",
-             "font-size=\"11\"");
+    const mission::CompareCell c = mission::compare_cell_from_json(rows[i], source, "rows[" + std::to_string(i) + "].");
+    const std::string label = c.scenario + " / " + c.strategy + " / " + c.herd_model;
+    svg.text(20, y + 16, xml_escape(detail::shorten(label, 44)), "font-size=\"12\"");
+    bar(svg, y, rate_of(c.success_center, "success_center", i, source), render_colors::kSuccess);
+    bar(svg, y + 13, rate_of(c.success_all, "success_all", i, source), render_colors::kHerders);
+    const std::optional<double>& t = c.time_to_goal_median;
+    svg.text(kLeft + kBarWidth + 12, y + 16, t ? "ttg " + fixed(*t, 1) + " s" : "ttg -", "font-size=\"11\"");
   }
   pic.svg = detail::svg_header(pic.width, pic.height, "herd compare") + svg.str() + "</svg>\n";
   return pic;

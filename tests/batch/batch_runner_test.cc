@@ -249,12 +249,12 @@ TEST(Batch, ResultsDependOnlyOnScenarioParametersAndTrial) {
 TEST(Batch, ReadResultsRepairsOnlyACutLastLine) {
   TempDir dir("read");
   const std::string f = dir.file("r.jsonl");
-  test::write_file(f, "{\"schema\":\"herd.batch/1\",\"fingerprint\":\"x\"}\n{\"trial\":0}\n{\"trial\":1,\"sta");
+  test::write_file(f, "{\"schema\":\"herd.batch/1\",\"fingerprint\":\"x\"}\n{\"status\":\"timeout\",\"trial\":0}\n{\"trial\":1,\"sta");
   ResultsFile rf = read_results(f);
   EXPECT_TRUE(rf.partial_last_line);
   EXPECT_EQ(rf.trials.size(), 1u);
-  EXPECT_EQ(rf.valid_bytes, std::string("{\"schema\":\"herd.batch/1\",\"fingerprint\":\"x\"}\n{\"trial\":0}\n").size());
-  test::write_file(f, "{\"schema\":\"herd.batch/1\"}\n{\"trial\":0}");
+  EXPECT_EQ(rf.valid_bytes, std::string("{\"schema\":\"herd.batch/1\",\"fingerprint\":\"x\"}\n{\"status\":\"timeout\",\"trial\":0}\n").size());
+  test::write_file(f, "{\"schema\":\"herd.batch/1\"}\n{\"status\":\"timeout\",\"trial\":0}");
   rf = read_results(f);
   EXPECT_TRUE(rf.missing_final_newline);
   EXPECT_EQ(rf.trials.size(), 1u);

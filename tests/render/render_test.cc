@@ -715,9 +715,11 @@ TEST(RenderResultRead, ErrorsNameTheResultFileAndTheKey) {
 
 TEST(RenderCompare, BarsAreAsLongAsTheSuccessRatesAndBadTablesNameTheKey) {
   auto row = [](const char* strategy, double c, double a) {
-    return json{{"scenario", "s"}, {"strategy", strategy}, {"herd_model", "potential"},
-                {"success_center", {{"rate", c}, {"wilson95", {std::max(0.0, c - 0.1), std::min(1.0, c + 0.1)}}}},
-                {"success_all", {{"rate", a}, {"wilson95", {std::max(0.0, a - 0.1), std::min(1.0, a + 0.1)}}}},
+    auto rate = [](double r) {
+      return json{{"successes", static_cast<unsigned>(4 * r)}, {"rate", r}, {"wilson95", {std::max(0.0, r - 0.1), std::min(1.0, r + 0.1)}}};
+    };
+    return json{{"scenario", "s"}, {"strategy", strategy}, {"herd_model", "potential"}, {"trials", 4},
+                {"status", {{"reached_goal", 4}}}, {"success_center", rate(c)}, {"success_all", rate(a)},
                 {"time_to_goal_median", 12.5}};
   };
   const json table = {{"schema", "herd.compare/1"}, {"experiment", "t"},

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "herd/mission/records.h"
 #include "herd/mission/result.h"
 #include "herd/mission/run.h"
 #include "herd/mission/scenario.h"
@@ -121,7 +122,10 @@ BatchReport run_batch(const BatchSpec& spec, ResultSink& sink, WorldCache& world
 nlohmann::json run_trial(const BatchSpec& spec, const nlohmann::json& parameters, int trial, WorldCache& worlds,
                          const std::atomic<bool>* cancel = nullptr);
 
-//! The results line of a finished mission.
+//! The results line of a finished mission, typed (docs/batch.md "Typed records").
+TrialRecord trial_record(const Result& result, int trial, std::uint64_t seed, const nlohmann::json& parameters,
+                         bool trajectory);
+//! The results line of a finished mission: to_json(trial_record(...)).
 nlohmann::json batch_line(const Result& result, int trial, std::uint64_t seed, const nlohmann::json& parameters,
                           bool trajectory);
 

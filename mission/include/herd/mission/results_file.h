@@ -21,8 +21,8 @@ struct ResultsFile {
 };
 
 //! The keys herd reads from a results-file line, typed: a header's fingerprint and scenario_file strings, scenario
-//! an object, sweep_keys strings; a trial line's trial and seed non-negative integers, status a string,
-//! parameters an object, its metrics numbers or null. Throws InputError naming `where` ("FILE:LINE") and the key.
+//! an object, sweep_keys strings; a trial line as trial_record_from_json reads it (herd/mission/records.h: trial
+//! and status required, every key of TrialRecord typed). Throws InputError naming `where` ("FILE:LINE") and the key.
 void check_results_line(const nlohmann::json& line, const std::string& where);
 
 //! Reads a results file. A malformed last line without its newline is reported as partial (not an error);
