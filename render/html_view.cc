@@ -9,6 +9,7 @@
 #include "herd/core/error.h"
 #include "herd/mission/batch.h"
 #include "herd/mission/io.h"
+#include "herd/mission/records.h"
 #include "herd/mission/run.h"
 #include "render/batch_data.h"
 #include "render/html.h"
@@ -151,10 +152,6 @@ bool is_header(const json& l) {
          l["schema"].get<std::string>().rfind("herd.batch/", 0) == 0;
 }
 
-double num_or(const json& l, const char* key, double dflt) {
-  return l.contains(key) && l[key].is_number() ? l[key].get<double>() : dflt;
-}
-
 //! `--trial`: worst, best or a trial index (digits only).
 void check_trial_option(const std::string& which) {
   const bool digits = !which.empty() && which.size() <= 18 &&
@@ -178,25 +175,25 @@ void check_header(const json& h, const std::string& path, std::size_t line) {
 
 //! The trial line chosen: by index, or the worst (a failure farthest from the goal, else the slowest success),
 //! or the best (the fastest success, else the failure nearest to the goal). Sets `why`.
-const json& choose_trial(const std::vector<const json*>& trials, const std::string& which, const std::string& path,
-                         std::string* why) {
+const mission::TrialRecord& choose_trial(const std::vector<mission::TrialRecord>& trials, const std::string& which,
+                                         const std::string& path, std::string* why) {
   if (trials.empty()) throw InputError(path, "trial", "the file has no trial lines to re-run");
   if (which != "worst" && which != "best") {
-    for (const json* t : trials)
-      if (std::to_string((*t)["trial"].get<std::uint64_t>()) == which) {
+    for (const mission::TrialRecord& t : trials)
+      if (std::to_string(t.trial) == which) {
         *why = "chosen with --trial " + which;
-        return *t;
+        return t;
       }
     throw InputError(path, "trial", "no trial " + which + " in the file (--trial takes an index, worst or best)");
   }
   // Score: lower is better. Successes by time to goal, failures after every success by final goal distance.
-  auto score = [](const json& l) {
-    const bool ok = l.value("status", "") == "reached_goal";
-    return ok ? num_or(l, "time_to_goal", 0.0) : 1e12 + num_or(l, "final_goal_distance", 1e12);
+  auto score = [](const mission::TrialRecord& l) {
+    const bool ok = l.status == "reached_goal";
+    return ok ? l.time_to_goal.value_or(0.0) : 1e12 + l.final_goal_distance.value_or(1e12);
   };
-  const auto cmp = [&](const json* a, const json* b) { return score(*a) < score(*b); };
-  const json* pick = which == "best" ? *std::min_element(trials.begin(), trials.end(), cmp)
-                                     : *std::max_element(trials.begin(), trials.end(), cmp);
+  const auto cmp = [&](const mission::TrialRecord& a, const mission::TrialRecord& b) { return score(a) < score(b); };
+  const auto pick = which == "best" ? std::min_element(trials.begin(), trials.end(), cmp)
+                                    : std::max_element(trials.begin(), trials.end(), cmp);
   *why = "the " + which + " of " + std::to_string(trials.size()) + " trials (successes ranked by time to goal, " +
          "failures below them by final goal distance)";
   return *pick;
@@ -212,9 +209,8 @@ std::string scenario_path(const json& header, const std::string& path) {
 }
 
 //! Re-runs the trial: the header's scenario with the trial's seed and parameters, the trajectory recorded.
-mission::Result rerun(const json& header, const json& line, const std::string& path) {
-  const json sc = mission::trial_scenario_json(header["scenario"], line.value("parameters", json::object()),
-                                               line.at("seed").get<std::uint64_t>(), true);
+mission::Result rerun(const json& header, const mission::TrialRecord& line, const std::string& path) {
+  const json sc = mission::trial_scenario_json(header["scenario"], line.parameters, *line.seed, true);
   const mission::Scenario s = mission::parse_scenario(sc, scenario_path(header, path));
   mission::WorldCache worlds;
   return mission::run_mission(s, worlds, {});
@@ -224,35 +220,35 @@ ViewPage batch_page(const std::string& text, const std::string& path, const View
   std::vector<std::size_t> numbers;
   const std::vector<json> lines = detail::parse_lines(text, path, nullptr, &numbers);
   const json* header = nullptr;
-  std::vector<const json*> trials;
+  std::vector<mission::TrialRecord> trials;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const json& l = lines[i];
     if (is_header(l)) {
       check_header(l, path, numbers[i]);
       header = header ? header : &l;
     } else if (l.is_object() && l.contains("trial")) {
-      trials.push_back(&l);
+      trials.push_back(mission::trial_record_from_json(l, path + ":" + std::to_string(numbers[i])));
     }
   }
   const RenderedSvg charts = render_batch_svg(lines, path);
   if (!header || !(*header).contains("scenario") || !(*header)["scenario"].is_object())
     throw InputError(path, "scenario", "no herd.batch/1 header line with the scenario: the trial cannot be re-run");
   std::string why;
-  const json& line = choose_trial(trials, opt.trial, path, &why);
-  if (!line.contains("seed"))
-    throw InputError(path + ": trial " + line["trial"].dump(), "seed", "missing or not a non-negative integer");
+  const mission::TrialRecord& line = choose_trial(trials, opt.trial, path, &why);
+  if (!line.seed)
+    throw InputError(path + ": trial " + std::to_string(line.trial), "seed", "missing or not a non-negative integer");
   const mission::Result result = rerun(*header, line, path);
   const std::string status = result.simulation ? control::to_string(result.simulation->outcome.status) : "";
   Html head = H::literal("<div class=\"herd-batch\">{}</div>\n").fill({H::trusted(charts.svg.substr(charts.svg.find("<svg")))});
   head += H::literal("<p class=\"herd-summary\">Re-run below: trial {} (seed {}, parameters {}), {}; its line says {}.</p>\n")
-              .fill({H::text(line["trial"].dump()), H::text(line["seed"].dump()),
-                     H::text(line.value("parameters", json::object()).dump(-1, ' ', false, json::error_handler_t::replace)),
-                     H::text(why), H::text(line.value("status", "?"))});
+              .fill({H::text(std::to_string(line.trial)), H::text(std::to_string(*line.seed)),
+                     H::text(line.parameters.dump(-1, ' ', false, json::error_handler_t::replace)), H::text(why),
+                     H::text(line.status)});
   ViewPage out = result_page(make_run_view(result), path, opt, head);
   out.warnings.insert(out.warnings.begin(), charts.warnings.begin(), charts.warnings.end());
-  if (!status.empty() && status != line.value("status", status))
-    out.warnings.push_back("the re-run of trial " + line["trial"].dump() + " ended " + status + " but its line says " +
-                           line.value("status", "") + " (another build or map?)");
+  if (!status.empty() && status != line.status)
+    out.warnings.push_back("the re-run of trial " + std::to_string(line.trial) + " ended " + status +
+                           " but its line says " + line.status + " (another build or map?)");
   return out;
 }
 

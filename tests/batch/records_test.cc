@@ -19,6 +19,8 @@
 #include "herd/mission/batch.h"
 #include "herd/mission/io.h"
 #include "herd/mission/records.h"
+#include "herd/mission/result.h"
+#include "mission/internal/outcome_fields.h"
 #include "test_support.h"
 
 namespace herd::mission {
@@ -208,6 +210,31 @@ TEST(Records, BatchLinesSummariesAndCompareTablesAreByteIdenticalToTheGoldenFile
   EXPECT_EQ(test::read_file(out + "cmp/compare.md"), test::read_file(kGolden + "compare.md"));
   EXPECT_EQ(test::sorted_trial_lines(out + "cmp/fig5--strombom--potential.jsonl"),
             test::lines_of(kGolden + "compare-cell.jsonl"));
+}
+
+TEST(Records, EveryOutcomeFigureOfAResultIsWrittenAndReadBack) {
+  // Strombom's strategy, sliding walls and vehicles turn on every conditional figure of outcome_fields.h.
+  for (const char* name : {"strombom-20.json", "large-herd-gate.json", "m3pi-experiment.json"}) {
+    Result r;
+    r.scenario = parse_scenario(read_scenario_file(kScenarios + name), kScenarios + name);
+    SimulationReport s;
+    s.started = true;
+    double x = 0.5;
+    for (const auto& n : outcome_fields::kNumbers) s.outcome.*n.member = x += 1.25;  // distinct per figure
+    std::size_t k = 3;
+    for (const auto& c : outcome_fields::kCounts) s.outcome.*c.member = k += 2;
+    r.simulation = s;
+    const json j = to_json(r);
+    const Result back = result_from_json(j, name);
+    ASSERT_TRUE(back.simulation.has_value());
+    for (const auto& n : outcome_fields::kNumbers)
+      EXPECT_EQ(back.simulation->outcome.*n.member, s.outcome.*n.member) << name << " " << n.key;
+    for (const auto& c : outcome_fields::kCounts) {
+      const bool on = outcome_fields::written(c.when, r.scenario);
+      EXPECT_EQ(back.simulation->outcome.*c.member, on ? s.outcome.*c.member : 0u) << name << " " << c.key;
+    }
+    EXPECT_EQ(to_json(back), j) << name;
+  }
 }
 
 }  // namespace

@@ -480,7 +480,7 @@ TEST_F(RenderSvg, BatchSuccessRateAndCurves) {
   write(dir + "/bad.jsonl", "{\"trial\": 0, \"status\": \"reached_goal\"}\n{\"trial\": 1}\n");
   run = herd("render '" + dir + "/bad.jsonl' -o '" + dir + "/bad.svg'", dir);
   EXPECT_EQ(run.code, 2);
-  EXPECT_NE(run.err.find("bad.jsonl: line 2: key 'status'"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("bad.jsonl:2: key 'status': is required"), std::string::npos) << run.err;
   EXPECT_FALSE(fs::exists(dir + "/bad.svg"));
 }
 
