@@ -97,7 +97,11 @@ CompareCell row_of(const Cell& c, const std::vector<json>& lines, const std::str
   std::size_t center = 0, all = 0;
   std::vector<double> ttg, dist, spread;
   double clearance = std::numeric_limits<double>::infinity();
-  CompareCell row{c.scenario_name, c.strategy, c.model, trials.size()};
+  CompareCell row;
+  row.scenario = c.scenario_name;
+  row.strategy = c.strategy;
+  row.herd_model = c.model;
+  row.trials = trials.size();
   for (const TrialRecord& l : trials) {
     center += l.held && l.held->center;
     all += l.held && l.held->all;

@@ -126,10 +126,11 @@ T read(const nlohmann::json& j, const std::string& where, const std::string& pre
   return x;
 }
 
-// Equal when their JSON forms are: one comparison for every field the visit names (NaN samples compare equal).
+// Equal when their JSON texts are: one comparison for every field the visit names (NaN samples, written as null,
+// compare equal).
 template <class T>
 bool same(const T& a, const T& b) {
-  return write(a) == write(b);
+  return write(a).dump() == write(b).dump();
 }
 
 }  // namespace

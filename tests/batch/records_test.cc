@@ -55,7 +55,9 @@ std::vector<json> memory_batch() {
   spec.sweeps.push_back(parse_sweep("herd.noise.motion=0,1"));
   MemorySink sink;
   WorldCache worlds;
-  run_batch(spec, sink, worlds, BatchControl{1});
+  BatchControl control;
+  control.jobs = 1;
+  run_batch(spec, sink, worlds, control);
   return sink.lines;
 }
 

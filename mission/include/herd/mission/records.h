@@ -1,7 +1,8 @@
 // Typed records of batches (docs/batch.md "Typed records"): a batch trial line (TrialRecord), one group of
 // `herd summarize` (Summary) and one row of `herd compare` (CompareCell). Each has one JSON form: to_json writes
 // it (keys sorted, as every herd JSON), from_json reads it back (InputError naming file, key and rule), and
-// from_json(to_json(x)) == x. Keys a record does not know are ignored by from_json and never written.
+// from_json(to_json(x)) == x (the operator== of the three records compares their JSON texts). Keys a record does
+// not know are ignored by from_json and never written.
 #pragma once
 
 #include <nlohmann/json.hpp>
