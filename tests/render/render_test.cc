@@ -480,7 +480,7 @@ TEST_F(RenderSvg, BatchSuccessRateAndCurves) {
   write(dir + "/bad.jsonl", "{\"trial\": 0, \"status\": \"reached_goal\"}\n{\"trial\": 1}\n");
   run = herd("render '" + dir + "/bad.jsonl' -o '" + dir + "/bad.svg'", dir);
   EXPECT_EQ(run.code, 2);
-  EXPECT_NE(run.err.find("bad.jsonl: line 2: key 'status'"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("bad.jsonl:2: key 'status': is required"), std::string::npos) << run.err;
   EXPECT_FALSE(fs::exists(dir + "/bad.svg"));
 }
 
@@ -715,9 +715,11 @@ TEST(RenderResultRead, ErrorsNameTheResultFileAndTheKey) {
 
 TEST(RenderCompare, BarsAreAsLongAsTheSuccessRatesAndBadTablesNameTheKey) {
   auto row = [](const char* strategy, double c, double a) {
-    return json{{"scenario", "s"}, {"strategy", strategy}, {"herd_model", "potential"},
-                {"success_center", {{"rate", c}, {"wilson95", {std::max(0.0, c - 0.1), std::min(1.0, c + 0.1)}}}},
-                {"success_all", {{"rate", a}, {"wilson95", {std::max(0.0, a - 0.1), std::min(1.0, a + 0.1)}}}},
+    auto rate = [](double r) {
+      return json{{"successes", static_cast<unsigned>(4 * r)}, {"rate", r}, {"wilson95", {std::max(0.0, r - 0.1), std::min(1.0, r + 0.1)}}};
+    };
+    return json{{"scenario", "s"}, {"strategy", strategy}, {"herd_model", "potential"}, {"trials", 4},
+                {"status", {{"reached_goal", 4}}}, {"success_center", rate(c)}, {"success_all", rate(a)},
                 {"time_to_goal_median", 12.5}};
   };
   const json table = {{"schema", "herd.compare/1"}, {"experiment", "t"},
