@@ -5,6 +5,7 @@
 #include "herd/control/herd_model.h"
 #include "herd/control/strategy.h"
 #include "herd/control/vehicle.h"
+#include "herd/core/polyline.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -66,11 +67,7 @@ Vec3 lookahead_target(const Mission& mission, const Vec3& h, double lookahead, S
     }
     acc += len;
   }
-  const double total = [&] {
-    double s = 0.0;
-    for (std::size_t i = 0; i + 1 < pts.size(); ++i) s += (pts[i + 1] - pts[i]).norm();
-    return s;
-  }();
+  const double total = polyline_length(pts);
   state->route_progress = std::max(state->route_progress, best_s);
   // Pure-pursuit guard: walk on from progress + L until the carrot is at least 0.8 L from the herd, so that a
   // hairpin in the route (carrot folded back next to the herd) cannot stall it.

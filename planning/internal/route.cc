@@ -69,13 +69,3 @@ std::vector<Eigen::Vector3d> dedupe(const std::vector<Eigen::Vector3d>& polyline
 }
 
 }  // namespace herd::planning::internal
-
-namespace herd::planning {
-
-double polyline_length(const std::vector<Eigen::Vector3d>& polyline) {
-  double l = 0.0;
-  for (std::size_t i = 1; i < polyline.size(); ++i) l += (polyline[i] - polyline[i - 1]).norm();
-  return l;
-}
-
-}  // namespace herd::planning

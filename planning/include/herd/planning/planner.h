@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "herd/core/polyline.h"
 #include "herd/maps/world.h"
 
 namespace herd::planning {
@@ -150,7 +151,7 @@ void benchmark_planners(const maps::World& world, const PlanRequest& request, co
 //! The planner names that PlannerParams::algorithm accepts.
 std::vector<std::string> planner_names();
 
-//! Length of a polyline (a route: PlanResult::length of its waypoints) [m].
-double polyline_length(const std::vector<Eigen::Vector3d>& polyline);
+//! Length of a polyline (a route: PlanResult::length of its waypoints) [m]: herd/core/polyline.h.
+using herd::polyline_length;
 
 }  // namespace herd::planning
