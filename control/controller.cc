@@ -39,6 +39,11 @@ ControlOutput Controller::compute(const ControlState& s, const Vec3& h, const Ve
   return out;
 }
 
+void limit_turn_rate(double max_turn_rate, ControlOutput* out) {
+  const double w = out->omega.norm();  // [rad/s]
+  if (std::isfinite(max_turn_rate) && w > max_turn_rate) out->omega *= max_turn_rate / w;
+}
+
 void Controller::integrate(ControlState* s, const ControlOutput& out, double dt) const {
   if (p_.dimension == 2) {
     s->psi = std::remainder(s->psi + out.omega.z() * dt, 2.0 * 3.14159265358979323846);

@@ -27,7 +27,8 @@ bool certify_carrot(const Corridor& cor, const Controller& controller, ControlSt
       if (!(c >= level())) return false;
       free = std::max(cor.step, (c - level()) / (cor.lipschitz + cor.climb));
     }
-    const ControlOutput out = controller.compute(s, h, carrot);  // out.p = p - c (eq. 12 / 18)
+    ControlOutput out = controller.compute(s, h, carrot);  // out.p = p - c (eq. 12 / 18)
+    limit_turn_rate(cor.max_turn_rate, &out);
     if (out.p.norm() < 0.25 * cor.step) break;                      // the offset point has arrived
     const double v = map.speed(out.spread);                         // the speed the formation realises [m/s]
     const double w = out.omega.norm();

@@ -331,8 +331,9 @@ bool braking(const HerderParams& hd) {
 void herder_slots(const Model& model, const Controller& controller, const HerderStrategy& strategy,
                   const Corridor* certified, const Vec3& h, const Vec3& target, State* st, Workspace* ws) {
   if (braking(model.herders)) ws->slots0 = st->report.desired;
-  const double spread_rate = certified ? certified->max_spread_rate : std::numeric_limits<double>::infinity();
-  strategy.desired(model, StrategyInput{controller, h, ws->estimates, target, spread_rate}, st);
+  const double inf = std::numeric_limits<double>::infinity();
+  const double spread_rate = certified ? certified->max_spread_rate : inf, turn_rate = certified ? certified->max_turn_rate : inf;
+  strategy.desired(model, StrategyInput{controller, h, ws->estimates, target, spread_rate, turn_rate}, st);
   const std::size_t m = st->herders.size();
   for (std::size_t j = 0; j < st->input.herder_override.size() && j < m; ++j)
     if (st->input.herder_override[j]) st->report.desired[j] = *st->input.herder_override[j];

@@ -19,6 +19,7 @@ class PointOffset : public HerderStrategy {
       const double prev = st->report.last_control.spread, d = in.max_spread_rate * model.sim.dt;
       out.spread = std::clamp(out.spread, prev - d, prev + d);
     }
+    limit_turn_rate(in.max_turn_rate, &out);
     in.controller.desired_positions(out, in.estimates, &st->report.desired);
     st->report.last_control = out;
   }

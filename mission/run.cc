@@ -308,6 +308,7 @@ TrackingBudget tracking_budget(const Scenario& sc, double resolution) {
     // only while (v_max / r)^2 u^2 / (2 a) <= a / 2: u = r |d spread/dt| / 2 <= a r / v_max.
     const double v_max = control::Controller(m).speed_map().max_speed();
     b.spread_rate = std::min(b.spread_rate, 2.0 * a / v_max);
+    b.turn_rate = a / v_max;  // the same rule for the slots' speed r |omega| from turning: u = r |omega| <= a r / v_max
   }
   if (hd.vehicle == control::VehicleKind::kUnicycle) b.lag += hd.unicycle_offset;
   if (hd.control_period > 0.0) b.lag += slot_speed * hd.control_period;

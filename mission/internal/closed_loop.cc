@@ -420,6 +420,7 @@ ClosedLoop::ClosedLoop(const Scenario& sc, const maps::World* world, const std::
       opts_.corridor.clearance = budget.corridor_level();
       opts_.corridor.step = budget.step;
       opts_.corridor.max_spread_rate = budget.spread_rate;
+      opts_.corridor.max_turn_rate = budget.turn_rate;
       opts_.corridor.climb = budget.climb;
       opts_.corridor.lipschitz = world->resolution() > 0.0 ? std::sqrt(static_cast<double>(world->dimension())) : 1.0;
       opts_.corridor.ramp = 1.0 / model.controller.gain;  // the controller's time constant [s]

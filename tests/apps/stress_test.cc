@@ -6,13 +6,15 @@
 // HERD_STRESS_WARNED=1 checks the warned cases too (outside Assumption 1, the unicycle's small rings), marking them;
 // HERD_STRESS_ROWS=1 prints one row per checked case ("stress-row": seed, vehicle 0 integrator / 1 double integrator / 2 unicycle, dimension, r, l, L [m], herd
 // spread [m], sheep, herders' largest lag and its bound, deviation and its bound [m], warned, violated, status,
-// simulated time [s]).
+// simulated time [s], herders' acceleration limit a_max [m/s^2] (inf: none), tracking gain K_d [1/s], the speed map's
+// v_max [m/s]).
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 
+#include "herd/control/controller.h"
 #include "herd/mission/result.h"
 #include "herd/mission/run.h"
 #include "tests/apps/grid_oracle.h"
@@ -76,12 +78,13 @@ std::vector<std::string> check_case(std::uint64_t seed, const std::vector<std::s
   expect(worst >= 0.0, "a sampled body overlaps an occupied cell by " + std::to_string(-worst) + " m");
   if (std::getenv("HERD_STRESS_ROWS")) {
     const control::Model& m = c.scenario.model;
-    std::printf("stress-row %llu %d %d %.6f %.6f %.6f %.6f %zu %.6f %.6f %.6f %.6f %d %d %s %.2f\n",
+    std::printf("stress-row %llu %d %d %.6f %.6f %.6f %.6f %zu %.6f %.6f %.6f %.6f %d %d %s %.2f %.4g %.4g %.4g\n",
                 static_cast<unsigned long long>(seed), static_cast<int>(m.herders.vehicle),
                 m.controller.dimension, m.controller.radius, m.controller.offset, s.tracking->lookahead,
                 s.outcome.max_spread, c.scenario.sheep.size(), s.tracking->max_lag, s.tracking->lag_bound,
                 s.tracking->max_deviation, s.tracking->bound, assumption1 ? 0 : 1, bad.empty() ? 0 : 1, status.c_str(),
-                s.outcome.time);
+                s.outcome.time, m.herders.max_acceleration, m.herders.tracking_gain,
+                control::Controller(m).speed_map().max_speed());
   }
   for (auto& b : bad) b = "HERD_STRESS_SEED=" + std::to_string(seed) + " " + c.describe() + ": " + b;
   return bad;
@@ -166,6 +169,11 @@ TEST(Stress, TwentyTightWorldsReachTheGoalWithoutContact) { run_cases(1, 20, 0.0
 // 0.478 m against bounds of 0.19-0.21 m with a certificate that only asked "no closer"); the climb-back slope
 // (TrackingBudget::climb) keeps them within their bounds.
 TEST(Stress, SeveralSheepBelowRhoClimbBack) { run_seeds({5105, 9135, 9191}, 0.0); }
+
+// A 3-D double integrator on a 0.43 m sphere (a_max 2.05 m/s^2, v_max 17 m/s) turning at a hairpin: turning the
+// formation at the point-offset law's 0.36 rad/s slid the slots at 0.15 m/s and the herd ran off its saddle (a
+// herder 1.7 m behind, a sheep into the tube); the turn-rate limit a / v_max (TrackingBudget::turn_rate) holds it.
+TEST(Stress, SlowHerdersTurnASmallSphereAtTheSaddleRate) { run_seeds({11022}, 0.0); }
 #endif
 
 }  // namespace

@@ -1,6 +1,8 @@
 // The closed-loop issue's monitor checks (docs/closed_loop.md): swept body checks, herder-sheep contacts in every
-// run, stalls that end, and replans that keep the footprint.
+// run, stalls that end, and replans that keep the footprint; the budget's rate limits.
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include <nlohmann/json.hpp>
 
@@ -119,6 +121,21 @@ TEST(Tracking, ReplansNearWallsKeepTheFootprint) {
     ASSERT_TRUE(e.footprint_radius.has_value());
     EXPECT_DOUBLE_EQ(*e.footprint_radius, *r.plan.footprint_radius) << "a replan at t = " << e.t << " s";
   }
+}
+
+// The saddle rule of the tracking budget (docs/closed_loop.md, item 5): herders with an acceleration limit a turn
+// the formation at most a / v_max and open its spread at most 2 a / v_max, v_max = m G / r^2 (eq. 9 at zero
+// spread, 2-D); herders without one get no turn limit.
+TEST(Tracking, AccelerationLimitedHerdersTurnTheFormationAtTheSaddleRate) {
+  for (double a : {1.5, 4.0}) {
+    const mission::Scenario sc = three_herders({{"herders", {{"vehicle", "double_integrator"}, {"max_acceleration", a}}},
+                                                {"controller", {{"radius", 0.8}}}, {"herd", {{"repulsion_gain", 2.0}}}});
+    const double v_max = 3 * 2.0 / (0.8 * 0.8);  // m G / r^2 [m/s]
+    const mission::TrackingBudget b = mission::tracking_budget(sc, 0.05);
+    EXPECT_NEAR(b.turn_rate, a / v_max, 1e-12) << a;
+    EXPECT_LE(b.spread_rate, 2.0 * a / v_max + 1e-12) << a;
+  }
+  EXPECT_FALSE(std::isfinite(mission::tracking_budget(three_herders(), 0.05).turn_rate));
 }
 
 }  // namespace

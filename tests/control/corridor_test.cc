@@ -1,11 +1,16 @@
 // The certified carrot's climb-back rule (docs/closed_loop.md, "Route following"): a herd centre that starts below
-// rho is certified only along rollouts that regain clearance at the corridor's climb slope [m/m].
+// rho is certified only along rollouts that regain clearance at the corridor's climb slope [m/m]. The formation's
+// turn-rate limit (acceleration-limited herders, item 5 there) in the run's point-offset strategy and the rollout.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "herd/control/corridor.h"
 #include "herd/control/simulation.h"
+#include "herd/control/state.h"
+#include "herd/control/strategy.h"
 
 namespace herd::control {
 namespace {
@@ -62,6 +67,38 @@ TEST(Corridor, ARolloutFromBelowRhoMustClimbAtTheSlope) {
   EXPECT_TRUE(straight_rollout_certifies(0.0, 1.2, 0.2, &path));
   EXPECT_TRUE(straight_rollout_certifies(-0.04, 1.2, 0.2, &path));  // dips 0.16 m over 4 m, stays above 1 m
   EXPECT_FALSE(straight_rollout_certifies(-0.04, 0.99, 0.0, &path));
+}
+
+// The point-offset strategy's body rates with the turn limit `rate` [rad/s], herd at the origin heading +x (2-D) or
+// along the 3-D body frame's identity, target g.
+Vec3 strategy_omega(int dim, const Vec3& g, double rate) {
+  Model m = model2d();
+  m.controller.dimension = dim;
+  m.herders.count = dim == 3 ? 6 : 4;
+  const Controller ctrl(m);
+  State st;
+  st.t = 1.0;
+  const Vec3 h = Vec3::Zero();
+  const std::vector<Vec3> estimates{h};
+  const double inf = std::numeric_limits<double>::infinity();
+  herder_strategy(StrategyKind::kPointOffset).desired(m, StrategyInput{ctrl, h, estimates, g, inf, rate}, &st);
+  return st.report.last_control.omega;
+}
+
+TEST(Corridor, TheTurnRateLimitScalesTheBodyRatesDown) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int dim : {2, 3}) {
+    const Vec3 g(1.0, 3.0, dim == 3 ? -2.0 : 0.0);  // ahead, to the left (and below): the controller turns
+    const Vec3 free = strategy_omega(dim, g, inf);
+    ASSERT_GT(free.norm(), 0.1) << dim;
+    // Below the free rate: the same direction, at the limit.
+    const Vec3 held = strategy_omega(dim, g, 0.25 * free.norm());
+    EXPECT_NEAR(held.norm(), 0.25 * free.norm(), 1e-12) << dim;
+    EXPECT_NEAR(held.normalized().dot(free.normalized()), 1.0, 1e-12) << dim;
+    // Above it: unchanged.
+    const Vec3 same = strategy_omega(dim, g, 2.0 * free.norm());
+    EXPECT_EQ(same, free) << dim;
+  }
 }
 
 }  // namespace

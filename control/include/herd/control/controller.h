@@ -26,6 +26,9 @@ struct ControlOutput {
   double spread{0.0};          //!< Delta* (2-D) or Delta_alpha* (3-D) from the inverse speed map [rad]
 };
 
+//! Scales out->omega down to |omega| <= max_turn_rate [rad/s] (no change when it is infinite or already within).
+void limit_turn_rate(double max_turn_rate, ControlOutput* out);
+
 //! Immutable once built; const methods are safe to call from many threads.
 class Controller {
  public:

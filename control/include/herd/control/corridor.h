@@ -29,6 +29,9 @@ struct Corridor {
   //! Largest change of the formation spread [rad/s] (infinity: none): r times it is the slots' sliding speed that
   //! the herders' lag budget allows, so that a carrot re-chosen farther on does not make the slots jump.
   double max_spread_rate{std::numeric_limits<double>::infinity()};
+  //! Largest turn rate |omega| of the formation [rad/s] (infinity: none), in the rollouts and the run alike: r times
+  //! it is the slots' speed from turning, which acceleration-limited herders must match (TrackingBudget::turn_rate).
+  double max_turn_rate{std::numeric_limits<double>::infinity()};
   //! Climb-back slope: a rollout that starts below rho must regain clearance at least this fast per metre the
   //! herd centre travels, until rho (0: it need only get no closer) [m/m].
   double climb{0.0};

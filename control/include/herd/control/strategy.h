@@ -20,6 +20,7 @@ struct StrategyInput {
   const std::vector<Vec3>& estimates; //!< each herder's own herd estimate (one entry = all the same) [m]
   const Vec3& target;                 //!< the route target (waypoint or lookahead carrot) [m]
   double max_spread_rate{std::numeric_limits<double>::infinity()};  //!< formation spread rate limit [rad/s]
+  double max_turn_rate{std::numeric_limits<double>::infinity()};    //!< formation turn rate limit |omega| [rad/s]
 };
 
 //! A herder strategy. Implementations are stateless; their state (heading, modes) lives in State.

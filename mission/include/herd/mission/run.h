@@ -117,6 +117,9 @@ struct TrackingBudget {
   //! The formation spread's rate limit [rad/s]: r |d spread/dt| <= k (L + l)(1 + r / l), the sliding half of the
   //! lag bound's slot speed (a carrot re-chosen farther on would otherwise make the slots jump).
   double spread_rate{std::numeric_limits<double>::infinity()};
+  //! The formation's turn-rate limit [rad/s] for herders with an acceleration limit: a / v_max, the spread rate's
+  //! saddle rule for the slots' speed r |omega| from turning (control::Corridor::max_turn_rate); infinity otherwise.
+  double turn_rate{std::numeric_limits<double>::infinity()};
   //! Climb-back slope of the certificate [m/m]: a herd centre below rho follows only rollouts that regain clearance
   //! by this much per metre travelled (control::Corridor::climb), so that re-choices cannot ratchet it down.
   double climb{0.2};
