@@ -112,9 +112,10 @@ SpeedMap::SpeedMap(int dimension, int herders, double radius, double repulsion_g
     throw ConfigError("herders.count", err.str());
   }
   h_ = end_ / kTableIntervals;
-  tab_v_.resize(kTableIntervals + 1);
-  for (int i = 0; i <= kTableIntervals; ++i) tab_v_[i] = speed(i * h_);
-  tab_v_.back() = v_min_;
+  auto tab = std::make_shared<std::vector<double>>(kTableIntervals + 1);
+  for (int i = 0; i <= kTableIntervals; ++i) (*tab)[i] = speed(i * h_);
+  tab->back() = v_min_;
+  tab_v_ = std::move(tab);
   const std::lock_guard<std::mutex> lock(speed_map_mutex());
   if (speed_map_cache().size() >= 256) speed_map_cache().clear();
   speed_map_cache().emplace(key, *this);
@@ -154,10 +155,11 @@ double SpeedMap::spread(double v) const {
   if (!(v < v_max_)) return 0.0;  // also maps NaN to 0 (no motion demanded beyond the maximum)
   if (v <= v_min_) return end_;
   // tab_v_ is strictly decreasing: find i with tab_v_[i] >= v > tab_v_[i+1].
-  const auto it = std::upper_bound(tab_v_.begin(), tab_v_.end(), v, [](double a, double b) { return a > b; });
-  const int i = std::clamp(static_cast<int>(it - tab_v_.begin()) - 1, 0, kTableIntervals - 1);
+  const std::vector<double>& tab = *tab_v_;
+  const auto it = std::upper_bound(tab.begin(), tab.end(), v, [](double a, double b) { return a > b; });
+  const int i = std::clamp(static_cast<int>(it - tab.begin()) - 1, 0, kTableIntervals - 1);
   double lo = i * h_, hi = (i + 1) * h_;
-  const double vlo = tab_v_[i], vhi = tab_v_[i + 1];
+  const double vlo = tab[i], vhi = tab[i + 1];
   double x = lo + (hi - lo) * (vlo - v) / (vlo - vhi);
   // Safeguarded Newton on f(x) = v(x) - v, f decreasing on [lo, hi].
   for (int iter = 0; iter < 30; ++iter) {

@@ -2,6 +2,7 @@
 // eq. 9 (2-D) and eq. 22 (3-D, Delta_beta fixed), with corrected signs (ERRATA rows 2, 3, 10, 11, 12).
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -41,8 +42,9 @@ class SpeedMap {
   double r_, gain_, beta_, scale_;
   std::vector<double> weight_;  // cos(Delta_beta c_j)
   double end_{0.0}, v_max_{0.0}, v_min_{0.0};
-  // Hermite table over [0, end_] for the inverse's starting guess.
-  std::vector<double> tab_v_, tab_dv_;
+  // v at equal steps h_ over [0, end_], the inverse's starting bracket; shared by every copy of the map (the
+  // speed-map cache and the many missions of a VectorEnv read one table, warm in the cache).
+  std::shared_ptr<const std::vector<double>> tab_v_;
   double h_{0.0};
 };
 
