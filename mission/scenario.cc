@@ -38,6 +38,7 @@ const Choices<bool> kPolicies{{"avoid", true}, {"ignore", false}};
 // simulation (read first: the seed drives random initial conditions). goal_tolerance is echoed as goal.tolerance.
 template <class A> void visit_simulation(A& a, Scenario& sc) {
   control::SimParams& s = sc.model.sim;
+  if constexpr (A::kReading) sc.duration_given = a.given("duration");  // else `herd run` sizes it to the route
   a.number("dt", s.dt, positive("s"));
   a.number("duration", s.duration, positive("s"));
   a.integer("seed", s.seed, 0, 9007199254740991LL, any());
@@ -75,7 +76,7 @@ template <class A> void visit_strombom_herd(A& a, control::StrombomHerdParams& p
   a.number("length_scale", p.length_scale, positive("m"));
 }
 
-// herd, after its positions or generator (read_herd).
+// herd, after its positions or generator (visit_herd_source).
 template <class A> void visit_herd(A& a, control::HerdParams& h) {
   a.number("repulsion_gain", h.repulsion_gain, positive("m^3/s"));
   a.number("min_distance", h.min_distance, positive("m"));
@@ -102,7 +103,7 @@ template <class A> void visit_herd(A& a, control::HerdParams& h) {
   });
 }
 
-// herders, before their placement (read_herders); vehicle keys docs/vehicles.md, limits absent = none.
+// herders, before their placement (visit_herder_placement); vehicle keys docs/vehicles.md, limits absent = none.
 template <class A> void visit_herders(A& a, control::HerderParams& d) {
   a.integer("count", d.count, 1, kMaxHerders, any().needed());
   a.number("tracking_gain", d.tracking_gain, positive("1/s"));
@@ -139,7 +140,7 @@ template <class A> void visit_strombom_strategy(A& a, control::StrombomStrategyP
   a.number("noise", p.noise, non_negative());
 }
 
-// controller, but radius and the initial orientation (read_controller).
+// controller, but radius and the initial orientation (visit_controller_start).
 template <class A> void visit_controller(A& a, control::ControllerParams& c) {
   a.choice("strategy", c.strategy, kStrategies, any().changed());
   const bool strombom = c.strategy == control::StrategyKind::kStrombom;
@@ -173,19 +174,211 @@ template <class A> void visit_moving_random(A& a, MovingSpec& mv) {
   a.number("speed_spread", mv.speed_spread, non_negative().below(1.0, "must be < 1 (speeds are scaled by 1 +- it)"));
 }
 
-// The schema's sections as the echo writes them (positions, radius, map, waypoints and obstacles are added by
-// to_json).
-template <class A> void visit_scenario(A& a, Scenario& sc) {
+// The keys whose values other keys decide (herd positions or generators, herder placement, the footprint radius,
+// the initial orientation, the map, waypoints): read as given (an absent optional stays empty), checked by the named
+// checks of their section, resolved by parse_scenario's draws, and echoed from the resolved scenario (echo_keys()).
+struct Box {
+  std::optional<Vec3> min, max;  // [m]
+};
+struct HerdKeys {
+  std::optional<std::vector<Vec3>> positions;
+  std::optional<long long> count;
+  std::optional<Vec3> center;
+  double spread{0.0};  // [m]
+  std::string placement{"random"};
+  std::optional<Box> box;
+};
+struct HerderKeys {
+  std::optional<std::vector<Vec3>> positions;
+  std::optional<std::string> placement;  // absent: "formation" on a map (random would land in walls), else "random"
+  double spread{10.0};                   // [m]
+  double min_start_distance{0.5};        // [m]
+};
+struct ControllerKeys {
+  std::optional<double> radius;  // absent: the paper's rule [m]
+  std::optional<Vec3> initial_orientation;
+  std::optional<double> initial_heading;  // [rad]
+};
+struct MapKeys {
+  std::string file;
+  bool unknown_is_free{false};
+  std::optional<Box> bounds;
+};
+struct Keys {
+  HerdKeys herd;
+  HerderKeys herders;
+  ControllerKeys controller;
+  std::optional<MapKeys> map;
+  std::optional<std::vector<Vec3>> waypoints;
+  bool moving_random{false};  // the moving_random section was given
+};
+
+const Choices<bool> kUnknown{{"obstacle", false}, {"free", true}};
+const Choices<bool> kRepeat{{"none", false}, {"loop", true}};
+
+template <class A> void visit_top(A& a, Scenario& sc) {
+  a.text("name", sc.name, {}, any().shown_as("file stem"));
+  std::string tag = "herd.scenario/1";
+  a.text("schema", tag, {"herd.scenario/1"}, any().never());
+  a.integer("dimension", sc.model.controller.dimension, 2, 3, any().needed());  // positions are read with it
+}
+
+template <class A> void visit_box(A& a, Box& b, const char* shown) {
+  a.point("min", b.min, any("m").shown_as(shown));
+  a.point("max", b.max, any("m").shown_as(shown));
+}
+
+// Check: a box's min and max are given and max exceeds min on every axis (key names the box, as `k.max` if `at_max`).
+template <class R> void check_box(R& r, const std::string& k, const Box& b, int dim, bool at_max, const std::string& rule) {
+  if (!b.min) r.fail(k + ".min", "is required");
+  if (!b.max) r.fail(k + ".max", "is required");
+  for (int c = 0; c < dim; ++c)
+    if (!((*b.max)[c] > (*b.min)[c])) r.fail(at_max ? k + ".max" : k, rule);
+}
+
+// herd: positions, or a generator (count with center, spread and placement, or count with box); the echo holds the
+// drawn positions.
+template <class A> void visit_herd_source(A& a, HerdKeys& h) {
+  a.points("positions", h.positions, 1, kMaxHerdSize, any("m").shown_as("—"));
+  a.integer("count", h.count, 1, kMaxHerdSize, any().never().shown_as("—"));  // large herds: docs/large-herds.md
+  a.optional_section("box", h.box, any().never(), [](auto& b, Box& box) { visit_box(b, box, "—"); });
+  a.point("center", h.center, any("m").never().shown_as("—"));
+  a.number("spread", h.spread, non_negative("m").never());
+  a.text("placement", h.placement, {"random", "lattice"}, any().never());
+}
+
+// Check: the herd's positions or one generator, complete.
+template <class R> void check_herd_source(R& r, const HerdKeys& h, int dim) {
+  const bool generator =
+      r.given("count") || r.given("center") || r.given("spread") || r.given("box") || r.given("placement");
+  if (h.positions) {
+    if (generator) r.fail("positions", "give either positions or a generator (count with center/spread or box), not both");
+    return;
+  }
+  if (!h.count) r.fail("count", "is required");
+  if (h.box) {
+    for (const char* k : {"center", "spread", "placement"})
+      if (r.given(k)) r.fail(k, "belongs to the center generator, not to herd.box");
+    return check_box(r, "box", *h.box, dim, false, "max must exceed min in every coordinate");
+  }
+  if (!h.center) r.fail("positions", "is required (or a generator: count with center and spread, or count with box)");
+  if (h.placement == "lattice" && !(h.spread > 0.0))
+    r.fail("spread", "must be > 0 with herd.placement lattice, got " + brief(json(h.spread)));
+}
+
+// herders' start: positions, or a placement drawn from the seed; the echo holds the positions.
+template <class A> void visit_herder_placement(A& a, HerderKeys& d) {
+  a.text("placement", d.placement, {"random", "formation"},
+         any().never().shown_as("`\"random\"`; `\"formation\"` with a map"));
+  a.number("spread", d.spread, positive("m").never());
+  a.number("min_start_distance", d.min_start_distance, non_negative("m").never());
+  a.points("positions", d.positions, 0, kMaxHerders, any("m").shown_as("placed from the seed"));
+}
+
+// Check: herders.positions holds herders.count positions.
+template <class R> void check_herder_count(R& r, const HerderKeys& d, int count) {
+  if (d.positions && static_cast<int>(d.positions->size()) != count)
+    r.fail("positions", "must hold herders.count = " + std::to_string(count) + " positions, got " +
+                            std::to_string(d.positions->size()));
+}
+
+// controller: radius (the paper's rule when absent) and the initial orientation (initial_heading wins in 2-D).
+template <class A> void visit_controller_start(A& a, ControllerKeys& c) {
+  a.number("radius", c.radius, positive("m").shown_as("from the footprint"));
+  a.point("initial_orientation", c.initial_orientation, any("rad").sized(3).shown_as("towards the first target"));
+  a.number("initial_heading", c.initial_heading, any("rad").never().shown_as("towards the first target"));
+}
+
+template <class A> void visit_map(A& a, MapKeys& m) {
+  a.text("file", m.file, {}, any().shown_as("no map (free space)"));
+  a.choice("unknown", m.unknown_is_free, kUnknown, any());
+  a.optional_section("bounds", m.bounds, any(), [](auto& b, Box& box) {
+    visit_box(b, box, "the whole map (an OctoMap above 2^25 voxels: the mission's region of interest)");
+  });
+}
+
+// Check: a given map names its file; its bounds are a box.
+template <class R> void check_map(R& r, const MapKeys& m, int dim) {
+  if (m.file.empty()) r.fail("file", "is required when map is given");
+  if (m.bounds) check_box(r, "bounds", *m.bounds, dim, true, "must exceed map.bounds.min on every axis");
+}
+
+// moving_obstacles[i]: {"radius": R, "path": [[t, x, y(, z)], ...], "repeat": "none" | "loop"}.
+template <class A> void visit_moving_obstacle(A& a, control::MovingObstacle& m) {
+  a.number("radius", m.radius, positive("m").needed());
+  a.path("path", m.t, m.p, kMaxMovingKnots, any().needed());
+  a.choice("repeat", m.loop, kRepeat, any().changed());
+  a.check("closed loop", [&](auto& r) {
+    if (m.loop && (m.t.size() < 2 || (m.p.back() - m.p.front()).norm() > 1e-9))
+      r.fail("repeat", "\"loop\" needs a closed path of at least 2 points (the last point equal to the first)");
+  });
+}
+
+template <class A> void simulation_section(A& a, Scenario& sc) {
   a.section("simulation", any(), [&](auto& s) { visit_simulation(s, sc); });
+}
+
+// What parse_scenario resolves after a part of the schema is read.
+enum class Stage { kSimulation, kHerd, kHerders, kController, kAll };
+
+// The whole schema, in the order the parser reads it; `after(stage)` runs the parser's draws (a no-op for the echo
+// and the key list).
+template <class A, class After> void visit_scenario(A& a, Scenario& sc, Keys& k, After&& after) {
+  const int& dim = sc.model.controller.dimension;
+  visit_top(a, sc);
+  simulation_section(a, sc);
+  after(Stage::kSimulation);
   a.section("goal", any().needed(), [&](auto& s) { visit_goal(s, sc); });
-  a.section("herd", any().needed(), [&](auto& s) { visit_herd(s, sc.model.herd); });
-  a.section("herders", any().needed(), [&](auto& s) { visit_herders(s, sc.model.herders); });
-  a.section("controller", any(), [&](auto& s) { visit_controller(s, sc.model.controller); });
+  a.section("herd", any().needed(), [&](auto& s) {
+    visit_herd_source(s, k.herd);
+    visit_herd(s, sc.model.herd);
+    s.check("positions or a generator", [&](auto& r) { check_herd_source(r, k.herd, dim); });
+  });
+  after(Stage::kHerd);
+  a.section("herders", any().needed(), [&](auto& s) {
+    visit_herders(s, sc.model.herders);
+    visit_herder_placement(s, k.herders);
+    s.check("positions count", [&](auto& r) { check_herder_count(r, k.herders, sc.model.herders.count); });
+  });
+  after(Stage::kHerders);
+  a.section("controller", any(), [&](auto& s) {
+    visit_controller(s, sc.model.controller);
+    visit_controller_start(s, k.controller);
+  });
+  after(Stage::kController);
+  a.optional_section("map", k.map, any(), [&](auto& s, MapKeys& m) {
+    visit_map(s, m);
+    s.check("map file and bounds", [&](auto& r) { check_map(r, m, dim); });
+  });
   a.section("planner", any(), [&](auto& s) { visit_planner(s, sc.planner); });
-  const MovingSpec& mv = sc.moving;
-  a.section("moving_avoidance", any().echo_if(mv.given || !mv.obstacles.empty()),
-            [&](auto& s) { visit_moving_avoidance(s, sc.moving); });
-  a.section("moving_random", any().never(), [&](auto& s) { visit_moving_random(s, sc.moving); });
+  a.points("waypoints", k.waypoints, 0, kMaxWaypoints, any("m").shown_as("absent"));
+  a.list("moving_obstacles", sc.moving.obstacles, kMaxMovingObstacles, "{radius, path} objects", "obstacles",
+         any().changed().shown_as("none"), [](auto& o, control::MovingObstacle& m) { visit_moving_obstacle(o, m); });
+  a.section("moving_random", any().never(), [&](auto& s) {
+    if constexpr (std::decay_t<decltype(s)>::kReading) k.moving_random = true;
+    visit_moving_random(s, sc.moving);
+  });
+  MovingSpec& mv = sc.moving;
+  a.section("moving_avoidance", any().echo_if(mv.given || !mv.obstacles.empty()), [&](auto& s) {
+    if constexpr (std::decay_t<decltype(s)>::kReading) mv.given = true;  // echoed then even with no obstacles
+    visit_moving_avoidance(s, mv);
+  });
+  after(Stage::kAll);
+}
+
+// The hand keys of a resolved scenario, as its echo writes them.
+Keys echo_keys(const Scenario& s) {
+  Keys k;
+  k.herd.positions = s.sheep;
+  k.herders.positions = s.herders;
+  k.controller.radius = s.model.controller.radius;
+  k.controller.initial_orientation = s.initial_orientation;
+  if (s.map) {
+    k.map = MapKeys{s.map->file, s.map->unknown_is_free, std::nullopt};
+    if (s.map->bounds) k.map->bounds = Box{s.map->bounds->first, s.map->bounds->second};
+  }
+  if (s.waypoints_given) k.waypoints = s.mission.waypoints;
+  return k;
 }
 
 // Uniform in the disc/ball of the given radius around c.
@@ -218,198 +411,74 @@ Vec3 uniform_in_box(control::Rng& rng, const Vec3& lo, const Vec3& hi, int dim) 
   return p;
 }
 
-json point_json(const Vec3& p, int dim) {
-  json a = json::array();
-  for (int k = 0; k < dim; ++k) a.push_back(p[k]);
-  return a;
-}
-json points_json(const std::vector<Vec3>& ps, int dim) {
-  json a = json::array();
-  for (const auto& p : ps) a.push_back(point_json(p, dim));
-  return a;
-}
-
-// Reads a section of the schema from an object; every key not read is an error.
-template <class F> void read_section(Obj& o, int dim, F&& visit) {
-  Reader r(o, dim);
-  visit(r);
-  o.done();
-}
-
-void read_simulation(Obj& root, Scenario& sc) {
-  if (auto s = root.optional_object("simulation")) {
-    sc.duration_given = s->has("duration");
-    read_section(*s, sc.model.controller.dimension, [&](Reader& r) { visit_simulation(r, sc); });
-  }
-}
-
-void read_goal(Obj& root, Scenario& sc, int dim) {
-  Obj g = root.object("goal");
-  read_section(g, dim, [&](Reader& r) { visit_goal(r, sc); });
-}
-
-// herd: positions or a generator, then the schema's keys.
-void read_herd(Obj& root, Scenario& sc, int dim, control::Rng& herd_rng) {
-  control::Model& m = sc.model;
-  Obj h = root.object("herd");
-  if (h.has("positions")) {
-    sc.sheep = h.points("positions", dim, 1, kMaxHerdSize);
-    if (h.has("count") || h.has("center") || h.has("spread") || h.has("box"))
-      h.fail_msg("herd.positions", "give either positions or a generator (count with center/spread or box), not both");
+// Draw: the herd's positions, given or from its generator.
+void draw_herd(Scenario& sc, const HerdKeys& h, int dim, control::Rng& rng) {
+  if (h.positions) {
+    sc.sheep = *h.positions;
+  } else if (h.box) {
+    for (long long i = 0; i < *h.count; ++i) sc.sheep.push_back(uniform_in_box(rng, *h.box->min, *h.box->max, dim));
+  } else if (h.placement == "lattice") {
+    sc.sheep = lattice_in_ball(*h.center, h.spread, static_cast<std::size_t>(*h.count), dim);
   } else {
-    const auto count = h.integer("count", 1, kMaxHerdSize);  // large herds: docs/large-herds.md
-    if (h.has("box")) {
-      Obj b = h.object("box");
-      const Vec3 lo = b.point("min", dim), hi = b.point("max", dim);
-      b.done();
-      for (int k = 0; k < dim; ++k)
-        if (!(hi[k] > lo[k])) h.fail_msg("herd.box", "max must exceed min in every coordinate");
-      for (long long i = 0; i < count; ++i) sc.sheep.push_back(uniform_in_box(herd_rng, lo, hi, dim));
-    } else {
-      if (!h.has("center")) h.fail_msg("herd.positions", "is required (or a generator: count with center and spread, or count with box)");
-      const Vec3 c = h.point("center", dim);
-      const double spread = h.non_negative("spread", 0.0);
-      if (h.string("placement", "random", {"random", "lattice"}) == "lattice") {
-        if (!(spread > 0.0)) h.fail_msg("herd.spread", "must be > 0 with herd.placement lattice, got " + brief(json(spread)));
-        sc.sheep = lattice_in_ball(c, spread, static_cast<std::size_t>(count), dim);
-      } else {
-        for (long long i = 0; i < count; ++i) sc.sheep.push_back(uniform_in_ball(herd_rng, c, spread, dim));
-      }
-    }
+    for (long long i = 0; i < *h.count; ++i) sc.sheep.push_back(uniform_in_ball(rng, *h.center, h.spread, dim));
   }
-  Reader r(h, dim);
-  visit_herd(r, m.herd);
-  h.done();
 }
 
-// herders: count, tracking, noise, placement (formation placement is resolved in place_on_formation).
-void read_herders(Obj& root, Scenario& sc, int dim, control::Rng& herder_rng) {
-  control::Model& m = sc.model;
-  Obj d = root.object("herders");
-  Reader r(d, dim);
-  visit_herders(r, m.herders);
-  const int count = m.herders.count;
-  // On a map, random placement would land herders in walls: they start on the ring unless told otherwise.
-  const std::string placement = d.string("placement", root.has("map") ? "formation" : "random", {"random", "formation"});
-  const double box = d.positive("spread", 10.0);
-  const double min_start = d.non_negative("min_start_distance", 0.5);
-  if (d.has("positions")) {
-    sc.herders = d.points("positions", dim, 0, kMaxHerders);
-    (void)placement;
-    if (static_cast<int>(sc.herders.size()) != count)
-      d.fail_msg("herders.positions", "must hold herders.count = " + std::to_string(count) + " positions, got " +
-                                          std::to_string(sc.herders.size()));
-  } else if (placement == "random") {
-    // Uniform in the box of half-width `spread` around the herd mean, at least min_start_distance from sheep.
-    const Vec3 c = control::herd_mean(sc.sheep);
-    const Vec3 half = Vec3::Constant(box);
-    for (int j = 0; j < count; ++j) {
-      Vec3 p;
-      int tries = 0;
-      bool ok = false;
-      do {
-        p = uniform_in_box(herder_rng, c - half, c + half, dim);
-        ok = true;
-        for (const Vec3& s : sc.sheep) ok = ok && (p - s).norm() >= min_start;
-      } while (!ok && ++tries < 10000);
-      if (!ok) d.fail_msg("herders.spread", "no start position at least herders.min_start_distance from every sheep");
-      sc.herders.push_back(p);
-    }
+// Draw: the herders' start, given or random (placement "formation" is resolved by place_on_formation).
+void place_herders(Scenario& sc, const HerderKeys& d, bool on_map, control::Rng& rng, const std::string& file) {
+  if (d.positions) {
+    sc.herders = *d.positions;
+    return;
   }
-  d.done();
-  // Placement "formation" (herders.positions absent) is resolved once the controller is known (below).
+  if (d.placement.value_or(on_map ? "formation" : "random") != "random") return;
+  // Uniform in the box of half-width `spread` around the herd mean, at least min_start_distance from sheep.
+  const int dim = sc.model.controller.dimension;
+  const Vec3 c = control::herd_mean(sc.sheep);
+  const Vec3 half = Vec3::Constant(d.spread);
+  for (int j = 0; j < sc.model.herders.count; ++j) {
+    Vec3 p;
+    int tries = 0;
+    bool ok = false;
+    do {
+      p = uniform_in_box(rng, c - half, c + half, dim);
+      ok = true;
+      for (const Vec3& s : sc.sheep) ok = ok && (p - s).norm() >= d.min_start_distance;
+    } while (!ok && ++tries < 10000);
+    if (!ok)
+      throw InputError(file, "herders.spread", "no start position at least herders.min_start_distance from every sheep");
+    sc.herders.push_back(p);
+  }
 }
 
-// controller: gains, radius (the paper's rule when absent), branch, initial orientation.
-void read_controller(Obj& root, Scenario& sc, const std::string& file) {
+// The controller's radius (the paper's rule when absent) and initial orientation.
+void resolve_controller(Scenario& sc, const ControllerKeys& c) {
   control::Model& m = sc.model;
-  auto c = root.optional_object("controller");
-  json empty = json::object();
-  Obj cc = c ? *c : Obj(empty, "controller", file);
-  Reader r(cc, m.controller.dimension);
-  visit_controller(r, m.controller);
-  if (cc.has("radius")) {
-    m.controller.radius = cc.positive("radius", 1.0);
+  if (c.radius) {
+    m.controller.radius = *c.radius;
   } else {
-    cc.number("radius", 0.0);
     const double rs = control::herd_spread(sc.sheep) + m.herd.body_radius;
     m.controller.radius = control::control_radius_for_footprint(rs, std::max(2, m.herders.count));
     sc.radius_from_footprint = true;
   }
-  if (cc.has("initial_orientation")) {
-    const Vec3 e = cc.point("initial_orientation", 3);
-    sc.initial_orientation = e;
-  } else {
-    cc.number("initial_orientation", 0.0);
-  }
-  if (cc.has("initial_heading")) {
-    sc.initial_orientation = Vec3(0.0, 0.0, cc.number("initial_heading"));
-  } else {
-    cc.number("initial_heading", 0.0);
-  }
-  cc.done();
+  if (c.initial_orientation) sc.initial_orientation = c.initial_orientation;
+  if (c.initial_heading) sc.initial_orientation = Vec3(0.0, 0.0, *c.initial_heading);
 }
 
-// map and planner.
-void read_map_and_planner(Obj& root, Scenario& sc, const std::string& file) {
-  if (auto mp = root.optional_object("map")) {
+// The map (its file resolved against the scenario's folder) and the waypoints.
+void resolve_map_and_waypoints(Scenario& sc, const Keys& k, const std::string& file) {
+  if (k.map) {
     MapSpec spec;
-    spec.file = mp->string("file", "");
-    if (spec.file.empty()) mp->fail_msg("map.file", "is required when map is given");
-    spec.unknown_is_free = mp->string("unknown", "obstacle", {"obstacle", "free"}) == "free";
-    if (auto b = mp->optional_object("bounds")) {
-      const int dim = sc.model.controller.dimension;
-      spec.bounds = std::make_pair(b->point("min", dim), b->point("max", dim));
-      for (int a = 0; a < dim; ++a)
-        if (!(spec.bounds->second[a] > spec.bounds->first[a]))
-          b->fail_msg("map.bounds.max", "must exceed map.bounds.min on every axis");
-      b->done();
-    }
+    spec.file = k.map->file;
+    spec.unknown_is_free = k.map->unknown_is_free;
+    if (k.map->bounds) spec.bounds = std::make_pair(*k.map->bounds->min, *k.map->bounds->max);
     const fs::path p(spec.file);
     spec.resolved_path = p.is_absolute() ? p.string() : (fs::path(file).parent_path() / p).lexically_normal().string();
-    mp->done();
     sc.map = spec;
   }
-  if (auto pl = root.optional_object("planner"))
-    read_section(*pl, sc.model.controller.dimension, [&](Reader& r) { visit_planner(r, sc.planner); });
-}
-
-// moving_obstacles[i].path: [[t, x, y(, z)], ...] with strictly increasing finite times.
-void read_moving_path(Obj& o, const std::string& k, int dim, control::MovingObstacle* m) {
-  const json& v = o.raw("path");
-  if (!v.is_array() || v.empty()) o.fail(k, "must be a non-empty array of [t, x, y" + std::string(dim == 3 ? ", z" : "") + "] points", v);
-  if (v.size() > static_cast<std::size_t>(kMaxMovingKnots))
-    o.fail_msg(k, "must hold at most " + std::to_string(kMaxMovingKnots) + " points, got " + std::to_string(v.size()));
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    const std::string ki = k + "[" + std::to_string(i) + "]";
-    const json& e = v[i];
-    if (!e.is_array() || static_cast<int>(e.size()) != dim + 1)
-      o.fail(ki, "must be [t, x, y" + std::string(dim == 3 ? ", z" : "") + "] (" + std::to_string(dim + 1) +
-                     " numbers, dimension " + std::to_string(dim) + ")", e);
-    for (const json& x : e)
-      if (!x.is_number() || !std::isfinite(x.get<double>())) o.fail(ki, "must hold finite numbers", e);
-    const double t = e[0].get<double>();
-    if (!m->t.empty() && !(t > m->t.back())) o.fail(ki, "times must be strictly increasing along the path", e);
-    Vec3 p = Vec3::Zero();
-    for (int c = 0; c < dim; ++c) p[c] = e[c + 1].get<double>();
-    m->t.push_back(t);
-    m->p.push_back(p);
+  if (k.waypoints) {
+    sc.mission.waypoints = *k.waypoints;
+    sc.waypoints_given = true;
   }
-}
-
-// One moving_obstacles[i]: {"radius": R, "path": [...], "repeat": "none" | "loop"}.
-control::MovingObstacle read_moving_obstacle(const json& v, const std::string& k, const std::string& file, int dim) {
-  Obj o(v, k, file);
-  control::MovingObstacle m;
-  if (!o.has("radius")) o.fail_msg(o.key("radius"), "is required");
-  m.radius = o.positive("radius", 0.0);
-  if (!o.has("path")) o.fail_msg(o.key("path"), "is required");
-  read_moving_path(o, o.key("path"), dim, &m);
-  m.loop = o.string("repeat", "none", {"none", "loop"}) == "loop";
-  if (m.loop && (m.t.size() < 2 || (m.p.back() - m.p.front()).norm() > 1e-9))
-    o.fail_msg(o.key("repeat"), "\"loop\" needs a closed path of at least 2 points (the last point equal to the first)");
-  o.done();
-  return m;
 }
 
 // moving_random {time_shift, speed_spread}: each obstacle's path shifted in time by U(-S, S) and its speed scaled
@@ -422,28 +491,6 @@ void randomise_moving(Scenario& sc) {
     const double dt = rng.uniform(-shift, shift), factor = rng.uniform(1.0 - spread, 1.0 + spread);
     const double t0 = m.t.front();
     for (double& t : m.t) t = t0 + dt + (t - t0) / factor;
-  }
-}
-
-// moving_obstacles (a list), moving_random and moving_avoidance {policy, horizon, margin}.
-void read_moving(Obj& root, Scenario& sc, const std::string& file, int dim) {
-  if (root.has("moving_obstacles")) {
-    const json& v = root.raw("moving_obstacles");
-    if (!v.is_array()) root.fail("moving_obstacles", "must be an array of {radius, path} objects", v);
-    if (v.size() > static_cast<std::size_t>(kMaxMovingObstacles))
-      root.fail_msg("moving_obstacles", "must hold at most " + std::to_string(kMaxMovingObstacles) + " obstacles");
-    for (std::size_t i = 0; i < v.size(); ++i)
-      sc.moving.obstacles.push_back(read_moving_obstacle(v[i], "moving_obstacles[" + std::to_string(i) + "]", file, dim));
-  } else {
-    root.number("moving_obstacles", 0.0);
-  }
-  if (auto rnd = root.optional_object("moving_random")) {
-    read_section(*rnd, dim, [&](Reader& r) { visit_moving_random(r, sc.moving); });
-    randomise_moving(sc);
-  }
-  if (auto a = root.optional_object("moving_avoidance")) {
-    sc.moving.given = true;
-    read_section(*a, dim, [&](Reader& r) { visit_moving_avoidance(r, sc.moving); });
   }
 }
 
@@ -507,26 +554,27 @@ void check_trajectory_size(const Scenario& sc, const std::string& file) {
 Scenario parse_scenario(const json& j, const std::string& file) {
   Scenario sc;
   sc.file = file;
+  sc.name = fs::path(file).stem().string();
   Obj root(j, "", file);
-  sc.name = root.string("name", fs::path(file).stem().string());
-  root.string("schema", "herd.scenario/1", {"herd.scenario/1"});
-  const int dim = static_cast<int>(root.integer("dimension", 2, 3));
-  sc.model.controller.dimension = dim;
-  read_simulation(root, sc);
-  control::Rng herd_rng = control::Rng::substream(sc.model.sim.seed, 1);
-  control::Rng herder_rng = control::Rng::substream(sc.model.sim.seed, 2);
-  read_goal(root, sc, dim);
-  read_herd(root, sc, dim, herd_rng);
-  read_herders(root, sc, dim, herder_rng);
-  read_controller(root, sc, file);
-  read_map_and_planner(root, sc, file);
-  if (root.has("waypoints")) {
-    sc.mission.waypoints = root.points("waypoints", dim, 0, kMaxWaypoints);
-    sc.waypoints_given = true;
-  } else {
-    root.number("waypoints", 0.0);
-  }
-  read_moving(root, sc, file, dim);
+  Keys k;
+  const int& dim = sc.model.controller.dimension;
+  Reader r(root, dim);
+  control::Rng herd_rng, herder_rng;
+  visit_scenario(r, sc, k, [&](Stage stage) {
+    switch (stage) {
+      case Stage::kSimulation:  // the seed drives the random initial conditions
+        herd_rng = control::Rng::substream(sc.model.sim.seed, 1);
+        herder_rng = control::Rng::substream(sc.model.sim.seed, 2);
+        break;
+      case Stage::kHerd: draw_herd(sc, k.herd, dim, herd_rng); break;
+      case Stage::kHerders: place_herders(sc, k.herders, root.has("map"), herder_rng, file); break;
+      case Stage::kController: resolve_controller(sc, k.controller); break;
+      case Stage::kAll:
+        resolve_map_and_waypoints(sc, k, file);
+        if (k.moving_random) randomise_moving(sc);
+        break;
+    }
+  });
   root.done();
 
   // Stroembom's shepherd moves delta_s per tick unless herders.max_speed says otherwise.
@@ -549,7 +597,8 @@ Scenario parse_scenario(const json& j, const std::string& file) {
 std::uint64_t scenario_seed(const json& j, const std::string& file) {
   Scenario sc;
   Obj root(j, "", file);
-  read_simulation(root, sc);
+  Reader r(root, sc.model.controller.dimension);
+  simulation_section(r, sc);
   return sc.model.sim.seed;
 }
 
@@ -561,60 +610,32 @@ namespace {
 const json& default_echo() {
   static const json d = [] {
     Scenario def;
+    Keys k = echo_keys(def);
     json j = json::object();
     Writer w(&j, nullptr, def.model.controller.dimension);
-    visit_scenario(w, def);
+    visit_scenario(w, def, k, [](Stage) {});
     return j;
   }();
   return d;
-}
-
-json obstacles_json(const std::vector<control::MovingObstacle>& obstacles, int dim) {
-  json list = json::array();
-  for (const control::MovingObstacle& o : obstacles) {
-    json path = json::array();
-    for (std::size_t k = 0; k < o.t.size(); ++k) {
-      json e = json::array({o.t[k]});
-      for (int c = 0; c < dim; ++c) e.push_back(o.p[k][c]);
-      path.push_back(e);
-    }
-    json ob = {{"radius", o.radius}, {"path", path}};
-    if (o.loop) ob["repeat"] = "loop";
-    list.push_back(ob);
-  }
-  return list;
-}
-
-json map_json(const MapSpec& m, int dim) {
-  json j = {{"file", m.file}, {"unknown", m.unknown_is_free ? "free" : "obstacle"}};
-  if (m.bounds) j["bounds"] = {{"min", point_json(m.bounds->first, dim)}, {"max", point_json(m.bounds->second, dim)}};
-  return j;
 }
 
 }  // namespace
 
 std::vector<KeyInfo> scenario_keys() {
   Scenario def;
+  Keys k;
   std::vector<KeyInfo> keys;
   Describer d(&keys, "");
-  visit_scenario(d, def);
+  visit_scenario(d, def, k, [](Stage) {});
   return keys;
 }
 
 json to_json(const Scenario& s) {
-  const int dim = s.model.controller.dimension;
+  Scenario& sc = const_cast<Scenario&>(s);  // NOLINT: the Writer only reads
+  Keys k = echo_keys(s);
   json j = json::object();
-  Writer w(&j, &default_echo(), dim);
-  visit_scenario(w, const_cast<Scenario&>(s));  // NOLINT: the Writer only reads
-  j["name"] = s.name;
-  j["dimension"] = dim;
-  j["herd"]["positions"] = points_json(s.sheep, dim);
-  j["herders"]["positions"] = points_json(s.herders, dim);
-  j["controller"]["radius"] = s.model.controller.radius;
-  if (s.initial_orientation) j["controller"]["initial_orientation"] = point_json(*s.initial_orientation, 3);
-  if (s.map) j["map"] = map_json(*s.map, dim);
-  if (s.waypoints_given) j["waypoints"] = points_json(s.mission.waypoints, dim);
-  if (!s.moving.obstacles.empty()) j["moving_obstacles"] = obstacles_json(s.moving.obstacles, dim);
+  Writer w(&j, &default_echo(), s.model.controller.dimension);
+  visit_scenario(w, sc, k, [](Stage) {});
   return j;
 }
 

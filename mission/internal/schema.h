@@ -1,6 +1,7 @@
 // The scenario schema's archives (docs/scenario.md, "The schema"): a section's keys are listed once, in a template
-// visit(Archive&, ...) naming each key, its unit, rule and echo; a Reader parses and validates it, a Writer echoes
-// it, a Describer lists its descriptors (scenario_keys()).
+// visit(Archive&, ...) naming each key, its unit, rule and echo, and its cross-key rules as named checks; a Reader
+// parses and validates it (running the checks), a Writer echoes it, a Describer lists its descriptors
+// (scenario_keys()).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -159,12 +160,14 @@ struct Spec {
   bool strict = false;                                   // values equal to max fail too
   const char* max_rule = "";
   const char* shown = "";  // the default as docs/scenario.md writes it, when a sentinel ("auto", "derived")
+  int size = 0;            // numbers of a position; 0 = the scenario's dimension
 
   Spec changed() const { return with([](Spec& s) { s.echo = Echo::kChanged; }); }
   Spec never() const { return with([](Spec& s) { s.echo = Echo::kNever; }); }
   Spec echo_if(bool on) const { return on ? *this : never(); }
   Spec needed() const { return with([](Spec& s) { s.required = true; }); }
   Spec shown_as(const char* t) const { return with([t](Spec& s) { s.shown = t; }); }
+  Spec sized(int n) const { return with([n](Spec& s) { s.size = n; }); }
   Spec at_most(double m, const char* rule) const { return with([=](Spec& s) { s.max = m, s.max_rule = rule; }); }
   Spec below(double m, const char* rule) const {
     return with([=](Spec& s) { s.max = m, s.strict = true, s.max_rule = rule; });
@@ -191,10 +194,18 @@ template <class E> const char* name_of(const Choices<E>& c, E v) {
 }
 
 //! Parses a section: absent or null keys keep the member's value (its default); given ones are checked.
+//! Optional members (std::optional) stay empty when absent; a list's items and a section's named checks are read
+//! in place. `dim` is read when a position is (the dimension key sets it first).
 class Reader {
  public:
   static constexpr bool kReading = true;
-  Reader(Obj& o, int dim) : o_(o), dim_(dim) {}
+  Reader(Obj& o, const int& dim) : o_(o), dim_(&dim) {}
+  Reader(Obj& o, const int&& dim) = delete;
+
+  bool given(const char* k) const { return o_.has(k); }
+  [[noreturn]] void fail(const std::string& k, const std::string& msg) const { o_.fail_msg(o_.key(k), msg); }
+  //! A named cross-key check: runs when the Reader reaches it (after the keys above it), never for the echo.
+  template <class F> void check(const char*, F&& rule) { rule(*this); }
 
   void number(const char* k, double& v, const Spec& s) {
     if (!s.required && !o_.has(k)) return o_.skip(k);
@@ -219,18 +230,87 @@ class Reader {
     for (const auto& [n, e] : c)
       if (s == n) v = e;
   }
-  void point(const char* k, Vec3& v, const Spec&) { v = o_.point(k, dim_); }
+  void point(const char* k, Vec3& v, const Spec& s) { v = o_.point(k, s.size ? s.size : *dim_); }
+  template <class T> void number(const char* k, std::optional<T>& v, const Spec& s) {
+    if (!o_.has(k)) return o_.skip(k);
+    double d = 0.0;
+    number(k, d, s);
+    v = d;
+  }
+  template <class T> void integer(const char* k, std::optional<T>& v, long long lo, long long hi, const Spec&) {
+    if (!o_.has(k)) return o_.skip(k);
+    v = static_cast<T>(o_.integer(k, lo, hi));
+  }
+  void text(const char* k, std::optional<std::string>& v, const std::vector<std::string>& allowed, const Spec&) {
+    if (!o_.has(k)) return o_.skip(k);
+    v = o_.string(k, "", allowed);
+  }
+  void point(const char* k, std::optional<Vec3>& v, const Spec& s) {
+    if (!o_.has(k)) return o_.skip(k);
+    v = o_.point(k, s.size ? s.size : *dim_);
+  }
+  //! A list of positions, [min_count, max_count] of them.
+  void points(const char* k, std::optional<std::vector<Vec3>>& v, std::size_t min_count, long long max_count,
+              const Spec&) {
+    if (!o_.has(k)) return o_.skip(k);
+    v = o_.points(k, *dim_, min_count, max_count);
+  }
+  //! A path [[t, x, y(, z)], ...] of at most max_count points with strictly increasing finite times [s].
+  void path(const char* k, std::vector<double>& t, std::vector<Vec3>& p, long long max_count, const Spec& s) {
+    if (!s.required && !o_.has(k)) return o_.skip(k);
+    if (!o_.has(k)) o_.fail_msg(o_.key(k), "is required");
+    const int dim = *dim_;
+    const std::string key = o_.key(k), shape = "[t, x, y" + std::string(dim == 3 ? ", z" : "") + "]";
+    const json& v = o_.raw(k);
+    if (!v.is_array() || v.empty()) o_.fail(key, "must be a non-empty array of " + shape + " points", v);
+    if (v.size() > static_cast<std::size_t>(max_count))
+      o_.fail_msg(key, "must hold at most " + std::to_string(max_count) + " points, got " + std::to_string(v.size()));
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const std::string ki = key + "[" + std::to_string(i) + "]";
+      const json& e = v[i];
+      if (!e.is_array() || static_cast<int>(e.size()) != dim + 1)
+        o_.fail(ki, "must be " + shape + " (" + std::to_string(dim + 1) + " numbers, dimension " + std::to_string(dim) + ")", e);
+      for (const json& x : e)
+        if (!x.is_number() || !std::isfinite(x.get<double>())) o_.fail(ki, "must hold finite numbers", e);
+      const double time = e[0].get<double>();
+      if (!t.empty() && !(time > t.back())) o_.fail(ki, "times must be strictly increasing along the path", e);
+      Vec3 q = Vec3::Zero();
+      for (int c = 0; c < dim; ++c) q[c] = e[c + 1].get<double>();
+      t.push_back(time);
+      p.push_back(q);
+    }
+  }
   template <class F> void section(const char* k, const Spec& s, F&& visit) {
     std::optional<Obj> sub = s.required ? std::optional<Obj>(o_.object(k)) : o_.optional_object(k);
     if (!sub) return;
-    Reader r(*sub, dim_);
+    Reader r(*sub, *dim_);
     visit(r);
     sub->done();
+  }
+  //! A section whose presence matters: v is set when it is given.
+  template <class T, class F> void optional_section(const char* k, std::optional<T>& v, const Spec& s, F&& visit) {
+    section(k, s, [&](Reader& r) { visit(r, v.emplace()); });
+  }
+  //! A list of at most max_count objects (`what` names them in its rule, `noun` in its count).
+  template <class T, class F>
+  void list(const char* k, std::vector<T>& v, long long max_count, const char* what, const char* noun, const Spec&,
+            F&& visit) {
+    if (!o_.has(k)) return o_.skip(k);
+    const json& a = o_.raw(k);
+    if (!a.is_array()) o_.fail(o_.key(k), std::string("must be an array of ") + what, a);
+    if (a.size() > static_cast<std::size_t>(max_count))
+      o_.fail_msg(o_.key(k), "must hold at most " + std::to_string(max_count) + " " + noun);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      Obj item(a[i], o_.key(k) + "[" + std::to_string(i) + "]", o_.file());
+      Reader r(item, *dim_);
+      visit(r, v.emplace_back());
+      item.done();
+    }
   }
 
  private:
   Obj& o_;
-  int dim_;
+  const int* dim_;
 };
 
 //! Echoes a section into a JSON object; `defaults` (the same section of a default scenario, null = write every key)
@@ -247,11 +327,36 @@ class Writer {
   template <class E> void choice(const char* k, const E& v, const Choices<E>& c, const Spec& s) {
     put(k, json(name_of(c, v)), s.echo);
   }
-  void point(const char* k, const Vec3& v, const Spec& s) {
+  void point(const char* k, const Vec3& v, const Spec& s) { put(k, position(v, s.size ? s.size : dim_), s.echo); }
+  // An optional member is written when it holds a value (and its echo says so).
+  template <class T> void number(const char* k, const std::optional<T>& v, const Spec& s) {
+    if (v) put(k, json(*v), s.echo);
+  }
+  template <class T> void integer(const char* k, const std::optional<T>& v, long long, long long, const Spec& s) {
+    if (v) put(k, json(*v), s.echo);
+  }
+  void text(const char* k, const std::optional<std::string>& v, const std::vector<std::string>&, const Spec& s) {
+    if (v) put(k, json(*v), s.echo);
+  }
+  void point(const char* k, const std::optional<Vec3>& v, const Spec& s) {
+    if (v) point(k, *v, s);
+  }
+  void points(const char* k, const std::optional<std::vector<Vec3>>& v, std::size_t, long long, const Spec& s) {
+    if (!v) return;
     json a = json::array();
-    for (int c = 0; c < dim_; ++c) a.push_back(v[c]);
+    for (const Vec3& p : *v) a.push_back(position(p, dim_));
     put(k, std::move(a), s.echo);
   }
+  void path(const char* k, const std::vector<double>& t, const std::vector<Vec3>& p, long long, const Spec& s) {
+    json a = json::array();
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      json e = json::array({t[i]});
+      for (int c = 0; c < dim_; ++c) e.push_back(p[i][c]);
+      a.push_back(std::move(e));
+    }
+    put(k, std::move(a), s.echo);
+  }
+  template <class F> void check(const char*, F&&) {}
   template <class F> void section(const char* k, const Spec& s, F&& visit) {
     if (s.echo == Echo::kNever) return;
     json sub = json::object();
@@ -260,8 +365,32 @@ class Writer {
     visit(w);
     put(k, std::move(sub), s.echo);
   }
+  template <class T, class F> void optional_section(const char* k, std::optional<T>& v, const Spec& s, F&& visit) {
+    if (v) section(k, s, [&](Writer& w) { visit(w, *v); });
+  }
+  // Each item's kChanged keys are compared with a default item's.
+  template <class T, class F>
+  void list(const char* k, std::vector<T>& v, long long, const char*, const char*, const Spec& s, F&& visit) {
+    T def_item{};
+    json d = json::object();
+    Writer dw(&d, nullptr, dim_);
+    visit(dw, def_item);
+    json a = json::array();
+    for (T& item : v) {
+      json e = json::object();
+      Writer w(&e, &d, dim_);
+      visit(w, item);
+      a.push_back(std::move(e));
+    }
+    put(k, std::move(a), s.echo);
+  }
 
  private:
+  static json position(const Vec3& v, int n) {
+    json a = json::array();
+    for (int c = 0; c < n; ++c) a.push_back(v[c]);
+    return a;
+  }
   void put(const char* k, json v, Echo e) {
     if (e == Echo::kNever) return;
     if (e == Echo::kChanged && def_ && def_->contains(k) && def_->at(k) == v) return;
@@ -291,9 +420,37 @@ class Describer {
     for (const auto& p : c) info.choices.emplace_back(p.first);
   }
   void point(const char* k, const Vec3&, const Spec& s) { add(k, "position", json(), s); }
+  template <class T> void number(const char* k, const std::optional<T>&, const Spec& s) { add(k, "number", json(), s); }
+  template <class T> void integer(const char* k, const std::optional<T>&, long long, long long, const Spec& s) {
+    add(k, "integer", json(), s);
+  }
+  void text(const char* k, const std::optional<std::string>&, const std::vector<std::string>& allowed, const Spec& s) {
+    add(k, "string", json(), s).choices = allowed;
+  }
+  void point(const char* k, const std::optional<Vec3>&, const Spec& s) { add(k, "position", json(), s); }
+  void points(const char* k, const std::optional<std::vector<Vec3>>&, std::size_t, long long, const Spec& s) {
+    add(k, "positions", json(), s);
+  }
+  void path(const char* k, const std::vector<double>&, const std::vector<Vec3>&, long long, const Spec& s) {
+    add(k, "path", json(), s);
+  }
+  template <class F> void check(const char*, F&&) {}
   template <class F> void section(const char* k, const Spec&, F&& visit) {
     Describer d(out_, prefix_ + k + ".");
     visit(d);
+  }
+  template <class T, class F> void optional_section(const char* k, std::optional<T>&, const Spec&, F&& visit) {
+    T def{};
+    Describer d(out_, prefix_ + k + ".");
+    visit(d, def);
+  }
+  // The list's row, then its items' keys as `list[].key`.
+  template <class T, class F>
+  void list(const char* k, std::vector<T>&, long long, const char*, const char*, const Spec& s, F&& visit) {
+    add(k, "list", json::array(), s);
+    T def{};
+    Describer d(out_, prefix_ + k + "[].");
+    visit(d, def);
   }
 
  private:

@@ -2,6 +2,8 @@
 // declared key is validated under its own name, and the echo leaves out only what its one rule says.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -83,17 +85,12 @@ TEST(ScenarioSchema, DocsKeyTableMatchesTheSchema) {
     }
     for (const std::string& c : k.choices) EXPECT_NE(r.meaning.find("`" + c + "`"), std::string::npos) << c;
   }
-  // Keys the parser reads by hand (positions, placement, the footprint radius, the initial orientation).
-  const std::set<std::string> by_hand{"herd.positions", "herders.positions", "herders.placement", "herders.spread",
-                                      "herders.min_start_distance", "controller.radius", "controller.initial_heading",
-                                      "controller.initial_orientation"};
+  // Every row of the table is a key of the schema (nothing is read by hand beside it).
   std::set<std::string> schema_keys;
   for (const KeyInfo& k : scenario_keys()) schema_keys.insert(k.key);
   for (const auto& kv : rows) {
     const std::string& key = kv.first;
-    if (sections.count(key.substr(0, key.find('.'))) && key.find('`') == std::string::npos) {
-      EXPECT_TRUE(schema_keys.count(key) || by_hand.count(key)) << key << ": in the table but not in the schema";
-    }
+    if (key.find('`') == std::string::npos) EXPECT_TRUE(schema_keys.count(key)) << key << ": in the table but not in the schema";
   }
 }
 
@@ -103,17 +100,26 @@ TEST(ScenarioSchema, EveryKeyRefusesAWrongTypeUnderItsOwnName) {
   for (const KeyInfo& k : scenario_keys()) {
     json j = minimal();
     const json bad = k.type == "string" ? json(k.choices.empty() ? json(3) : json("no-such-value")) : json("x");
-    set_dotted(&j, k.key, bad);
+    std::string want = k.key;
+    const auto item = k.key.find("[].");
+    if (item == std::string::npos) {
+      set_dotted(&j, k.key, bad);
+    } else {  // a list item's key: one valid item, that key made bad
+      json one = json::parse(R"({"radius": 1, "path": [[0, 1, 1]]})");
+      set_dotted(&one, k.key.substr(item + 3), bad);
+      j[k.key.substr(0, item)] = json::array({one});
+      want = k.key.substr(0, item) + "[0]." + k.key.substr(item + 3);
+    }
     try {
       parse_scenario(j, "mem.json");
       ADD_FAILURE() << k.key << " accepted " << bad.dump();
     } catch (const InputError& e) {
-      EXPECT_EQ(e.key(), k.key);
+      EXPECT_EQ(e.key(), want);
       EXPECT_EQ(e.file(), "mem.json");
       ++checked;
     }
   }
-  EXPECT_GT(checked, 60);
+  EXPECT_GT(checked, 90);
 }
 
 // The echo's one rule: a key added after herd.result/1 is left out at its default and written when changed; the
@@ -138,6 +144,150 @@ TEST(ScenarioSchema, EchoLeavesOutChangedKeysOnlyAtTheirDefault) {
   EXPECT_EQ(changed["herd"]["walls"], json({{"response", "none"}, {"range", 0.7}}));  // a changed section: whole
   EXPECT_EQ(changed["herders"]["unicycle_offset"], 0.1);
   EXPECT_EQ(to_json(parse_scenario(changed, "mem.json")), changed);
+}
+
+std::vector<std::string> shipped_scenarios() {
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(HERD_DATA_DIR) + "/scenarios"))
+    if (e.path().extension() == ".json") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+json read_json(const std::string& file) {
+  std::ifstream in(file);
+  return json::parse(in);
+}
+
+// The dotted keys of a scenario JSON (list items as `list[].key`), sections included.
+void dotted_keys(const json& j, const std::string& prefix, std::set<std::string>* out) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string k = prefix + it.key();
+    out->insert(k);
+    if (it->is_object()) dotted_keys(*it, k + ".", out);
+    if (it->is_array())
+      for (const json& e : *it)
+        if (e.is_object()) dotted_keys(e, k + "[].", out);
+  }
+}
+
+// Every key a shipped scenario or its echo writes is a declared key of the schema (or one of its sections).
+TEST(ScenarioSchema, EveryKeyOfAShippedScenarioAndItsEchoIsDeclared) {
+  std::set<std::string> declared;
+  for (const KeyInfo& k : scenario_keys()) {
+    declared.insert(k.key);
+    for (std::size_t dot = k.key.find('.'); dot != std::string::npos; dot = k.key.find('.', dot + 1)) {
+      std::string section = k.key.substr(0, dot);
+      if (section.size() > 2 && section.compare(section.size() - 2, 2, "[]") == 0) section.resize(section.size() - 2);
+      declared.insert(section);
+    }
+  }
+  const auto files = shipped_scenarios();
+  ASSERT_GT(files.size(), 20u);
+  for (const std::string& f : files) {
+    SCOPED_TRACE(f);
+    const json j = read_json(f);
+    std::set<std::string> keys;
+    dotted_keys(j, "", &keys);
+    dotted_keys(to_json(parse_scenario(j, f)), "", &keys);
+    for (const std::string& k : keys) EXPECT_TRUE(declared.count(k)) << k << " is not a declared key";
+  }
+}
+
+// parse -> echo -> parse gives the same scenario (its echo and its resolved initial conditions) for every shipped
+// scenario.
+TEST(ScenarioSchema, EveryShippedScenarioRoundTrips) {
+  for (const std::string& f : shipped_scenarios()) {
+    SCOPED_TRACE(f);
+    const Scenario a = parse_scenario(read_json(f), f);
+    const json echo = to_json(a);
+    const Scenario b = parse_scenario(echo, f);
+    EXPECT_EQ(to_json(b), echo);
+    EXPECT_EQ(b.sheep, a.sheep);
+    EXPECT_EQ(b.herders, a.herders);
+    EXPECT_EQ(b.model.controller.radius, a.model.controller.radius);
+    EXPECT_EQ(b.map.has_value(), a.map.has_value());
+    if (a.map) {
+      EXPECT_EQ(b.map->resolved_path, a.map->resolved_path);
+    }
+    EXPECT_EQ(b.mission.waypoints, a.mission.waypoints);
+    ASSERT_EQ(b.moving.obstacles.size(), a.moving.obstacles.size());
+    for (std::size_t i = 0; i < a.moving.obstacles.size(); ++i) {
+      EXPECT_EQ(b.moving.obstacles[i].t, a.moving.obstacles[i].t);
+      EXPECT_EQ(b.moving.obstacles[i].loop, a.moving.obstacles[i].loop);
+    }
+  }
+}
+
+// Each cross-key rule (a named check of its section) refuses its input, naming the key and the rule.
+TEST(ScenarioSchema, EachCrossKeyRuleRefusesItsInput) {
+  struct Case {
+    const char* change;  // merged into minimal()
+    const char* key;
+    const char* rule;
+  };
+  const Case cases[] = {
+      {R"({"herd": {"count": 3}})", "herd.positions",
+       "give either positions or a generator (count with center/spread or box), not both"},
+      {R"({"herd": {"placement": "lattice"}})", "herd.positions",
+       "give either positions or a generator (count with center/spread or box), not both"},
+      {R"({"herd": {"positions": null, "center": [1, 1], "spread": 1}})", "herd.count", "is required"},
+      {R"({"herd": {"positions": null, "count": 3}})", "herd.positions",
+       "is required (or a generator: count with center and spread, or count with box)"},
+      {R"({"herd": {"positions": null, "count": 3, "center": [1, 1], "placement": "lattice"}})", "herd.spread",
+       "must be > 0 with herd.placement lattice, got 0.0"},
+      {R"({"herd": {"positions": null, "count": 3, "box": {"max": [1, 1]}}})", "herd.box.min", "is required"},
+      {R"({"herd": {"positions": null, "count": 3, "box": {"min": [1, 1]}}})", "herd.box.max", "is required"},
+      {R"({"herd": {"positions": null, "count": 3, "box": {"min": [0, 0], "max": [1, 0]}}})", "herd.box",
+       "max must exceed min in every coordinate"},
+      {R"({"herd": {"positions": null, "count": 3, "box": {"min": [0, 0], "max": [1, 1]}, "spread": 1}})",
+       "herd.spread", "belongs to the center generator, not to herd.box"},
+      {R"({"herders": {"positions": [[1, 1]]}})", "herders.positions", "must hold herders.count = 4 positions, got 1"},
+      {R"({"herders": {"spread": 0.1, "min_start_distance": 50}})", "herders.spread",
+       "no start position at least herders.min_start_distance from every sheep"},
+      {R"({"map": {"unknown": "free"}})", "map.file", "is required when map is given"},
+      {R"({"map": {"file": "m.yaml", "bounds": {"max": [1, 1]}}})", "map.bounds.min", "is required"},
+      {R"({"map": {"file": "m.yaml", "bounds": {"min": [0, 0], "max": [1, 0]}}})", "map.bounds.max",
+       "must exceed map.bounds.min on every axis"},
+      {R"({"moving_obstacles": [{"radius": 1, "path": [[0, 1, 1], [1, 2, 2]], "repeat": "loop"}]})",
+       "moving_obstacles[0].repeat",
+       "\"loop\" needs a closed path of at least 2 points (the last point equal to the first)"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.change);
+    json j = minimal();
+    j.merge_patch(json::parse(c.change));
+    try {
+      parse_scenario(j, "mem.json");
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), c.key);
+      EXPECT_EQ(e.rule(), c.rule);
+    }
+  }
+}
+
+// The resolved keys echo what the parser drew and read: generator -> positions, heading -> orientation, map path.
+TEST(ScenarioSchema, ResolvedKeysEchoAsTheirResult) {
+  json j = minimal();
+  j.merge_patch(json::parse(R"({"herd": {"positions": null, "count": 5, "center": [3, 3], "spread": 1},
+                                "controller": {"initial_heading": 0.5},
+                                "map": {"file": "m.yaml", "bounds": {"min": [0, 0], "max": [9, 9]}},
+                                "waypoints": []})"));
+  const Scenario sc = parse_scenario(j, "dir/x.json");
+  const json e = to_json(sc);
+  EXPECT_EQ(e["herd"]["positions"].size(), 5u);
+  EXPECT_FALSE(e["herd"].contains("count"));
+  EXPECT_FALSE(e["herd"].contains("spread"));
+  EXPECT_EQ(e["controller"]["initial_orientation"], json::array({0.0, 0.0, 0.5}));
+  EXPECT_FALSE(e["controller"].contains("initial_heading"));
+  EXPECT_EQ(e["map"], json::parse(R"({"file": "m.yaml", "unknown": "obstacle",
+                                      "bounds": {"min": [0.0, 0.0], "max": [9.0, 9.0]}})"));
+  EXPECT_EQ(sc.map->resolved_path, "dir/m.yaml");
+  EXPECT_EQ(e["waypoints"], json::array());  // given empty: no planning, and echoed so
+  EXPECT_FALSE(e.contains("moving_obstacles"));
+  EXPECT_TRUE(sc.radius_from_footprint);
+  EXPECT_EQ(e["controller"]["radius"], sc.model.controller.radius);
 }
 
 }  // namespace
