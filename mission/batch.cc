@@ -156,12 +156,14 @@ std::string trial_key(const json& line) {
 
 namespace {
 
+// The batch's header line (BatchHeader, the one writer of it).
 json header_json(const json& scenario, const std::string& file, const std::vector<std::string>& sweep_keys) {
-  return {{"schema", "herd.batch/1"},
-          {"fingerprint", scenario_fingerprint(scenario)},
-          {"scenario_file", file},
-          {"scenario", scenario},
-          {"sweep_keys", sweep_keys}};
+  BatchHeader h;
+  h.fingerprint = scenario_fingerprint(scenario);
+  h.scenario_file = file;
+  h.scenario = scenario;
+  h.sweep_keys = sweep_keys;
+  return to_json(h);
 }
 
 // The sweep combinations (first axis slowest) and the sorted swept keys; throws InputError on overlaps.

@@ -2,6 +2,7 @@
 
 #include <tuple>
 
+#include "herd/core/error.h"
 #include "mission/internal/record_archive.h"
 
 namespace herd::mission {
@@ -9,6 +10,14 @@ using records::Rule;
 
 // The keys of each record, once (docs/batch.md "Typed records"). The visits live in herd::mission so that the
 // archives find them by argument-dependent lookup.
+
+HERD_RECORD_FIELDS(BatchHeader) {
+  a.field("schema", s.schema);
+  a.field("fingerprint", s.fingerprint);
+  a.field("scenario_file", s.scenario_file);
+  a.field("scenario", s.scenario);
+  a.field("sweep_keys", s.sweep_keys);
+}
 
 HERD_RECORD_FIELDS(TrialFailure) {
   a.field("stage", s.stage);
@@ -135,15 +144,23 @@ bool same(const T& a, const T& b) {
 
 }  // namespace
 
+bool BatchHeader::operator==(const BatchHeader& o) const { return same(*this, o); }
 bool TrialRecord::operator==(const TrialRecord& o) const { return same(*this, o); }
 bool MetricStats::operator==(const MetricStats& o) const { return same(*this, o); }
 bool Summary::operator==(const Summary& o) const { return same(*this, o); }
 bool CompareCell::operator==(const CompareCell& o) const { return same(*this, o); }
 
+nlohmann::json to_json(const BatchHeader& h) { return write(h); }
 nlohmann::json to_json(const TrialRecord& r) { return write(r); }
 nlohmann::json to_json(const Summary& s) { return write(s); }
 nlohmann::json to_json(const CompareCell& c) { return write(c); }
 
+BatchHeader batch_header_from_json(const nlohmann::json& j, const std::string& where, const std::string& prefix) {
+  BatchHeader h = read<BatchHeader>(j, where, prefix);
+  if (h.schema != BatchHeader{}.schema)
+    throw InputError(where, prefix + "schema", "must be \"" + BatchHeader{}.schema + "\", got " + j.at("schema").dump());
+  return h;
+}
 TrialRecord trial_record_from_json(const nlohmann::json& j, const std::string& where, const std::string& prefix) {
   return read<TrialRecord>(j, where, prefix);
 }

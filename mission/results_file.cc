@@ -53,13 +53,6 @@ void write_all(int fd, const std::string& s, const std::string& path) {
   }
 }
 
-std::vector<std::string> header_sweep_keys(const json& h) {
-  std::vector<std::string> keys;
-  if (h.contains("sweep_keys") && h["sweep_keys"].is_array())
-    for (const auto& k : h["sweep_keys"])
-      if (k.is_string()) keys.push_back(k.get<std::string>());
-  return keys;
-}
 
 std::string join(const std::vector<std::string>& v, const std::string& sep = ", ") {
   std::string s;
@@ -70,12 +63,13 @@ std::string join(const std::vector<std::string>& v, const std::string& sep = ", 
 // Every header must describe the same scenario and the same swept keys.
 void check_headers(const std::vector<json>& headers, const std::string& path, const std::string& fingerprint,
                    const std::vector<std::string>& sweep_keys, const std::string& what) {
-  for (const auto& h : headers) {
-    const std::string fp = h.value("fingerprint", "");
+  for (const auto& line : headers) {
+    const BatchHeader h = batch_header_from_json(line, path);  // checked when read: cannot throw here
+    const std::string& fp = h.fingerprint;
     if (fp != fingerprint)
       throw InputError(path, "fingerprint", "holds results of a different scenario (fingerprint " + fp + ", " + what + " " +
                        fingerprint + "); use another results file");
-    const auto keys = header_sweep_keys(h);
+    const auto& keys = h.sweep_keys;
     if (keys != sweep_keys)
       throw InputError(path, "sweep_keys", "was written with sweep keys {" + join(keys) + "}, " + what + " sweeps {" +
                        join(sweep_keys) + "}; use another results file");
@@ -107,24 +101,9 @@ class MergeLock {
 }  // namespace
 
 void check_results_line(const json& j, const std::string& where) {
-  // Only keys that are present are checked (find(): a const json's operator[] must not see a missing key).
-  const auto need = [&](const char* key, bool (*ok)(const json&), const char* rule) {
-    const auto it = j.find(key);
-    if (it != j.end() && !ok(*it)) throw InputError(where, key, rule);
-  };
-  const auto is_string = [](const json& v) { return v.is_string(); };
-  const auto is_object = [](const json& v) { return v.is_object(); };
-  const auto strings = [](const json& v) {
-    return v.is_array() && std::all_of(v.begin(), v.end(), [](const json& k) { return k.is_string(); });
-  };
-  if (j.contains("schema")) {
-    need("fingerprint", is_string, "must be a string");
-    need("scenario_file", is_string, "must be a string");
-    need("scenario", is_object, "must be an object");
-    need("sweep_keys", strings, "must be an array of strings");
-    return;
-  }
-  (void)trial_record_from_json(j, where);  // the keys and types of docs/batch.md "Typed records"
+  // The keys and types of docs/batch.md "Typed records".
+  if (j.contains("schema")) (void)batch_header_from_json(j, where);
+  else (void)trial_record_from_json(j, where);
 }
 
 ResultsFile read_results(const std::string& path) {
@@ -177,8 +156,9 @@ JsonlFileSink::~JsonlFileSink() {
 }
 
 std::set<std::string> JsonlFileSink::open(const json& header) {
-  const std::string fingerprint = header.value("fingerprint", "");
-  const std::vector<std::string> sweep_keys = header_sweep_keys(header);
+  const BatchHeader ours = batch_header_from_json(header, path_);
+  const std::string& fingerprint = ours.fingerprint;
+  const std::vector<std::string>& sweep_keys = ours.sweep_keys;
   auto inspect = [&](ResultsFile* rf) {
     std::error_code ec;
     if (!fs::exists(path_, ec)) return;
@@ -244,7 +224,8 @@ std::size_t merge_results(const std::vector<std::string>& inputs, const std::str
         header = h;
         continue;
       }
-      check_headers({h}, path, header->value("fingerprint", ""), header_sweep_keys(*header), "the first file has");
+      const BatchHeader first = batch_header_from_json(*header, path);
+      check_headers({h}, path, first.fingerprint, first.sweep_keys, "the first file has");
     }
     for (const auto& t : rf.trials) {
       const auto [it, inserted] = lines.emplace(trial_key(t), t);

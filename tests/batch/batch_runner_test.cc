@@ -249,16 +249,18 @@ TEST(Batch, ResultsDependOnlyOnScenarioParametersAndTrial) {
 TEST(Batch, ReadResultsRepairsOnlyACutLastLine) {
   TempDir dir("read");
   const std::string f = dir.file("r.jsonl");
-  test::write_file(f, "{\"schema\":\"herd.batch/1\",\"fingerprint\":\"x\"}\n{\"status\":\"timeout\",\"trial\":0}\n{\"trial\":1,\"sta");
+  const std::string header =
+      "{\"schema\":\"herd.batch/1\",\"fingerprint\":\"x\",\"scenario_file\":\"s.json\",\"scenario\":{},\"sweep_keys\":[]}\n";
+  test::write_file(f, header + "{\"status\":\"timeout\",\"trial\":0}\n{\"trial\":1,\"sta");
   ResultsFile rf = read_results(f);
   EXPECT_TRUE(rf.partial_last_line);
   EXPECT_EQ(rf.trials.size(), 1u);
-  EXPECT_EQ(rf.valid_bytes, std::string("{\"schema\":\"herd.batch/1\",\"fingerprint\":\"x\"}\n{\"status\":\"timeout\",\"trial\":0}\n").size());
-  test::write_file(f, "{\"schema\":\"herd.batch/1\"}\n{\"status\":\"timeout\",\"trial\":0}");
+  EXPECT_EQ(rf.valid_bytes, (header + "{\"status\":\"timeout\",\"trial\":0}\n").size());
+  test::write_file(f, header + "{\"status\":\"timeout\",\"trial\":0}");
   rf = read_results(f);
   EXPECT_TRUE(rf.missing_final_newline);
   EXPECT_EQ(rf.trials.size(), 1u);
-  test::write_file(f, "{\"schema\":\"herd.batch/1\"}\n{\"tri\n{\"trial\":0}\n");
+  test::write_file(f, header + "{\"tri\n{\"trial\":0}\n");
   EXPECT_THROW(read_results(f), InputError);
 }
 

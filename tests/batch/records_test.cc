@@ -20,6 +20,7 @@
 #include "herd/mission/io.h"
 #include "herd/mission/records.h"
 #include "herd/mission/result.h"
+#include "herd/mission/results_file.h"
 #include "mission/internal/outcome_fields.h"
 #include "test_support.h"
 
@@ -153,6 +154,64 @@ TEST(Records, ReadersRefuseAMissingOrMistypedKeyNamingIt) {
   const Error c = refusal([&] { compare_cell_from_json(cell, "compare.json", "rows[1]."); });
   EXPECT_EQ(c.key(), "rows[1].success_all.wilson95");
   EXPECT_EQ(c.rule(), "is required");
+}
+
+// The header line of a real batch is a BatchHeader: written by it, read back to itself byte for byte.
+TEST(Records, TheBatchHeaderIsTheTypeAndReadsBack) {
+  BatchSpec spec;
+  spec.scenario = read_scenario_file(kScenarios + "fig5.json");
+  spec.scenario_file = "fig5.json";
+  spec.trials = 1;
+  spec.sweeps.push_back(parse_sweep("herd.noise.motion=0"));
+  spec.sweeps.push_back(parse_sweep("goal.tolerance=0.5"));
+  MemorySink sink;
+  WorldCache worlds;
+  BatchControl control;
+  control.jobs = 1;
+  run_batch(spec, sink, worlds, control);
+  const BatchHeader h = batch_header_from_json(sink.header, "r.jsonl:1");
+  EXPECT_EQ(h.scenario_file, "fig5.json");
+  EXPECT_EQ(h.scenario, spec.scenario);
+  EXPECT_EQ(h.fingerprint, scenario_fingerprint(spec.scenario));
+  EXPECT_EQ(h.sweep_keys, (std::vector<std::string>{"goal.tolerance", "herd.noise.motion"}));
+  EXPECT_EQ(to_json(h).dump(), sink.header.dump());
+  EXPECT_EQ(batch_header_from_json(to_json(h)), h);
+}
+
+// A header missing a key, with a mistyped one or another schema is refused naming file:line, key and rule.
+TEST(Records, TheBatchHeaderReaderRefusesAMissingOrMistypedKey) {
+  const json good = to_json(BatchHeader{"herd.batch/1", "fnv1a64:0", "s.json", json::object(), {"a.b"}});
+  struct Case {
+    const char* key;
+    json value;  // null: the key removed
+    const char* rule;
+  };
+  const std::vector<Case> cases = {
+      {"fingerprint", nullptr, "is required"},
+      {"scenario_file", nullptr, "is required"},
+      {"scenario", nullptr, "is required"},
+      {"sweep_keys", nullptr, "is required"},
+      {"fingerprint", 12345, "must be a string"},
+      {"scenario_file", json::array({1}), "must be a string"},
+      {"scenario", "x", "must be an object"},
+      {"sweep_keys", "x", "must be an array of strings"},
+      {"sweep_keys", json::array({1}), "must be an array of strings"},
+  };
+  for (const Case& c : cases) {
+    json bad = good;
+    if (c.value.is_null()) bad.erase(c.key);
+    else bad[c.key] = c.value;
+    // Through the results-file reader: the header is line 1.
+    const Error e = refusal([&] { parse_results(bad.dump() + "\n", "r.jsonl"); });
+    EXPECT_EQ(e.file(), "r.jsonl:1");
+    EXPECT_EQ(e.key(), c.key);
+    EXPECT_EQ(e.rule(), c.rule) << c.key;
+  }
+  json other = good;
+  other["schema"] = "herd.batch/2";
+  const Error s = refusal([&] { batch_header_from_json(other, "r.jsonl:1"); });
+  EXPECT_EQ(s.key(), "schema");
+  EXPECT_EQ(s.rule(), "must be \"herd.batch/1\", got \"herd.batch/2\"");
 }
 
 TEST(Records, SummariesAndCompareCellsRoundTrip) {

@@ -440,7 +440,8 @@ TEST_F(RenderSvg, BadResultsGiveExitTwoNamingTheKey) {
 
 TEST_F(RenderSvg, BatchSuccessRateAndCurves) {
   const std::string dir = test_dir();
-  std::string lines = "{\"schema\": \"herd.batch/1\", \"sweeps\": {\"herd.noise.motion\": [0.0, 0.5, 1.0]}}\n";
+  std::string lines = "{\"schema\": \"herd.batch/1\", \"fingerprint\": \"fnv1a64:0\", \"scenario_file\": \"s.json\", "
+                      "\"scenario\": {}, \"sweep_keys\": [\"herd.noise.motion\"]}\n";
   for (int level = 0; level < 3; ++level)
     for (int trial = 0; trial < 10; ++trial) {
       json l = {{"trial", trial},

@@ -1,4 +1,4 @@
-// Typed records of batches (docs/batch.md "Typed records"): a batch trial line (TrialRecord), one group of
+// Typed records of batches (docs/batch.md "Typed records"): a batch header line (BatchHeader), a trial line (TrialRecord), one group of
 // `herd summarize` (Summary) and one row of `herd compare` (CompareCell). Each has one JSON form: to_json writes
 // it (keys sorted, as every herd JSON), from_json reads it back (InputError naming file, key and rule), and
 // from_json(to_json(x)) == x (the operator== of the three records compares their JSON texts). Keys a record does
@@ -52,6 +52,16 @@ struct TrialTrajectory {
 struct TrialHeld {
   bool center{false}, all{false};
   bool operator==(const TrialHeld& o) const { return center == o.center && all == o.all; }
+};
+
+//! The first line of a batch results file: what its trials ran. Every key is required; schema is "herd.batch/1".
+struct BatchHeader {
+  std::string schema{"herd.batch/1"};
+  std::string fingerprint;                                //!< scenario_fingerprint() of `scenario`
+  std::string scenario_file;                              //!< the scenario file as `herd batch` was given it
+  nlohmann::json scenario = nlohmann::json::object();     //!< the scenario JSON as read (before sweeps and seeds)
+  std::vector<std::string> sweep_keys;                    //!< the swept dotted keys, sorted
+  bool operator==(const BatchHeader& o) const;
 };
 
 //! One trial line of a batch results file (herd.batch/1). Required: trial, status; the rest as a run has it.
@@ -116,11 +126,14 @@ struct CompareCell {
   bool operator==(const CompareCell& o) const;
 };
 
+nlohmann::json to_json(const BatchHeader& h);
 nlohmann::json to_json(const TrialRecord& r);
 nlohmann::json to_json(const Summary& s);
 nlohmann::json to_json(const CompareCell& c);
 //! Reads a record; the InputError of a missing or mistyped key names `where` ("FILE:LINE") as its file and
 //! `prefix` + the key (e.g. prefix "rows[2]." gives key "rows[2].success_all.rate").
+//! A header also refuses a schema other than "herd.batch/1".
+BatchHeader batch_header_from_json(const nlohmann::json& j, const std::string& where = "", const std::string& prefix = "");
 TrialRecord trial_record_from_json(const nlohmann::json& j, const std::string& where = "", const std::string& prefix = "");
 Summary summary_from_json(const nlohmann::json& j, const std::string& where = "", const std::string& prefix = "");
 CompareCell compare_cell_from_json(const nlohmann::json& j, const std::string& where = "", const std::string& prefix = "");
