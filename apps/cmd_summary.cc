@@ -1,27 +1,52 @@
 // `herd summary RESULT.json`: three lines a person reads after a run.
+#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <iostream>
 #include <sstream>
 
 #include "apps/commands.h"
 #include "apps/common.h"
+#include "herd/mission/result.h"
 
 namespace herd::app {
 
 namespace {
-const nlohmann::json& at(const nlohmann::json& j, const std::string& key, const std::string& file) {
-  if (!j.is_object() || !j.contains(key)) throw InputError(file, key, "is required in a result");
-  return j.at(key);
-}
-//! j[key], or null when j is not an object holding it (const operator[] must not meet a missing key).
-nlohmann::json field(const nlohmann::json& j, const char* key) {
-  return j.is_object() && j.contains(key) ? j.at(key) : nlohmann::json();
-}
-std::string num(const nlohmann::json& v, int prec = 2) {
-  if (!v.is_number()) return "-";
+//! A figure with `prec` decimals; "-" when absent or not finite (a JSON null).
+std::string num(std::optional<double> v, int prec = 2) {
+  if (!v || !std::isfinite(*v)) return "-";
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", prec, v.get<double>());
+  std::snprintf(buf, sizeof buf, "%.*f", prec, *v);
   return buf;
+}
+
+// The three lines, from the typed result. The keys a result writes only in some cases are printed in those cases:
+// a plan's footprint unless skipped, its length and clearance unless skipped or failed; a run whose start check
+// failed has no figures.
+std::string summary_text(const mission::Result& r) {
+  std::ostringstream os;
+  const mission::Scenario& sc = r.scenario;
+  os << "scenario " << sc.name << ": " << sc.model.controller.dimension << "-D, " << sc.sheep.size() << " sheep, "
+     << sc.model.herders.count << " herders, control radius " << num(sc.model.controller.radius) << " m\n";
+  const mission::PlanReport& p = r.plan;
+  const bool planned = p.status != mission::PlanStatus::kSkipped;
+  const bool routed = planned && p.status != mission::PlanStatus::kFailed;
+  os << "plan: " << mission::to_string(p.status);
+  if (routed) os << ", length " << num(p.length) << " m";
+  if (planned) os << ", footprint " << num(p.footprint_radius) << " m";
+  if (routed) os << ", min clearance " << num(p.min_clearance) << " m";
+  if (planned && p.planning_time) os << ", " << num(p.planning_time, 3) << " s";
+  if (!p.reason.empty()) os << " (" << p.reason << ")";
+  os << "\n";
+  if (!r.simulation) return os.str() + "simulation: none\n";
+  const mission::SimulationReport& s = *r.simulation;
+  const control::Outcome& o = s.outcome;
+  os << "simulation: " << control::to_string(o.status) << ", time to goal " << num(o.time_to_goal, 1)
+     << " s, final goal distance " << num(s.started ? std::optional<double>(o.final_goal_distance) : std::nullopt)
+     << " m, collisions herd " << s.collisions.herd_collisions << " / herders " << s.collisions.herder_collisions;
+  if (!o.reason.empty()) os << " (" << o.reason << ")";
+  os << "\n";
+  return os.str();
 }
 }  // namespace
 
@@ -31,37 +56,10 @@ void add_summary_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("result", *file, "Result JSON written by run/plan/simulate")->required();
   cmd->callback([&runner, file] {
     runner = [file] {
-      const nlohmann::json r = read_json_file(*file);
-      if (!r.is_object() || !r.contains("schema") || r["schema"] != "herd.result/1")
-        throw InputError(*file, "schema", "must be \"herd.result/1\"");
-      std::ostringstream os;
-      try {  // a key of another type than herd writes: named, exit 2
-        const auto& sc = at(r, "scenario", *file);
-        const auto& plan = at(r, "plan", *file);
-        os << "scenario " << sc.value("name", "?") << ": " << sc.value("dimension", 0) << "-D, "
-           << sc.at("herd").at("positions").size() << " sheep, " << sc.at("herders").value("count", 0)
-           << " herders, control radius " << num(sc.at("controller").at("radius")) << " m\n";
-        os << "plan: " << plan.value("status", "?");
-        if (plan.contains("length")) os << ", length " << num(plan["length"]) << " m";
-        if (plan.contains("footprint_radius")) os << ", footprint " << num(plan["footprint_radius"]) << " m";
-        if (plan.contains("min_clearance")) os << ", min clearance " << num(plan["min_clearance"]) << " m";
-        if (plan.contains("planning_time")) os << ", " << num(plan["planning_time"], 3) << " s";
-        if (plan.contains("reason")) os << " (" << plan["reason"].get<std::string>() << ")";
-        os << "\n";
-        if (r.contains("simulation")) {
-          const auto& s = r.at("simulation");
-          os << "simulation: " << s.value("status", "?") << ", time to goal " << num(field(s, "time_to_goal"), 1)
-             << " s, final goal distance " << num(field(s, "final_goal_distance")) << " m, collisions herd "
-             << field(s, "collisions").value("herd", 0) << " / herders " << field(s, "collisions").value("herders", 0);
-          if (s.contains("reason")) os << " (" << s["reason"].get<std::string>() << ")";
-          os << "\n";
-        } else {
-          os << "simulation: none\n";
-        }
-      } catch (const nlohmann::json::exception& e) {
-        throw InputError(*file, "", std::string("not a herd result: ") + e.what());
-      }
-      write_atomic("-", os.str());  // checked: /dev/full is exit 3
+      // The typed reader (result_from_json): every key checked, errors naming it (exit 2). A map the scenario
+      // names is resolved but never opened, so a result whose map has moved still reads.
+      const mission::Result r = mission::result_from_json(read_json_file(*file), *file);
+      write_atomic("-", summary_text(r));  // checked: /dev/full is exit 3
       return kOk;
     };
   });

@@ -254,6 +254,31 @@ TEST(Cli, SummaryReadsAResult) {
   EXPECT_EQ(run_herd("summary '" + write_file("notresult.json", "{}") + "'").code, 2);
 }
 
+// `herd summary` reads through the typed result reader: a run whose start check failed (simulation holds only
+// status and reason) prints its three lines, a result whose map has moved still reads (the map is never opened),
+// and a mistyped key is refused naming it.
+TEST(Cli, SummaryReadsTheTypedResult) {
+  const std::string out = temp_dir("sum-typed") + "/gate.json";
+  ASSERT_EQ(run_herd("plan '" + kData + "/scenarios/gate-approach.json' -o '" + out + "'").code, 0);
+  const json plan = json::parse(slurp(out));
+  json blocked = plan;
+  blocked["simulation"] = {{"status", "collision"}, {"reason", "start blocked"}};
+  CliResult r = run_herd("summary '" + write_file("blocked.json", blocked.dump()) + "'");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(count_lines(r.out), 3);
+  EXPECT_NE(r.out.find("simulation: collision, time to goal - s, final goal distance - m"), std::string::npos) << r.out;
+  json moved = plan;
+  moved["scenario_file"] = "/no/such/folder/gate-approach.json";
+  r = run_herd("summary '" + write_file("moved.json", moved.dump()) + "'");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, run_herd("summary '" + out + "'").out);
+  json bad = plan;
+  bad["plan"]["length"] = "long";
+  r = run_herd("summary '" + write_file("bad.json", bad.dump()) + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("key 'plan.length'"), std::string::npos) << r.err;
+}
+
 // OMPL is a plugin loaded on first use (docs/planning.md): the default route never loads it, so `herd plan` works
 // with the plugin missing; a plan that needs OMPL then stops with exit 3 naming the file it tried.
 // Every route is an OMPL solve (the default one by HerdShortest, docs/planning.md "OMPL as a plugin"): without the
