@@ -4,6 +4,7 @@
 #include <map>
 #include <memory>
 
+#include "herd/mission/records.h"
 #include "herd/mission/results_file.h"
 #include "herd/mission/statistics.h"
 #include "apps/commands.h"
@@ -49,7 +50,7 @@ void add_summarize_command(CLI::App& app, CommandRunner& runner) {
         const ResultsFile rf = read_results(path);
         if (rf.partial_last_line) print_line("herd: warning: " + path + ": ignoring a partial last line");
         for (const auto& h : rf.headers) {
-          const std::string fp = h.value("fingerprint", "");
+          const std::string fp = batch_header_from_json(h, path).fingerprint;  // checked when read
           if (fingerprint.empty()) {
             fingerprint = fp;
             first = path;

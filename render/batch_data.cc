@@ -69,7 +69,9 @@ bool value_less(const json& a, const json& b) {
   return value_text(a) < value_text(b);
 }
 
-//! A trial line; nullopt for a header line (herd.batch/1), which describes the batch.
+//! A trial line; nullopt for a header line (herd.batch/1), which describes the batch. Beside the TrialRecord keys,
+//! two layouts of other tools' lines are read when the typed keys are absent (docs/render.md "Batch pictures"):
+//! metrics.time_to_goal and top-level t / offset_distance.
 std::optional<Trial> read_trial(const json& j, const LineSource& src) {
   if (!j.is_object()) src.fail("trial", std::string("expected a JSON object per line, got ") + j.type_name());
   if (const json* sch = child(j, "schema"); sch && !child(j, "trial")) {

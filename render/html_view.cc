@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include "herd/core/error.h"
@@ -165,12 +166,13 @@ void require(bool ok, const std::string& path, std::size_t line, const char* key
   if (!ok) throw InputError(path + ":" + std::to_string(line), key, rule);
 }
 
-//! The header's fingerprint is its scenario's (an edited header would re-run another scenario than the one its
-//! trials ran). The keys' types were checked with the lines (mission::check_results_line).
-void check_header(const json& h, const std::string& path, std::size_t line) {
-  require(!h.contains("fingerprint") || !h.contains("scenario") ||
-              h["fingerprint"] == mission::scenario_fingerprint(h["scenario"]),
-          path, line, "fingerprint", "is not the fingerprint of the header's scenario (was the file edited?)");
+//! The header, typed (mission::BatchHeader; its keys were checked with the lines), whose fingerprint must be its
+//! scenario's (an edited header would re-run another scenario than the one its trials ran).
+mission::BatchHeader read_header(const json& l, const std::string& path, std::size_t line) {
+  mission::BatchHeader h = mission::batch_header_from_json(l, path + ":" + std::to_string(line));
+  require(h.fingerprint == mission::scenario_fingerprint(h.scenario), path, line, "fingerprint",
+          "is not the fingerprint of the header's scenario (was the file edited?)");
+  return h;
 }
 
 //! The trial line chosen: by index, or the worst (a failure farthest from the goal, else the slowest success),
@@ -200,8 +202,8 @@ const mission::TrialRecord& choose_trial(const std::vector<mission::TrialRecord>
 }
 
 //! The header's scenario file: as recorded, else relative to the results file's folder.
-std::string scenario_path(const json& header, const std::string& path) {
-  const std::string f = header.value("scenario_file", "");
+std::string scenario_path(const mission::BatchHeader& header, const std::string& path) {
+  const std::string& f = header.scenario_file;
   std::error_code ec;
   if (f.empty() || fs::path(f).is_absolute() || fs::exists(f, ec)) return f;
   const fs::path beside = fs::path(path).parent_path() / f;
@@ -209,8 +211,8 @@ std::string scenario_path(const json& header, const std::string& path) {
 }
 
 //! Re-runs the trial: the header's scenario with the trial's seed and parameters, the trajectory recorded.
-mission::Result rerun(const json& header, const mission::TrialRecord& line, const std::string& path) {
-  const json sc = mission::trial_scenario_json(header["scenario"], line.parameters, *line.seed, true);
+mission::Result rerun(const mission::BatchHeader& header, const mission::TrialRecord& line, const std::string& path) {
+  const json sc = mission::trial_scenario_json(header.scenario, line.parameters, *line.seed, true);
   const mission::Scenario s = mission::parse_scenario(sc, scenario_path(header, path));
   mission::WorldCache worlds;
   return mission::run_mission(s, worlds, {});
@@ -219,19 +221,19 @@ mission::Result rerun(const json& header, const mission::TrialRecord& line, cons
 ViewPage batch_page(const std::string& text, const std::string& path, const ViewOptions& opt) {
   std::vector<std::size_t> numbers;
   const std::vector<json> lines = detail::parse_lines(text, path, nullptr, &numbers);
-  const json* header = nullptr;
+  std::optional<mission::BatchHeader> header;
   std::vector<mission::TrialRecord> trials;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const json& l = lines[i];
     if (is_header(l)) {
-      check_header(l, path, numbers[i]);
-      header = header ? header : &l;
+      mission::BatchHeader h = read_header(l, path, numbers[i]);
+      if (!header) header = std::move(h);
     } else if (l.is_object() && l.contains("trial")) {
       trials.push_back(mission::trial_record_from_json(l, path + ":" + std::to_string(numbers[i])));
     }
   }
   const RenderedSvg charts = render_batch_svg(lines, path);
-  if (!header || !(*header).contains("scenario") || !(*header)["scenario"].is_object())
+  if (!header)
     throw InputError(path, "scenario", "no herd.batch/1 header line with the scenario: the trial cannot be re-run");
   std::string why;
   const mission::TrialRecord& line = choose_trial(trials, opt.trial, path, &why);
