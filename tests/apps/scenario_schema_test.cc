@@ -90,7 +90,9 @@ TEST(ScenarioSchema, DocsKeyTableMatchesTheSchema) {
   for (const KeyInfo& k : scenario_keys()) schema_keys.insert(k.key);
   for (const auto& kv : rows) {
     const std::string& key = kv.first;
-    if (key.find('`') == std::string::npos) EXPECT_TRUE(schema_keys.count(key)) << key << ": in the table but not in the schema";
+    if (key.find('`') == std::string::npos) {
+      EXPECT_TRUE(schema_keys.count(key)) << key << ": in the table but not in the schema";
+    }
   }
 }
 
