@@ -55,8 +55,8 @@ class PotentialHerd : public HerdModel {
     const HerdParams& hp = model.herd;
     flocking::RepulsionTree& built = ws->repulsion;  // built here; the workers read it through `tree`
     const flocking::RepulsionTree& tree = built;
-    built.build(st.sheep, model.controller.dimension, hp.flock_tolerance,
-               flocking::cutoff(hp), hp.min_distance);
+    built.build(st.sheep, model.controller.dimension, hp.flock_tolerance, flocking::cutoff(hp), hp.min_distance,
+                &ws->pool, threads);
     const Vec3 mean = herd_mean(st.sheep);
     const std::vector<int>& order = tree.order();  // tree order: consecutive sheep walk the same nodes (cache)
     parallel_for(ws->pool, st.sheep.size(), threads, [&](std::size_t begin, std::size_t end) {

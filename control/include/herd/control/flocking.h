@@ -6,14 +6,18 @@
 #include <cstddef>
 #include <vector>
 
-#include "herd/control/vec.h"
 #include "herd/control/params.h"
+#include "herd/control/parallel.h"
+#include "herd/control/vec.h"
 
 namespace herd::control::flocking {
 
 //! Salmon-Warren bound of a group's monopole (about its centroid) error relative to N/R^2, theta = b/R < 1:
 //! sum_{l>=2} (l+1) theta^l = theta^2 (3 - 2 theta)/(1 - theta)^2 (with B_2: times B_2/(N b^2)).
 double monopole_error_bound(double theta);
+//! Bound of a point source's field Taylor-expanded to second order about a point at R, relative to 1/R^2, with
+//! theta = a/R < 1 (a: the largest offset): sum_{l>=3} (l+1) theta^l = theta^3 (4 - 3 theta)/(1 - theta)^2.
+double local_error_bound(double theta);
 //! The largest opening ratio theta < 0.9 with monopole_error_bound(theta) (1 + theta)^2 <= tau (bisection).
 double opening_angle(double tolerance);
 //! s_eq = (c_rep / c_att)^(1/3): two sheep at s_eq balance c_rep/s^2 = c_att s [m] (1 m when c_att = 0).
@@ -28,41 +32,61 @@ double repulsion_scale(const std::vector<Vec3>& sheep, std::size_t i, double min
 //! Exact -(c_att/n) sum_k (s_i - s_k) evaluated as -c_att (s_i - s_bar) [m/s] (equal up to rounding).
 inline Vec3 attraction(const Vec3& s, const Vec3& mean, double c_att) { return -c_att * (s - mean); }
 
-//! Barnes-Hut tree over the sheep (quadtree in 2-D, octree in 3-D), built once per step, read concurrently.
+//! Barnes-Hut tree over the sheep (quadtree in 2-D, octree in 3-D) with one shared walk per target cell (a node
+//! of at most 32 sheep): groups far from the whole cell go into a second-order local expansion about its centroid,
+//! the rest into each sheep's own walk. Built and evaluated once per step; read concurrently.
 class RepulsionTree {
  public:
-  //! Builds over `sheep`. A group of N sheep, centroid c, radius b and second moment B_2 = sum |s_k - c|^2 is
-  //! used whole (monopole) for a sheep at R = |s_i - c| when R - b >= max(cutoff, d_min) and
-  //! q g(b/R) (1 + b/R)^2 <= tau with q = B_2/(N b^2): its error is then <= tau times its sum of 1/d^2.
-  void build(const std::vector<Vec3>& sheep, int dim, double tolerance, double cutoff, double min_distance);
+  //! Builds over `sheep` and evaluates every sheep's repulsion (on `threads` threads of `pool` when given: the
+  //! values do not depend on the thread count). A group of N sheep, centroid c, radius b, B_2 = sum |s_k - c|^2
+  //! is used whole by a sheep at R = |s_i - c| when R - b >= max(cutoff, d_min) and q g(b/R) (1 + b/R)^2 <= tau,
+  //! q = B_2/(N b^2); by a whole cell (centroid z, radius a) at R = |z - c| when R - a - b >= max(cutoff, d_min)
+  //! and (q g(b/(R-a))/(R-a)^2 + h(a/R)/R^2) (R + a + b)^2 <= tau (h = local_error_bound); either way its error is
+  //! at most tau times its sum of 1/d^2 (docs/large-herds.md).
+  void build(const std::vector<Vec3>& sheep, int dim, double tolerance, double cutoff, double min_distance,
+             ThreadPool* pool = nullptr, int threads = 1);
   //! Approximate sum_k (s_i - s_k)/|.|^3 on sheep i [1/m^2]; |error| <= error_bound(i) <= tau A_i.
-  Vec3 repulsion(std::size_t i) const;
-  //! The sheep indices in tree order (neighbours next to each other): walking sheep in this order reuses cache.
+  Vec3 repulsion(std::size_t i) const { return field_[i]; }
+  //! The sheep indices in tree order (neighbours next to each other).
   const std::vector<int>& order() const { return order_; }
-  //! The Salmon-Warren bound on |repulsion(i) - exact| from the groups used whole [1/m^2].
-  double error_bound(std::size_t i) const;
+  //! The bound on |repulsion(i) - exact| of the groups used whole, by the cell and by the sheep [1/m^2].
+  double error_bound(std::size_t i) const { return bound_[i]; }
 
  private:
   struct Node {
     Vec3 centroid{Vec3::Zero()};  //!< mean of the node's sheep [m]
     double b{0.0};      //!< largest distance of a sheep from the centroid [m]
     double b2sum{0.0};  //!< B_2 = sum |s_k - c|^2 [m^2]
-    double open2{0.0};  //!< used whole for R^2 >= open2 [m^2]
+    double open2{0.0};  //!< used whole by one sheep for R^2 >= open2 (loose tolerance) [m^2]
+    double open{0.0};   //!< sqrt(open2) [m]
+    double open2_strict{0.0};  //!< the same with the tolerance itself [m^2]
+    double err{0.0}, err_strict{0.0};  //!< N q g(b/r_open): R^2 times the bound of the group used at R [1]
+    double own{0.0};    //!< N/(1 + b/r_open)^2: at most R^2 times the group's sum of 1/d^2 [1]
     double count{0.0};  //!< N
     int begin{0}, end{0};            //!< range in order_
     int first_child{-1}, children{0};  //!< contiguous children, none for a leaf
   };
+  struct Local;
+  struct Sums;
   int split(int node, const Vec3& centre, double half, int depth);
   void finish(Node* node) const;
-  template <class Far, class Near>
-  void walk(std::size_t i, Far far, Near near) const;
+  void evaluate(const Node& cell);
+  bool cell_accepts(const Node& cell, const Node& group, double R, double* error) const;
+  template <class Use, class Near, class Undecided>
+  void cell_walk(const Node& cell, Use use, Near near, Undecided undecided) const;
+  template <bool kStrict>
+  void sheep_walk(int start, std::size_t pos, Sums* sums) const;
+  void pairs(std::size_t pos, int begin, int end, Sums* sums) const;
 
   const std::vector<Vec3>* sheep_{nullptr};
   int dim_{2};
-  double tolerance_{0.0}, far_{0.0}, min_distance_{0.0};
-  std::array<double, 32> angles_{};  //!< opening angle for q in ((k)/32, (k+1)/32]
+  double tolerance_{0.0}, loose_{0.0}, far_{0.0}, min_distance_{0.0};  //!< tau, the walk's tau_l, r_c, d_min
+  std::array<double, 32> angles_{}, loose_angles_{};  //!< opening angle for q in ((k)/32, (k+1)/32], tau / tau_l
   std::vector<Node> nodes_;
-  std::vector<int> order_, scratch_;
+  std::vector<int> order_, scratch_, cells_;  //!< cells_: the target cells, in tree order
+  std::vector<double> xs_, ys_, zs_;          //!< sheep positions in tree order [m]
+  std::vector<Vec3> field_;                   //!< repulsion per sheep index [1/m^2]
+  std::vector<double> bound_;                 //!< error bound per sheep index [1/m^2]
 };
 
 }  // namespace herd::control::flocking
