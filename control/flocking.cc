@@ -4,6 +4,10 @@
 #include <array>
 #include <cmath>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 namespace herd::control::flocking {
 namespace {
 constexpr int kLeafSize = 8;   // sheep per leaf: below this a node is summed pair by pair
@@ -330,25 +334,60 @@ void RepulsionTree::evaluate(const Node& cell) {
   }
 }
 
-// The pairs of the sheep at tree position pos with those at [begin, end), itself skipped, clamped at d_min.
+// The pairs of the sheep at tree position pos with those at [begin, end), itself skipped, clamped at d_min; two
+// pairs at a time with SSE2 (lane sums added last: the same order whatever the thread).
 void RepulsionTree::pairs(std::size_t pos, int begin, int end, Sums* sums) const {
   const double x = xs_[pos], y = ys_[pos], z = zs_[pos], dmin = min_distance_;
   double sx = 0.0, sy = 0.0, sz = 0.0, sa = 0.0;
   const auto p = static_cast<int>(pos);
-  auto run = [&](int from, int to) {
-    for (int k = from; k < to; ++k) {
-      const auto u = static_cast<std::size_t>(k);
-      const double ex = x - xs_[u], ey = y - ys_[u], ez = z - zs_[u];
-      const double d = std::max(std::sqrt(ex * ex + ey * ey + ez * ez), dmin);
-      const double inv = 1.0 / (d * d * d);
-      sx += ex * inv;
-      sy += ey * inv;
-      sz += ez * inv;
-      sa += inv * d;
-    }
+  auto one = [&](int k) {
+    const auto u = static_cast<std::size_t>(k);
+    const double ex = x - xs_[u], ey = y - ys_[u], ez = z - zs_[u];
+    const double d = std::max(std::sqrt(ex * ex + ey * ey + ez * ez), dmin);
+    const double inv = 1.0 / (d * d * d);
+    sx += ex * inv;
+    sy += ey * inv;
+    sz += ez * inv;
+    sa += inv * d;
   };
+#ifdef __SSE2__
+  const __m128d X = _mm_set1_pd(x), Y = _mm_set1_pd(y), Z = _mm_set1_pd(z), D = _mm_set1_pd(dmin),
+                one_pd = _mm_set1_pd(1.0);
+  __m128d SX = _mm_setzero_pd(), SY = SX, SZ = SX, SA = SX;
+  auto run = [&](int from, int to) {
+    int k = from;
+    for (; k + 1 < to; k += 2) {
+      const auto u = static_cast<std::size_t>(k);
+      const __m128d ex = _mm_sub_pd(X, _mm_loadu_pd(&xs_[u])), ey = _mm_sub_pd(Y, _mm_loadu_pd(&ys_[u])),
+                    ez = _mm_sub_pd(Z, _mm_loadu_pd(&zs_[u]));
+      const __m128d d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(ex, ex), _mm_mul_pd(ey, ey)), _mm_mul_pd(ez, ez));
+      const __m128d d = _mm_max_pd(_mm_sqrt_pd(d2), D);
+      const __m128d inv = _mm_div_pd(one_pd, _mm_mul_pd(_mm_mul_pd(d, d), d));
+      SX = _mm_add_pd(SX, _mm_mul_pd(ex, inv));
+      SY = _mm_add_pd(SY, _mm_mul_pd(ey, inv));
+      SZ = _mm_add_pd(SZ, _mm_mul_pd(ez, inv));
+      SA = _mm_add_pd(SA, _mm_mul_pd(inv, d));
+    }
+    if (k < to) one(k);
+  };
+#else
+  auto run = [&](int from, int to) {
+    for (int k = from; k < to; ++k) one(k);
+  };
+#endif
   run(begin, std::min(p, end));
   run(std::max(p + 1, begin), end);
+#ifdef __SSE2__
+  alignas(16) double lane[2];
+  auto add = [&](__m128d v, double* s) {
+    _mm_store_pd(lane, v);
+    *s += lane[0] + lane[1];
+  };
+  add(SX, &sx);
+  add(SY, &sy);
+  add(SZ, &sz);
+  add(SA, &sa);
+#endif
   sums->field += Vec3(sx, sy, sz);
   sums->scale += sa;
 }
