@@ -35,6 +35,30 @@ TEST(LargeHerd, OpeningAngleMeetsTheBound) {
   EXPECT_NEAR(flocking::monopole_error_bound(0.5), 2.0, 1e-15);
 }
 
+TEST(LargeHerd, LocalErrorBoundIsTheSeriesTail) {
+  // h(theta) = sum_{l>=3} (l+1) theta^l: the truncation of a second-order expansion of 1/|x|'s gradient.
+  for (double th : {0.05, 0.2, 0.4, 0.7}) {
+    double tail = 0.0;
+    for (int l = 3; l < 400; ++l) tail += (l + 1) * std::pow(th, l);
+    EXPECT_NEAR(flocking::local_error_bound(th), tail, 1e-12 * tail);
+  }
+}
+
+TEST(LargeHerd, CellExpansionMeetsItsBoundOnAFarCluster) {
+  // A tight cluster 20 m from a disc of 1,000 sheep: the disc's cells take the cluster whole through their local
+  // expansions (the cutoff is small), and every sheep stays within its bound; with the expansion's second-order
+  // term dropped the bound would not hold (the tests of check_tree would fail).
+  for (int dim : {2, 3}) {
+    auto herd = random_herd(1000, dim, 2.0, 0, 77);
+    const auto cluster = random_herd(600, dim, 0.3, 0, 78);
+    for (const Vec3& c : cluster) herd.push_back(c + Vec3(20.0, 0.0, 0.0));
+    const ErrorStats st = check_tree(herd, dim, 0.01);
+    std::printf("far cluster dim %d: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e\n", dim, st.worst_ratio,
+                st.worst_relative);
+    EXPECT_GT(st.worst_ratio, 0.0);
+  }
+}
+
 TEST(LargeHerd, TreeRepulsionWithinToleranceOnRandomHerds) {
   for (int dim : {2, 3}) {
     for (int clusters : {0, 5}) {
