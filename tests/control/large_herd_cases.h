@@ -42,6 +42,7 @@ inline std::vector<Vec3> random_herd(std::size_t n, int dim, double radius, int 
 struct ErrorStats {
   double worst_ratio{0.0};   // max_i |fast - exact| / (tau A_i)
   double worst_relative{0.0};  // max_i |fast - exact| / |exact|
+  double worst_of_bound{0.0};  // max_i |fast - exact| / error_bound(i) (sheep with a bound > 0)
 };
 
 // Every sheep (edge sheep included): |tree - exact| <= the tree's own bound <= tau A_i.
@@ -58,6 +59,7 @@ inline ErrorStats check_tree(const std::vector<Vec3>& sheep, int dim, double tau
     EXPECT_LE(err, tree.error_bound(i) * (1.0 + 1e-9) + 1e-12 * scale) << "sheep " << i;
     EXPECT_LE(tree.error_bound(i), tau * scale * (1.0 + 1e-9)) << "sheep " << i;
     st.worst_ratio = std::max(st.worst_ratio, err / (tau * scale));
+    if (tree.error_bound(i) > 0.0) st.worst_of_bound = std::max(st.worst_of_bound, err / tree.error_bound(i));
     st.worst_relative = std::max(st.worst_relative, err / std::max(exact.norm(), 1e-300));
   }
   return st;

@@ -18,8 +18,9 @@ TEST(LargeHerdHeavy, TwentyThousandSheepWithinTheBoundUniformClusteredAndOutlier
                                                herd_with_outliers(n, dim, radius, 100.0, 63)};
     for (std::size_t h = 0; h < herds.size(); ++h) {
       const ErrorStats st = check_tree(herds[h], dim, 0.25);
-      std::printf("dim %d herd %s n %zu: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e\n", dim,
-                  h == 0 ? "uniform" : h == 1 ? "clusters" : "outliers", n, st.worst_ratio, st.worst_relative);
+      std::printf("dim %d herd %s n %zu: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e, worst |err|/bound %.2e\n",
+                  dim, h == 0 ? "uniform" : h == 1 ? "clusters" : "outliers", n, st.worst_ratio, st.worst_relative,
+                  st.worst_of_bound);
       EXPECT_GT(st.worst_ratio, 0.0);  // the far field was used (an exact sum would give 0)
     }
   }

@@ -53,8 +53,8 @@ TEST(LargeHerd, CellExpansionMeetsItsBoundOnAFarCluster) {
     const auto cluster = random_herd(600, dim, 0.3, 0, 78);
     for (const Vec3& c : cluster) herd.push_back(c + Vec3(20.0, 0.0, 0.0));
     const ErrorStats st = check_tree(herd, dim, 0.01);
-    std::printf("far cluster dim %d: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e\n", dim, st.worst_ratio,
-                st.worst_relative);
+    std::printf("far cluster dim %d: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e, worst |err|/bound %.2e\n", dim,
+                st.worst_ratio, st.worst_relative, st.worst_of_bound);
     EXPECT_GT(st.worst_ratio, 0.0);
   }
 }
@@ -66,8 +66,8 @@ TEST(LargeHerd, TreeRepulsionWithinToleranceOnRandomHerds) {
         const double radius = 0.15 * std::pow(static_cast<double>(n), 1.0 / dim);  // ~equilibrium density
         const auto herd = random_herd(n, dim, radius, clusters, 17 + n + dim);
         const ErrorStats st = check_tree(herd, dim, 0.25);
-        std::printf("dim %d clusters %d n %5zu: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e\n", dim, clusters,
-                    n, st.worst_ratio, st.worst_relative);
+        std::printf("dim %d clusters %d n %5zu: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e, worst |err|/bound %.2e\n",
+                    dim, clusters, n, st.worst_ratio, st.worst_relative, st.worst_of_bound);
       }
     }
   }
@@ -80,8 +80,8 @@ TEST(LargeHerd, OutliersAHundredMetresOutKeepEverySheepWithinTheBound) {
     for (std::size_t n : {1000u, 2000u}) {
       const auto herd = herd_with_outliers(n, dim, 0.15 * std::pow(static_cast<double>(n), 1.0 / dim), 100.0, 41 + n);
       const ErrorStats st = check_tree(herd, dim, 0.25);
-      std::printf("outliers dim %d n %zu: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e\n", dim, n, st.worst_ratio,
-                  st.worst_relative);
+      std::printf("outliers dim %d n %zu: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e, worst |err|/bound %.2e\n", dim, n,
+                  st.worst_ratio, st.worst_relative, st.worst_of_bound);
     }
 }
 
@@ -91,8 +91,8 @@ TEST(LargeHerd, DenseTenThousandNeedsTheFarField) {
   const auto herd = random_herd(10000, 2, 7.0, 0, 5);
   const double tau = 0.05;
   const ErrorStats st = check_tree(herd, 2, tau);
-  std::printf("2-D n 10000 tau %.2f: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e\n", tau, st.worst_ratio,
-              st.worst_relative);
+  std::printf("2-D n 10000 tau %.2f: worst |err|/(tau A) %.2e, worst |err|/|F| %.2e, worst |err|/bound %.2e\n", tau,
+              st.worst_ratio, st.worst_relative, st.worst_of_bound);
   HerdParams hp;
   hp.flock_tolerance = tau;
   const double rc = flocking::cutoff(hp);
