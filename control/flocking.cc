@@ -15,7 +15,7 @@ constexpr int kMaxDepth = 48;  // coincident sheep stop the subdivision here
 constexpr double kCellSize = 128;  // sheep per target cell: the largest nodes of at most this many share a walk
 // tau_l / tau of the budgeted walk (docs/large-herds.md): where the exact near pairs carry a large part of A_i
 // (2-D) a group may err by more than tau times its own 1/d^2 sum and the sheep still meet tau A_i.
-constexpr double kLoose2 = 3.0, kLoose3 = 1.5;  // sheep per target cell: the largest nodes of at most this many share one walk
+constexpr double kLoose2 = 3.0, kLoose3 = 1.5;
 }  // namespace
 
 double monopole_error_bound(double theta) {
@@ -201,7 +201,7 @@ int RepulsionTree::split(int id, const Vec3& centre, double half, int depth) {
 
 // Whether `group` at R = |z - c| from the cell's centroid z is used whole for the cell: no pair closer than
 // max(r_c, d_min), and its monopole error (at R - a or more from c) plus the truncation of its field's second-order
-// expansion about z, times (R + a + b)^2, at most tau. *error: N (q g(b/(R-a))/(R-a)^2 + h(a/R)/R^2) [1/m^2].
+// expansion about z, times (R + a + b)^2, at most tau_l. *error: N (q g(b/(R-a))/(R-a)^2 + h(a/R)/R^2) [1/m^2].
 bool RepulsionTree::cell_accepts(const Node& cell, const Node& group, double R, double* error) const {
   const double a = cell.b, b = group.b;
   if (R - a - b < far_) return false;

@@ -32,17 +32,18 @@ double repulsion_scale(const std::vector<Vec3>& sheep, std::size_t i, double min
 //! Exact -(c_att/n) sum_k (s_i - s_k) evaluated as -c_att (s_i - s_bar) [m/s] (equal up to rounding).
 inline Vec3 attraction(const Vec3& s, const Vec3& mean, double c_att) { return -c_att * (s - mean); }
 
-//! Barnes-Hut tree over the sheep (quadtree in 2-D, octree in 3-D) with one shared walk per target cell (a node
-//! of at most 32 sheep): groups far from the whole cell go into a second-order local expansion about its centroid,
-//! the rest into each sheep's own walk. Built and evaluated once per step; read concurrently.
+//! Barnes-Hut tree over the sheep (quadtree in 2-D, octree in 3-D) with one shared walk per cell (the largest
+//! nodes of at most 128 sheep): groups far from the whole cell go into a second-order local expansion about its
+//! centroid, the rest into each sheep's own walk. Built and evaluated once per step; read concurrently.
 class RepulsionTree {
  public:
   //! Builds over `sheep` and evaluates every sheep's repulsion (on `threads` threads of `pool` when given: the
   //! values do not depend on the thread count). A group of N sheep, centroid c, radius b, B_2 = sum |s_k - c|^2
-  //! is used whole by a sheep at R = |s_i - c| when R - b >= max(cutoff, d_min) and q g(b/R) (1 + b/R)^2 <= tau,
+  //! is used whole by a sheep at R = |s_i - c| when R - b >= max(cutoff, d_min) and q g(b/R) (1 + b/R)^2 <= tau_l,
   //! q = B_2/(N b^2); by a whole cell (centroid z, radius a) at R = |z - c| when R - a - b >= max(cutoff, d_min)
-  //! and (q g(b/(R-a))/(R-a)^2 + h(a/R)/R^2) (R + a + b)^2 <= tau (h = local_error_bound); either way its error is
-  //! at most tau times its sum of 1/d^2 (docs/large-herds.md).
+  //! and (q g(b/(R-a))/(R-a)^2 + h(a/R)/R^2) (R + a + b)^2 <= tau_l (h = local_error_bound). tau_l is 3 tau (2-D)
+  //! or 1.5 tau (3-D); a sheep whose summed bound exceeds tau times a lower bound of its A_i is summed again with
+  //! tau_l = tau, group by group within tau (docs/large-herds.md).
   void build(const std::vector<Vec3>& sheep, int dim, double tolerance, double cutoff, double min_distance,
              ThreadPool* pool = nullptr, int threads = 1);
   //! Approximate sum_k (s_i - s_k)/|.|^3 on sheep i [1/m^2]; |error| <= error_bound(i) <= tau A_i.
