@@ -47,6 +47,16 @@ std::vector<json> all_golden_trials() {
 }
 
 // A real small batch in memory with every optional part on: trajectory, success flags, wall time.
+// Runs `spec` on one thread into memory: the header and the trial lines.
+MemorySink run_in_memory(const BatchSpec& spec) {
+  MemorySink sink;
+  WorldCache worlds;
+  BatchControl control;
+  control.jobs = 1;
+  run_batch(spec, sink, worlds, control);
+  return sink;
+}
+
 std::vector<json> memory_batch() {
   BatchSpec spec;
   spec.scenario = read_scenario_file(kScenarios + "fig5.json");
@@ -54,12 +64,7 @@ std::vector<json> memory_batch() {
   spec.trials = 2;
   spec.trajectory = spec.timing = spec.success_flags = true;
   spec.sweeps.push_back(parse_sweep("herd.noise.motion=0,1"));
-  MemorySink sink;
-  WorldCache worlds;
-  BatchControl control;
-  control.jobs = 1;
-  run_batch(spec, sink, worlds, control);
-  return sink.lines;
+  return run_in_memory(spec).lines;
 }
 
 TEST(Records, EveryKeyOfARealTrialLineIsAFieldOfTrialRecord) {
@@ -164,11 +169,7 @@ TEST(Records, TheBatchHeaderIsTheTypeAndReadsBack) {
   spec.trials = 1;
   spec.sweeps.push_back(parse_sweep("herd.noise.motion=0"));
   spec.sweeps.push_back(parse_sweep("goal.tolerance=0.5"));
-  MemorySink sink;
-  WorldCache worlds;
-  BatchControl control;
-  control.jobs = 1;
-  run_batch(spec, sink, worlds, control);
+  const MemorySink sink = run_in_memory(spec);
   const BatchHeader h = batch_header_from_json(sink.header, "r.jsonl:1");
   EXPECT_EQ(h.scenario_file, "fig5.json");
   EXPECT_EQ(h.scenario, spec.scenario);
