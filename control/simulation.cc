@@ -332,7 +332,8 @@ void herder_slots(const Model& model, const Controller& controller, const Herder
                   const Corridor* certified, const Vec3& h, const Vec3& target, State* st, Workspace* ws) {
   if (braking(model.herders)) ws->slots0 = st->report.desired;
   const double inf = std::numeric_limits<double>::infinity();
-  const double spread_rate = certified ? certified->max_spread_rate : inf, turn_rate = certified ? certified->max_turn_rate : inf;
+  const double spread_rate = certified ? certified->max_spread_rate : inf;
+  const double turn_rate = certified ? certified->max_turn_rate : inf;
   strategy.desired(model, StrategyInput{controller, h, ws->estimates, target, spread_rate, turn_rate}, st);
   const std::size_t m = st->herders.size();
   for (std::size_t j = 0; j < st->input.herder_override.size() && j < m; ++j)

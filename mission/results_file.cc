@@ -53,7 +53,6 @@ void write_all(int fd, const std::string& s, const std::string& path) {
   }
 }
 
-
 std::string join(const std::vector<std::string>& v, const std::string& sep = ", ") {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : sep) + x;

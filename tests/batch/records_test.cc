@@ -46,7 +46,6 @@ std::vector<json> all_golden_trials() {
   return out;
 }
 
-// A real small batch in memory with every optional part on: trajectory, success flags, wall time.
 // Runs `spec` on one thread into memory: the header and the trial lines.
 MemorySink run_in_memory(const BatchSpec& spec) {
   MemorySink sink;
@@ -57,6 +56,7 @@ MemorySink run_in_memory(const BatchSpec& spec) {
   return sink;
 }
 
+// A real small batch in memory with every optional part on: trajectory, success flags, wall time.
 std::vector<json> memory_batch() {
   BatchSpec spec;
   spec.scenario = read_scenario_file(kScenarios + "fig5.json");
