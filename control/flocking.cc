@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #ifdef __SSE2__
 #include <emmintrin.h>
@@ -15,7 +17,7 @@ constexpr int kMaxDepth = 48;  // coincident sheep stop the subdivision here
 constexpr double kCellSize = 128;  // sheep per target cell: the largest nodes of at most this many share a walk
 // tau_l / tau of the budgeted walk (docs/large-herds.md): where the exact near pairs carry a large part of A_i
 // (2-D) a group may err by more than tau times its own 1/d^2 sum and the sheep still meet tau A_i.
-constexpr double kLoose2 = 3.0, kLoose3 = 1.5;
+constexpr double kLoose2 = 1.5, kLoose3 = 1.25;
 }  // namespace
 
 double monopole_error_bound(double theta) {
@@ -26,11 +28,11 @@ double local_error_bound(double theta) {
   return theta * theta * theta * (4.0 - 3.0 * theta) / ((1.0 - theta) * (1.0 - theta));
 }
 
-double opening_angle(double tolerance) {
-  double lo = 0.0, hi = 0.9;  // g(0.9) (1.9)^2 >> 1 >= tau
+double opening_angle(double tolerance, double q) {
+  double lo = 0.0, hi = 0.9;  // the condition holds at lo throughout (capped at 0.9)
   for (int k = 0; k < 60; ++k) {
     const double mid = 0.5 * (lo + hi);
-    (monopole_error_bound(mid) * (1.0 + mid) * (1.0 + mid) <= tolerance ? lo : hi) = mid;
+    (q * monopole_error_bound(mid) * (1.0 + q * mid * mid) <= tolerance ? lo : hi) = mid;
   }
   return lo;
 }
@@ -74,8 +76,8 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   min_distance_ = min_distance;
   loose_ = (dim == 2 ? kLoose2 : kLoose3) * tolerance;
   for (std::size_t k = 0; k < angles_.size(); ++k) {
-    angles_[k] = opening_angle(tolerance / ((k + 1.0) / 32.0));
-    loose_angles_[k] = opening_angle(loose_ / ((k + 1.0) / 32.0));
+    angles_[k] = opening_angle(tolerance, (k + 1.0) / 32.0);
+    loose_angles_[k] = opening_angle(loose_, (k + 1.0) / 32.0);
   }
   const int n = static_cast<int>(sheep.size());
   order_.resize(static_cast<std::size_t>(n));
@@ -143,7 +145,8 @@ void RepulsionTree::finish(Node* node) const {
   // Opening radii: b/R at most the angle whose bound, scaled by q = B_2/(N b^2) <= 1, meets the tolerance
   // (q rounded up to a multiple of 1/32: the table's angle is never larger than the exact one); the loose one
   // for the budgeted walk, the strict one for its fallback. err: N q g(b/r_open), the error times R^2 of a group
-  // used at R >= r_open; own: N/(1 + b/r_open)^2 <= R^2 times its sum of 1/d^2.
+  // used at R >= r_open; own: N/(1 + B_2/(N r_open^2)) <= R^2 times its sum of 1/d^2 (AM-HM:
+  // sum_k 1/|x - s_k|^2 >= N^2 / sum_k |x - s_k|^2 = N/(|x - c|^2 + B_2/N)).
   const double q = b2 > 0.0 ? sum / (node->count * b2) : 0.0;
   const auto slot = static_cast<std::size_t>(q > 0.0 ? std::min(31.0, std::ceil(q * 32.0) - 1.0) : 0.0);
   auto radius = [&](const std::array<double, 32>& angles) {
@@ -155,7 +158,8 @@ void RepulsionTree::finish(Node* node) const {
   node->open = loose;
   node->err_strict = node->count * q * monopole_error_bound(node->b / strict);
   node->err = node->count * q * monopole_error_bound(node->b / loose);
-  node->own = node->count / ((1.0 + node->b / loose) * (1.0 + node->b / loose));
+  node->own = node->count / (1.0 + sum / (node->count * loose * loose));
+  node->own_strict = node->count / (1.0 + sum / (node->count * strict * strict));
 }
 
 // Splits node `id` (box centre, half-width) into its non-empty quadrants/octants, stably, and recurses.
@@ -201,11 +205,12 @@ int RepulsionTree::split(int id, const Vec3& centre, double half, int depth) {
 
 // Whether `group` at R = |z - c| from the cell's centroid z is used whole for the cell: no pair closer than
 // max(r_c, d_min), and its monopole error (at R - a or more from c) plus the truncation of its field's second-order
-// expansion about z, times (R + a + b)^2, at most tau_l. *error: N (q g(b/(R-a))/(R-a)^2 + h(a/R)/R^2) [1/m^2].
+// expansion about z, times (R + a)^2 + B_2/N (AM-HM: N over it is at most the group's sum of 1/d^2 at every sheep of
+// the cell), at most tau_l. *error: N (q g(b/(R-a))/(R-a)^2 + h(a/R)/R^2) [1/m^2].
 bool RepulsionTree::cell_accepts(const Node& cell, const Node& group, double R, double* error) const {
   const double a = cell.b, b = group.b;
   if (R - a - b < far_) return false;
-  const double Rn = R - a, beta = b / Rn, alpha = a / R, span = (R + a + b) * (R + a + b);
+  const double Rn = R - a, beta = b / Rn, alpha = a / R, span = (R + a) * (R + a) + group.b2sum / group.count;
   const double q = b > 0.0 ? group.b2sum / (group.count * b * b) : 0.0;
   const double rel = q * monopole_error_bound(beta) / (Rn * Rn) + local_error_bound(alpha) / (R * R);
   if (rel * span > loose_) return false;
@@ -270,40 +275,181 @@ void RepulsionTree::cell_walk(const Node& cell, Use use, Near near, Undecided un
   }
 }
 
-// One sheep's sums: the repulsion [1/m^2], the error bound E of the groups used [1/m^2] and a lower bound A_lo on
-// its A_i [1/m^2] (exact pairs' 1/d^2, each group's N/(R + b)^2 or less).
-struct RepulsionTree::Sums {
-  Vec3 field{Vec3::Zero()};
-  double bound{0.0}, scale{0.0};
+// Four lanes of doubles: four neighbouring sheep walked together. Two SSE2 registers, or plain doubles without
+// SSE2; the same IEEE operations either way, lane by lane. A mask is all bits set in its lanes.
+namespace {
+#ifdef __SSE2__
+struct Lanes {
+  __m128d lo, hi;
+};
+inline Lanes set1(double v) { return {_mm_set1_pd(v), _mm_set1_pd(v)}; }
+inline Lanes load(const double* p) { return {_mm_loadu_pd(p), _mm_loadu_pd(p + 2)}; }
+inline void store(const Lanes& a, double* p) {
+  _mm_storeu_pd(p, a.lo);
+  _mm_storeu_pd(p + 2, a.hi);
+}
+inline Lanes operator+(const Lanes& a, const Lanes& b) { return {_mm_add_pd(a.lo, b.lo), _mm_add_pd(a.hi, b.hi)}; }
+inline Lanes operator-(const Lanes& a, const Lanes& b) { return {_mm_sub_pd(a.lo, b.lo), _mm_sub_pd(a.hi, b.hi)}; }
+inline Lanes operator*(const Lanes& a, const Lanes& b) { return {_mm_mul_pd(a.lo, b.lo), _mm_mul_pd(a.hi, b.hi)}; }
+inline Lanes operator/(const Lanes& a, const Lanes& b) { return {_mm_div_pd(a.lo, b.lo), _mm_div_pd(a.hi, b.hi)}; }
+inline Lanes sqrt(const Lanes& a) { return {_mm_sqrt_pd(a.lo), _mm_sqrt_pd(a.hi)}; }
+inline Lanes max(const Lanes& a, const Lanes& b) { return {_mm_max_pd(a.lo, b.lo), _mm_max_pd(a.hi, b.hi)}; }
+inline Lanes ge(const Lanes& a, const Lanes& b) { return {_mm_cmpge_pd(a.lo, b.lo), _mm_cmpge_pd(a.hi, b.hi)}; }
+inline Lanes gt(const Lanes& a, const Lanes& b) { return {_mm_cmpgt_pd(a.lo, b.lo), _mm_cmpgt_pd(a.hi, b.hi)}; }
+inline Lanes operator&(const Lanes& a, const Lanes& m) { return {_mm_and_pd(a.lo, m.lo), _mm_and_pd(a.hi, m.hi)}; }
+//! The lanes of m not in n.
+inline Lanes minus(const Lanes& m, const Lanes& n) { return {_mm_andnot_pd(n.lo, m.lo), _mm_andnot_pd(n.hi, m.hi)}; }
+inline int bits(const Lanes& m) { return _mm_movemask_pd(m.lo) | (_mm_movemask_pd(m.hi) << 2); }
+inline Lanes select(const Lanes& m, const Lanes& a, const Lanes& b) {  // a in m's lanes, else b
+  return {_mm_or_pd(_mm_and_pd(m.lo, a.lo), _mm_andnot_pd(m.lo, b.lo)),
+          _mm_or_pd(_mm_and_pd(m.hi, a.hi), _mm_andnot_pd(m.hi, b.hi))};
+}
+#else
+struct Lanes {
+  double v[4];
+};
+inline double from_bits(std::uint64_t u) {
+  double d;
+  std::memcpy(&d, &u, sizeof d);
+  return d;
+}
+inline std::uint64_t to_bits(double d) {
+  std::uint64_t u;
+  std::memcpy(&u, &d, sizeof u);
+  return u;
+}
+template <class F>
+inline Lanes each(F f) {
+  Lanes out;
+  for (int l = 0; l < 4; ++l) out.v[l] = f(l);
+  return out;
+}
+inline Lanes set1(double v) { return {{v, v, v, v}}; }
+inline Lanes load(const double* p) { return {{p[0], p[1], p[2], p[3]}}; }
+inline void store(const Lanes& a, double* p) { std::memcpy(p, a.v, sizeof a.v); }
+inline Lanes operator+(const Lanes& a, const Lanes& b) { return each([&](int l) { return a.v[l] + b.v[l]; }); }
+inline Lanes operator-(const Lanes& a, const Lanes& b) { return each([&](int l) { return a.v[l] - b.v[l]; }); }
+inline Lanes operator*(const Lanes& a, const Lanes& b) { return each([&](int l) { return a.v[l] * b.v[l]; }); }
+inline Lanes operator/(const Lanes& a, const Lanes& b) { return each([&](int l) { return a.v[l] / b.v[l]; }); }
+inline Lanes sqrt(const Lanes& a) { return each([&](int l) { return std::sqrt(a.v[l]); }); }
+inline Lanes max(const Lanes& a, const Lanes& b) { return each([&](int l) { return std::max(a.v[l], b.v[l]); }); }
+inline Lanes ge(const Lanes& a, const Lanes& b) {
+  return each([&](int l) { return from_bits(a.v[l] >= b.v[l] ? ~std::uint64_t{0} : 0); });
+}
+inline Lanes gt(const Lanes& a, const Lanes& b) {
+  return each([&](int l) { return from_bits(a.v[l] > b.v[l] ? ~std::uint64_t{0} : 0); });
+}
+inline Lanes operator&(const Lanes& a, const Lanes& m) {
+  return each([&](int l) { return from_bits(to_bits(a.v[l]) & to_bits(m.v[l])); });
+}
+inline Lanes minus(const Lanes& m, const Lanes& n) {
+  return each([&](int l) { return from_bits(to_bits(m.v[l]) & ~to_bits(n.v[l])); });
+}
+inline int bits(const Lanes& m) {
+  int out = 0;
+  for (int l = 0; l < 4; ++l) out |= (to_bits(m.v[l]) >> 63 != 0 ? 1 : 0) << l;
+  return out;
+}
+inline Lanes select(const Lanes& m, const Lanes& a, const Lanes& b) {
+  return each([&](int l) { return to_bits(m.v[l]) != 0 ? a.v[l] : b.v[l]; });
+}
+#endif
+//! The mask of the lanes set in `lanes` (bit l: lane l).
+Lanes mask_of(int lanes) {
+  alignas(16) double m[4];
+  const double all = [] {
+    double d;
+    const std::uint64_t u = ~std::uint64_t{0};
+    std::memcpy(&d, &u, sizeof d);
+    return d;
+  }();
+  for (int l = 0; l < 4; ++l) m[l] = (lanes >> l) & 1 ? all : 0.0;
+  return load(m);
+}
+const std::array<Lanes, 16> kLaneMasks = [] {
+  std::array<Lanes, 16> out;
+  for (int k = 0; k < 16; ++k) out[static_cast<std::size_t>(k)] = mask_of(k);
+  return out;
+}();
+inline const Lanes& lane_mask(int lanes) { return kLaneMasks[static_cast<std::size_t>(lanes)]; }
+}  // namespace
+
+// Four sheep at consecutive tree positions walked together: positions [m], the first position, the valid lanes.
+struct RepulsionTree::Batch {
+  Lanes x, y, z;
+  int first{0};
+  int valid{0};  //!< bit l: lane l holds a sheep
 };
 
-// The per-sheep walk from node `start` for the sheep at tree position pos, with the loose opening radius or the
-// strict one: a node at R is used whole for R^2 >= open2, a leaf is summed pair by pair.
+// The lanes' sums: the repulsion [1/m^2], the error bound E of the groups used [1/m^2] and a lower bound A_lo on
+// A_i [1/m^2] (exact pairs' 1/d^2, each group's N/(R + b)^2 or less).
+struct RepulsionTree::Sums {
+  Lanes fx{set1(0.0)}, fy{set1(0.0)}, fz{set1(0.0)}, bound{set1(0.0)}, scale{set1(0.0)};
+};
+
+// The per-sheep walk from node `start` for the batch's lanes in `active`, with the loose opening radius or the
+// strict one: a node at R is used whole by a lane with R^2 >= open2, a leaf is summed pair by pair by the lanes that
+// reach it. Each lane adds the same groups in the same order as a walk of its sheep alone.
 template <bool kStrict>
-void RepulsionTree::sheep_walk(int start, std::size_t pos, Sums* sums) const {
-  const Vec3 x(xs_[pos], ys_[pos], zs_[pos]);
-  std::array<int, 8 * kMaxDepth + 8> stack;
+void RepulsionTree::batch_walk(int start, const Batch& bt, int active, Sums* sums) const {
+  struct Item {
+    int node, lanes;  // lanes: bit l for lane l
+  };
+  std::array<Item, 8 * kMaxDepth + 8> stack;
   int top = 0;
-  stack[static_cast<std::size_t>(top++)] = start;
+  stack[static_cast<std::size_t>(top++)] = Item{start, active};
+  Sums acc = *sums;  // in registers for the walk
   while (top > 0) {
-    const Node& nd = nodes_[static_cast<std::size_t>(stack[static_cast<std::size_t>(--top)])];
-    const Vec3 e = x - nd.centroid;
-    const double R2 = e.squaredNorm();
-    if (R2 >= (kStrict ? nd.open2_strict : nd.open2)) {
-      const double R = std::sqrt(R2), inv3 = 1.0 / (R * R2), inv2 = inv3 * R;
-      sums->field += nd.count * inv3 * e;
-      sums->bound += (kStrict ? nd.err_strict : nd.err) * inv2;
-      sums->scale += nd.own * inv2;
-    } else if (nd.children == 0) {
-      pairs(pos, nd.begin, nd.end, sums);
+    const Item it = stack[static_cast<std::size_t>(--top)];
+    const Node& nd = nodes_[static_cast<std::size_t>(it.node)];
+    const Lanes ex = bt.x - set1(nd.centroid.x()), ey = bt.y - set1(nd.centroid.y()),
+                ez = bt.z - set1(nd.centroid.z());
+    const Lanes R2 = ex * ex + ey * ey + ez * ez;
+    const int take = bits(ge(R2, set1(kStrict ? nd.open2_strict : nd.open2))) & it.lanes;
+    if (take != 0) {
+      const Lanes m = lane_mask(take);
+      const Lanes R = sqrt(R2), inv3 = set1(1.0) / (R * R2), inv2 = inv3 * R;
+      const Lanes t = (set1(nd.count) * inv3) & m;
+      acc.fx = acc.fx + t * ex;
+      acc.fy = acc.fy + t * ey;
+      acc.fz = acc.fz + t * ez;
+      acc.bound = acc.bound + ((set1(kStrict ? nd.err_strict : nd.err) * inv2) & m);
+      acc.scale = acc.scale + ((set1(kStrict ? nd.own_strict : nd.own) * inv2) & m);
+    }
+    const int rest = it.lanes & ~take;
+    if (rest == 0) continue;
+    if (nd.children == 0) {
+      pairs(bt, nd.begin, nd.end, rest, &acc);
     } else {
-      for (int c = nd.children - 1; c >= 0; --c) stack[static_cast<std::size_t>(top++)] = nd.first_child + c;
+      for (int c = nd.children - 1; c >= 0; --c) stack[static_cast<std::size_t>(top++)] = Item{nd.first_child + c, rest};
     }
   }
+  *sums = acc;
 }
 
-// A cell with the loose tolerance: its shared walk, then each sheep's near pairs and undecided walks. A sheep whose
-// bound E exceeds tau A_lo (A_lo <= A_i) is summed again by the strict per-sheep walk from the root.
+// The pairs of the batch's lanes in `active` (bit l: lane l) with the sheep at tree positions [begin, end), a sheep
+// with itself skipped, clamped at d_min; each lane sums them in position order.
+inline void RepulsionTree::pairs(const Batch& bt, int begin, int end, int active, Sums* sums) const {
+  const Lanes dmin = set1(min_distance_), one = set1(1.0), all = lane_mask(active);
+  Sums acc = *sums;
+  for (int k = begin; k < end; ++k) {
+    const auto u = static_cast<std::size_t>(k);
+    const int self = k - bt.first;
+    const Lanes use = self >= 0 && self < 4 ? lane_mask(active & ~(1 << self)) : all;
+    const Lanes ex = bt.x - set1(xs_[u]), ey = bt.y - set1(ys_[u]), ez = bt.z - set1(zs_[u]);
+    const Lanes d = max(sqrt(ex * ex + ey * ey + ez * ez), dmin);
+    const Lanes inv = (one / (d * d * d)) & use;
+    acc.fx = acc.fx + ex * inv;
+    acc.fy = acc.fy + ey * inv;
+    acc.fz = acc.fz + ez * inv;
+    acc.scale = acc.scale + inv * d;
+  }
+  *sums = acc;
+}
+
+// A cell with the loose tolerance: its shared walk, then, four sheep at a time, each sheep's near pairs and
+// undecided walks. A sheep whose bound E exceeds tau A_lo (A_lo <= A_i) is summed again by the strict walk from the
+// root.
 void RepulsionTree::evaluate(const Node& cell) {
   Local local;
   double cell_bound = 0.0, cell_scale = 0.0;
@@ -313,83 +459,71 @@ void RepulsionTree::evaluate(const Node& cell) {
       [&](const Node& nd, const Vec3& r, double R, double err) {
         local.add(nd.count, r, R, dim_);
         cell_bound += err;
-        cell_scale += nd.count / ((R + cell.b + nd.b) * (R + cell.b + nd.b));
+        cell_scale += nd.count / ((R + cell.b) * (R + cell.b) + nd.b2sum / nd.count);  // AM-HM, |x - c| <= R + a
       },
       [&](int id) { near.push_back(id); }, [&](int id) { undecided.push_back(id); });
-  for (int p = cell.begin; p < cell.end; ++p) {
-    const auto pos = static_cast<std::size_t>(p);
-    const auto i = static_cast<std::size_t>(order_[pos]);
-    Sums sums;
-    sums.field = local.at((*sheep_)[i] - cell.centroid, dim_);
-    sums.bound = cell_bound;
-    sums.scale = cell_scale;
-    for (int id : near) pairs(pos, nodes_[static_cast<std::size_t>(id)].begin, nodes_[static_cast<std::size_t>(id)].end, &sums);
-    for (int id : undecided) sheep_walk<false>(id, pos, &sums);
-    if (sums.bound > tolerance_ * sums.scale) {
-      sums = Sums{};
-      sheep_walk<true>(0, pos, &sums);
+  for (int first = cell.begin; first < cell.end; first += 4) {
+    const int lanes = std::min(4, cell.end - first);
+    const Batch bt = batch(first, lanes);
+    alignas(16) double fx[4] = {}, fy[4] = {}, fz[4] = {};
+    for (int l = 0; l < lanes; ++l) {
+      const auto i = static_cast<std::size_t>(order_[static_cast<std::size_t>(first + l)]);
+      const Vec3 f = local.at((*sheep_)[i] - cell.centroid, dim_);
+      fx[l] = f.x();
+      fy[l] = f.y();
+      fz[l] = f.z();
     }
-    field_[i] = sums.field;
-    bound_[i] = sums.bound;
+    Sums sums;
+    sums.fx = load(fx);
+    sums.fy = load(fy);
+    sums.fz = load(fz);
+    sums.bound = set1(cell_bound);
+    sums.scale = set1(cell_scale);
+    for (int id : near) {
+      const Node& nd = nodes_[static_cast<std::size_t>(id)];
+      pairs(bt, nd.begin, nd.end, bt.valid, &sums);
+    }
+    for (int id : undecided) batch_walk<false>(id, bt, bt.valid, &sums);
+    const int fail = bits(gt(sums.bound, set1(tolerance_) * sums.scale)) & bt.valid;
+    if (fail != 0) {
+      Sums strict;
+      batch_walk<true>(0, bt, fail, &strict);
+      const Lanes m = lane_mask(fail);
+      sums.fx = select(m, strict.fx, sums.fx);
+      sums.fy = select(m, strict.fy, sums.fy);
+      sums.fz = select(m, strict.fz, sums.fz);
+      sums.bound = select(m, strict.bound, sums.bound);
+    }
+    alignas(16) double bound[4];
+    store(sums.fx, fx);
+    store(sums.fy, fy);
+    store(sums.fz, fz);
+    store(sums.bound, bound);
+    for (int l = 0; l < lanes; ++l) {
+      const auto i = static_cast<std::size_t>(order_[static_cast<std::size_t>(first + l)]);
+      field_[i] = Vec3(fx[l], fy[l], fz[l]);
+      bound_[i] = bound[l];
+    }
   }
 }
 
-// The pairs of the sheep at tree position pos with those at [begin, end), itself skipped, clamped at d_min; two
-// pairs at a time with SSE2 (lane sums added last: the same order whatever the thread).
-void RepulsionTree::pairs(std::size_t pos, int begin, int end, Sums* sums) const {
-  const double x = xs_[pos], y = ys_[pos], z = zs_[pos], dmin = min_distance_;
-  double sx = 0.0, sy = 0.0, sz = 0.0, sa = 0.0;
-  const auto p = static_cast<int>(pos);
-  auto one = [&](int k) {
-    const auto u = static_cast<std::size_t>(k);
-    const double ex = x - xs_[u], ey = y - ys_[u], ez = z - zs_[u];
-    const double d = std::max(std::sqrt(ex * ex + ey * ey + ez * ez), dmin);
-    const double inv = 1.0 / (d * d * d);
-    sx += ex * inv;
-    sy += ey * inv;
-    sz += ez * inv;
-    sa += inv * d;
-  };
-#ifdef __SSE2__
-  const __m128d X = _mm_set1_pd(x), Y = _mm_set1_pd(y), Z = _mm_set1_pd(z), D = _mm_set1_pd(dmin),
-                one_pd = _mm_set1_pd(1.0);
-  __m128d SX = _mm_setzero_pd(), SY = SX, SZ = SX, SA = SX;
-  auto run = [&](int from, int to) {
-    int k = from;
-    for (; k + 1 < to; k += 2) {
-      const auto u = static_cast<std::size_t>(k);
-      const __m128d ex = _mm_sub_pd(X, _mm_loadu_pd(&xs_[u])), ey = _mm_sub_pd(Y, _mm_loadu_pd(&ys_[u])),
-                    ez = _mm_sub_pd(Z, _mm_loadu_pd(&zs_[u]));
-      const __m128d d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(ex, ex), _mm_mul_pd(ey, ey)), _mm_mul_pd(ez, ez));
-      const __m128d d = _mm_max_pd(_mm_sqrt_pd(d2), D);
-      const __m128d inv = _mm_div_pd(one_pd, _mm_mul_pd(_mm_mul_pd(d, d), d));
-      SX = _mm_add_pd(SX, _mm_mul_pd(ex, inv));
-      SY = _mm_add_pd(SY, _mm_mul_pd(ey, inv));
-      SZ = _mm_add_pd(SZ, _mm_mul_pd(ez, inv));
-      SA = _mm_add_pd(SA, _mm_mul_pd(inv, d));
-    }
-    if (k < to) one(k);
-  };
-#else
-  auto run = [&](int from, int to) {
-    for (int k = from; k < to; ++k) one(k);
-  };
-#endif
-  run(begin, std::min(p, end));
-  run(std::max(p + 1, begin), end);
-#ifdef __SSE2__
-  alignas(16) double lane[2];
-  auto add = [&](__m128d v, double* s) {
-    _mm_store_pd(lane, v);
-    *s += lane[0] + lane[1];
-  };
-  add(SX, &sx);
-  add(SY, &sy);
-  add(SZ, &sz);
-  add(SA, &sa);
-#endif
-  sums->field += Vec3(sx, sy, sz);
-  sums->scale += sa;
+// The batch of the `lanes` (1 to 4) sheep at tree positions first, first + 1, ...; the unused lanes repeat the
+// first sheep and are masked out.
+RepulsionTree::Batch RepulsionTree::batch(int first, int lanes) const {
+  alignas(16) double x[4], y[4], z[4];
+  for (int l = 0; l < 4; ++l) {
+    const auto u = static_cast<std::size_t>(first + (l < lanes ? l : 0));
+    x[l] = xs_[u];
+    y[l] = ys_[u];
+    z[l] = zs_[u];
+  }
+  Batch bt;
+  bt.x = load(x);
+  bt.y = load(y);
+  bt.z = load(z);
+  bt.first = first;
+  bt.valid = (1 << lanes) - 1;
+  return bt;
 }
 
 }  // namespace herd::control::flocking

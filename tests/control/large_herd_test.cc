@@ -25,12 +25,18 @@ namespace herd::control {
 namespace {
 
 TEST(LargeHerd, OpeningAngleMeetsTheBound) {
-  for (double tau : {1e-3, 0.01, 0.1, 0.25, 1.0}) {
-    const double th = flocking::opening_angle(tau);
-    EXPECT_GT(th, 0.0);
-    EXPECT_LE(flocking::monopole_error_bound(th) * (1 + th) * (1 + th), tau * (1 + 1e-12));
-    EXPECT_GT(flocking::monopole_error_bound(th + 1e-6) * (1 + th + 1e-6) * (1 + th + 1e-6), tau);
-  }
+  // q g(theta) (1 + q theta^2) <= tau at the angle and above it just past: the group's bound N q g/R^2 is then at
+  // most tau N/(R^2 + B_2/N) at R >= b/theta.
+  auto scaled = [](double th, double q) { return q * flocking::monopole_error_bound(th) * (1 + q * th * th); };
+  for (double tau : {1e-3, 0.01, 0.1, 0.25, 1.0, 1.5})
+    for (double q : {1.0 / 32.0, 0.25, 0.5, 1.0}) {
+      const double th = flocking::opening_angle(tau, q);
+      EXPECT_GT(th, 0.0);
+      EXPECT_LE(scaled(th, q), tau * (1 + 1e-12)) << tau << " " << q;
+      if (th < 0.9 - 1e-9) {
+        EXPECT_GT(scaled(th + 1e-6, q), tau) << tau << " " << q;
+      }
+    }
   // theta^2 (3 - 2 theta)/(1 - theta)^2 at 1/2: (1/4)(2)/(1/4) = 2.
   EXPECT_NEAR(flocking::monopole_error_bound(0.5), 2.0, 1e-15);
 }

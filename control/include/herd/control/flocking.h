@@ -18,8 +18,10 @@ double monopole_error_bound(double theta);
 //! Bound of a point source's field Taylor-expanded to second order about a point at R, relative to 1/R^2, with
 //! theta = a/R < 1 (a: the largest offset): sum_{l>=3} (l+1) theta^l = theta^3 (4 - 3 theta)/(1 - theta)^2.
 double local_error_bound(double theta);
-//! The largest opening ratio theta < 0.9 with monopole_error_bound(theta) (1 + theta)^2 <= tau (bisection).
-double opening_angle(double tolerance);
+//! The largest opening ratio theta < 0.9 with q g(theta) (1 + q theta^2) <= tau, g = monopole_error_bound, for a
+//! group with B_2 = q N b^2 (bisection): its error bound at R >= b/theta is at most tau N/(R^2 + B_2/N), which is at
+//! most tau times its sum of 1/d^2 (AM-HM).
+double opening_angle(double tolerance, double q);
 //! s_eq = (c_rep / c_att)^(1/3): two sheep at s_eq balance c_rep/s^2 = c_att s [m] (1 m when c_att = 0).
 double equilibrium_spacing(const HerdParams& hp);
 //! r_c: herd.flocking.cutoff, or s_eq / sqrt(tau) when negative (every pair term above tau c_rep/s_eq^2) [m].
@@ -39,9 +41,9 @@ class RepulsionTree {
  public:
   //! Builds over `sheep` and evaluates every sheep's repulsion (on `threads` threads of `pool` when given: the
   //! values do not depend on the thread count). A group of N sheep, centroid c, radius b, B_2 = sum |s_k - c|^2
-  //! is used whole by a sheep at R = |s_i - c| when R - b >= max(cutoff, d_min) and q g(b/R) (1 + b/R)^2 <= tau_l,
+  //! is used whole by a sheep at R = |s_i - c| when R - b >= max(cutoff, d_min) and q g(b/R) (1 + q b^2/R^2) <= tau_l,
   //! q = B_2/(N b^2); by a whole cell (centroid z, radius a) at R = |z - c| when R - a - b >= max(cutoff, d_min)
-  //! and (q g(b/(R-a))/(R-a)^2 + h(a/R)/R^2) (R + a + b)^2 <= tau_l (h = local_error_bound). tau_l is 3 tau (2-D)
+  //! and (q g(b/(R-a))/(R-a)^2 + h(a/R)/R^2) ((R + a)^2 + B_2/N) <= tau_l (h = local_error_bound). tau_l is 3 tau (2-D)
   //! or 1.5 tau (3-D); a sheep whose summed bound exceeds tau times a lower bound of its A_i is summed again with
   //! tau_l = tau, group by group within tau (docs/large-herds.md).
   void build(const std::vector<Vec3>& sheep, int dim, double tolerance, double cutoff, double min_distance,
@@ -62,12 +64,14 @@ class RepulsionTree {
     double open{0.0};   //!< sqrt(open2) [m]
     double open2_strict{0.0};  //!< the same with the tolerance itself [m^2]
     double err{0.0}, err_strict{0.0};  //!< N q g(b/r_open): R^2 times the bound of the group used at R [1]
-    double own{0.0};    //!< N/(1 + b/r_open)^2: at most R^2 times the group's sum of 1/d^2 [1]
+    double own{0.0};    //!< N/(1 + B_2/(N r_open^2)): at most R^2 times the group's sum of 1/d^2 at R >= r_open [1]
+    double own_strict{0.0};  //!< the same at the strict opening radius [1]
     double count{0.0};  //!< N
     int begin{0}, end{0};            //!< range in order_
     int first_child{-1}, children{0};  //!< contiguous children, none for a leaf
   };
   struct Local;
+  struct Batch;
   struct Sums;
   int split(int node, const Vec3& centre, double half, int depth);
   void finish(Node* node) const;
@@ -75,9 +79,10 @@ class RepulsionTree {
   bool cell_accepts(const Node& cell, const Node& group, double R, double* error) const;
   template <class Use, class Near, class Undecided>
   void cell_walk(const Node& cell, Use use, Near near, Undecided undecided) const;
+  Batch batch(int first, int lanes) const;
   template <bool kStrict>
-  void sheep_walk(int start, std::size_t pos, Sums* sums) const;
-  void pairs(std::size_t pos, int begin, int end, Sums* sums) const;
+  void batch_walk(int start, const Batch& bt, int lanes, Sums* sums) const;
+  void pairs(const Batch& bt, int begin, int end, int lanes, Sums* sums) const;
 
   const std::vector<Vec3>* sheep_{nullptr};
   int dim_{2};
