@@ -390,7 +390,7 @@ struct RepulsionTree::Sums {
 // The per-sheep walk from node `start` for the batch's lanes in `active`, with the loose opening radius or the
 // strict one: a node at R is used whole by a lane with R^2 >= open2, a leaf is summed pair by pair by the lanes that
 // reach it. Each lane adds the same groups in the same order as a walk of its sheep alone.
-template <bool kStrict>
+template <bool kStrict, int kDim>
 void RepulsionTree::batch_walk(int start, const Batch& bt, int active, Sums* sums) const {
   struct Item {
     int node, lanes;  // lanes: bit l for lane l
@@ -403,23 +403,23 @@ void RepulsionTree::batch_walk(int start, const Batch& bt, int active, Sums* sum
     const Item it = stack[static_cast<std::size_t>(--top)];
     const Node& nd = nodes_[static_cast<std::size_t>(it.node)];
     const Lanes ex = bt.x - set1(nd.centroid.x()), ey = bt.y - set1(nd.centroid.y()),
-                ez = bt.z - set1(nd.centroid.z());
-    const Lanes R2 = ex * ex + ey * ey + ez * ez;
+                ez = kDim == 3 ? bt.z - set1(nd.centroid.z()) : set1(0.0);
+    const Lanes R2 = kDim == 3 ? ex * ex + ey * ey + ez * ez : ex * ex + ey * ey;
     const int take = bits(ge(R2, set1(kStrict ? nd.open2_strict : nd.open2))) & it.lanes;
     if (take != 0) {
       const Lanes m = lane_mask(take);
-      const Lanes R = sqrt(R2), inv3 = set1(1.0) / (R * R2), inv2 = inv3 * R;
+      const Lanes inv2 = set1(1.0) / R2, inv3 = sqrt(R2) * inv2 * inv2;  // the division and the root in parallel
       const Lanes t = (set1(nd.count) * inv3) & m;
       acc.fx = acc.fx + t * ex;
       acc.fy = acc.fy + t * ey;
-      acc.fz = acc.fz + t * ez;
+      if (kDim == 3) acc.fz = acc.fz + t * ez;
       acc.bound = acc.bound + ((set1(kStrict ? nd.err_strict : nd.err) * inv2) & m);
       acc.scale = acc.scale + ((set1(kStrict ? nd.own_strict : nd.own) * inv2) & m);
     }
     const int rest = it.lanes & ~take;
     if (rest == 0) continue;
     if (nd.children == 0) {
-      pairs(bt, nd.begin, nd.end, rest, &acc);
+      pairs<kDim>(bt, nd.begin, nd.end, rest, &acc);
     } else {
       for (int c = nd.children - 1; c >= 0; --c) stack[static_cast<std::size_t>(top++)] = Item{nd.first_child + c, rest};
     }
@@ -429,6 +429,7 @@ void RepulsionTree::batch_walk(int start, const Batch& bt, int active, Sums* sum
 
 // The pairs of the batch's lanes in `active` (bit l: lane l) with the sheep at tree positions [begin, end), a sheep
 // with itself skipped, clamped at d_min; each lane sums them in position order.
+template <int kDim>
 inline void RepulsionTree::pairs(const Batch& bt, int begin, int end, int active, Sums* sums) const {
   const Lanes dmin = set1(min_distance_), one = set1(1.0), all = lane_mask(active);
   Sums acc = *sums;
@@ -436,12 +437,13 @@ inline void RepulsionTree::pairs(const Batch& bt, int begin, int end, int active
     const auto u = static_cast<std::size_t>(k);
     const int self = k - bt.first;
     const Lanes use = self >= 0 && self < 4 ? lane_mask(active & ~(1 << self)) : all;
-    const Lanes ex = bt.x - set1(xs_[u]), ey = bt.y - set1(ys_[u]), ez = bt.z - set1(zs_[u]);
-    const Lanes d = max(sqrt(ex * ex + ey * ey + ez * ez), dmin);
+    const Lanes ex = bt.x - set1(xs_[u]), ey = bt.y - set1(ys_[u]);
+    const Lanes ez = kDim == 3 ? bt.z - set1(zs_[u]) : set1(0.0);
+    const Lanes d = max(sqrt(kDim == 3 ? ex * ex + ey * ey + ez * ez : ex * ex + ey * ey), dmin);
     const Lanes inv = (one / (d * d * d)) & use;
     acc.fx = acc.fx + ex * inv;
     acc.fy = acc.fy + ey * inv;
-    acc.fz = acc.fz + ez * inv;
+    if (kDim == 3) acc.fz = acc.fz + ez * inv;
     acc.scale = acc.scale + inv * d;
   }
   *sums = acc;
@@ -451,6 +453,16 @@ inline void RepulsionTree::pairs(const Batch& bt, int begin, int end, int active
 // undecided walks. A sheep whose bound E exceeds tau A_lo (A_lo <= A_i) is summed again by the strict walk from the
 // root.
 void RepulsionTree::evaluate(const Node& cell) {
+  if (dim_ == 3) {
+    evaluate_in<3>(cell);
+  } else {
+    evaluate_in<2>(cell);
+  }
+}
+
+// evaluate() in kDim dimensions (2-D skips the z terms, which are zero there).
+template <int kDim>
+void RepulsionTree::evaluate_in(const Node& cell) {
   Local local;
   double cell_bound = 0.0, cell_scale = 0.0;
   std::vector<int> near, undecided;
@@ -481,13 +493,13 @@ void RepulsionTree::evaluate(const Node& cell) {
     sums.scale = set1(cell_scale);
     for (int id : near) {
       const Node& nd = nodes_[static_cast<std::size_t>(id)];
-      pairs(bt, nd.begin, nd.end, bt.valid, &sums);
+      pairs<kDim>(bt, nd.begin, nd.end, bt.valid, &sums);
     }
-    for (int id : undecided) batch_walk<false>(id, bt, bt.valid, &sums);
+    for (int id : undecided) batch_walk<false, kDim>(id, bt, bt.valid, &sums);
     const int fail = bits(gt(sums.bound, set1(tolerance_) * sums.scale)) & bt.valid;
     if (fail != 0) {
       Sums strict;
-      batch_walk<true>(0, bt, fail, &strict);
+      batch_walk<true, kDim>(0, bt, fail, &strict);
       const Lanes m = lane_mask(fail);
       sums.fx = select(m, strict.fx, sums.fx);
       sums.fy = select(m, strict.fy, sums.fy);

@@ -56,19 +56,19 @@ class RepulsionTree {
   double error_bound(std::size_t i) const { return bound_[i]; }
 
  private:
-  struct Node {
+  //! What the sheep's walk reads comes first, in one 64-byte line.
+  struct alignas(64) Node {
     Vec3 centroid{Vec3::Zero()};  //!< mean of the node's sheep [m]
+    double open2{0.0};  //!< used whole by one sheep for R^2 >= open2 (loose tolerance) [m^2]
+    double count{0.0};  //!< N
+    double err{0.0};    //!< N q g(b/r_open): R^2 times the bound of the group used at R >= r_open [1]
+    double own{0.0};    //!< N/(1 + B_2/(N r_open^2)): at most R^2 times the group's sum of 1/d^2 at R >= r_open [1]
+    int first_child{-1}, children{0};  //!< contiguous children, none for a leaf
+    int begin{0}, end{0};              //!< range in order_
+    double open2_strict{0.0}, err_strict{0.0}, own_strict{0.0};  //!< the same with the tolerance itself
     double b{0.0};      //!< largest distance of a sheep from the centroid [m]
     double b2sum{0.0};  //!< B_2 = sum |s_k - c|^2 [m^2]
-    double open2{0.0};  //!< used whole by one sheep for R^2 >= open2 (loose tolerance) [m^2]
     double open{0.0};   //!< sqrt(open2) [m]
-    double open2_strict{0.0};  //!< the same with the tolerance itself [m^2]
-    double err{0.0}, err_strict{0.0};  //!< N q g(b/r_open): R^2 times the bound of the group used at R [1]
-    double own{0.0};    //!< N/(1 + B_2/(N r_open^2)): at most R^2 times the group's sum of 1/d^2 at R >= r_open [1]
-    double own_strict{0.0};  //!< the same at the strict opening radius [1]
-    double count{0.0};  //!< N
-    int begin{0}, end{0};            //!< range in order_
-    int first_child{-1}, children{0};  //!< contiguous children, none for a leaf
   };
   struct Local;
   struct Batch;
@@ -76,12 +76,15 @@ class RepulsionTree {
   int split(int node, const Vec3& centre, double half, int depth);
   void finish(Node* node) const;
   void evaluate(const Node& cell);
+  template <int kDim>
+  void evaluate_in(const Node& cell);
   bool cell_accepts(const Node& cell, const Node& group, double R, double* error) const;
   template <class Use, class Near, class Undecided>
   void cell_walk(const Node& cell, Use use, Near near, Undecided undecided) const;
   Batch batch(int first, int lanes) const;
-  template <bool kStrict>
+  template <bool kStrict, int kDim>
   void batch_walk(int start, const Batch& bt, int lanes, Sums* sums) const;
+  template <int kDim>
   void pairs(const Batch& bt, int begin, int end, int lanes, Sums* sums) const;
 
   const std::vector<Vec3>* sheep_{nullptr};
