@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -118,13 +119,16 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
       for (int c = nd.children - 1; c >= 0; --c) stack.push_back(nd.first_child + c);
     }
   }
-  auto work = [&](std::size_t begin, std::size_t end) {
-    for (std::size_t c = begin; c < end; ++c) evaluate(nodes_[static_cast<std::size_t>(cells_[c])]);
+  // Each thread takes the next cell until none is left: a cell's sheep are computed by the same code whichever
+  // thread takes it, so the values do not depend on the thread count or the schedule.
+  std::atomic<std::size_t> next{0};
+  auto work = [&](std::size_t, std::size_t) {
+    for (std::size_t c = next++; c < cells_.size(); c = next++) evaluate(nodes_[static_cast<std::size_t>(cells_[c])]);
   };
   if (pool != nullptr && threads > 1) {
-    parallel_for(*pool, cells_.size(), threads, work);
+    parallel_for(*pool, static_cast<std::size_t>(threads), threads, work);
   } else {
-    work(0, cells_.size());
+    work(0, 1);
   }
 }
 
