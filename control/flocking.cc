@@ -18,7 +18,7 @@ constexpr int kMaxDepth = 48;  // coincident sheep stop the subdivision here
 constexpr double kCellSize = 128;  // sheep per target cell: the largest nodes of at most this many share a walk
 // tau_l / tau of the budgeted walk (docs/large-herds.md): where the exact near pairs carry a large part of A_i
 // (2-D) a group may err by more than tau times its own 1/d^2 sum and the sheep still meet tau A_i.
-constexpr double kLoose2 = 1.5, kLoose3 = 1.25;
+constexpr double kLoose2 = 1.5, kLoose3 = 1.1;
 }  // namespace
 
 double monopole_error_bound(double theta) {
@@ -29,11 +29,12 @@ double local_error_bound(double theta) {
   return theta * theta * theta * (4.0 - 3.0 * theta) / ((1.0 - theta) * (1.0 - theta));
 }
 
-double opening_angle(double tolerance, double q) {
+double opening_angle(double tolerance, double q, bool quadrupole) {
   double lo = 0.0, hi = 0.9;  // the condition holds at lo throughout (capped at 0.9)
   for (int k = 0; k < 60; ++k) {
     const double mid = 0.5 * (lo + hi);
-    (q * monopole_error_bound(mid) * (1.0 + q * mid * mid) <= tolerance ? lo : hi) = mid;
+    const double series = quadrupole ? local_error_bound(mid) : monopole_error_bound(mid);
+    (q * series * (1.0 + q * mid * mid) <= tolerance ? lo : hi) = mid;
   }
   return lo;
 }
@@ -77,8 +78,8 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   min_distance_ = min_distance;
   loose_ = (dim == 2 ? kLoose2 : kLoose3) * tolerance;
   for (std::size_t k = 0; k < angles_.size(); ++k) {
-    angles_[k] = opening_angle(tolerance, (k + 1.0) / 32.0);
-    loose_angles_[k] = opening_angle(loose_, (k + 1.0) / 32.0);
+    angles_[k] = opening_angle(tolerance, (k + 1.0) / 32.0, dim == 3);
+    loose_angles_[k] = opening_angle(loose_, (k + 1.0) / 32.0, dim == 3);
   }
   const int n = static_cast<int>(sheep.size());
   order_.resize(static_cast<std::size_t>(n));
@@ -133,16 +134,25 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
 }
 
 // Centroid, count and radius b of a node from its sheep.
-void RepulsionTree::finish(Node* node) const {
+void RepulsionTree::finish(Node* node, std::array<double, 6>* quad) const {
   Vec3 c = Vec3::Zero();
   for (int k = node->begin; k < node->end; ++k) c += (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
   node->count = node->end - node->begin;
   node->centroid = c / node->count;
   double b2 = 0.0, sum = 0.0;
+  *quad = {};
   for (int k = node->begin; k < node->end; ++k) {
-    const double u2 = ((*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])] - node->centroid).squaredNorm();
+    const Vec3 u = (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])] - node->centroid;
+    const double u2 = u.squaredNorm();
     b2 = std::max(b2, u2);
     sum += u2;
+    if (dim_ != 3) continue;  // the walk uses quadrupoles in 3-D only
+    (*quad)[0] += 3.0 * u.x() * u.x() - u2;
+    (*quad)[1] += 3.0 * u.x() * u.y();
+    (*quad)[2] += 3.0 * u.x() * u.z();
+    (*quad)[3] += 3.0 * u.y() * u.y() - u2;
+    (*quad)[4] += 3.0 * u.y() * u.z();
+    (*quad)[5] += 3.0 * u.z() * u.z() - u2;
   }
   node->b = std::sqrt(b2);
   node->b2sum = sum;
@@ -160,15 +170,17 @@ void RepulsionTree::finish(Node* node) const {
   node->open2_strict = strict * strict;
   node->open2 = loose * loose;
   node->open = loose;
-  node->err_strict = node->count * q * monopole_error_bound(node->b / strict);
-  node->err = node->count * q * monopole_error_bound(node->b / loose);
+  auto series = [&](double theta) { return dim_ == 3 ? local_error_bound(theta) : monopole_error_bound(theta); };
+  node->err_strict = node->count * q * series(node->b / strict);
+  node->err = node->count * q * series(node->b / loose);
   node->own = node->count / (1.0 + sum / (node->count * loose * loose));
   node->own_strict = node->count / (1.0 + sum / (node->count * strict * strict));
 }
 
 // Splits node `id` (box centre, half-width) into its non-empty quadrants/octants, stably, and recurses.
 int RepulsionTree::split(int id, const Vec3& centre, double half, int depth) {
-  finish(&nodes_[static_cast<std::size_t>(id)]);
+  quads_.resize(nodes_.size());
+  finish(&nodes_[static_cast<std::size_t>(id)], &quads_[static_cast<std::size_t>(id)]);
   const int begin = nodes_[static_cast<std::size_t>(id)].begin, end = nodes_[static_cast<std::size_t>(id)].end;
   if (end - begin <= kLeafSize || depth >= kMaxDepth) return id;
   const int kids = 1 << dim_;
@@ -413,10 +425,21 @@ void RepulsionTree::batch_walk(int start, const Batch& bt, int active, Sums* sum
     if (take != 0) {
       const Lanes m = lane_mask(take);
       const Lanes inv2 = set1(1.0) / R2, inv3 = sqrt(R2) * inv2 * inv2;  // the division and the root in parallel
-      const Lanes t = (set1(nd.count) * inv3) & m;
-      acc.fx = acc.fx + t * ex;
-      acc.fy = acc.fy + t * ey;
-      if (kDim == 3) acc.fz = acc.fz + t * ez;
+      if (kDim == 3) {  // monopole and quadrupole: N e/R^3 - Q e/R^5 + (5/2)(e.Q e) e/R^7
+        const auto& Q = quads_[static_cast<std::size_t>(it.node)];
+        const Lanes inv5 = inv3 * inv2;
+        const Lanes qx = set1(Q[0]) * ex + set1(Q[1]) * ey + set1(Q[2]) * ez;
+        const Lanes qy = set1(Q[1]) * ex + set1(Q[3]) * ey + set1(Q[4]) * ez;
+        const Lanes qz = set1(Q[2]) * ex + set1(Q[4]) * ey + set1(Q[5]) * ez;
+        const Lanes a = set1(nd.count) * inv3 + set1(2.5) * (ex * qx + ey * qy + ez * qz) * inv5 * inv2;
+        acc.fx = acc.fx + ((a * ex - qx * inv5) & m);
+        acc.fy = acc.fy + ((a * ey - qy * inv5) & m);
+        acc.fz = acc.fz + ((a * ez - qz * inv5) & m);
+      } else {  // monopole: N e/R^3
+        const Lanes t = (set1(nd.count) * inv3) & m;
+        acc.fx = acc.fx + t * ex;
+        acc.fy = acc.fy + t * ey;
+      }
       acc.bound = acc.bound + ((set1(kStrict ? nd.err_strict : nd.err) * inv2) & m);
       acc.scale = acc.scale + ((set1(kStrict ? nd.own_strict : nd.own) * inv2) & m);
     }

@@ -25,18 +25,26 @@ namespace herd::control {
 namespace {
 
 TEST(LargeHerd, OpeningAngleMeetsTheBound) {
-  // q g(theta) (1 + q theta^2) <= tau at the angle and above it just past: the group's bound N q g/R^2 is then at
-  // most tau N/(R^2 + B_2/N) at R >= b/theta.
-  auto scaled = [](double th, double q) { return q * flocking::monopole_error_bound(th) * (1 + q * th * th); };
-  for (double tau : {1e-3, 0.01, 0.1, 0.25, 1.0, 1.5})
-    for (double q : {1.0 / 32.0, 0.25, 0.5, 1.0}) {
-      const double th = flocking::opening_angle(tau, q);
-      EXPECT_GT(th, 0.0);
-      EXPECT_LE(scaled(th, q), tau * (1 + 1e-12)) << tau << " " << q;
-      if (th < 0.9 - 1e-9) {
-        EXPECT_GT(scaled(th + 1e-6, q), tau) << tau << " " << q;
+  // q s(theta) (1 + q theta^2) <= tau at the angle and above it just past, s = g (monopole) or h (monopole and
+  // quadrupole): the group's bound N q s/R^2 is then at most tau N/(R^2 + B_2/N) at R >= b/theta.
+  for (bool quadrupole : {false, true}) {
+    auto scaled = [&](double th, double q) {
+      const double s = quadrupole ? flocking::local_error_bound(th) : flocking::monopole_error_bound(th);
+      return q * s * (1 + q * th * th);
+    };
+    for (double tau : {1e-3, 0.01, 0.1, 0.25, 1.0, 1.5})
+      for (double q : {1.0 / 32.0, 0.25, 0.5, 1.0}) {
+        const double th = flocking::opening_angle(tau, q, quadrupole);
+        EXPECT_GT(th, 0.0);
+        EXPECT_LE(scaled(th, q), tau * (1 + 1e-12)) << tau << " " << q;
+        if (th < 0.9 - 1e-9) {
+          EXPECT_GT(scaled(th + 1e-6, q), tau) << tau << " " << q;
+        }
+        if (quadrupole) {
+          EXPECT_GT(th, flocking::opening_angle(tau, q, false));  // the quadrupole opens later
+        }
       }
-    }
+  }
   // theta^2 (3 - 2 theta)/(1 - theta)^2 at 1/2: (1/4)(2)/(1/4) = 2.
   EXPECT_NEAR(flocking::monopole_error_bound(0.5), 2.0, 1e-15);
 }

@@ -21,7 +21,7 @@ double local_error_bound(double theta);
 //! The largest opening ratio theta < 0.9 with q g(theta) (1 + q theta^2) <= tau, g = monopole_error_bound, for a
 //! group with B_2 = q N b^2 (bisection): its error bound at R >= b/theta is at most tau N/(R^2 + B_2/N), which is at
 //! most tau times its sum of 1/d^2 (AM-HM).
-double opening_angle(double tolerance, double q);
+double opening_angle(double tolerance, double q, bool quadrupole = false);
 //! s_eq = (c_rep / c_att)^(1/3): two sheep at s_eq balance c_rep/s^2 = c_att s [m] (1 m when c_att = 0).
 double equilibrium_spacing(const HerdParams& hp);
 //! r_c: herd.flocking.cutoff, or s_eq / sqrt(tau) when negative (every pair term above tau c_rep/s_eq^2) [m].
@@ -74,7 +74,7 @@ class RepulsionTree {
   struct Batch;
   struct Sums;
   int split(int node, const Vec3& centre, double half, int depth);
-  void finish(Node* node) const;
+  void finish(Node* node, std::array<double, 6>* quad) const;
   void evaluate(const Node& cell);
   template <int kDim>
   void evaluate_in(const Node& cell);
@@ -92,6 +92,7 @@ class RepulsionTree {
   double tolerance_{0.0}, loose_{0.0}, far_{0.0}, min_distance_{0.0};  //!< tau, the walk's tau_l, r_c, d_min
   std::array<double, 32> angles_{}, loose_angles_{};  //!< opening angle for q in ((k)/32, (k+1)/32], tau / tau_l
   std::vector<Node> nodes_;
+  std::vector<std::array<double, 6>> quads_;  //!< per node: Q = sum 3 u u^T - |u|^2 I, u = s_k - c: xx, xy, xz, yy, yz, zz [m^2]
   std::vector<int> order_, scratch_, cells_;  //!< cells_: the target cells, in tree order
   std::vector<double> xs_, ys_, zs_;          //!< sheep positions in tree order [m]
   std::vector<Vec3> field_;                   //!< repulsion per sheep index [1/m^2]
