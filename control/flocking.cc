@@ -4,12 +4,8 @@
 #include <array>
 #include <atomic>
 #include <cmath>
-#include <cstdint>
-#include <cstring>
 
-#ifdef __SSE2__
-#include <emmintrin.h>
-#endif
+#include "control/internal/lanes.h"
 
 namespace herd::control::flocking {
 namespace {
@@ -291,104 +287,13 @@ void RepulsionTree::cell_walk(const Node& cell, Use use, Near near, Undecided un
   }
 }
 
-// Four lanes of doubles: four neighbouring sheep walked together. Two SSE2 registers, or plain doubles without
-// SSE2; the same IEEE operations either way, lane by lane. A mask is all bits set in its lanes.
-namespace {
-#ifdef __SSE2__
-struct Lanes {
-  __m128d lo, hi;
-};
-inline Lanes set1(double v) { return {_mm_set1_pd(v), _mm_set1_pd(v)}; }
-inline Lanes load(const double* p) { return {_mm_loadu_pd(p), _mm_loadu_pd(p + 2)}; }
-inline void store(const Lanes& a, double* p) {
-  _mm_storeu_pd(p, a.lo);
-  _mm_storeu_pd(p + 2, a.hi);
-}
-inline Lanes operator+(const Lanes& a, const Lanes& b) { return {_mm_add_pd(a.lo, b.lo), _mm_add_pd(a.hi, b.hi)}; }
-inline Lanes operator-(const Lanes& a, const Lanes& b) { return {_mm_sub_pd(a.lo, b.lo), _mm_sub_pd(a.hi, b.hi)}; }
-inline Lanes operator*(const Lanes& a, const Lanes& b) { return {_mm_mul_pd(a.lo, b.lo), _mm_mul_pd(a.hi, b.hi)}; }
-inline Lanes operator/(const Lanes& a, const Lanes& b) { return {_mm_div_pd(a.lo, b.lo), _mm_div_pd(a.hi, b.hi)}; }
-inline Lanes sqrt(const Lanes& a) { return {_mm_sqrt_pd(a.lo), _mm_sqrt_pd(a.hi)}; }
-inline Lanes max(const Lanes& a, const Lanes& b) { return {_mm_max_pd(a.lo, b.lo), _mm_max_pd(a.hi, b.hi)}; }
-inline Lanes ge(const Lanes& a, const Lanes& b) { return {_mm_cmpge_pd(a.lo, b.lo), _mm_cmpge_pd(a.hi, b.hi)}; }
-inline Lanes gt(const Lanes& a, const Lanes& b) { return {_mm_cmpgt_pd(a.lo, b.lo), _mm_cmpgt_pd(a.hi, b.hi)}; }
-inline Lanes operator&(const Lanes& a, const Lanes& m) { return {_mm_and_pd(a.lo, m.lo), _mm_and_pd(a.hi, m.hi)}; }
-//! The lanes of m not in n.
-inline Lanes minus(const Lanes& m, const Lanes& n) { return {_mm_andnot_pd(n.lo, m.lo), _mm_andnot_pd(n.hi, m.hi)}; }
-inline int bits(const Lanes& m) { return _mm_movemask_pd(m.lo) | (_mm_movemask_pd(m.hi) << 2); }
-inline Lanes select(const Lanes& m, const Lanes& a, const Lanes& b) {  // a in m's lanes, else b
-  return {_mm_or_pd(_mm_and_pd(m.lo, a.lo), _mm_andnot_pd(m.lo, b.lo)),
-          _mm_or_pd(_mm_and_pd(m.hi, a.hi), _mm_andnot_pd(m.hi, b.hi))};
-}
-#else
-struct Lanes {
-  double v[4];
-};
-inline double from_bits(std::uint64_t u) {
-  double d;
-  std::memcpy(&d, &u, sizeof d);
-  return d;
-}
-inline std::uint64_t to_bits(double d) {
-  std::uint64_t u;
-  std::memcpy(&u, &d, sizeof u);
-  return u;
-}
-template <class F>
-inline Lanes each(F f) {
-  Lanes out;
-  for (int l = 0; l < 4; ++l) out.v[l] = f(l);
-  return out;
-}
-inline Lanes set1(double v) { return {{v, v, v, v}}; }
-inline Lanes load(const double* p) { return {{p[0], p[1], p[2], p[3]}}; }
-inline void store(const Lanes& a, double* p) { std::memcpy(p, a.v, sizeof a.v); }
-inline Lanes operator+(const Lanes& a, const Lanes& b) { return each([&](int l) { return a.v[l] + b.v[l]; }); }
-inline Lanes operator-(const Lanes& a, const Lanes& b) { return each([&](int l) { return a.v[l] - b.v[l]; }); }
-inline Lanes operator*(const Lanes& a, const Lanes& b) { return each([&](int l) { return a.v[l] * b.v[l]; }); }
-inline Lanes operator/(const Lanes& a, const Lanes& b) { return each([&](int l) { return a.v[l] / b.v[l]; }); }
-inline Lanes sqrt(const Lanes& a) { return each([&](int l) { return std::sqrt(a.v[l]); }); }
-inline Lanes max(const Lanes& a, const Lanes& b) { return each([&](int l) { return std::max(a.v[l], b.v[l]); }); }
-inline Lanes ge(const Lanes& a, const Lanes& b) {
-  return each([&](int l) { return from_bits(a.v[l] >= b.v[l] ? ~std::uint64_t{0} : 0); });
-}
-inline Lanes gt(const Lanes& a, const Lanes& b) {
-  return each([&](int l) { return from_bits(a.v[l] > b.v[l] ? ~std::uint64_t{0} : 0); });
-}
-inline Lanes operator&(const Lanes& a, const Lanes& m) {
-  return each([&](int l) { return from_bits(to_bits(a.v[l]) & to_bits(m.v[l])); });
-}
-inline Lanes minus(const Lanes& m, const Lanes& n) {
-  return each([&](int l) { return from_bits(to_bits(m.v[l]) & ~to_bits(n.v[l])); });
-}
-inline int bits(const Lanes& m) {
-  int out = 0;
-  for (int l = 0; l < 4; ++l) out |= (to_bits(m.v[l]) >> 63 != 0 ? 1 : 0) << l;
-  return out;
-}
-inline Lanes select(const Lanes& m, const Lanes& a, const Lanes& b) {
-  return each([&](int l) { return to_bits(m.v[l]) != 0 ? a.v[l] : b.v[l]; });
-}
-#endif
-//! The mask of the lanes set in `lanes` (bit l: lane l).
-Lanes mask_of(int lanes) {
-  alignas(16) double m[4];
-  const double all = [] {
-    double d;
-    const std::uint64_t u = ~std::uint64_t{0};
-    std::memcpy(&d, &u, sizeof d);
-    return d;
-  }();
-  for (int l = 0; l < 4; ++l) m[l] = (lanes >> l) & 1 ? all : 0.0;
-  return load(m);
-}
-const std::array<Lanes, 16> kLaneMasks = [] {
-  std::array<Lanes, 16> out;
-  for (int k = 0; k < 16; ++k) out[static_cast<std::size_t>(k)] = mask_of(k);
-  return out;
-}();
-inline const Lanes& lane_mask(int lanes) { return kLaneMasks[static_cast<std::size_t>(lanes)]; }
-}  // namespace
+// The four-lane walks (control/internal/lanes.h; the operations on two Lanes are found by argument lookup).
+using lanes::bits;
+using lanes::lane_mask;
+using lanes::Lanes;
+using lanes::load;
+using lanes::set1;
+using lanes::store;
 
 // Four sheep at consecutive tree positions walked together: positions [m], the first position, the valid lanes.
 struct RepulsionTree::Batch {
@@ -398,7 +303,7 @@ struct RepulsionTree::Batch {
 };
 
 // The lanes' sums: the repulsion [1/m^2], the error bound E of the groups used [1/m^2] and a lower bound A_lo on
-// A_i [1/m^2] (exact pairs' 1/d^2, each group's N/(R + b)^2 or less).
+// A_i [1/m^2] (exact pairs' 1/d^2, each group's AM-HM bound N/(|x - c|^2 + B_2/N) or less).
 struct RepulsionTree::Sums {
   Lanes fx{set1(0.0)}, fy{set1(0.0)}, fz{set1(0.0)}, bound{set1(0.0)}, scale{set1(0.0)};
 };
