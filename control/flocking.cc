@@ -291,6 +291,7 @@ void RepulsionTree::cell_walk(const Node& cell, Use use, Near near, Undecided un
 using lanes::bits;
 using lanes::lane_mask;
 using lanes::Lanes;
+using lanes::kWidth;
 using lanes::load;
 using lanes::set1;
 using lanes::store;
@@ -368,7 +369,7 @@ inline void RepulsionTree::pairs(const Batch& bt, int begin, int end, int active
   for (int k = begin; k < end; ++k) {
     const auto u = static_cast<std::size_t>(k);
     const int self = k - bt.first;
-    const Lanes use = self >= 0 && self < 4 ? lane_mask(active & ~(1 << self)) : all;
+    const Lanes use = self >= 0 && self < kWidth ? lane_mask(active & ~(1 << self)) : all;
     const Lanes ex = bt.x - set1(xs_[u]), ey = bt.y - set1(ys_[u]);
     const Lanes ez = kDim == 3 ? bt.z - set1(zs_[u]) : set1(0.0);
     const Lanes d = max(sqrt(kDim == 3 ? ex * ex + ey * ey + ez * ez : ex * ex + ey * ey), dmin);
@@ -406,10 +407,10 @@ void RepulsionTree::evaluate_in(const Node& cell) {
         cell_scale += nd.count / ((R + cell.b) * (R + cell.b) + nd.b2sum / nd.count);  // AM-HM, |x - c| <= R + a
       },
       [&](int id) { near.push_back(id); }, [&](int id) { undecided.push_back(id); });
-  for (int first = cell.begin; first < cell.end; first += 4) {
-    const int lanes = std::min(4, cell.end - first);
+  for (int first = cell.begin; first < cell.end; first += kWidth) {
+    const int lanes = std::min(kWidth, cell.end - first);
     const Batch bt = batch(first, lanes);
-    alignas(16) double fx[4] = {}, fy[4] = {}, fz[4] = {};
+    alignas(16) double fx[kWidth] = {}, fy[kWidth] = {}, fz[kWidth] = {};
     for (int l = 0; l < lanes; ++l) {
       const auto i = static_cast<std::size_t>(order_[static_cast<std::size_t>(first + l)]);
       const Vec3 f = local.at((*sheep_)[i] - cell.centroid, dim_);
@@ -438,7 +439,7 @@ void RepulsionTree::evaluate_in(const Node& cell) {
       sums.fz = select(m, strict.fz, sums.fz);
       sums.bound = select(m, strict.bound, sums.bound);
     }
-    alignas(16) double bound[4];
+    alignas(16) double bound[kWidth];
     store(sums.fx, fx);
     store(sums.fy, fy);
     store(sums.fz, fz);
@@ -454,8 +455,8 @@ void RepulsionTree::evaluate_in(const Node& cell) {
 // The batch of the `lanes` (1 to 4) sheep at tree positions first, first + 1, ...; the unused lanes repeat the
 // first sheep and are masked out.
 RepulsionTree::Batch RepulsionTree::batch(int first, int lanes) const {
-  alignas(16) double x[4], y[4], z[4];
-  for (int l = 0; l < 4; ++l) {
+  alignas(16) double x[kWidth], y[kWidth], z[kWidth];
+  for (int l = 0; l < kWidth; ++l) {
     const auto u = static_cast<std::size_t>(first + (l < lanes ? l : 0));
     x[l] = xs_[u];
     y[l] = ys_[u];

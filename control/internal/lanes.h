@@ -15,7 +15,10 @@
 
 namespace herd::control::lanes {
 
+constexpr int kWidth = 4;  //!< lanes in a Lanes: sheep walked together
+
 #ifdef __SSE2__
+static_assert(kWidth == 4, "the SSE2 lanes are two registers");
 struct Lanes {
   __m128d lo, hi;
 };
@@ -41,7 +44,7 @@ inline Lanes select(const Lanes& m, const Lanes& a, const Lanes& b) {  // a in m
 }
 #else
 struct Lanes {
-  double v[4];
+  double v[kWidth];
 };
 inline double from_bits(std::uint64_t u) {
   double d;
@@ -56,7 +59,7 @@ inline std::uint64_t to_bits(double d) {
 template <class F>
 inline Lanes each(F f) {
   Lanes out;
-  for (int l = 0; l < 4; ++l) out.v[l] = f(l);
+  for (int l = 0; l < kWidth; ++l) out.v[l] = f(l);
   return out;
 }
 inline Lanes set1(double v) { return {{v, v, v, v}}; }
@@ -79,7 +82,7 @@ inline Lanes operator&(const Lanes& a, const Lanes& m) {
 }
 inline int bits(const Lanes& m) {
   int out = 0;
-  for (int l = 0; l < 4; ++l) out |= (to_bits(m.v[l]) >> 63 != 0 ? 1 : 0) << l;
+  for (int l = 0; l < kWidth; ++l) out |= (to_bits(m.v[l]) >> 63 != 0 ? 1 : 0) << l;
   return out;
 }
 inline Lanes select(const Lanes& m, const Lanes& a, const Lanes& b) {
@@ -88,21 +91,21 @@ inline Lanes select(const Lanes& m, const Lanes& a, const Lanes& b) {
 #endif
 //! The mask of the lanes set in `lanes` (bit l: lane l).
 inline Lanes mask_of(int lanes) {
-  alignas(16) double m[4];
+  alignas(16) double m[kWidth];
   const double all = [] {
     double d;
     const std::uint64_t u = ~std::uint64_t{0};
     std::memcpy(&d, &u, sizeof d);
     return d;
   }();
-  for (int l = 0; l < 4; ++l) m[l] = (lanes >> l) & 1 ? all : 0.0;
+  for (int l = 0; l < kWidth; ++l) m[l] = (lanes >> l) & 1 ? all : 0.0;
   return load(m);
 }
-//! mask_of(lanes) from a table of the 16.
+//! mask_of(lanes) from a table of all 2^kWidth.
 inline const Lanes& lane_mask(int lanes) {
-  static const std::array<Lanes, 16> table = [] {
-    std::array<Lanes, 16> out;
-    for (int k = 0; k < 16; ++k) out[static_cast<std::size_t>(k)] = mask_of(k);
+  static const std::array<Lanes, 1 << kWidth> table = [] {
+    std::array<Lanes, 1 << kWidth> out;
+    for (int k = 0; k < (1 << kWidth); ++k) out[static_cast<std::size_t>(k)] = mask_of(k);
     return out;
   }();
   return table[static_cast<std::size_t>(lanes)];
