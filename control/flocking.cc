@@ -15,6 +15,9 @@ constexpr double kCellSize = 128;  // sheep per target cell: the largest nodes o
 // tau_l / tau of the budgeted walk (docs/large-herds.md): where the exact near pairs carry a large part of A_i
 // (2-D) a group may err by more than tau times its own 1/d^2 sum and the sheep still meet tau A_i.
 constexpr double kLoose2 = 1.5, kLoose3 = 1.1;
+// The l = 2 coefficient rho of a planar group's monopole error, (3/4 B_2 + 9/2 delta)/B_2: 3/4 for an isotropic group
+// (delta = 0), 3 (the Legendre bound) for sheep on a line; the angle tables round it up to sixteenths of the range.
+constexpr double kRhoMin = 0.75, kRhoMax = 3.0;
 }  // namespace
 
 double monopole_error_bound(double theta) {
@@ -25,12 +28,20 @@ double local_error_bound(double theta) {
   return theta * theta * theta * (4.0 - 3.0 * theta) / ((1.0 - theta) * (1.0 - theta));
 }
 
-double opening_angle(double tolerance, double q, bool quadrupole) {
+double planar_quadrupole_bound(double b2sum, double dxx, double sxy) {
+  return 0.75 * b2sum + 2.25 * std::sqrt(dxx * dxx + 4.0 * sxy * sxy);
+}
+
+double spatial_quadrupole_bound(const std::array<double, 6>& Q) {
+  const double f2 = Q[0] * Q[0] + Q[3] * Q[3] + Q[5] * Q[5] + 2.0 * (Q[1] * Q[1] + Q[2] * Q[2] + Q[4] * Q[4]);
+  return std::sqrt(1.5 * f2);
+}
+
+double opening_angle(double tolerance, double q, double rho) {
   double lo = 0.0, hi = 0.9;  // the condition holds at lo throughout (capped at 0.9)
   for (int k = 0; k < 60; ++k) {
     const double mid = 0.5 * (lo + hi);
-    const double series = quadrupole ? local_error_bound(mid) : monopole_error_bound(mid);
-    (q * series * (1.0 + q * mid * mid) <= tolerance ? lo : hi) = mid;
+    (q * (rho * mid * mid + local_error_bound(mid)) * (1.0 + q * mid * mid) <= tolerance ? lo : hi) = mid;
   }
   return lo;
 }
@@ -73,9 +84,15 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   far_ = std::max(cutoff, min_distance);
   min_distance_ = min_distance;
   loose_ = (dim == 2 ? kLoose2 : kLoose3) * tolerance;
-  for (std::size_t k = 0; k < angles_.size(); ++k) {
-    angles_[k] = opening_angle(tolerance, (k + 1.0) / 32.0, dim == 3);
-    loose_angles_[k] = opening_angle(loose_, (k + 1.0) / 32.0, dim == 3);
+  if (tolerance != table_tolerance_ || dim != table_dim_) {  // the angle tables depend on tau and the dimension only
+    table_tolerance_ = tolerance;
+    table_dim_ = dim;
+    for (std::size_t j = 0; j < angles_.size(); ++j)
+      for (std::size_t k = 0; k < angles_[j].size(); ++k) {
+        const double q = (k + 1.0) / 32.0, rho = dim == 3 ? 0.0 : kRhoMin + (kRhoMax - kRhoMin) * (j + 1.0) / 16.0;
+        angles_[j][k] = opening_angle(tolerance, q, rho);
+        loose_angles_[j][k] = opening_angle(loose_, q, rho);
+      }
   }
   const int n = static_cast<int>(sheep.size());
   order_.resize(static_cast<std::size_t>(n));
@@ -135,13 +152,15 @@ void RepulsionTree::finish(Node* node, std::array<double, 6>* quad) const {
   for (int k = node->begin; k < node->end; ++k) c += (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
   node->count = node->end - node->begin;
   node->centroid = c / node->count;
-  double b2 = 0.0, sum = 0.0;
+  double b2 = 0.0, sum = 0.0, dxx = 0.0, sxy = 0.0;
   *quad = {};
   for (int k = node->begin; k < node->end; ++k) {
     const Vec3 u = (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])] - node->centroid;
     const double u2 = u.squaredNorm();
     b2 = std::max(b2, u2);
     sum += u2;
+    dxx += u.x() * u.x() - u.y() * u.y();
+    sxy += u.x() * u.y();
     if (dim_ != 3) continue;  // the walk uses quadrupoles in 3-D only
     (*quad)[0] += 3.0 * u.x() * u.x() - u2;
     (*quad)[1] += 3.0 * u.x() * u.y();
@@ -152,23 +171,36 @@ void RepulsionTree::finish(Node* node, std::array<double, 6>* quad) const {
   }
   node->b = std::sqrt(b2);
   node->b2sum = sum;
+  // The monopole's error at R >= b/theta from c is at most N q (rho theta^2 + h(theta))/R^2: the l = 2 term
+  // rho B_2/R^4 (planar_quadrupole_bound in 2-D, spatial_quadrupole_bound in 3-D; rho <= 3), the rest
+  // sum_{l>=3} (l+1) |u|^l/R^(l+2) <= N q h(theta)/R^2. The 3-D walk adds the quadrupole (its rho is 0).
+  if (!(sum > 0.0)) {
+    node->rho = kRhoMax;
+  } else if (dim_ == 3) {
+    node->rho = std::min(kRhoMax, spatial_quadrupole_bound(*quad) / sum);
+  } else {
+    node->rho = std::min(kRhoMax, std::max(kRhoMin, planar_quadrupole_bound(sum, dxx, sxy) / sum));
+  }
+  const double rho = dim_ == 3 ? 0.0 : node->rho;
   // Opening radii: b/R at most the angle whose bound, scaled by q = B_2/(N b^2) <= 1, meets the tolerance
-  // (q rounded up to a multiple of 1/32: the table's angle is never larger than the exact one); the loose one
-  // for the budgeted walk, the strict one for its fallback. err: N q g(b/r_open), the error times R^2 of a group
-  // used at R >= r_open; own: N/(1 + B_2/(N r_open^2)) <= R^2 times its sum of 1/d^2 (AM-HM:
+  // (q and rho rounded up, to a multiple of 1/32 and to a sixteenth of [3/4, 3]: the table's angle is never larger
+  // than the exact one); the loose one for the budgeted walk, the strict one for its fallback. err: the bound times
+  // R^2 of a group used at R >= r_open; own: N/(1 + B_2/(N r_open^2)) <= R^2 times its sum of 1/d^2 (AM-HM:
   // sum_k 1/|x - s_k|^2 >= N^2 / sum_k |x - s_k|^2 = N/(|x - c|^2 + B_2/N)).
   const double q = b2 > 0.0 ? sum / (node->count * b2) : 0.0;
   const auto slot = static_cast<std::size_t>(q > 0.0 ? std::min(31.0, std::ceil(q * 32.0) - 1.0) : 0.0);
-  auto radius = [&](const std::array<double, 32>& angles) {
-    return std::max(q > 0.0 ? node->b / angles[slot] : 0.0, far_ + node->b);
+  const auto row = static_cast<std::size_t>(
+      dim_ == 3 ? 0.0 : std::min(15.0, std::max(0.0, std::ceil((rho - kRhoMin) / (kRhoMax - kRhoMin) * 16.0) - 1.0)));
+  auto radius = [&](const Table& angles) {
+    return std::max(q > 0.0 ? node->b / angles[row][slot] : 0.0, far_ + node->b);
   };
   const double strict = radius(angles_), loose = radius(loose_angles_);
   node->open2_strict = strict * strict;
   node->open2 = loose * loose;
   node->open = loose;
-  auto series = [&](double theta) { return dim_ == 3 ? local_error_bound(theta) : monopole_error_bound(theta); };
-  node->err_strict = node->count * q * series(node->b / strict);
-  node->err = node->count * q * series(node->b / loose);
+  auto bound = [&](double theta) { return node->count * q * (rho * theta * theta + local_error_bound(theta)); };
+  node->err_strict = bound(node->b / strict);
+  node->err = bound(node->b / loose);
   node->own = node->count / (1.0 + sum / (node->count * loose * loose));
   node->own_strict = node->count / (1.0 + sum / (node->count * strict * strict));
 }
@@ -224,7 +256,8 @@ bool RepulsionTree::cell_accepts(const Node& cell, const Node& group, double R, 
   if (R - a - b < far_) return false;
   const double Rn = R - a, beta = b / Rn, alpha = a / R, span = (R + a) * (R + a) + group.b2sum / group.count;
   const double q = b > 0.0 ? group.b2sum / (group.count * b * b) : 0.0;
-  const double rel = q * monopole_error_bound(beta) / (Rn * Rn) + local_error_bound(alpha) / (R * R);
+  const double rel =
+      q * (group.rho * beta * beta + local_error_bound(beta)) / (Rn * Rn) + local_error_bound(alpha) / (R * R);
   if (rel * span > loose_) return false;
   *error = group.count * rel;
   return true;

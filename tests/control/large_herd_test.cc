@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -25,28 +26,170 @@ namespace herd::control {
 namespace {
 
 TEST(LargeHerd, OpeningAngleMeetsTheBound) {
-  // q s(theta) (1 + q theta^2) <= tau at the angle and above it just past, s = g (monopole) or h (monopole and
-  // quadrupole): the group's bound N q s/R^2 is then at most tau N/(R^2 + B_2/N) at R >= b/theta.
-  for (bool quadrupole : {false, true}) {
+  // q (rho theta^2 + h(theta)) (1 + q theta^2) <= tau at the angle and above it just past: the group's bound
+  // N q (rho theta^2 + h)/R^2 is then at most tau N/(R^2 + B_2/N) at R >= b/theta. rho = 3 is the monopole's worst
+  // case (rho theta^2 + h = g), 0 the quadrupole used, 3/4 an isotropic planar group.
+  for (double rho : {0.0, 0.75, 3.0}) {
     auto scaled = [&](double th, double q) {
-      const double s = quadrupole ? flocking::local_error_bound(th) : flocking::monopole_error_bound(th);
-      return q * s * (1 + q * th * th);
+      return q * (rho * th * th + flocking::local_error_bound(th)) * (1 + q * th * th);
     };
     for (double tau : {1e-3, 0.01, 0.1, 0.25, 1.0, 1.5})
       for (double q : {1.0 / 32.0, 0.25, 0.5, 1.0}) {
-        const double th = flocking::opening_angle(tau, q, quadrupole);
+        const double th = flocking::opening_angle(tau, q, rho);
         EXPECT_GT(th, 0.0);
         EXPECT_LE(scaled(th, q), tau * (1 + 1e-12)) << tau << " " << q;
         if (th < 0.9 - 1e-9) {
           EXPECT_GT(scaled(th + 1e-6, q), tau) << tau << " " << q;
         }
-        if (quadrupole) {
-          EXPECT_GT(th, flocking::opening_angle(tau, q, false));  // the quadrupole opens later
+        if (rho < 3.0 && flocking::opening_angle(tau, q, 3.0) < 0.9 - 1e-9) {
+          EXPECT_GT(th, flocking::opening_angle(tau, q, 3.0));  // a smaller l = 2 term opens later
+        }
+        if (rho == 3.0) {  // the worst case is the Salmon-Warren series g
+          const double g = flocking::monopole_error_bound(th);
+          EXPECT_LE(q * g * (1 + q * th * th), tau * (1 + 1e-9)) << tau << " " << q;
         }
       }
   }
-  // theta^2 (3 - 2 theta)/(1 - theta)^2 at 1/2: (1/4)(2)/(1/4) = 2.
+  // theta^2 (3 - 2 theta)/(1 - theta)^2 at 1/2: (1/4)(2)/(1/4) = 2; g - 3 theta^2 = h.
   EXPECT_NEAR(flocking::monopole_error_bound(0.5), 2.0, 1e-15);
+  for (double th : {0.1, 0.3, 0.6})
+    EXPECT_NEAR(flocking::monopole_error_bound(th) - 3 * th * th, flocking::local_error_bound(th), 1e-14);
+}
+
+// The l = 2 field term of a group about its centroid at unit offset e: -Q e + (5/2)(e.Q e) e [m^2 times 1/R^4].
+Vec3 quadrupole_term(const std::vector<Vec3>& group, const Vec3& e) {
+  Vec3 c = Vec3::Zero();
+  for (const Vec3& s : group) c += s;
+  c /= static_cast<double>(group.size());
+  Vec3 qe = Vec3::Zero();
+  double eqe = 0.0;
+  for (const Vec3& s : group) {
+    const Vec3 u = s - c;
+    qe += 3.0 * u * u.dot(e) - u.squaredNorm() * e;
+    eqe += 3.0 * u.dot(e) * u.dot(e) - u.squaredNorm();
+  }
+  return -qe + 2.5 * eqe * e;
+}
+
+// Second moments of a group: B_2, sum (u.x^2 - u.y^2), sum u.x u.y and Q's xx, xy, xz, yy, yz, zz.
+struct Moments {
+  double b2{0.0}, dxx{0.0}, sxy{0.0};
+  std::array<double, 6> quad{};
+};
+Moments moments(const std::vector<Vec3>& group) {
+  Vec3 c = Vec3::Zero();
+  for (const Vec3& s : group) c += s;
+  c /= static_cast<double>(group.size());
+  Moments m;
+  for (const Vec3& s : group) {
+    const Vec3 u = s - c;
+    const double u2 = u.squaredNorm();
+    m.b2 += u2;
+    m.dxx += u.x() * u.x() - u.y() * u.y();
+    m.sxy += u.x() * u.y();
+    const std::array<double, 6> q{3 * u.x() * u.x() - u2, 3 * u.x() * u.y(), 3 * u.x() * u.z(),
+                                  3 * u.y() * u.y() - u2, 3 * u.y() * u.z(), 3 * u.z() * u.z() - u2};
+    for (std::size_t k = 0; k < 6; ++k) m.quad[k] += q[k];
+  }
+  return m;
+}
+
+// Groups of every shape: sheep on a line, a ring (isotropic), random (uniform, and stretched 4:1 along a random
+// axis); planar ones and, in 3-D, spatial ones.
+std::vector<std::vector<Vec3>> shaped_groups(int dim, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<std::vector<Vec3>> out;
+  for (int n : {2, 5, 8, 40}) {
+    std::vector<Vec3> line, ring, uniform, stretched;
+    const double phi = rng.uniform(0.0, 6.283185307179586);
+    const Vec3 axis = dim == 3 ? Vec3(rng.gaussian(), rng.gaussian(), rng.gaussian()).normalized()
+                               : Vec3(std::cos(phi), std::sin(phi), 0.0);
+    for (int k = 0; k < n; ++k) {
+      line.push_back(rng.uniform(-1.0, 1.0) * axis);
+      const double t = 6.283185307179586 * k / n;
+      ring.push_back(Vec3(std::cos(t), std::sin(t), 0.0));
+      Vec3 p(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), dim == 3 ? rng.uniform(-1.0, 1.0) : 0.0);
+      uniform.push_back(p);
+      stretched.push_back(p + 3.0 * p.dot(axis) * axis);
+    }
+    for (auto* g : {&line, &ring, &uniform, &stretched}) out.push_back(*g);
+  }
+  return out;
+}
+
+TEST(LargeHerd, QuadrupoleBoundsAreTheLargestTermOverDirections) {
+  // Brute force over directions: the closed forms bound the l = 2 term everywhere, the planar one is reached (at
+  // the major axis), both are at most the Legendre bound 3 B_2, which sheep on a line reach.
+  for (int dim : {2, 3}) {
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+      for (const auto& group : shaped_groups(dim, seed)) {
+        const Moments m = moments(group);
+        if (!(m.b2 > 0.0)) continue;
+        const double bound = dim == 2 ? flocking::planar_quadrupole_bound(m.b2, m.dxx, m.sxy)
+                                      : flocking::spatial_quadrupole_bound(m.quad);
+        double worst = 0.0;
+        const int steps = dim == 2 ? 3600 : 200;
+        for (int i = 0; i < steps; ++i)
+          for (int j = 0; j < (dim == 2 ? 1 : steps); ++j) {
+            const double t = 6.283185307179586 * i / steps, p = dim == 2 ? 0.0 : 3.141592653589793 * (j + 0.5) / steps;
+            const Vec3 e(std::cos(t) * std::cos(p), std::sin(t) * std::cos(p), std::sin(p));
+            worst = std::max(worst, quadrupole_term(group, e).norm());
+          }
+        EXPECT_LE(worst, bound * (1 + 1e-9)) << dim << " n " << group.size();
+        EXPECT_LE(bound, 3.0 * m.b2 * (1 + 1e-9));
+        if (dim == 2) {
+          EXPECT_GE(worst, bound * (1 - 1e-5)) << "n " << group.size();  // reached
+        }
+      }
+    }
+    const std::vector<Vec3> line{Vec3(-1, 0, 0), Vec3(1, 0, 0)};
+    const Moments m = moments(line);
+    const double bound = dim == 2 ? flocking::planar_quadrupole_bound(m.b2, m.dxx, m.sxy)
+                                  : flocking::spatial_quadrupole_bound(m.quad);
+    EXPECT_NEAR(bound, 3.0 * m.b2, 1e-12);
+    EXPECT_NEAR(quadrupole_term(line, Vec3(1, 0, 0)).norm(), 3.0 * m.b2, 1e-12);
+  }
+  // An isotropic planar ring: 3/4 B_2 in the plane; its 3-D Q is not zero (the plane's normal), a shell's is.
+  std::vector<Vec3> ring;
+  for (int k = 0; k < 12; ++k) ring.push_back(Vec3(std::cos(0.5235987755982988 * k), std::sin(0.5235987755982988 * k), 0.0));
+  const Moments m = moments(ring);
+  EXPECT_NEAR(flocking::planar_quadrupole_bound(m.b2, m.dxx, m.sxy), 0.75 * m.b2, 1e-9);
+  const std::vector<Vec3> octahedron{Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0),
+                                     Vec3(0, -1, 0), Vec3(0, 0, 1), Vec3(0, 0, -1)};
+  EXPECT_NEAR(flocking::spatial_quadrupole_bound(moments(octahedron).quad), 0.0, 1e-12);
+}
+
+TEST(LargeHerd, MonopoleErrorMeetsTheMomentBoundAgainstTheExactSum) {
+  // A group's exact field sum_k K(r - u_k) against its monopole N K(r) at points from 1.05 b to 20 b in many
+  // directions: |error| <= N q (rho theta^2 + h(theta))/R^2, rho B_2 the closed form above (in the plane in 2-D).
+  for (int dim : {2, 3}) {
+    for (const auto& group : shaped_groups(dim, 9)) {
+      const Moments m = moments(group);
+      Vec3 c = Vec3::Zero();
+      for (const Vec3& s : group) c += s;
+      c /= static_cast<double>(group.size());
+      double b = 0.0;
+      for (const Vec3& s : group) b = std::max(b, (s - c).norm());
+      if (!(b > 0.0)) continue;
+      const double N = static_cast<double>(group.size()), q = m.b2 / (N * b * b);
+      const double rho = (dim == 2 ? flocking::planar_quadrupole_bound(m.b2, m.dxx, m.sxy)
+                                   : flocking::spatial_quadrupole_bound(m.quad)) / m.b2;
+      double closest = 0.0;  // the largest |error|/bound seen
+      for (double ratio : {1.05, 1.3, 2.0, 3.0, 6.0, 20.0})
+        for (int i = 0; i < 360; ++i) {
+          const double t = 0.01745329 * i, p = dim == 2 ? 0.0 : 0.0087 * ((i * 37) % 360) - 1.5;
+          const Vec3 e(std::cos(t) * std::cos(p), std::sin(t) * std::cos(p), std::sin(p));
+          const double R = ratio * b, th = 1.0 / ratio;
+          Vec3 exact = Vec3::Zero();
+          for (const Vec3& s : group) exact += (c + R * e - s) / std::pow((c + R * e - s).norm(), 3);
+          const Vec3 mono = N * e / (R * R);
+          const double bound = N * q * (rho * th * th + flocking::local_error_bound(th)) / (R * R);
+          EXPECT_LE((exact - mono).norm(), bound * (1 + 1e-9)) << dim << " n " << N << " ratio " << ratio;
+          closest = std::max(closest, (exact - mono).norm() / bound);
+        }
+      EXPECT_GT(closest, 0.05) << dim << " n " << N;  // the bound is not vacuous
+    }
+  }
 }
 
 TEST(LargeHerd, LocalErrorBoundIsTheSeriesTail) {

@@ -18,10 +18,21 @@ double monopole_error_bound(double theta);
 //! Bound of a point source's field Taylor-expanded to second order about a point at R, relative to 1/R^2, with
 //! theta = a/R < 1 (a: the largest offset): sum_{l>=3} (l+1) theta^l = theta^3 (4 - 3 theta)/(1 - theta)^2.
 double local_error_bound(double theta);
-//! The largest opening ratio theta < 0.9 with q g(theta) (1 + q theta^2) <= tau, g = monopole_error_bound, for a
-//! group with B_2 = q N b^2 (bisection): its error bound at R >= b/theta is at most tau N/(R^2 + B_2/N), which is at
-//! most tau times its sum of 1/d^2 (AM-HM).
-double opening_angle(double tolerance, double q, bool quadrupole = false);
+//! The l = 2 term of a planar group's monopole error at an in-plane point at R from its centroid is at most
+//! (3/4 B_2 + 9/2 delta)/R^4, delta = |sum_k (u_k.x + i u_k.y)^2|/2 (u_k = s_k - c); returns 3/4 B_2 + 9/2 delta
+//! [m^2] from B_2 = sum |u_k|^2, dxx = sum (u_k.x^2 - u_k.y^2) and sxy = sum u_k.x u_k.y (at most 3 B_2, the Legendre
+//! bound, reached by sheep on a line; 3/4 B_2 for an isotropic group).
+double planar_quadrupole_bound(double b2sum, double dxx, double sxy);
+//! The l = 2 term of a group's monopole error at any point at R from its centroid is -Q e/R^4 + (5/2)(e.Q e) e/R^4
+//! (e the unit offset, Q = sum_k 3 u_k u_k^T - |u_k|^2 I, traceless), of norm sqrt(|Q e|^2 + (5/4)(e.Q e)^2)
+//! <= (3/2) |Q|_2 <= sqrt(3/2) |Q|_F: returns sqrt(3/2) |Q|_F [m^2] from Q's xx, xy, xz, yy, yz, zz (at most 3 B_2,
+//! reached by sheep on a line; 0 for an isotropic group).
+double spatial_quadrupole_bound(const std::array<double, 6>& quadrupole);
+//! The largest opening ratio theta < 0.9 with q (rho theta^2 + h(theta)) (1 + q theta^2) <= tau, h =
+//! local_error_bound, for a group with B_2 = q N b^2 whose l = 2 error term is at most rho B_2/R^4 (3: the monopole's
+//! worst case, rho theta^2 + h = g; 0: the quadrupole is used) (bisection): its error bound at R >= b/theta is at most
+//! tau N/(R^2 + B_2/N), which is at most tau times its sum of 1/d^2 (AM-HM).
+double opening_angle(double tolerance, double q, double rho = 3.0);
 //! s_eq = (c_rep / c_att)^(1/3): two sheep at s_eq balance c_rep/s^2 = c_att s [m] (1 m when c_att = 0).
 double equilibrium_spacing(const HerdParams& hp);
 //! r_c: herd.flocking.cutoff, or s_eq / sqrt(tau) when negative (every pair term above tau c_rep/s_eq^2) [m].
@@ -43,8 +54,8 @@ class RepulsionTree {
   //! values do not depend on the thread count). A group of N sheep, centroid c, radius b, B_2 = sum |s_k - c|^2
   //! is used whole by a sheep at R = |s_i - c| when R - b >= max(cutoff, d_min) and q g(b/R) (1 + q b^2/R^2) <= tau_l,
   //! q = B_2/(N b^2); by a whole cell (centroid z, radius a) at R = |z - c| when R - a - b >= max(cutoff, d_min)
-  //! and (q g(b/(R-a))/(R-a)^2 + h(a/R)/R^2) ((R + a)^2 + B_2/N) <= tau_l (h = local_error_bound). tau_l is 3 tau (2-D)
-  //! or 1.5 tau (3-D); a sheep whose summed bound exceeds tau times a lower bound of its A_i is summed again with
+  //! and (q g(b/(R-a))/(R-a)^2 + h(a/R)/R^2) ((R + a)^2 + B_2/N) <= tau_l (h = local_error_bound). tau_l is 1.5 tau (2-D)
+  //! or 1.1 tau (3-D); a sheep whose summed bound exceeds tau times a lower bound of its A_i is summed again with
   //! tau_l = tau, group by group within tau (docs/large-herds.md).
   void build(const std::vector<Vec3>& sheep, int dim, double tolerance, double cutoff, double min_distance,
              ThreadPool* pool = nullptr, int threads = 1);
@@ -69,6 +80,7 @@ class RepulsionTree {
     double b{0.0};      //!< largest distance of a sheep from the centroid [m]
     double b2sum{0.0};  //!< B_2 = sum |s_k - c|^2 [m^2]
     double open{0.0};   //!< sqrt(open2) [m]
+    double rho{3.0};    //!< l = 2 coefficient of the monopole's error, at most rho B_2/R^4 (planar_quadrupole_bound)
   };
   struct Local;
   struct Batch;
@@ -90,7 +102,10 @@ class RepulsionTree {
   const std::vector<Vec3>* sheep_{nullptr};
   int dim_{2};
   double tolerance_{0.0}, loose_{0.0}, far_{0.0}, min_distance_{0.0};  //!< tau, the walk's tau_l, r_c, d_min
-  std::array<double, 32> angles_{}, loose_angles_{};  //!< opening angle for q in ((k)/32, (k+1)/32], tau / tau_l
+  using Table = std::array<std::array<double, 32>, 16>;  //!< [rho's sixteenth][q in (k/32, (k+1)/32]]
+  Table angles_{}, loose_angles_{};  //!< opening angles for tau and tau_l (docs/large-herds.md)
+  double table_tolerance_{-1.0};     //!< the tau and dimension the tables are for
+  int table_dim_{0};
   std::vector<Node> nodes_;
   std::vector<std::array<double, 6>> quads_;  //!< per node: Q = sum 3 u u^T - |u|^2 I, u = s_k - c: xx, xy, xz, yy, yz, zz [m^2]
   std::vector<int> order_, scratch_, cells_;  //!< cells_: the target cells, in tree order
