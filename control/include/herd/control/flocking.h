@@ -52,9 +52,11 @@ class RepulsionTree {
  public:
   //! Builds over `sheep` and evaluates every sheep's repulsion (on `threads` threads of `pool` when given: the
   //! values do not depend on the thread count). A group of N sheep, centroid c, radius b, B_2 = sum |s_k - c|^2
-  //! is used whole by a sheep at R = |s_i - c| when R - b >= max(cutoff, d_min) and q g(b/R) (1 + q b^2/R^2) <= tau_l,
-  //! q = B_2/(N b^2); by a whole cell (centroid z, radius a) at R = |z - c| when R - a - b >= max(cutoff, d_min)
-  //! and (q g(b/(R-a))/(R-a)^2 + h(a/R)/R^2) ((R + a)^2 + B_2/N) <= tau_l (h = local_error_bound). tau_l is 1.5 tau (2-D)
+  //! is used whole by a sheep at R = |s_i - c| when R - b >= max(cutoff, d_min) and q s(b/R) (1 + q b^2/R^2) <= tau_l,
+  //! q = B_2/(N b^2), s(theta) = rho theta^2 + h(theta) (h = local_error_bound; rho B_2/R^4 bounds the l = 2 term:
+  //! planar_quadrupole_bound in 2-D, 0 in 3-D where the quadrupole is added); by a whole cell (centroid z, radius a)
+  //! at R = |z - c| when R - a - b >= max(cutoff, d_min) and (q s(b/(R-a))/(R-a)^2 + h(a/R)/R^2) ((R + a)^2 + B_2/N)
+  //! <= tau_l (rho from spatial_quadrupole_bound in 3-D). tau_l is 1.5 tau (2-D)
   //! or 1.1 tau (3-D); a sheep whose summed bound exceeds tau times a lower bound of its A_i is summed again with
   //! tau_l = tau, group by group within tau (docs/large-herds.md).
   void build(const std::vector<Vec3>& sheep, int dim, double tolerance, double cutoff, double min_distance,
