@@ -12,9 +12,10 @@ namespace {
 constexpr int kLeafSize = 8;   // sheep per leaf: below this a node is summed pair by pair
 constexpr int kMaxDepth = 48;  // coincident sheep stop the subdivision here
 constexpr double kCellSize = 128;  // sheep per target cell: the largest nodes of at most this many share a walk
-// tau_l / tau of the budgeted walk (docs/large-herds.md): where the exact near pairs carry a large part of A_i
-// (2-D) a group may err by more than tau times its own 1/d^2 sum and the sheep still meet tau A_i.
-constexpr double kLoose2 = 1.5, kLoose3 = 1.1;
+// tau_l / tau of the budgeted walk (docs/large-herds.md): a group may err by more than tau times its own 1/d^2 sum
+// at its opening radius and the sheep still meet tau A_i, as the exact near pairs carry a large part of A_i and each
+// group's bound is taken at its own R (below its opening angle).
+constexpr double kLoose2 = 2.0, kLoose3 = 2.0;
 // The l = 2 coefficient rho of a planar group's monopole error, (3/4 B_2 + 9/2 delta)/B_2: 3/4 for an isotropic group
 // (delta = 0), 3 (the Legendre bound) for sheep on a line; the angle tables round it up to sixteenths of the range.
 constexpr double kRhoMin = 0.75, kRhoMax = 3.0;
@@ -184,9 +185,9 @@ void RepulsionTree::finish(Node* node, std::array<double, 6>* quad) const {
   const double rho = dim_ == 3 ? 0.0 : node->rho;
   // Opening radii: b/R at most the angle whose bound, scaled by q = B_2/(N b^2) <= 1, meets the tolerance
   // (q and rho rounded up, to a multiple of 1/32 and to a sixteenth of [3/4, 3]: the table's angle is never larger
-  // than the exact one); the loose one for the budgeted walk, the strict one for its fallback. err: the bound times
-  // R^2 of a group used at R >= r_open; own: N/(1 + B_2/(N r_open^2)) <= R^2 times its sum of 1/d^2 (AM-HM:
-  // sum_k 1/|x - s_k|^2 >= N^2 / sum_k |x - s_k|^2 = N/(|x - c|^2 + B_2/N)).
+  // than the exact one); the loose one for the budgeted walk, the strict one for its fallback. A group used at
+  // R >= r_open, theta = b/R <= theta_o = b/r_open, errs by at most rho B_2/R^4 + (B_2/b^2) h(theta)/R^2
+  // <= err2/R^4 + err3/R^5, as h(theta)/theta^3 = (4 - 3 theta)/(1 - theta)^2 grows with theta.
   const double q = b2 > 0.0 ? sum / (node->count * b2) : 0.0;
   const auto slot = static_cast<std::size_t>(q > 0.0 ? std::min(31.0, std::ceil(q * 32.0) - 1.0) : 0.0);
   const auto row = static_cast<std::size_t>(
@@ -198,11 +199,13 @@ void RepulsionTree::finish(Node* node, std::array<double, 6>* quad) const {
   node->open2_strict = strict * strict;
   node->open2 = loose * loose;
   node->open = loose;
-  auto bound = [&](double theta) { return node->count * q * (rho * theta * theta + local_error_bound(theta)); };
-  node->err_strict = bound(node->b / strict);
-  node->err = bound(node->b / loose);
-  node->own = node->count / (1.0 + sum / (node->count * loose * loose));
-  node->own_strict = node->count / (1.0 + sum / (node->count * strict * strict));
+  auto tail = [&](double open) {
+    const double t = node->b / open;
+    return sum * node->b * (4.0 - 3.0 * t) / ((1.0 - t) * (1.0 - t));
+  };
+  node->err2 = rho * sum;
+  node->err3 = tail(loose);
+  node->err3_strict = tail(strict);
 }
 
 // Splits node `id` (box centre, half-width) into its non-empty quadrants/octants, stably, and recurses.
@@ -363,7 +366,7 @@ void RepulsionTree::batch_walk(int start, const Batch& bt, int active, Sums* sum
     const int take = bits(ge(R2, set1(kStrict ? nd.open2_strict : nd.open2))) & it.lanes;
     if (take != 0) {
       const Lanes m = lane_mask(take);
-      const Lanes inv2 = set1(1.0) / R2, inv3 = sqrt(R2) * inv2 * inv2;  // the division and the root in parallel
+      const Lanes inv2 = set1(1.0) / R2, rinv = sqrt(R2) * inv2, inv3 = rinv * inv2;  // division and root in parallel
       if (kDim == 3) {  // monopole and quadrupole: N e/R^3 - Q e/R^5 + (5/2)(e.Q e) e/R^7
         const auto& Q = quads_[static_cast<std::size_t>(it.node)];
         const Lanes inv5 = inv3 * inv2;
@@ -379,8 +382,9 @@ void RepulsionTree::batch_walk(int start, const Batch& bt, int active, Sums* sum
         acc.fx = acc.fx + t * ex;
         acc.fy = acc.fy + t * ey;
       }
-      acc.bound = acc.bound + ((set1(kStrict ? nd.err_strict : nd.err) * inv2) & m);
-      acc.scale = acc.scale + ((set1(kStrict ? nd.own_strict : nd.own) * inv2) & m);
+      // The group's bound at its R, err2/R^4 + err3/R^5, and its A_lo: N/(R^2 + B_2/N) >= (N - B_2/R^2)/R^2.
+      acc.bound = acc.bound + (((set1(nd.err2) + set1(kStrict ? nd.err3_strict : nd.err3) * rinv) * inv2 * inv2) & m);
+      acc.scale = acc.scale + (((set1(nd.count) - set1(nd.b2sum) * inv2) * inv2) & m);
     }
     const int rest = it.lanes & ~take;
     if (rest == 0) continue;

@@ -199,6 +199,12 @@ TEST(LargeHerd, LocalErrorBoundIsTheSeriesTail) {
     for (int l = 3; l < 400; ++l) tail += (l + 1) * std::pow(th, l);
     EXPECT_NEAR(flocking::local_error_bound(th), tail, 1e-12 * tail);
   }
+  // h(theta)/theta^3 grows with theta, so a group used at theta <= theta_o errs by at most theta^3 h(theta_o)/theta_o^3
+  // (the walk's bound at the group's own R, err3/R^5).
+  for (double th = 0.01; th < 0.9; th += 0.01) {
+    const double next = th + 0.01;
+    EXPECT_LT(flocking::local_error_bound(th) / (th * th * th), flocking::local_error_bound(next) / (next * next * next));
+  }
 }
 
 TEST(LargeHerd, CellExpansionMeetsItsBoundOnAFarCluster) {

@@ -56,9 +56,9 @@ class RepulsionTree {
   //! q = B_2/(N b^2), s(theta) = rho theta^2 + h(theta) (h = local_error_bound; rho B_2/R^4 bounds the l = 2 term:
   //! planar_quadrupole_bound in 2-D, 0 in 3-D where the quadrupole is added); by a whole cell (centroid z, radius a)
   //! at R = |z - c| when R - a - b >= max(cutoff, d_min) and (q s(b/(R-a))/(R-a)^2 + h(a/R)/R^2) ((R + a)^2 + B_2/N)
-  //! <= tau_l (rho from spatial_quadrupole_bound in 3-D). tau_l is 1.5 tau (2-D)
-  //! or 1.1 tau (3-D); a sheep whose summed bound exceeds tau times a lower bound of its A_i is summed again with
-  //! tau_l = tau, group by group within tau (docs/large-herds.md).
+  //! <= tau_l (rho from spatial_quadrupole_bound in 3-D). tau_l is 2 tau; each group's bound is taken at its own R,
+  //! and a sheep whose summed bound exceeds tau times a lower bound of its A_i is summed again with tau_l = tau, group
+  //! by group within tau (docs/large-herds.md).
   void build(const std::vector<Vec3>& sheep, int dim, double tolerance, double cutoff, double min_distance,
              ThreadPool* pool = nullptr, int threads = 1);
   //! Approximate sum_k (s_i - s_k)/|.|^3 on sheep i [1/m^2]; |error| <= error_bound(i) <= tau A_i.
@@ -74,13 +74,13 @@ class RepulsionTree {
     Vec3 centroid{Vec3::Zero()};  //!< mean of the node's sheep [m]
     double open2{0.0};  //!< used whole by one sheep for R^2 >= open2 (loose tolerance) [m^2]
     double count{0.0};  //!< N
-    double err{0.0};    //!< N q g(b/r_open): R^2 times the bound of the group used at R >= r_open [1]
-    double own{0.0};    //!< N/(1 + B_2/(N r_open^2)): at most R^2 times the group's sum of 1/d^2 at R >= r_open [1]
+    double err2{0.0};   //!< rho B_2, rho of the walk (0 in 3-D): the l = 2 part of the bound, times R^4 [m^2]
+    double err3{0.0};   //!< B_2 b h(theta_o)/theta_o^3, theta_o = b/r_open: the rest of the bound, times R^5 [m^3]
+    double b2sum{0.0};  //!< B_2 = sum |s_k - c|^2 [m^2]
     int first_child{-1}, children{0};  //!< contiguous children, none for a leaf
     int begin{0}, end{0};              //!< range in order_
-    double open2_strict{0.0}, err_strict{0.0}, own_strict{0.0};  //!< the same with the tolerance itself
+    double open2_strict{0.0}, err3_strict{0.0};  //!< the same with the tolerance itself
     double b{0.0};      //!< largest distance of a sheep from the centroid [m]
-    double b2sum{0.0};  //!< B_2 = sum |s_k - c|^2 [m^2]
     double open{0.0};   //!< sqrt(open2) [m]
     double rho{3.0};    //!< l = 2 coefficient of the monopole's error, at most rho B_2/R^4 (planar_quadrupole_bound)
   };
