@@ -69,7 +69,7 @@ class RepulsionTree {
   double error_bound(std::size_t i) const { return bound_[i]; }
 
  private:
-  //! What the sheep's walk reads comes first, in one 64-byte line.
+  //! What a lane reads to test and take a group comes first, in one 64-byte line (the children in the second).
   struct alignas(64) Node {
     Vec3 centroid{Vec3::Zero()};  //!< mean of the node's sheep [m]
     double open2{0.0};  //!< used whole by one sheep for R^2 >= open2 (loose tolerance) [m^2]
