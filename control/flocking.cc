@@ -88,7 +88,8 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   if (tolerance != table_tolerance_ || dim != table_dim_) {  // the angle tables depend on tau and the dimension only
     table_tolerance_ = tolerance;
     table_dim_ = dim;
-    for (std::size_t j = 0; j < angles_.size(); ++j)
+    const std::size_t rows = dim == 3 ? 1 : angles_.size();  // 3-D walks add the quadrupole: rho = 0, one row
+    for (std::size_t j = 0; j < rows; ++j)
       for (std::size_t k = 0; k < angles_[j].size(); ++k) {
         const double q = (k + 1.0) / 32.0, rho = dim == 3 ? 0.0 : kRhoMin + (kRhoMax - kRhoMin) * (j + 1.0) / 16.0;
         angles_[j][k] = opening_angle(tolerance, q, rho);
@@ -253,7 +254,7 @@ int RepulsionTree::split(int id, const Vec3& centre, double half, int depth) {
 // Whether `group` at R = |z - c| from the cell's centroid z is used whole for the cell: no pair closer than
 // max(r_c, d_min), and its monopole error (at R - a or more from c) plus the truncation of its field's second-order
 // expansion about z, times (R + a)^2 + B_2/N (AM-HM: N over it is at most the group's sum of 1/d^2 at every sheep of
-// the cell), at most tau_l. *error: N (q g(b/(R-a))/(R-a)^2 + h(a/R)/R^2) [1/m^2].
+// the cell), at most tau_l. *error: N (q (rho beta^2 + h(beta))/(R-a)^2 + h(a/R)/R^2), beta = b/(R-a) [1/m^2].
 bool RepulsionTree::cell_accepts(const Node& cell, const Node& group, double R, double* error) const {
   const double a = cell.b, b = group.b;
   if (R - a - b < far_) return false;

@@ -17,6 +17,17 @@ namespace herd::control::lanes {
 
 constexpr int kWidth = 4;  //!< lanes in a Lanes: sheep walked together
 
+inline double from_bits(std::uint64_t u) {
+  double d;
+  std::memcpy(&d, &u, sizeof d);
+  return d;
+}
+inline std::uint64_t to_bits(double d) {
+  std::uint64_t u;
+  std::memcpy(&u, &d, sizeof u);
+  return u;
+}
+
 #ifdef __SSE2__
 static_assert(kWidth == 4, "the SSE2 lanes are two registers");
 struct Lanes {
@@ -46,16 +57,6 @@ inline Lanes select(const Lanes& m, const Lanes& a, const Lanes& b) {  // a in m
 struct Lanes {
   double v[kWidth];
 };
-inline double from_bits(std::uint64_t u) {
-  double d;
-  std::memcpy(&d, &u, sizeof d);
-  return d;
-}
-inline std::uint64_t to_bits(double d) {
-  std::uint64_t u;
-  std::memcpy(&u, &d, sizeof u);
-  return u;
-}
 template <class F>
 inline Lanes each(F f) {
   Lanes out;
@@ -92,12 +93,7 @@ inline Lanes select(const Lanes& m, const Lanes& a, const Lanes& b) {
 //! The mask of the lanes set in `lanes` (bit l: lane l).
 inline Lanes mask_of(int lanes) {
   alignas(16) double m[kWidth];
-  const double all = [] {
-    double d;
-    const std::uint64_t u = ~std::uint64_t{0};
-    std::memcpy(&d, &u, sizeof d);
-    return d;
-  }();
+  const double all = from_bits(~std::uint64_t{0});
   for (int l = 0; l < kWidth; ++l) m[l] = (lanes >> l) & 1 ? all : 0.0;
   return load(m);
 }
