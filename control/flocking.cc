@@ -77,6 +77,45 @@ double repulsion_scale(const std::vector<Vec3>& sheep, std::size_t i, double min
   return a;
 }
 
+bool simd_available(Simd simd) {
+  switch (simd) {
+    case Simd::kBest:
+    case Simd::kPortable:
+      return true;
+#ifdef HERD_LANES_X86
+    case Simd::kSse2:
+      return __builtin_cpu_supports("sse2");
+    case Simd::kAvx:
+      return __builtin_cpu_supports("avx");
+    case Simd::kAvx512:
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+#endif
+    default:
+      return false;
+  }
+}
+
+Simd simd_best() {
+  for (Simd s : {Simd::kAvx512, Simd::kAvx, Simd::kSse2})
+    if (simd_available(s)) return s;
+  return Simd::kPortable;
+}
+
+const char* simd_name(Simd simd) {
+  switch (simd) {
+    case Simd::kPortable:
+      return "portable";
+    case Simd::kSse2:
+      return "sse2";
+    case Simd::kAvx:
+      return "avx";
+    case Simd::kAvx512:
+      return "avx512";
+    default:
+      return "best";
+  }
+}
+
 void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolerance, double cutoff,
                           double min_distance, ThreadPool* pool, int threads) {
   sheep_ = &sheep;
@@ -85,6 +124,7 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   far_ = std::max(cutoff, min_distance);
   min_distance_ = min_distance;
   loose_ = (dim == 2 ? kLoose2 : kLoose3) * tolerance;
+  simd_used_ = simd_ != Simd::kBest && simd_available(simd_) ? simd_ : simd_best();
   if (tolerance != table_tolerance_ || dim != table_dim_) {  // the angle tables depend on tau and the dimension only
     table_tolerance_ = tolerance;
     table_dim_ = dim;
@@ -324,104 +364,40 @@ void RepulsionTree::cell_walk(const Node& cell, Use use, Near near, Undecided un
   }
 }
 
-// The four-lane walks (control/internal/lanes.h; the operations on two Lanes are found by argument lookup).
-using lanes::bits;
-using lanes::lane_mask;
-using lanes::Lanes;
-using lanes::kWidth;
-using lanes::load;
-using lanes::set1;
-using lanes::store;
+// The per-sheep walks, once per lane set (control/internal/walk.h).
+#define HERD_WALK_SET kPortable
+#define HERD_WALK_NS portable
+#define HERD_WALK_TARGET 
+#include "control/internal/walk.h"
+#undef HERD_WALK_SET
+#undef HERD_WALK_NS
+#undef HERD_WALK_TARGET
+#ifdef HERD_LANES_X86
+#define HERD_WALK_SET kSse2
+#define HERD_WALK_NS sse2
+#define HERD_WALK_TARGET 
+#include "control/internal/walk.h"
+#undef HERD_WALK_SET
+#undef HERD_WALK_NS
+#undef HERD_WALK_TARGET
+#define HERD_WALK_SET kAvx
+#define HERD_WALK_NS avx
+#define HERD_WALK_TARGET HERD_LANES_AVX_TARGET
+#include "control/internal/walk.h"
+#undef HERD_WALK_SET
+#undef HERD_WALK_NS
+#undef HERD_WALK_TARGET
+#define HERD_WALK_SET kAvx512
+#define HERD_WALK_NS avx512
+#define HERD_WALK_TARGET HERD_LANES_AVX512_TARGET
+#include "control/internal/walk.h"
+#undef HERD_WALK_SET
+#undef HERD_WALK_NS
+#undef HERD_WALK_TARGET
+#endif
 
-// Four sheep at consecutive tree positions walked together: positions [m], the first position, the valid lanes.
-struct RepulsionTree::Batch {
-  Lanes x, y, z;
-  int first{0};
-  int valid{0};  //!< bit l: lane l holds a sheep
-};
-
-// The lanes' sums: the repulsion [1/m^2], the error bound E of the groups used [1/m^2] and a lower bound A_lo on
-// A_i [1/m^2] (exact pairs' 1/d^2, each group's AM-HM bound N/(|x - c|^2 + B_2/N) or less).
-struct RepulsionTree::Sums {
-  Lanes fx{set1(0.0)}, fy{set1(0.0)}, fz{set1(0.0)}, bound{set1(0.0)}, scale{set1(0.0)};
-};
-
-// The per-sheep walk from node `start` for the batch's lanes in `active`, with the loose opening radius or the
-// strict one: a node at R is used whole by a lane with R^2 >= open2, a leaf is summed pair by pair by the lanes that
-// reach it. Each lane adds the same groups in the same order as a walk of its sheep alone.
-template <bool kStrict, int kDim>
-void RepulsionTree::batch_walk(int start, const Batch& bt, int active, Sums* sums) const {
-  struct Item {
-    int node, lanes;  // lanes: bit l for lane l
-  };
-  std::array<Item, 8 * kMaxDepth + 8> stack;
-  int top = 0;
-  stack[static_cast<std::size_t>(top++)] = Item{start, active};
-  Sums acc = *sums;  // in registers for the walk
-  while (top > 0) {
-    const Item it = stack[static_cast<std::size_t>(--top)];
-    const Node& nd = nodes_[static_cast<std::size_t>(it.node)];
-    const Lanes ex = bt.x - set1(nd.centroid.x()), ey = bt.y - set1(nd.centroid.y()),
-                ez = kDim == 3 ? bt.z - set1(nd.centroid.z()) : set1(0.0);
-    const Lanes R2 = kDim == 3 ? ex * ex + ey * ey + ez * ez : ex * ex + ey * ey;
-    const int take = bits(ge(R2, set1(kStrict ? nd.open2_strict : nd.open2))) & it.lanes;
-    if (take != 0) {
-      const Lanes m = lane_mask(take);
-      const Lanes inv2 = set1(1.0) / R2, rinv = sqrt(R2) * inv2, inv3 = rinv * inv2;  // division and root in parallel
-      if (kDim == 3) {  // monopole and quadrupole: N e/R^3 - Q e/R^5 + (5/2)(e.Q e) e/R^7
-        const auto& Q = quads_[static_cast<std::size_t>(it.node)];
-        const Lanes inv5 = inv3 * inv2;
-        const Lanes qx = set1(Q[0]) * ex + set1(Q[1]) * ey + set1(Q[2]) * ez;
-        const Lanes qy = set1(Q[1]) * ex + set1(Q[3]) * ey + set1(Q[4]) * ez;
-        const Lanes qz = set1(Q[2]) * ex + set1(Q[4]) * ey + set1(Q[5]) * ez;
-        const Lanes a = set1(nd.count) * inv3 + set1(2.5) * (ex * qx + ey * qy + ez * qz) * inv5 * inv2;
-        acc.fx = acc.fx + ((a * ex - qx * inv5) & m);
-        acc.fy = acc.fy + ((a * ey - qy * inv5) & m);
-        acc.fz = acc.fz + ((a * ez - qz * inv5) & m);
-      } else {  // monopole: N e/R^3
-        const Lanes t = (set1(nd.count) * inv3) & m;
-        acc.fx = acc.fx + t * ex;
-        acc.fy = acc.fy + t * ey;
-      }
-      // The group's bound at its R, err2/R^4 + err3/R^5, and its A_lo: N/(R^2 + B_2/N) >= (N - B_2/R^2)/R^2.
-      acc.bound = acc.bound + (((set1(nd.err2) + set1(kStrict ? nd.err3_strict : nd.err3) * rinv) * inv2 * inv2) & m);
-      acc.scale = acc.scale + (((set1(nd.count) - set1(nd.b2sum) * inv2) * inv2) & m);
-    }
-    const int rest = it.lanes & ~take;
-    if (rest == 0) continue;
-    if (nd.children == 0) {
-      pairs<kDim>(bt, nd.begin, nd.end, rest, &acc);
-    } else {
-      for (int c = nd.children - 1; c >= 0; --c) stack[static_cast<std::size_t>(top++)] = Item{nd.first_child + c, rest};
-    }
-  }
-  *sums = acc;
-}
-
-// The pairs of the batch's lanes in `active` (bit l: lane l) with the sheep at tree positions [begin, end), a sheep
-// with itself skipped, clamped at d_min; each lane sums them in position order.
-template <int kDim>
-inline void RepulsionTree::pairs(const Batch& bt, int begin, int end, int active, Sums* sums) const {
-  const Lanes dmin = set1(min_distance_), one = set1(1.0), all = lane_mask(active);
-  Sums acc = *sums;
-  for (int k = begin; k < end; ++k) {
-    const auto u = static_cast<std::size_t>(k);
-    const int self = k - bt.first;
-    const Lanes use = self >= 0 && self < kWidth ? lane_mask(active & ~(1 << self)) : all;
-    const Lanes ex = bt.x - set1(xs_[u]), ey = bt.y - set1(ys_[u]);
-    const Lanes ez = kDim == 3 ? bt.z - set1(zs_[u]) : set1(0.0);
-    const Lanes d = max(sqrt(kDim == 3 ? ex * ex + ey * ey + ez * ez : ex * ex + ey * ey), dmin);
-    const Lanes inv = (one / (d * d * d)) & use;
-    acc.fx = acc.fx + ex * inv;
-    acc.fy = acc.fy + ey * inv;
-    if (kDim == 3) acc.fz = acc.fz + ez * inv;
-    acc.scale = acc.scale + inv * d;
-  }
-  *sums = acc;
-}
-
-// A cell with the loose tolerance: its shared walk, then, four sheep at a time, each sheep's near pairs and
-// undecided walks. A sheep whose bound E exceeds tau A_lo (A_lo <= A_i) is summed again by the strict walk from the
+// A cell with the loose tolerance: its shared walk, then, a batch of sheep at a time in the build's instruction set,
+// each sheep's near pairs and undecided walks. A sheep whose bound E exceeds tau A_lo (A_lo <= A_i) is summed again by the strict walk from the
 // root.
 void RepulsionTree::evaluate(const Node& cell) {
   if (dim_ == 3) {
@@ -445,68 +421,18 @@ void RepulsionTree::evaluate_in(const Node& cell) {
         cell_scale += nd.count / ((R + cell.b) * (R + cell.b) + nd.b2sum / nd.count);  // AM-HM, |x - c| <= R + a
       },
       [&](int id) { near.push_back(id); }, [&](int id) { undecided.push_back(id); });
-  for (int first = cell.begin; first < cell.end; first += kWidth) {
-    const int lanes = std::min(kWidth, cell.end - first);
-    const Batch bt = batch(first, lanes);
-    alignas(16) double fx[kWidth] = {}, fy[kWidth] = {}, fz[kWidth] = {};
-    for (int l = 0; l < lanes; ++l) {
-      const auto i = static_cast<std::size_t>(order_[static_cast<std::size_t>(first + l)]);
-      const Vec3 f = local.at((*sheep_)[i] - cell.centroid, dim_);
-      fx[l] = f.x();
-      fy[l] = f.y();
-      fz[l] = f.z();
-    }
-    Sums sums;
-    sums.fx = load(fx);
-    sums.fy = load(fy);
-    sums.fz = load(fz);
-    sums.bound = set1(cell_bound);
-    sums.scale = set1(cell_scale);
-    for (int id : near) {
-      const Node& nd = nodes_[static_cast<std::size_t>(id)];
-      pairs<kDim>(bt, nd.begin, nd.end, bt.valid, &sums);
-    }
-    for (int id : undecided) batch_walk<false, kDim>(id, bt, bt.valid, &sums);
-    const int fail = bits(gt(sums.bound, set1(tolerance_) * sums.scale)) & bt.valid;
-    if (fail != 0) {
-      Sums strict;
-      batch_walk<true, kDim>(0, bt, fail, &strict);
-      const Lanes m = lane_mask(fail);
-      sums.fx = select(m, strict.fx, sums.fx);
-      sums.fy = select(m, strict.fy, sums.fy);
-      sums.fz = select(m, strict.fz, sums.fz);
-      sums.bound = select(m, strict.bound, sums.bound);
-    }
-    alignas(16) double bound[kWidth];
-    store(sums.fx, fx);
-    store(sums.fy, fy);
-    store(sums.fz, fz);
-    store(sums.bound, bound);
-    for (int l = 0; l < lanes; ++l) {
-      const auto i = static_cast<std::size_t>(order_[static_cast<std::size_t>(first + l)]);
-      field_[i] = Vec3(fx[l], fy[l], fz[l]);
-      bound_[i] = bound[l];
-    }
+  switch (simd_used_) {
+#ifdef HERD_LANES_X86
+    case Simd::kAvx512:
+      return Walk<Simd::kAvx512>::sheep<kDim>(this, cell, local, near, undecided, cell_bound, cell_scale);
+    case Simd::kAvx:
+      return Walk<Simd::kAvx>::sheep<kDim>(this, cell, local, near, undecided, cell_bound, cell_scale);
+    case Simd::kSse2:
+      return Walk<Simd::kSse2>::sheep<kDim>(this, cell, local, near, undecided, cell_bound, cell_scale);
+#endif
+    default:
+      return Walk<Simd::kPortable>::sheep<kDim>(this, cell, local, near, undecided, cell_bound, cell_scale);
   }
-}
-
-// The batch of the `lanes` (1 to 4) sheep at tree positions first, first + 1, ...; the unused lanes repeat the
-// first sheep and are masked out.
-RepulsionTree::Batch RepulsionTree::batch(int first, int lanes) const {
-  alignas(16) double x[kWidth], y[kWidth], z[kWidth];
-  for (int l = 0; l < kWidth; ++l) {
-    const auto u = static_cast<std::size_t>(first + (l < lanes ? l : 0));
-    x[l] = xs_[u];
-    y[l] = ys_[u];
-    z[l] = zs_[u];
-  }
-  Batch bt;
-  bt.x = load(x);
-  bt.y = load(y);
-  bt.z = load(z);
-  bt.first = first;
-  bt.valid = (1 << lanes) - 1;
-  return bt;
 }
 
 }  // namespace herd::control::flocking

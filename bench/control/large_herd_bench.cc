@@ -7,6 +7,7 @@
 #include <thread>
 #include <vector>
 
+#include "herd/control/flocking.h"
 #include "herd/control/parallel.h"
 
 #include "herd/control/random.h"
@@ -60,6 +61,42 @@ void large_herd_args(benchmark::internal::Benchmark* b) {
     }
 }
 BENCHMARK(large_herd_step)->Apply(large_herd_args)->ArgNames({"n", "dim", "exact", "threads"})->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// The repulsion tree alone (build and every sheep's walk, 1 thread) in each instruction set this CPU has, on the
+// herd of large_herd_step: the same bits in each (tests/control/large_herd_test.cc), the speed of each against the
+// others in one run. Args: n, dimension, flocking::Simd.
+void far_field_simd(benchmark::State& bs) {
+  const auto n = static_cast<std::size_t>(bs.range(0));
+  const int dim = static_cast<int>(bs.range(1));
+  const auto simd = static_cast<flocking::Simd>(bs.range(2));
+  if (!flocking::simd_available(simd)) {
+    bs.SkipWithError("instruction set not available on this CPU");
+    return;
+  }
+  const double radius = dim == 2 ? 0.085 * std::sqrt(static_cast<double>(n)) : 0.13 * std::cbrt(static_cast<double>(n));
+  Rng rng(7);
+  std::vector<Vec3> sheep;
+  while (sheep.size() < n) {
+    Vec3 p = Vec3::Zero();
+    for (int a = 0; a < dim; ++a) p[a] = rng.uniform(-radius, radius);
+    if (p.norm() <= radius) sheep.push_back(p);
+  }
+  const HerdParams hp;
+  flocking::RepulsionTree tree;
+  tree.set_simd(simd);
+  for (auto _ : bs) {
+    tree.build(sheep, dim, hp.flock_tolerance, flocking::cutoff(hp), hp.min_distance);
+    benchmark::DoNotOptimize(tree.repulsion(0));
+  }
+  bs.SetLabel(flocking::simd_name(tree.simd()));
+}
+void far_field_simd_args(benchmark::internal::Benchmark* b) {
+  for (int dim : {2, 3})
+    for (auto simd : {flocking::Simd::kPortable, flocking::Simd::kSse2, flocking::Simd::kAvx, flocking::Simd::kAvx512})
+      b->Args({10000, dim, static_cast<int>(simd)});
+}
+BENCHMARK(far_field_simd)->Apply(far_field_simd_args)->ArgNames({"n", "dim", "simd"})->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
 // The cost of handing out one step's work to 2 threads: the pool (parallel_for) against threads started for the

@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <chrono>
 #include <stdexcept>
@@ -282,6 +283,46 @@ TEST(LargeHerd, TreeIsExactWhenTheCutoffCoversTheHerd) {
       EXPECT_EQ(tree.error_bound(i), 0.0);
     }
   }
+}
+
+TEST(LargeHerd, EveryInstructionSetGivesThePortableBits) {
+  // The walks in every instruction set this CPU has (SSE2, AVX, AVX-512: 4 or 8 sheep a batch) against the plain
+  // doubles: the same repulsion and bound to the bit, on uniform, clustered and outlier herds in 2-D and 3-D.
+  using flocking::Simd;
+  struct Case {
+    std::vector<Vec3> herd;
+    int dim;
+  };
+  std::vector<Case> cases;
+  for (int dim : {2, 3}) {
+    const double radius = 0.15 * std::pow(4000.0, 1.0 / dim);
+    cases.push_back({random_herd(4000, dim, radius, 0, 61 + dim), dim});
+    cases.push_back({random_herd(3001, dim, radius, 5, 63 + dim), dim});
+    cases.push_back({herd_with_outliers(2000, dim, radius, 100.0, 65 + dim), dim});
+  }
+  int compared = 0;
+  for (const Case& c : cases) {
+    flocking::RepulsionTree portable;
+    portable.set_simd(Simd::kPortable);
+    portable.build(c.herd, c.dim, 0.25, 0.585, kMinDistance);
+    ASSERT_EQ(portable.simd(), Simd::kPortable);
+    for (Simd simd : {Simd::kSse2, Simd::kAvx, Simd::kAvx512, Simd::kBest}) {
+      flocking::RepulsionTree tree;
+      tree.set_simd(simd);
+      tree.build(c.herd, c.dim, 0.25, 0.585, kMinDistance);
+      EXPECT_EQ(tree.simd(), flocking::simd_available(simd) && simd != Simd::kBest ? simd : flocking::simd_best());
+      for (std::size_t i = 0; i < c.herd.size(); ++i) {
+        const Vec3 f = tree.repulsion(i), g = portable.repulsion(i);
+        ASSERT_TRUE(std::memcmp(f.data(), g.data(), sizeof(double) * 3) == 0)
+            << flocking::simd_name(tree.simd()) << " dim " << c.dim << " sheep " << i;
+        const double b = tree.error_bound(i), e = portable.error_bound(i);
+        ASSERT_TRUE(std::memcmp(&b, &e, sizeof b) == 0) << flocking::simd_name(tree.simd()) << " sheep " << i;
+      }
+      compared += tree.simd() != Simd::kPortable;
+    }
+  }
+  std::printf("instruction sets: best %s, %d comparisons with a vector set\n", flocking::simd_name(flocking::simd_best()),
+              compared);
 }
 
 TEST(LargeHerd, AttractionThroughTheMeanEqualsThePairwiseSum) {

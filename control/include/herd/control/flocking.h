@@ -45,6 +45,22 @@ double repulsion_scale(const std::vector<Vec3>& sheep, std::size_t i, double min
 //! Exact -(c_att/n) sum_k (s_i - s_k) evaluated as -c_att (s_i - s_bar) [m/s] (equal up to rounding).
 inline Vec3 attraction(const Vec3& s, const Vec3& mean, double c_att) { return -c_att * (s - mean); }
 
+//! The instruction sets the tree's walks can run on. Each does the same IEEE operations on each sheep in the same
+//! order (no fused multiply-adds), so every set gives the same bits; only the speed differs (docs/large-herds.md).
+enum class Simd {
+  kBest,      //!< the widest this CPU has
+  kPortable,  //!< plain doubles, four sheep at a time
+  kSse2,      //!< x86 SSE2, four sheep in two registers
+  kAvx,       //!< x86 AVX, four sheep in one register
+  kAvx512,    //!< x86 AVX-512 F and DQ, eight sheep in one register
+};
+//! Whether this build and CPU can run `simd` (kBest and kPortable always).
+bool simd_available(Simd simd);
+//! The set kBest stands for on this CPU (never kBest).
+Simd simd_best();
+//! "best", "portable", "sse2", "avx" or "avx512".
+const char* simd_name(Simd simd);
+
 //! Barnes-Hut tree over the sheep (quadtree in 2-D, octree in 3-D) with one shared walk per cell (the largest
 //! nodes of at most 128 sheep): groups far from the whole cell go into a second-order local expansion about its
 //! centroid, the rest into each sheep's own walk. Built and evaluated once per step; read concurrently.
@@ -61,6 +77,10 @@ class RepulsionTree {
   //! by group within tau (docs/large-herds.md).
   void build(const std::vector<Vec3>& sheep, int dim, double tolerance, double cutoff, double min_distance,
              ThreadPool* pool = nullptr, int threads = 1);
+  //! The instruction set of the walks from the next build on (kBest by default; one not available here: kBest).
+  void set_simd(Simd simd) { simd_ = simd; }
+  //! The set the last build ran on (never kBest).
+  Simd simd() const { return simd_used_; }
   //! Approximate sum_k (s_i - s_k)/|.|^3 on sheep i [1/m^2]; |error| <= error_bound(i) <= tau A_i.
   Vec3 repulsion(std::size_t i) const { return field_[i]; }
   //! The sheep indices in tree order (neighbours next to each other).
@@ -85,8 +105,8 @@ class RepulsionTree {
     double rho{3.0};    //!< l = 2 coefficient of the monopole's error, at most rho B_2/R^4 (planar_quadrupole_bound)
   };
   struct Local;
-  struct Batch;
-  struct Sums;
+  template <Simd kSet>
+  struct Walk;  //!< the per-sheep walks in instruction set kSet (control/internal/walk.h)
   int split(int node, const Vec3& centre, double half, int depth);
   void finish(Node* node, std::array<double, 6>* quad) const;
   void evaluate(const Node& cell);
@@ -95,14 +115,11 @@ class RepulsionTree {
   bool cell_accepts(const Node& cell, const Node& group, double R, double* error) const;
   template <class Use, class Near, class Undecided>
   void cell_walk(const Node& cell, Use use, Near near, Undecided undecided) const;
-  Batch batch(int first, int lanes) const;
-  template <bool kStrict, int kDim>
-  void batch_walk(int start, const Batch& bt, int lanes, Sums* sums) const;
-  template <int kDim>
-  void pairs(const Batch& bt, int begin, int end, int lanes, Sums* sums) const;
 
   const std::vector<Vec3>* sheep_{nullptr};
   int dim_{2};
+  Simd simd_{Simd::kBest};  //!< the lane set asked for
+  Simd simd_used_{Simd::kPortable};  //!< the one the last build ran on
   double tolerance_{0.0}, loose_{0.0}, far_{0.0}, min_distance_{0.0};  //!< tau, the walk's tau_l, r_c, d_min
   using Table = std::array<std::array<double, 32>, 16>;  //!< [rho's sixteenth][q in (k/32, (k+1)/32]]
   Table angles_{}, loose_angles_{};  //!< opening angles for tau and tau_l (docs/large-herds.md)

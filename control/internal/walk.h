@@ -1,0 +1,173 @@
+// The per-sheep part of a cell's evaluation (control/flocking.cc) in one lane set of control/internal/lanes.h:
+// flocking.cc includes this file once per set (no include guard) with HERD_WALK_SET the Simd, HERD_WALK_NS
+// its namespace and HERD_WALK_TARGET its function attribute. Each lane adds the same groups in the same order as a
+// walk of its sheep alone, so the sums do not depend on the set or its width. Internal: not installed.
+
+template <>
+struct RepulsionTree::Walk<Simd::HERD_WALK_SET> {
+  using Lanes = lanes::HERD_WALK_NS::Lanes;
+  static constexpr int kWidth = lanes::HERD_WALK_NS::kWidth;
+
+  // kWidth sheep at consecutive tree positions walked together: positions [m], the first position, the valid lanes.
+  struct Batch {
+    Lanes x, y, z;
+    int first{0};
+    int valid{0};  //!< bit l: lane l holds a sheep
+  };
+
+  // The lanes' sums: the repulsion [1/m^2], the error bound E of the groups used [1/m^2] and a lower bound A_lo on
+  // A_i [1/m^2] (exact pairs' 1/d^2, each group's AM-HM bound N/(|x - c|^2 + B_2/N) or less).
+  struct Sums {
+    Lanes fx, fy, fz, bound, scale;
+  };
+
+  HERD_WALK_TARGET static Sums zero() {
+    using namespace lanes::HERD_WALK_NS;
+    return Sums{set1(0.0), set1(0.0), set1(0.0), set1(0.0), set1(0.0)};
+  }
+
+  // The cell's sheep, kWidth at a time: the local expansion `local` and the cell's bound and A_lo, then each sheep's
+  // near pairs and undecided walks. A sheep whose bound E exceeds tau A_lo (A_lo <= A_i) is summed again by the
+  // strict walk from the root.
+  template <int kDim>
+  HERD_WALK_TARGET static void sheep(RepulsionTree* t, const Node& cell, const Local& local,
+                                     const std::vector<int>& near, const std::vector<int>& undecided,
+                                     double cell_bound, double cell_scale) {
+    using namespace lanes::HERD_WALK_NS;
+    for (int first = cell.begin; first < cell.end; first += kWidth) {
+      const int count = std::min(kWidth, cell.end - first);
+      const Batch bt = batch(*t, first, count);
+      alignas(64) double fx[kWidth] = {}, fy[kWidth] = {}, fz[kWidth] = {};
+      for (int l = 0; l < count; ++l) {
+        const auto i = static_cast<std::size_t>(t->order_[static_cast<std::size_t>(first + l)]);
+        const Vec3 f = local.at((*t->sheep_)[i] - cell.centroid, kDim);
+        fx[l] = f.x();
+        fy[l] = f.y();
+        fz[l] = f.z();
+      }
+      Sums sums{load(fx), load(fy), load(fz), set1(cell_bound), set1(cell_scale)};
+      for (int id : near) {
+        const Node& nd = t->nodes_[static_cast<std::size_t>(id)];
+        pairs<kDim>(*t, bt, nd.begin, nd.end, bt.valid, &sums);
+      }
+      for (int id : undecided) walk<false, kDim>(*t, id, bt, bt.valid, &sums);
+      const int fail = bits(gt(sums.bound, set1(t->tolerance_) * sums.scale)) & bt.valid;
+      if (fail != 0) {
+        Sums strict = zero();
+        walk<true, kDim>(*t, 0, bt, fail, &strict);
+        const Lanes m = lane_mask(fail);
+        sums.fx = select(m, strict.fx, sums.fx);
+        sums.fy = select(m, strict.fy, sums.fy);
+        sums.fz = select(m, strict.fz, sums.fz);
+        sums.bound = select(m, strict.bound, sums.bound);
+      }
+      alignas(64) double bound[kWidth];
+      store(sums.fx, fx);
+      store(sums.fy, fy);
+      store(sums.fz, fz);
+      store(sums.bound, bound);
+      for (int l = 0; l < count; ++l) {
+        const auto i = static_cast<std::size_t>(t->order_[static_cast<std::size_t>(first + l)]);
+        t->field_[i] = Vec3(fx[l], fy[l], fz[l]);
+        t->bound_[i] = bound[l];
+      }
+    }
+  }
+
+  // The batch of the `count` (1 to kWidth) sheep at tree positions first, first + 1, ...; the unused lanes repeat
+  // the first sheep and are masked out.
+  HERD_WALK_TARGET static Batch batch(const RepulsionTree& t, int first, int count) {
+    using namespace lanes::HERD_WALK_NS;
+    alignas(64) double x[kWidth], y[kWidth], z[kWidth];
+    for (int l = 0; l < kWidth; ++l) {
+      const auto u = static_cast<std::size_t>(first + (l < count ? l : 0));
+      x[l] = t.xs_[u];
+      y[l] = t.ys_[u];
+      z[l] = t.zs_[u];
+    }
+    return Batch{load(x), load(y), load(z), first, (1 << count) - 1};
+  }
+
+  // The per-sheep walk from node `start` for the batch's lanes in `active`, with the loose opening radius or the
+  // strict one: a node at R is used whole by a lane with R^2 >= open2, a leaf is summed pair by pair by the lanes
+  // that reach it.
+  template <bool kStrict, int kDim>
+  HERD_WALK_TARGET static void walk(const RepulsionTree& t, int start, const Batch& bt, int active, Sums* sums) {
+    using namespace lanes::HERD_WALK_NS;
+    struct Item {
+      int node, lanes;  // lanes: bit l for lane l
+    };
+    std::array<Item, 8 * kMaxDepth + 8> stack;
+    int top = 0;
+    stack[static_cast<std::size_t>(top++)] = Item{start, active};
+    Sums acc = *sums;  // in registers for the walk
+    while (top > 0) {
+      const Item it = stack[static_cast<std::size_t>(--top)];
+      const Node& nd = t.nodes_[static_cast<std::size_t>(it.node)];
+      const Lanes ex = bt.x - set1(nd.centroid.x()), ey = bt.y - set1(nd.centroid.y()),
+                  ez = kDim == 3 ? bt.z - set1(nd.centroid.z()) : set1(0.0);
+      const Lanes R2 = kDim == 3 ? ex * ex + ey * ey + ez * ez : ex * ex + ey * ey;
+      const int take = bits(ge(R2, set1(kStrict ? nd.open2_strict : nd.open2))) & it.lanes;
+      if (take != 0) add<kStrict, kDim>(t, it.node, ex, ey, ez, R2, lane_mask(take), &acc);
+      const int rest = it.lanes & ~take;
+      if (rest == 0) continue;
+      if (nd.children == 0) {
+        pairs<kDim>(t, bt, nd.begin, nd.end, rest, &acc);
+      } else {
+        for (int c = nd.children - 1; c >= 0; --c) stack[static_cast<std::size_t>(top++)] = Item{nd.first_child + c, rest};
+      }
+    }
+    *sums = acc;
+  }
+
+  // Node `id` used whole by the lanes in mask m, at offsets e from its centroid (R2 = |e|^2): its field, its bound
+  // err2/R^4 + err3/R^5 and its A_lo, N/(R^2 + B_2/N) >= (N - B_2/R^2)/R^2.
+  template <bool kStrict, int kDim>
+  HERD_WALK_TARGET static void add(const RepulsionTree& t, int id, const Lanes& ex, const Lanes& ey, const Lanes& ez,
+                                   const Lanes& R2, const Lanes& m, Sums* acc) {
+    using namespace lanes::HERD_WALK_NS;
+    const Node& nd = t.nodes_[static_cast<std::size_t>(id)];
+    const Lanes inv2 = set1(1.0) / R2, rinv = sqrt(R2) * inv2, inv3 = rinv * inv2;  // division and root in parallel
+    if (kDim == 3) {  // monopole and quadrupole: N e/R^3 - Q e/R^5 + (5/2)(e.Q e) e/R^7
+      const auto& Q = t.quads_[static_cast<std::size_t>(id)];
+      const Lanes inv5 = inv3 * inv2;
+      const Lanes qx = set1(Q[0]) * ex + set1(Q[1]) * ey + set1(Q[2]) * ez;
+      const Lanes qy = set1(Q[1]) * ex + set1(Q[3]) * ey + set1(Q[4]) * ez;
+      const Lanes qz = set1(Q[2]) * ex + set1(Q[4]) * ey + set1(Q[5]) * ez;
+      const Lanes a = set1(nd.count) * inv3 + set1(2.5) * (ex * qx + ey * qy + ez * qz) * inv5 * inv2;
+      acc->fx = acc->fx + ((a * ex - qx * inv5) & m);
+      acc->fy = acc->fy + ((a * ey - qy * inv5) & m);
+      acc->fz = acc->fz + ((a * ez - qz * inv5) & m);
+    } else {  // monopole: N e/R^3
+      const Lanes s = (set1(nd.count) * inv3) & m;
+      acc->fx = acc->fx + s * ex;
+      acc->fy = acc->fy + s * ey;
+    }
+    acc->bound = acc->bound + (((set1(nd.err2) + set1(kStrict ? nd.err3_strict : nd.err3) * rinv) * inv2 * inv2) & m);
+    acc->scale = acc->scale + (((set1(nd.count) - set1(nd.b2sum) * inv2) * inv2) & m);
+  }
+
+  // The pairs of the batch's lanes in `active` (bit l: lane l) with the sheep at tree positions [begin, end), a
+  // sheep with itself skipped, clamped at d_min; each lane sums them in position order.
+  template <int kDim>
+  HERD_WALK_TARGET static void pairs(const RepulsionTree& t, const Batch& bt, int begin, int end, int active,
+                                     Sums* sums) {
+    using namespace lanes::HERD_WALK_NS;
+    const Lanes dmin = set1(t.min_distance_), one = set1(1.0), all = lane_mask(active);
+    Sums acc = *sums;
+    for (int k = begin; k < end; ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      const int self = k - bt.first;
+      const Lanes use = self >= 0 && self < kWidth ? lane_mask(active & ~(1 << self)) : all;
+      const Lanes ex = bt.x - set1(t.xs_[u]), ey = bt.y - set1(t.ys_[u]);
+      const Lanes ez = kDim == 3 ? bt.z - set1(t.zs_[u]) : set1(0.0);
+      const Lanes d = max(sqrt(kDim == 3 ? ex * ex + ey * ey + ez * ez : ex * ex + ey * ey), dmin);
+      const Lanes inv = (one / (d * d * d)) & use;
+      acc.fx = acc.fx + ex * inv;
+      acc.fy = acc.fy + ey * inv;
+      if (kDim == 3) acc.fz = acc.fz + ez * inv;
+      acc.scale = acc.scale + inv * d;
+    }
+    *sums = acc;
+  }
+};
