@@ -8,6 +8,7 @@
 #include "herd/core/polyline.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <cmath>
@@ -195,6 +196,16 @@ double swept_distance(const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3
   return (d0 + u * dd).norm();
 }
 
+// False when the bodies stay apart along one axis for the whole step: |d0_k| - |dd_k| <= |d0 + u dd| for u in
+// [0, 1], taken with a margin of half again over rounding, so swept_distance() would not find them closer than
+// `reach` [m]; a few comparisons instead of its division and root.
+bool within_reach(const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1, double reach) {
+  const Vec3 d0 = b0 - a0, dd = (b1 - a1) - d0;
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(d0[k]) > 1.5 * (reach + std::abs(dd[k]))) return false;
+  return true;
+}
+
 void count_contacts(const Model& model, const std::vector<Vec3>& herders0, const std::vector<Vec3>& sheep0,
                     State* st) {
   const std::size_t m = st->herders.size(), n = st->sheep.size();
@@ -209,7 +220,8 @@ void count_contacts(const Model& model, const std::vector<Vec3>& herders0, const
       was = touch;
     }
     for (std::size_t i = 0; i < n; ++i) {
-      const bool touch = swept_distance(herders0[a], st->herders[a], sheep0[i], st->sheep[i]) < rd + rs;
+      const bool touch = within_reach(herders0[a], st->herders[a], sheep0[i], st->sheep[i], rd + rs) &&
+                         swept_distance(herders0[a], st->herders[a], sheep0[i], st->sheep[i]) < rd + rs;
       char& was = st->sheep_touching[a * n + i];
       st->report.sheep_contacts += touch && !was;
       was = touch;
