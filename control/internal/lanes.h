@@ -11,15 +11,19 @@
 #include <cstdint>
 #include <cstring>
 
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#if defined(__GNUC__) && defined(__x86_64__)
 #define HERD_LANES_X86 1
 // GCC 12 warns that _mm512_undefined_pd(), the don't-care source of the unmasked AVX-512 operations, may be used
 // uninitialized (a false positive: every lane is written).
+#if defined(__clang__)
+#include <immintrin.h>
+#else
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #include <immintrin.h>
 #pragma GCC diagnostic pop
+#endif
 #define HERD_LANES_AVX_TARGET [[gnu::target("avx")]]
 #define HERD_LANES_AVX512_TARGET [[gnu::target("avx512f,avx512dq")]]
 #endif
@@ -80,6 +84,8 @@ inline Lanes select(const Lanes& m, const Lanes& a, const Lanes& b) {  // a in m
 inline Lanes lane_mask(int lanes) {
   return each([&](int l) { return from_bits((lanes >> l) & 1 ? ~std::uint64_t{0} : 0); });
 }
+//! bits(ge(a, b)): the lanes where a >= b.
+inline int ge_bits(const Lanes& a, const Lanes& b) { return bits(ge(a, b)); }
 }  // namespace portable
 
 #ifdef HERD_LANES_X86
@@ -122,6 +128,8 @@ inline Lanes select(const Lanes& m, const Lanes& a, const Lanes& b) {
 inline Lanes lane_mask(int lanes) {
   return load(mask_table()[static_cast<std::size_t>(lanes)].data());
 }
+//! bits(ge(a, b)): the lanes where a >= b.
+inline int ge_bits(const Lanes& a, const Lanes& b) { return bits(ge(a, b)); }
 }  // namespace sse2
 
 namespace avx {
@@ -152,6 +160,8 @@ HERD_LANES_AVX_TARGET inline Lanes select(const Lanes& m, const Lanes& a, const 
 HERD_LANES_AVX_TARGET inline Lanes lane_mask(int lanes) {
   return load(mask_table()[static_cast<std::size_t>(lanes)].data());
 }
+//! bits(ge(a, b)): the lanes where a >= b.
+HERD_LANES_AVX_TARGET inline int ge_bits(const Lanes& a, const Lanes& b) { return bits(ge(a, b)); }
 }  // namespace avx
 
 // The arithmetic goes through the rounding-mode forms (the current mode): the compiler cannot fuse them into a
@@ -194,6 +204,10 @@ HERD_LANES_AVX512_TARGET inline int bits(const Lanes& m) {
 }
 HERD_LANES_AVX512_TARGET inline Lanes select(const Lanes& m, const Lanes& a, const Lanes& b) {
   return {_mm512_mask_blend_pd(_mm512_movepi64_mask(_mm512_castpd_si512(m.v)), b.v, a.v)};
+}
+//! bits(ge(a, b)): the lanes where a >= b, from the comparison's mask register.
+HERD_LANES_AVX512_TARGET inline int ge_bits(const Lanes& a, const Lanes& b) {
+  return static_cast<int>(_mm512_cmp_pd_mask(a.v, b.v, _CMP_GE_OQ));
 }
 }  // namespace avx512
 #endif

@@ -107,7 +107,7 @@ struct RepulsionTree::Walk<Simd::HERD_WALK_SET> {
       const Lanes ex = bt.x - set1(nd.centroid.x()), ey = bt.y - set1(nd.centroid.y()),
                   ez = kDim == 3 ? bt.z - set1(nd.centroid.z()) : set1(0.0);
       const Lanes R2 = kDim == 3 ? ex * ex + ey * ey + ez * ez : ex * ex + ey * ey;
-      const int take = bits(ge(R2, set1(kStrict ? nd.open2_strict : nd.open2))) & it.lanes;
+      const int take = ge_bits(R2, set1(kStrict ? nd.open2_strict : nd.open2)) & it.lanes;
       if (take != 0) add<kStrict, kDim>(t, it.node, ex, ey, ez, R2, lane_mask(take), &acc);
       const int rest = it.lanes & ~take;
       if (rest == 0) continue;
