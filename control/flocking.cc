@@ -150,20 +150,20 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
     lo = lo.cwiseMin(s);
     hi = hi.cwiseMax(s);
   }
-  xs_.resize(order_.size());  // the positions, kept in tree order by split()
-  ys_.resize(order_.size());
-  zs_.resize(order_.size());
-  for (std::size_t k = 0; k < order_.size(); ++k) {
-    xs_[k] = sheep[k].x();
-    ys_[k] = sheep[k].y();
-    zs_[k] = sheep[k].z();
-  }
-  moved_.resize(3 * order_.size());
   const double half = 0.5 * (hi - lo).maxCoeff() * (1.0 + 1e-9) + 1e-12;
   nodes_.push_back(Node{});
   nodes_[0].begin = 0;
   nodes_[0].end = n;
   split(0, 0.5 * (lo + hi), half, 0);
+  xs_.resize(order_.size());
+  ys_.resize(order_.size());
+  zs_.resize(order_.size());
+  for (std::size_t k = 0; k < order_.size(); ++k) {
+    const Vec3& s = sheep[static_cast<std::size_t>(order_[k])];
+    xs_[k] = s.x();
+    ys_[k] = s.y();
+    zs_[k] = s.z();
+  }
   std::vector<int> stack{0};  // the cells: the largest nodes of at most kCellSize sheep, in tree order
   while (!stack.empty()) {
     const int id = stack.back();
@@ -190,18 +190,14 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
 
 // Centroid, count and radius b of a node from its sheep.
 void RepulsionTree::finish(Node* node, std::array<double, 6>* quad) const {
-  auto at = [&](int k) {
-    const auto u = static_cast<std::size_t>(k);
-    return Vec3(xs_[u], ys_[u], zs_[u]);
-  };
   Vec3 c = Vec3::Zero();
-  for (int k = node->begin; k < node->end; ++k) c += at(k);
+  for (int k = node->begin; k < node->end; ++k) c += (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
   node->count = node->end - node->begin;
   node->centroid = c / node->count;
   double b2 = 0.0, sum = 0.0, dxx = 0.0, sxy = 0.0;
   *quad = {};
   for (int k = node->begin; k < node->end; ++k) {
-    const Vec3 u = at(k) - node->centroid;
+    const Vec3 u = (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])] - node->centroid;
     const double u2 = u.squaredNorm();
     b2 = std::max(b2, u2);
     sum += u2;
@@ -261,25 +257,20 @@ int RepulsionTree::split(int id, const Vec3& centre, double half, int depth) {
   if (end - begin <= kLeafSize || depth >= kMaxDepth) return id;
   const int kids = 1 << dim_;
   std::array<int, 9> start{};
-  auto code = [&](std::size_t k) {  // the child of the sheep at tree position k
-    return (xs_[k] >= centre.x() ? 1 : 0) | (ys_[k] >= centre.y() ? 2 : 0) | (dim_ == 3 && zs_[k] >= centre.z() ? 4 : 0);
+  auto code = [&](int k) {
+    const Vec3& s = (*sheep_)[static_cast<std::size_t>(k)];
+    int c = 0;
+    for (int a = 0; a < dim_; ++a) c |= (s[a] >= centre[a] ? 1 : 0) << a;
+    return c;
   };
-  for (int k = begin; k < end; ++k) ++start[static_cast<std::size_t>(code(static_cast<std::size_t>(k)) + 1)];
+  for (int k = begin; k < end; ++k) ++start[static_cast<std::size_t>(code(order_[static_cast<std::size_t>(k)]) + 1)];
   for (int c = 0; c < kids; ++c) start[static_cast<std::size_t>(c + 1)] += start[static_cast<std::size_t>(c)];
   std::array<int, 9> fill = start;
-  const std::size_t n = order_.size();
-  for (int k = begin; k < end; ++k) {  // the sheep and their positions to their child's range, stably
-    const auto u = static_cast<std::size_t>(k);
-    const auto to = static_cast<std::size_t>(begin + fill[static_cast<std::size_t>(code(u))]++);
-    scratch_[to] = order_[u];
-    moved_[to] = xs_[u];
-    moved_[n + to] = ys_[u];
-    moved_[2 * n + to] = zs_[u];
+  for (int k = begin; k < end; ++k) {
+    const int s = order_[static_cast<std::size_t>(k)];
+    scratch_[static_cast<std::size_t>(begin + fill[static_cast<std::size_t>(code(s))]++)] = s;
   }
   std::copy(scratch_.begin() + begin, scratch_.begin() + end, order_.begin() + begin);
-  std::copy(moved_.begin() + begin, moved_.begin() + end, xs_.begin() + begin);
-  std::copy(moved_.begin() + n + begin, moved_.begin() + n + end, ys_.begin() + begin);
-  std::copy(moved_.begin() + 2 * n + begin, moved_.begin() + 2 * n + end, zs_.begin() + begin);
   const int first = static_cast<int>(nodes_.size());
   for (int c = 0; c < kids; ++c) {
     if (start[static_cast<std::size_t>(c + 1)] == start[static_cast<std::size_t>(c)]) continue;

@@ -129,7 +129,6 @@ class RepulsionTree {
   std::vector<std::array<double, 6>> quads_;  //!< per node: Q = sum 3 u u^T - |u|^2 I, u = s_k - c: xx, xy, xz, yy, yz, zz [m^2]
   std::vector<int> order_, scratch_, cells_;  //!< cells_: the target cells, in tree order
   std::vector<double> xs_, ys_, zs_;          //!< sheep positions in tree order [m]
-  std::vector<double> moved_;                 //!< split()'s scratch: x, y, z of a node's sheep in their new order [m]
   std::vector<Vec3> field_;                   //!< repulsion per sheep index [1/m^2]
   std::vector<double> bound_;                 //!< error bound per sheep index [1/m^2]
 };
