@@ -8,7 +8,6 @@
 #include "herd/core/polyline.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <string>
 #include <cmath>

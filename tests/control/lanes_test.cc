@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <utility>
+#include <vector>
 
 #include "control/internal/lanes.h"
 #include "herd/control/flocking.h"

@@ -118,7 +118,7 @@ class RepulsionTree {
 
   const std::vector<Vec3>* sheep_{nullptr};
   int dim_{2};
-  Simd simd_{Simd::kBest};  //!< the lane set asked for
+  Simd simd_{Simd::kBest};           //!< the instruction set asked for
   Simd simd_used_{Simd::kPortable};  //!< the one the last build ran on
   double tolerance_{0.0}, loose_{0.0}, far_{0.0}, min_distance_{0.0};  //!< tau, the walk's tau_l, r_c, d_min
   using Table = std::array<std::array<double, 32>, 16>;  //!< [rho's sixteenth][q in (k/32, (k+1)/32]]
