@@ -9,9 +9,9 @@
 
 namespace herd::control::flocking {
 namespace {
-constexpr int kLeafSize = 8;   // sheep per leaf: below this a node is summed pair by pair
+constexpr int kLeafSize = 16;  // sheep per leaf: below this a node is summed pair by pair
 constexpr int kMaxDepth = 48;  // coincident sheep stop the subdivision here
-constexpr double kCellSize = 128;  // sheep per target cell: the largest nodes of at most this many share a walk
+constexpr double kCellSize = 256;  // sheep per target cell: the largest nodes of at most this many share a walk
 // tau_l / tau of the budgeted walk (docs/large-herds.md): a group may err by more than tau times its own 1/d^2 sum
 // at its opening radius and the sheep still meet tau A_i, as the exact near pairs carry a large part of A_i and each
 // group's bound is taken at its own R (below its opening angle).

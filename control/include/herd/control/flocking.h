@@ -62,7 +62,7 @@ Simd simd_best();
 const char* simd_name(Simd simd);
 
 //! Barnes-Hut tree over the sheep (quadtree in 2-D, octree in 3-D) with one shared walk per cell (the largest
-//! nodes of at most 128 sheep): groups far from the whole cell go into a second-order local expansion about its
+//! nodes of at most 256 sheep): groups far from the whole cell go into a second-order local expansion about its
 //! centroid, the rest into each sheep's own walk. Built and evaluated once per step; read concurrently.
 class RepulsionTree {
  public:
