@@ -96,9 +96,12 @@ bool simd_available(Simd simd) {
 }
 
 Simd simd_best() {
-  for (Simd s : {Simd::kAvx512, Simd::kAvx, Simd::kSse2})
-    if (simd_available(s)) return s;
-  return Simd::kPortable;
+  static const Simd best = [] {  // the CPU does not change: asked once
+    for (Simd s : {Simd::kAvx512, Simd::kAvx, Simd::kSse2})
+      if (simd_available(s)) return s;
+    return Simd::kPortable;
+  }();
+  return best;
 }
 
 const char* simd_name(Simd simd) {
