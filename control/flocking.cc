@@ -11,6 +11,7 @@ namespace herd::control::flocking {
 namespace {
 constexpr int kLeafSize = 16;  // sheep per leaf: below this a node is summed pair by pair
 constexpr int kMaxDepth = 48;  // coincident sheep stop the subdivision here
+constexpr int kPartDepth = 2;  // the build's parts: the subtrees at this depth, built on the threads
 constexpr double kCellSize = 256;  // sheep per target cell: the largest nodes of at most this many share a walk
 // tau_l / tau of the budgeted walk (docs/large-herds.md): a group may err by more than tau times its own 1/d^2 sum
 // at its opening radius and the sheep still meet tau A_i, as the exact near pairs carry a large part of A_i and each
@@ -148,16 +149,21 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   field_.assign(order_.size(), Vec3::Zero());
   bound_.assign(order_.size(), 0.0);
   if (n == 0) return;
-  Vec3 lo = sheep[0], hi = sheep[0];
+  Vec3 lo = sheep[0], hi = sheep[0], sum = Vec3::Zero();
   for (const Vec3& s : sheep) {
     lo = lo.cwiseMin(s);
     hi = hi.cwiseMax(s);
+    sum += s;
   }
   const double half = 0.5 * (hi - lo).maxCoeff() * (1.0 + 1e-9) + 1e-12;
+  codes_.resize(order_.size());
   nodes_.push_back(Node{});
   nodes_[0].begin = 0;
   nodes_[0].end = n;
-  split(0, 0.5 * (lo + hi), half, 0);
+  std::size_t parts = 0;  // on threads, the subtrees at kPartDepth are built in parallel (the same tree)
+  const bool parallel = pool != nullptr && threads > 1;
+  split(nodes_, quads_, 0, 0.5 * (lo + hi), half, 0, sum, parallel ? &parts : nullptr);
+  if (parts > 0) build_parts(parts, pool, threads);
   xs_.resize(order_.size());
   ys_.resize(order_.size());
   zs_.resize(order_.size());
@@ -191,19 +197,24 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   }
 }
 
-// Centroid, count and radius b of a node from its sheep.
-void RepulsionTree::finish(Node* node, std::array<double, 6>* quad) const {
-  Vec3 c = Vec3::Zero();
-  for (int k = node->begin; k < node->end; ++k) c += (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
+// Count, centroid and radius b of a node from its sheep, whose sum is `sum` [m]; when `coded`, also each sheep's
+// quadrant/octant about `centre` (codes_): the split's first pass.
+void RepulsionTree::finish(Node* node, std::array<double, 6>* quad, const Vec3& sum, const Vec3& centre, bool coded) {
   node->count = node->end - node->begin;
-  node->centroid = c / node->count;
-  double b2 = 0.0, sum = 0.0, dxx = 0.0, sxy = 0.0;
+  node->centroid = sum / node->count;
+  double b2 = 0.0, b2sum = 0.0, dxx = 0.0, sxy = 0.0;
   *quad = {};
   for (int k = node->begin; k < node->end; ++k) {
-    const Vec3 u = (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])] - node->centroid;
+    const Vec3& s = (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
+    if (coded) {
+      int c = 0;
+      for (int a = 0; a < dim_; ++a) c |= (s[a] >= centre[a] ? 1 : 0) << a;
+      codes_[static_cast<std::size_t>(k)] = static_cast<unsigned char>(c);
+    }
+    const Vec3 u = s - node->centroid;
     const double u2 = u.squaredNorm();
     b2 = std::max(b2, u2);
-    sum += u2;
+    b2sum += u2;
     dxx += u.x() * u.x() - u.y() * u.y();
     sxy += u.x() * u.y();
     if (dim_ != 3) continue;  // the walk uses quadrupoles in 3-D only
@@ -214,6 +225,13 @@ void RepulsionTree::finish(Node* node, std::array<double, 6>* quad) const {
     (*quad)[4] += 3.0 * u.y() * u.z();
     (*quad)[5] += 3.0 * u.z() * u.z() - u2;
   }
+  bounds(node, *quad, b2, b2sum, dxx, sxy);
+}
+
+// A node's radius, l = 2 coefficient rho, opening radii and error terms from its squared radius b2 [m^2], B_2
+// [m^2] and the planar moments dxx, sxy (or its quadrupole in 3-D).
+void RepulsionTree::bounds(Node* node, const std::array<double, 6>& quad, double b2, double sum, double dxx,
+                           double sxy) const {
   node->b = std::sqrt(b2);
   node->b2sum = sum;
   // The monopole's error at R >= b/theta from c is at most N q (rho theta^2 + h(theta))/R^2: the l = 2 term
@@ -222,7 +240,7 @@ void RepulsionTree::finish(Node* node, std::array<double, 6>* quad) const {
   if (!(sum > 0.0)) {
     node->rho = kRhoMax;
   } else if (dim_ == 3) {
-    node->rho = std::min(kRhoMax, spatial_quadrupole_bound(*quad) / sum);
+    node->rho = std::min(kRhoMax, spatial_quadrupole_bound(quad) / sum);
   } else {
     node->rho = std::min(kRhoMax, std::max(kRhoMin, planar_quadrupole_bound(sum, dxx, sxy) / sum));
   }
@@ -252,46 +270,97 @@ void RepulsionTree::finish(Node* node, std::array<double, 6>* quad) const {
   node->err3_strict = tail(strict);
 }
 
-// Splits node `id` (box centre, half-width) into its non-empty quadrants/octants, stably, and recurses.
-int RepulsionTree::split(int id, const Vec3& centre, double half, int depth) {
-  quads_.resize(nodes_.size());
-  finish(&nodes_[static_cast<std::size_t>(id)], &quads_[static_cast<std::size_t>(id)]);
-  const int begin = nodes_[static_cast<std::size_t>(id)].begin, end = nodes_[static_cast<std::size_t>(id)].end;
-  if (end - begin <= kLeafSize || depth >= kMaxDepth) return id;
+// Splits node `id` of `nodes` (box centre, half-width; `sum`: its sheep's sum [m]) into its non-empty
+// quadrants/octants, stably, and recurses (with `parts`, nodes at depth kPartDepth are left as parts_ instead): finish() with the sheep's codes, the counts and the scatter from the codes, then each child's
+// sum (in the child's order, so the child's centroid is the one a pass over it would give).
+int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre, double half, int depth,
+                         const Vec3& sum, std::size_t* parts) {
+  if (parts != nullptr && depth == kPartDepth) {  // left to the threads, with the other subtrees at this depth
+    if (*parts == parts_.size()) parts_.emplace_back();
+    Part& part = parts_[(*parts)++];
+    part.node = id;
+    part.centre = centre;
+    part.half = half;
+    part.depth = depth;
+    part.sum = sum;
+    return id;
+  }
+  quads.resize(nodes.size());
+  const int begin = nodes[static_cast<std::size_t>(id)].begin, end = nodes[static_cast<std::size_t>(id)].end;
+  const bool leaf = end - begin <= kLeafSize || depth >= kMaxDepth;
+  finish(&nodes[static_cast<std::size_t>(id)], &quads[static_cast<std::size_t>(id)], sum, centre, !leaf);
+  if (leaf) return id;
   const int kids = 1 << dim_;
   std::array<int, 9> start{};
-  auto code = [&](int k) {
-    const Vec3& s = (*sheep_)[static_cast<std::size_t>(k)];
-    int c = 0;
-    for (int a = 0; a < dim_; ++a) c |= (s[a] >= centre[a] ? 1 : 0) << a;
-    return c;
-  };
-  for (int k = begin; k < end; ++k) ++start[static_cast<std::size_t>(code(order_[static_cast<std::size_t>(k)]) + 1)];
-  for (int c = 0; c < kids; ++c) start[static_cast<std::size_t>(c + 1)] += start[static_cast<std::size_t>(c)];
+  const auto codes = codes_.begin() + begin;
+  for (int c = 0; c < kids; ++c)
+    start[static_cast<std::size_t>(c + 1)] = start[static_cast<std::size_t>(c)] + static_cast<int>(std::count(codes, codes + (end - begin), c));
   std::array<int, 9> fill = start;
-  for (int k = begin; k < end; ++k) {
-    const int s = order_[static_cast<std::size_t>(k)];
-    scratch_[static_cast<std::size_t>(begin + fill[static_cast<std::size_t>(code(s))]++)] = s;
-  }
+  for (int k = begin; k < end; ++k)
+    scratch_[static_cast<std::size_t>(begin + fill[codes_[static_cast<std::size_t>(k)]]++)] = order_[static_cast<std::size_t>(k)];
   std::copy(scratch_.begin() + begin, scratch_.begin() + end, order_.begin() + begin);
-  const int first = static_cast<int>(nodes_.size());
+  std::array<Vec3, 8> sums;  // each child's sum, in its own order [m]
+  for (int c = 0; c < kids; ++c) {
+    Vec3 total = Vec3::Zero();
+    for (int k = begin + start[static_cast<std::size_t>(c)]; k < begin + start[static_cast<std::size_t>(c + 1)]; ++k)
+      total += (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
+    sums[static_cast<std::size_t>(c)] = total;
+  }
+  const int first = static_cast<int>(nodes.size());
   for (int c = 0; c < kids; ++c) {
     if (start[static_cast<std::size_t>(c + 1)] == start[static_cast<std::size_t>(c)]) continue;
     Node child;
     child.begin = begin + start[static_cast<std::size_t>(c)];
     child.end = begin + start[static_cast<std::size_t>(c + 1)];
-    nodes_.push_back(child);
+    nodes.push_back(child);
   }
-  nodes_[static_cast<std::size_t>(id)].first_child = first;
-  nodes_[static_cast<std::size_t>(id)].children = static_cast<int>(nodes_.size()) - first;
+  nodes[static_cast<std::size_t>(id)].first_child = first;
+  nodes[static_cast<std::size_t>(id)].children = static_cast<int>(nodes.size()) - first;
   int slot = first;
   for (int c = 0; c < kids; ++c) {
     if (start[static_cast<std::size_t>(c + 1)] == start[static_cast<std::size_t>(c)]) continue;
     Vec3 mid = centre;
     for (int a = 0; a < dim_; ++a) mid[a] += ((c >> a) & 1 ? 0.5 : -0.5) * half;
-    split(slot++, mid, 0.5 * half, depth + 1);
+    split(nodes, quads, slot++, mid, 0.5 * half, depth + 1, sums[static_cast<std::size_t>(c)], parts);
   }
   return id;
+}
+
+// Builds each part's subtree in its own nodes (part.nodes[0] is the part's node), on the threads, then appends them
+// to nodes_ in part order. Each subtree is built by the same code whichever thread takes it, so the tree does not
+// depend on the thread count.
+void RepulsionTree::build_parts(std::size_t parts, ThreadPool* pool, int threads) {
+  std::atomic<std::size_t> next{0};
+  auto work = [&](std::size_t, std::size_t) {
+    for (std::size_t k = next++; k < parts; k = next++) {
+      Part& part = parts_[k];
+      part.nodes.assign(1, Node{});
+      part.nodes[0].begin = nodes_[static_cast<std::size_t>(part.node)].begin;
+      part.nodes[0].end = nodes_[static_cast<std::size_t>(part.node)].end;
+      part.quads.clear();
+      split(part.nodes, part.quads, 0, part.centre, part.half, part.depth, part.sum, nullptr);
+    }
+  };
+  if (pool != nullptr && threads > 1) {
+    parallel_for(*pool, static_cast<std::size_t>(threads), threads, work);
+  } else {
+    work(0, 1);
+  }
+  quads_.resize(nodes_.size());
+  for (std::size_t k = 0; k < parts; ++k) {
+    const Part& part = parts_[k];
+    const int offset = static_cast<int>(nodes_.size()) - 1;  // the part's node k > 0 is nodes_[offset + k]
+    auto place = [&](Node nd) {
+      if (nd.children > 0) nd.first_child += offset;
+      return nd;
+    };
+    nodes_[static_cast<std::size_t>(part.node)] = place(part.nodes[0]);
+    quads_[static_cast<std::size_t>(part.node)] = part.quads[0];
+    for (std::size_t m = 1; m < part.nodes.size(); ++m) {
+      nodes_.push_back(place(part.nodes[m]));
+      quads_.push_back(part.quads[m]);
+    }
+  }
 }
 
 // Whether `group` at R = |z - c| from the cell's centroid z is used whole for the cell: no pair closer than

@@ -1,6 +1,8 @@
 #include "herd/control/parallel.h"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <exception>
 #include <mutex>
@@ -11,7 +13,24 @@
 
 namespace herd::control {
 
-//! A call publishes a job and a generation number; worker w runs chunk w + 1 of it, the caller chunk 0.
+// How long a worker, and the caller waiting for the workers, poll before they sleep on the condition variable:
+// waking a sleeping thread costs tens of microseconds (more on a virtual machine), the gaps between one step's
+// parallel calls are shorter than this, and a pool left idle longer costs no CPU.
+constexpr auto kSpin = std::chrono::microseconds(200);
+
+// Polls ready() until it holds or kSpin has passed; whether it held.
+template <class Ready>
+bool spin_until(Ready ready) {
+  const auto until = std::chrono::steady_clock::now() + kSpin;
+  for (int k = 0;; ++k) {
+    if (ready()) return true;
+    if ((k & 63) == 63 && std::chrono::steady_clock::now() >= until) return false;
+    std::this_thread::yield();
+  }
+}
+
+//! A call publishes a job and a generation number; worker w runs chunk w + 1 of it, the caller chunk 0. Workers poll
+//! for the next generation for kSpin before they sleep; the caller polls for their end likewise.
 class ThreadPool::Impl {
  public:
   ~Impl() {
@@ -29,8 +48,8 @@ class ThreadPool::Impl {
       fn_ = &fn;
       n_ = n;
       chunks_ = t;
-      pending_ = t - 1;
-      ++generation_;
+      pending_.store(t - 1, std::memory_order_relaxed);
+      generation_.fetch_add(1, std::memory_order_release);
     }
     wake_.notify_all();
     std::exception_ptr error;
@@ -39,8 +58,10 @@ class ThreadPool::Impl {
     } catch (...) {  // the workers still use fn: wait for them before passing it on
       error = std::current_exception();
     }
-    std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [this] { return pending_ == 0; });
+    if (!spin_until([this] { return pending_.load(std::memory_order_acquire) == 0; })) {
+      std::unique_lock<std::mutex> lock(mutex_);
+      done_.wait(lock, [this] { return pending_.load(std::memory_order_acquire) == 0; });
+    }
     if (error) std::rethrow_exception(error);
   }
 
@@ -53,27 +74,31 @@ class ThreadPool::Impl {
   }
   void loop(std::size_t w) {
     std::size_t seen = 0;
-    std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
-      wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      spin_until([&] { return generation_.load(std::memory_order_acquire) != seen; });
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [&] { return stop_ || generation_.load(std::memory_order_relaxed) != seen; });
       if (stop_) return;
-      seen = generation_;
+      seen = generation_.load(std::memory_order_relaxed);
       const std::size_t c = w + 1, n = n_, t = chunks_;
       if (c >= t) continue;  // this call needs fewer threads than the pool has
       const auto* fn = fn_;
       lock.unlock();
       (*fn)(c * n / t, (c + 1) * n / t);
-      lock.lock();
-      if (--pending_ == 0) done_.notify_one();
+      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+        std::lock_guard<std::mutex> done(mutex_);  // the caller tests pending_ under the lock before it sleeps
+        done_.notify_one();
+      }
     }
   }
 
   std::mutex mutex_;
   std::condition_variable wake_, done_;
   std::vector<std::thread> workers_;
-  const std::function<void(std::size_t, std::size_t)>* fn_{nullptr};
-  std::size_t n_{0}, chunks_{1}, pending_{0}, generation_{0};
-  bool stop_{false};
+  const std::function<void(std::size_t, std::size_t)>* fn_{nullptr};  // guarded by mutex_
+  std::size_t n_{0}, chunks_{1};                                        // guarded by mutex_
+  std::atomic<std::size_t> pending_{0}, generation_{0};
+  bool stop_{false};  // guarded by mutex_
 
  public:
   std::size_t workers() const { return workers_.size(); }

@@ -206,11 +206,11 @@ bool within_reach(const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1
 }
 
 void count_contacts(const Model& model, const std::vector<Vec3>& herders0, const std::vector<Vec3>& sheep0,
-                    State* st) {
+                    State* st, Workspace* ws) {
   const std::size_t m = st->herders.size(), n = st->sheep.size();
   const double rd = model.herders.body_radius, rs = model.herd.body_radius;
   st->herder_touching.resize(m * m, 0);
-  st->sheep_touching.resize(m * n, 0);
+  st->sheep_touching.resize(n * m, 0);
   for (std::size_t a = 0; a < m; ++a) {
     for (std::size_t b = a + 1; b < m; ++b) {
       const bool touch = swept_distance(herders0[a], st->herders[a], herders0[b], st->herders[b]) < 2.0 * rd;
@@ -218,14 +218,26 @@ void count_contacts(const Model& model, const std::vector<Vec3>& herders0, const
       st->report.herder_contacts += touch && !was;
       was = touch;
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      const bool touch = within_reach(herders0[a], st->herders[a], sheep0[i], st->sheep[i], rd + rs) &&
-                         swept_distance(herders0[a], st->herders[a], sheep0[i], st->sheep[i]) < rd + rs;
-      char& was = st->sheep_touching[a * n + i];
-      st->report.sheep_contacts += touch && !was;
-      was = touch;
-    }
   }
+  // Sheep by sheep (each is read once, the herders stay in cache), in chunks on the threads: a chunk writes only
+  // its sheep's flags, and the counts are summed whole.
+  const int threads = resolve_threads(model.sim.threads, n);
+  std::vector<std::size_t>& counts = ws->contact_counts;
+  counts.assign(chunk_count(n, threads), 0);
+  parallel_for(ws->pool, n, threads, [&](std::size_t begin, std::size_t end) {
+    std::size_t count = 0;
+    for (std::size_t i = begin; i < end; ++i) {
+      for (std::size_t a = 0; a < m; ++a) {
+        const bool touch = within_reach(herders0[a], st->herders[a], sheep0[i], st->sheep[i], rd + rs) &&
+                           swept_distance(herders0[a], st->herders[a], sheep0[i], st->sheep[i]) < rd + rs;
+        char& was = st->sheep_touching[i * m + a];
+        count += touch && !was;
+        was = touch;
+      }
+    }
+    counts[chunk_index(begin, n, threads)] = count;
+  });
+  for (std::size_t c : counts) st->report.sheep_contacts += c;
 }
 
 std::string seconds(double t) {
@@ -504,7 +516,7 @@ void step(const Model& model, const Controller& controller, const Mission& missi
   command_herders(model, st, ws);
   move_herd(model, walls, st, ws);
   integrate(model, walls, st, ws);
-  count_contacts(model, ws->herders0, ws->sheep0, st);
+  count_contacts(model, ws->herders0, ws->sheep0, st, ws);
   strategy.advance(model, controller, st, model.sim.dt);
   st->t += model.sim.dt;
 }

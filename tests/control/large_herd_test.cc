@@ -325,6 +325,31 @@ TEST(LargeHerd, EveryInstructionSetGivesThePortableBits) {
               compared);
 }
 
+TEST(LargeHerd, TreeBuiltOnThreadsGivesTheBitsOfTheTreeBuiltAlone) {
+  // On threads the subtrees two levels down are built in parallel and appended in order: the same tree order and
+  // the same repulsion and bound to the bit as the tree built on the calling thread alone.
+  ThreadPool pool;
+  for (int dim : {2, 3}) {
+    const double radius = 0.15 * std::pow(4000.0, 1.0 / dim);
+    for (const auto& herd : {random_herd(4000, dim, radius, 0, 71 + dim), random_herd(3001, dim, radius, 5, 73 + dim),
+                             herd_with_outliers(2000, dim, radius, 100.0, 75 + dim)}) {
+      flocking::RepulsionTree alone;
+      alone.build(herd, dim, 0.25, 0.585, kMinDistance);
+      for (int threads : {2, 3}) {
+        flocking::RepulsionTree tree;
+        tree.build(herd, dim, 0.25, 0.585, kMinDistance, &pool, threads);
+        ASSERT_EQ(tree.order(), alone.order()) << "dim " << dim << " threads " << threads;
+        for (std::size_t i = 0; i < herd.size(); ++i) {
+          const Vec3 f = tree.repulsion(i), g = alone.repulsion(i);
+          ASSERT_TRUE(std::memcmp(f.data(), g.data(), sizeof(double) * 3) == 0) << "dim " << dim << " sheep " << i;
+          const double b = tree.error_bound(i), e = alone.error_bound(i);
+          ASSERT_TRUE(std::memcmp(&b, &e, sizeof b) == 0) << "dim " << dim << " sheep " << i;
+        }
+      }
+    }
+  }
+}
+
 TEST(LargeHerd, AttractionThroughTheMeanEqualsThePairwiseSum) {
   const auto herd = random_herd(3000, 3, 5.0, 4, 11);
   const double c_att = 2.0, n = static_cast<double>(herd.size());
@@ -377,6 +402,54 @@ TEST(LargeHerd, ResultsDoNotDependOnTheThreadCount) {
       }
     }
   }
+}
+
+// Smallest distance of two points moving linearly over a step from (a0, b0) to (a1, b1): the quadratic
+// |d0 + u dd|^2 minimised over u in [0, 1] by its vertex [m].
+double closest_over_step(const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1) {
+  const Vec3 d0 = b0 - a0, dd = (b1 - b0) - (a1 - a0);
+  const double a = dd.dot(dd), b = 2.0 * d0.dot(dd);
+  const double u = a > 0.0 ? std::min(1.0, std::max(0.0, -b / (2.0 * a))) : 0.0;
+  return std::sqrt(std::max(0.0, d0.dot(d0) + u * b + u * u * a));
+}
+
+TEST(LargeHerd, ContactsOfALargeHerdMatchABruteForceOnEveryThreadCount) {
+  // 1,500 sheep with the herders among them: the contact count runs in chunks on the threads; a pair counts when
+  // it comes within the bodies' reach during a step after a step apart.
+  std::vector<std::size_t> counts;
+  for (int threads : {1, 2, 3}) {
+    Model m = large_model(2);
+    m.sim.threads = threads;
+    m.herd.body_radius = 0.2;
+    m.herders.body_radius = 0.3;
+    const Controller ctrl(m);
+    Mission mission;
+    mission.goal = Vec3(30.0, 0.0, 0.0);
+    const std::size_t n = 1500;
+    const auto herd = random_herd(n, 2, 0.15 * std::sqrt(static_cast<double>(n)), 0, 9);
+    std::vector<Vec3> herders;
+    for (int j = 0; j < m.herders.count; ++j) herders.push_back(3.0 * Vec3(std::cos(j), std::sin(j), 0.0));
+    State st = initial_state(m, ctrl, mission, herd, herders);
+    Workspace ws;  // the steps' scratch
+    const double reach = m.herd.body_radius + m.herders.body_radius;
+    std::vector<char> was(n * herders.size(), 0);
+    std::size_t brute = 0;
+    for (int k = 0; k < 30; ++k) {
+      const std::vector<Vec3> s0 = st.sheep, h0 = st.herders;
+      step(m, ctrl, mission, &st, &ws);
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t a = 0; a < herders.size(); ++a) {
+          const bool touch = closest_over_step(h0[a], st.herders[a], s0[i], st.sheep[i]) < reach;
+          brute += touch && !was[i * herders.size() + a];
+          was[i * herders.size() + a] = touch;
+        }
+      ASSERT_EQ(st.report.sheep_contacts, brute) << "threads " << threads << " step " << k;
+    }
+    EXPECT_GT(brute, 20u);
+    counts.push_back(brute);
+  }
+  EXPECT_EQ(counts[1], counts[0]);
+  EXPECT_EQ(counts[2], counts[0]);
 }
 
 TEST(LargeHerd, StrombomTicksDoNotDependOnTheThreadCount) {
@@ -585,6 +658,27 @@ TEST(LargeHerd, WorkerThreadsAreKeptAcrossCalls) {
       for (std::size_t i = b; i < e; ++i) ++hit[i];
     });
   EXPECT_EQ(std::count(hit.begin(), hit.end(), 50), 7);
+  EXPECT_EQ(pool.workers(), 2u);
+}
+
+TEST(LargeHerd, CallsBackToBackAndAfterTheWorkersSleptRunEveryChunkOnce) {
+  // Workers poll for the next call for 200 us, then sleep: calls made at once and calls made after 2 ms idle both
+  // run each chunk exactly once, on its worker.
+  ThreadPool pool;
+  std::vector<int> hit(3, 0);
+  std::vector<std::thread::id> ids(3);
+  auto mark = [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) ++hit[i];
+    ids[b] = std::this_thread::get_id();
+  };
+  for (int rep = 0; rep < 1000; ++rep) parallel_for(pool, 3, 3, mark);
+  const std::vector<std::thread::id> polled = ids;
+  for (int rep = 0; rep < 5; ++rep) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    parallel_for(pool, 3, 3, mark);
+    EXPECT_EQ(ids, polled) << "call " << rep << " after the workers slept";
+  }
+  EXPECT_EQ(std::count(hit.begin(), hit.end(), 1005), 3);
   EXPECT_EQ(pool.workers(), 2u);
 }
 

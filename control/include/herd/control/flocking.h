@@ -107,8 +107,21 @@ class RepulsionTree {
   struct Local;
   template <Simd kSet>
   struct Walk;  //!< the per-sheep walks in instruction set kSet (control/internal/walk.h)
-  int split(int node, const Vec3& centre, double half, int depth);
-  void finish(Node* node, std::array<double, 6>* quad) const;
+  using Nodes = std::vector<Node>;
+  using Quads = std::vector<std::array<double, 6>>;
+  //! A subtree of the build left to the threads: nodes_[node], its box and its sheep's sum; built in nodes.
+  struct Part {
+    int node{0}, depth{0};
+    Vec3 centre{Vec3::Zero()}, sum{Vec3::Zero()};
+    double half{0.0};
+    Nodes nodes;
+    Quads quads;
+  };
+  int split(Nodes& nodes, Quads& quads, int node, const Vec3& centre, double half, int depth, const Vec3& sum,
+            std::size_t* parts);
+  void build_parts(std::size_t parts, ThreadPool* pool, int threads);
+  void finish(Node* node, std::array<double, 6>* quad, const Vec3& sum, const Vec3& centre, bool coded);
+  void bounds(Node* node, const std::array<double, 6>& quad, double b2, double sum, double dxx, double sxy) const;
   void evaluate(const Node& cell);
   template <int kDim>
   void evaluate_in(const Node& cell);
@@ -125,9 +138,11 @@ class RepulsionTree {
   Table angles_{}, loose_angles_{};  //!< opening angles for tau and tau_l (docs/large-herds.md)
   double table_tolerance_{-1.0};     //!< the tau and dimension the tables are for
   int table_dim_{0};
-  std::vector<Node> nodes_;
-  std::vector<std::array<double, 6>> quads_;  //!< per node: Q = sum 3 u u^T - |u|^2 I, u = s_k - c: xx, xy, xz, yy, yz, zz [m^2]
+  Nodes nodes_;
+  Quads quads_;  //!< per node: Q = sum 3 u u^T - |u|^2 I, u = s_k - c: xx, xy, xz, yy, yz, zz [m^2]
   std::vector<int> order_, scratch_, cells_;  //!< cells_: the target cells, in tree order
+  std::vector<Part> parts_;                   //!< the last build's parts (their storage kept for the next)
+  std::vector<unsigned char> codes_;          //!< per tree position: the sheep's child in the node being split
   std::vector<double> xs_, ys_, zs_;          //!< sheep positions in tree order [m]
   std::vector<Vec3> field_;                   //!< repulsion per sheep index [1/m^2]
   std::vector<double> bound_;                 //!< error bound per sheep index [1/m^2]

@@ -79,7 +79,7 @@ struct State {
   std::vector<std::pair<double, Vec3>> herd_history;  //!< (t, herd centre) kept for measurement_delay
   std::size_t history_head{0};         //!< first live entry of herd_history
   std::vector<char> herder_touching;   //!< per herder pair: overlapping at the last step
-  std::vector<char> sheep_touching;    //!< per herder-sheep pair: overlapping at the last step
+  std::vector<char> sheep_touching;    //!< per sheep-herder pair (sheep i, herder a at i m + a): overlapping at the last step
   CorridorState corridor;              //!< certified route following (herd/control/corridor.h)
   StepInput input;                     //!< set before a step by the caller or a StepMonitor
   StepReport report;                   //!< written by the steps

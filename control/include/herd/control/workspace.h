@@ -22,7 +22,8 @@ struct Workspace {
   flocking::RepulsionTree repulsion;  //!< the potential herd's far field (herds of herd.flocking.exact_below+)
   NeighbourIndex neighbours;          //!< Stroembom's neighbour index (herds of kStrombomIndexed+)
   std::vector<NeighbourScratch> queries;  //!< its query buffers, one per parallel_for chunk
-  ThreadPool pool;                    //!< the herd models' workers (sim.threads > 1)
+  std::vector<std::size_t> contact_counts;  //!< herder-sheep contacts begun, one per parallel_for chunk
+  ThreadPool pool;                    //!< the herd models' and the contact count's workers (sim.threads > 1)
 };
 
 }  // namespace herd::control
