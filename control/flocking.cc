@@ -12,7 +12,7 @@ namespace {
 constexpr int kLeafSize = 16;  // sheep per leaf: below this a node is summed pair by pair
 constexpr int kMaxDepth = 48;  // coincident sheep stop the subdivision here
 constexpr int kPartDepth = 2;  // the build's parts: the subtrees at this depth, built on the threads
-constexpr double kCellSize = 256;  // sheep per target cell: the largest nodes of at most this many share a walk
+constexpr double kCellSize2 = 256, kCellSize3 = 512;  // sheep per target cell (2-D, 3-D): the largest nodes of at most this many share a walk
 // tau_l / tau of the budgeted walk (docs/large-herds.md): a group may err by more than tau times its own 1/d^2 sum
 // at its opening radius and the sheep still meet tau A_i, as the exact near pairs carry a large part of A_i and each
 // group's bound is taken at its own R (below its opening angle).
@@ -173,12 +173,12 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
     ys_[k] = s.y();
     zs_[k] = s.z();
   }
-  std::vector<int> stack{0};  // the cells: the largest nodes of at most kCellSize sheep, in tree order
+  std::vector<int> stack{0};  // the cells: the largest nodes of at most kCellSize2 or kCellSize3 sheep, in tree order
   while (!stack.empty()) {
     const int id = stack.back();
     stack.pop_back();
     const Node& nd = nodes_[static_cast<std::size_t>(id)];
-    if (nd.count <= kCellSize || nd.children == 0) {
+    if (nd.count <= (dim == 3 ? kCellSize3 : kCellSize2) || nd.children == 0) {
       cells_.push_back(id);
     } else {
       for (int c = nd.children - 1; c >= 0; --c) stack.push_back(nd.first_child + c);
@@ -467,6 +467,22 @@ void RepulsionTree::cell_walk(const Node& cell, Use use, Near near, Undecided un
 #undef HERD_WALK_NS
 #undef HERD_WALK_TARGET
 #endif
+
+void herder_repulsion(const std::vector<Vec3>& sheep, const int* index, std::size_t count,
+                      const std::vector<Vec3>& herders, double gain, double min_distance, Vec3* out, Simd simd) {
+  switch (simd != Simd::kBest && simd_available(simd) ? simd : simd_best()) {
+#ifdef HERD_LANES_X86
+    case Simd::kAvx512:
+      return RepulsionTree::Walk<Simd::kAvx512>::herders(sheep, index, count, herders, gain, min_distance, out);
+    case Simd::kAvx:
+      return RepulsionTree::Walk<Simd::kAvx>::herders(sheep, index, count, herders, gain, min_distance, out);
+    case Simd::kSse2:
+      return RepulsionTree::Walk<Simd::kSse2>::herders(sheep, index, count, herders, gain, min_distance, out);
+#endif
+    default:
+      return RepulsionTree::Walk<Simd::kPortable>::herders(sheep, index, count, herders, gain, min_distance, out);
+  }
+}
 
 // A cell with the loose tolerance: its shared walk, then, a batch of sheep at a time in the build's instruction set,
 // each sheep's near pairs and undecided walks. A sheep whose bound E exceeds tau A_lo (A_lo <= A_i) is summed again by the strict walk from the

@@ -59,11 +59,15 @@ class PotentialHerd : public HerdModel {
                 &ws->pool, threads);
     const Vec3 mean = herd_mean(st.sheep);
     const std::vector<int>& order = tree.order();  // tree order: consecutive sheep walk the same nodes (cache)
+    std::vector<Vec3>& herders = ws->herder_push;  // eq. 2 per tree position [m/s]
+    herders.resize(st.sheep.size());
     parallel_for(ws->pool, st.sheep.size(), threads, [&](std::size_t begin, std::size_t end) {
+      flocking::herder_repulsion(st.sheep, order.data() + begin, end - begin, st.herders, hp.repulsion_gain,
+                                 hp.min_distance, herders.data() + begin);
       for (std::size_t k = begin; k < end; ++k) {
         const auto i = static_cast<std::size_t>(order[k]);
-        (*out)[i] = repulsion_velocity(st.sheep[i], st.herders, hp.repulsion_gain, hp.min_distance) +
-                    hp.flock_repulsion * tree.repulsion(i) + flocking::attraction(st.sheep[i], mean, hp.flock_attraction);
+        (*out)[i] = herders[k] + hp.flock_repulsion * tree.repulsion(i) +
+                    flocking::attraction(st.sheep[i], mean, hp.flock_attraction);
       }
     });
   }

@@ -74,6 +74,36 @@ struct RepulsionTree::Walk<Simd::HERD_WALK_SET> {
     }
   }
 
+  // herder_repulsion (flocking.h): each lane does repulsion_velocity's operations for its sheep, in its order.
+  HERD_WALK_TARGET static void herders(const std::vector<Vec3>& sheep, const int* index, std::size_t count,
+                                       const std::vector<Vec3>& dogs, double gain, double min_distance, Vec3* out) {
+    using namespace lanes::HERD_WALK_NS;
+    const Lanes lo = set1(min_distance), g = set1(gain);
+    for (std::size_t first = 0; first < count; first += kWidth) {
+      const std::size_t valid = std::min<std::size_t>(kWidth, count - first);
+      alignas(64) double x[kWidth], y[kWidth], z[kWidth];
+      for (std::size_t l = 0; l < static_cast<std::size_t>(kWidth); ++l) {
+        const Vec3& s = sheep[static_cast<std::size_t>(index[first + (l < valid ? l : 0)])];
+        x[l] = s.x();
+        y[l] = s.y();
+        z[l] = s.z();
+      }
+      const Lanes sx = load(x), sy = load(y), sz = load(z);
+      Lanes vx = set1(0.0), vy = set1(0.0), vz = set1(0.0);
+      for (const Vec3& d : dogs) {  // e/|e|^3, |e| at least d_min
+        const Lanes ex = sx - set1(d.x()), ey = sy - set1(d.y()), ez = sz - set1(d.z());
+        const Lanes dist = max(sqrt(ex * ex + ey * ey + ez * ez), lo), cube = dist * dist * dist;
+        vx = vx + ex / cube;
+        vy = vy + ey / cube;
+        vz = vz + ez / cube;
+      }
+      store(g * vx, x);
+      store(g * vy, y);
+      store(g * vz, z);
+      for (std::size_t l = 0; l < valid; ++l) out[first + l] = Vec3(x[l], y[l], z[l]);
+    }
+  }
+
   // The batch of the `count` (1 to kWidth) sheep at tree positions first, first + 1, ...; the unused lanes repeat
   // the first sheep and are masked out.
   HERD_WALK_TARGET static Batch batch(const RepulsionTree& t, int first, int count) {

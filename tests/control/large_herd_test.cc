@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "herd/control/flocking.h"
+#include "herd/control/formation.h"
 #include "herd/control/herd_model.h"
 #include "herd/control/parallel.h"
 #include "herd/control/random.h"
@@ -344,6 +345,34 @@ TEST(LargeHerd, TreeBuiltOnThreadsGivesTheBitsOfTheTreeBuiltAlone) {
           ASSERT_TRUE(std::memcmp(f.data(), g.data(), sizeof(double) * 3) == 0) << "dim " << dim << " sheep " << i;
           const double b = tree.error_bound(i), e = alone.error_bound(i);
           ASSERT_TRUE(std::memcmp(&b, &e, sizeof b) == 0) << "dim " << dim << " sheep " << i;
+        }
+      }
+    }
+  }
+}
+
+TEST(LargeHerd, HerderRepulsionInEveryInstructionSetGivesTheScalarBits) {
+  // Eq. 2 for sheep in lanes against repulsion_velocity sheep by sheep: a sheep on a herder and one within d_min
+  // of it (the clamp), counts that leave lanes empty, 2-D and 3-D, every set.
+  using flocking::Simd;
+  for (int dim : {2, 3}) {
+    auto sheep = random_herd(203, dim, 6.0, 3, 81 + dim);
+    std::vector<Vec3> herders;
+    for (int j = 0; j < 10; ++j)
+      herders.push_back(Vec3(7.0 * std::cos(0.7 * j), 7.0 * std::sin(0.7 * j), dim == 3 ? 0.5 * j - 2.0 : 0.0));
+    sheep[5] = herders[2];
+    sheep[6] = herders[3] + Vec3(1e-4, 0.0, 0.0);
+    std::vector<int> index(sheep.size());
+    for (std::size_t k = 0; k < index.size(); ++k) index[k] = static_cast<int>((k * 37) % index.size());
+    for (Simd simd : {Simd::kPortable, Simd::kSse2, Simd::kAvx, Simd::kAvx512, Simd::kBest}) {
+      for (std::size_t count : {index.size(), std::size_t{5}, std::size_t{1}}) {
+        std::vector<Vec3> out(count, Vec3::Constant(-1.0));
+        flocking::herder_repulsion(sheep, index.data(), count, herders, 2.5, kMinDistance, out.data(), simd);
+        for (std::size_t k = 0; k < count; ++k) {
+          const Vec3 ref = repulsion_velocity(sheep[static_cast<std::size_t>(index[k])], herders, 2.5, kMinDistance);
+          ASSERT_TRUE(std::memcmp(out[k].data(), ref.data(), sizeof(double) * 3) == 0)
+              << flocking::simd_name(simd) << " dim " << dim << " sheep " << index[k] << ": " << out[k].transpose()
+              << " vs " << ref.transpose();
         }
       }
     }

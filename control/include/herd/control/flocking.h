@@ -61,6 +61,12 @@ Simd simd_best();
 //! "best", "portable", "sse2", "avx" or "avx512".
 const char* simd_name(Simd simd);
 
+//! The herders' repulsion (eq. 2, repulsion_velocity in formation.h) on sheep[index[k]] into out[k], k < count, in
+//! `simd`'s lanes: each lane does repulsion_velocity's operations in its order, so the values are its bits [m/s].
+void herder_repulsion(const std::vector<Vec3>& sheep, const int* index, std::size_t count,
+                      const std::vector<Vec3>& herders, double gain, double min_distance, Vec3* out,
+                      Simd simd = Simd::kBest);
+
 //! Barnes-Hut tree over the sheep (quadtree in 2-D, octree in 3-D) with one shared walk per cell (the largest
 //! nodes of at most 256 sheep): groups far from the whole cell go into a second-order local expansion about its
 //! centroid, the rest into each sheep's own walk. Built and evaluated once per step; read concurrently.
@@ -107,6 +113,8 @@ class RepulsionTree {
   struct Local;
   template <Simd kSet>
   struct Walk;  //!< the per-sheep walks in instruction set kSet (control/internal/walk.h)
+  friend void herder_repulsion(const std::vector<Vec3>&, const int*, std::size_t, const std::vector<Vec3>&, double,
+                               double, Vec3*, Simd);
   using Nodes = std::vector<Node>;
   using Quads = std::vector<std::array<double, 6>>;
   //! A subtree of the build left to the threads: nodes_[node], its box and its sheep's sum; built in nodes.
