@@ -146,8 +146,8 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   scratch_.resize(order_.size());
   nodes_.clear();
   cells_.clear();
-  field_.assign(order_.size(), Vec3::Zero());
-  bound_.assign(order_.size(), 0.0);
+  field_.resize(order_.size());  // every sheep is in one cell, whose evaluation writes it
+  bound_.resize(order_.size());
   if (n == 0) return;
   Vec3 lo = sheep[0], hi = sheep[0], sum = Vec3::Zero();
   for (const Vec3& s : sheep) {
@@ -481,6 +481,22 @@ void herder_repulsion(const std::vector<Vec3>& sheep, const int* index, std::siz
 #endif
     default:
       return RepulsionTree::Walk<Simd::kPortable>::herders(sheep, index, count, herders, gain, min_distance, out);
+  }
+}
+
+void within_reach(const Vec3* s0, const Vec3* s1, std::size_t count, const std::vector<Vec3>& h0,
+                  const std::vector<Vec3>& h1, double reach, char* out, Simd simd) {
+  switch (simd != Simd::kBest && simd_available(simd) ? simd : simd_best()) {
+#ifdef HERD_LANES_X86
+    case Simd::kAvx512:
+      return RepulsionTree::Walk<Simd::kAvx512>::reach(s0, s1, count, h0, h1, reach, out);
+    case Simd::kAvx:
+      return RepulsionTree::Walk<Simd::kAvx>::reach(s0, s1, count, h0, h1, reach, out);
+    case Simd::kSse2:
+      return RepulsionTree::Walk<Simd::kSse2>::reach(s0, s1, count, h0, h1, reach, out);
+#endif
+    default:
+      return RepulsionTree::Walk<Simd::kPortable>::reach(s0, s1, count, h0, h1, reach, out);
   }
 }
 

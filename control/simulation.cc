@@ -2,6 +2,7 @@
 
 #include "herd/control/avoidance.h"
 #include "herd/control/corridor.h"
+#include "herd/control/flocking.h"
 #include "herd/control/herd_model.h"
 #include "herd/control/strategy.h"
 #include "herd/control/vehicle.h"
@@ -195,16 +196,6 @@ double swept_distance(const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3
   return (d0 + u * dd).norm();
 }
 
-// False when the bodies stay apart along one axis for the whole step: |d0_k| - |dd_k| <= |d0 + u dd| for u in
-// [0, 1], taken with a margin of half again over rounding, so swept_distance() would not find them closer than
-// `reach` [m]; a few comparisons instead of its division and root.
-bool within_reach(const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1, double reach) {
-  const Vec3 d0 = b0 - a0, dd = (b1 - a1) - d0;
-  for (int k = 0; k < 3; ++k)
-    if (std::abs(d0[k]) > 1.5 * (reach + std::abs(dd[k]))) return false;
-  return true;
-}
-
 void count_contacts(const Model& model, const std::vector<Vec3>& herders0, const std::vector<Vec3>& sheep0,
                     State* st, Workspace* ws) {
   const std::size_t m = st->herders.size(), n = st->sheep.size();
@@ -219,16 +210,20 @@ void count_contacts(const Model& model, const std::vector<Vec3>& herders0, const
       was = touch;
     }
   }
-  // Sheep by sheep (each is read once, the herders stay in cache), in chunks on the threads: a chunk writes only
-  // its sheep's flags, and the counts are summed whole.
+  // Sheep by sheep, in chunks on the threads (a chunk writes only its sheep's flags; the counts are summed whole):
+  // the axis test in lanes (flocking::within_reach) for every pair, then the swept distance of the pairs it keeps.
   const int threads = resolve_threads(model.sim.threads, n);
   std::vector<std::size_t>& counts = ws->contact_counts;
   counts.assign(chunk_count(n, threads), 0);
+  std::vector<char>& reach = ws->within_reach;  // per pair: 0 when the axis test keeps them apart
+  reach.resize(n * m);
   parallel_for(ws->pool, n, threads, [&](std::size_t begin, std::size_t end) {
+    flocking::within_reach(sheep0.data() + begin, st->sheep.data() + begin, end - begin, herders0, st->herders,
+                           rd + rs, reach.data() + begin * m);
     std::size_t count = 0;
     for (std::size_t i = begin; i < end; ++i) {
       for (std::size_t a = 0; a < m; ++a) {
-        const bool touch = within_reach(herders0[a], st->herders[a], sheep0[i], st->sheep[i], rd + rs) &&
+        const bool touch = reach[i * m + a] != 0 &&
                            swept_distance(herders0[a], st->herders[a], sheep0[i], st->sheep[i]) < rd + rs;
         char& was = st->sheep_touching[i * m + a];
         count += touch && !was;

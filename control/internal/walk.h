@@ -104,6 +104,35 @@ struct RepulsionTree::Walk<Simd::HERD_WALK_SET> {
     }
   }
 
+  // within_reach (flocking.h): each lane does the scalar test's operations for its sheep.
+  HERD_WALK_TARGET static void reach(const Vec3* s0, const Vec3* s1, std::size_t count, const std::vector<Vec3>& h0,
+                                     const std::vector<Vec3>& h1, double reach, char* out) {
+    using namespace lanes::HERD_WALK_NS;
+    const std::size_t m = h0.size();
+    const Lanes zero = set1(0.0), r = set1(reach), margin = set1(1.5);
+    for (std::size_t first = 0; first < count; first += kWidth) {
+      const std::size_t valid = std::min<std::size_t>(kWidth, count - first);
+      alignas(64) double p[6][kWidth];  // x, y, z at the start, then at the end of the step [m]
+      for (std::size_t l = 0; l < static_cast<std::size_t>(kWidth); ++l) {
+        const std::size_t k = first + (l < valid ? l : 0);
+        for (int a = 0; a < 3; ++a) {
+          p[a][l] = s0[k][a];
+          p[3 + a][l] = s1[k][a];
+        }
+      }
+      const Lanes b0[3] = {load(p[0]), load(p[1]), load(p[2])}, b1[3] = {load(p[3]), load(p[4]), load(p[5])};
+      for (std::size_t a = 0; a < m; ++a) {
+        int apart = 0;  // bit l: lane l's sheep stays apart from herder a along some axis
+        for (int j = 0; j < 3; ++j) {
+          const Lanes d0 = b0[j] - set1(h0[a][j]), dd = (b1[j] - set1(h1[a][j])) - d0;
+          const Lanes ad0 = max(d0, zero - d0), add = max(dd, zero - dd);  // |.|
+          apart |= bits(gt(ad0, margin * (r + add)));
+        }
+        for (std::size_t l = 0; l < valid; ++l) out[(first + l) * m + a] = ((apart >> l) & 1) == 0;
+      }
+    }
+  }
+
   // The batch of the `count` (1 to kWidth) sheep at tree positions first, first + 1, ...; the unused lanes repeat
   // the first sheep and are masked out.
   HERD_WALK_TARGET static Batch batch(const RepulsionTree& t, int first, int count) {

@@ -481,6 +481,44 @@ TEST(LargeHerd, ContactsOfALargeHerdMatchABruteForceOnEveryThreadCount) {
   EXPECT_EQ(counts[2], counts[0]);
 }
 
+TEST(LargeHerd, AxisTestOfTheContactsKeepsEveryPairWithinReachInEverySet) {
+  // Sheep moving up to 0.4 m in a step (every tenth up to 6 m), herders passing through some of them: the axis
+  // test answers the same in every set, and never keeps apart a pair whose closest distance over the step is
+  // within reach.
+  using flocking::Simd;
+  for (int dim : {2, 3}) {
+    const auto s0 = random_herd(301, dim, 12.0, 0, 91 + dim), moves = random_herd(301, dim, 4.0, 0, 93 + dim);
+    std::vector<Vec3> s1 = s0;
+    for (std::size_t k = 0; k < s1.size(); ++k) s1[k] += (k % 10 == 3 ? 1.5 : 0.1) * moves[k];
+    std::vector<Vec3> h0, h1;
+    for (int a = 0; a < 7; ++a) {
+      h0.push_back(s0[static_cast<std::size_t>(10 * a)] + Vec3(0.3, -0.2, dim == 3 ? 0.1 : 0.0));
+      h1.push_back(s1[static_cast<std::size_t>(10 * a)] - Vec3(0.2, 0.4, 0.0));
+    }
+    const double reach = 0.5;
+    std::vector<char> portable(s0.size() * h0.size(), 2);
+    flocking::within_reach(s0.data(), s1.data(), s0.size(), h0, h1, reach, portable.data(), Simd::kPortable);
+    int kept = 0, close = 0;
+    for (std::size_t k = 0; k < s0.size(); ++k)
+      for (std::size_t a = 0; a < h0.size(); ++a) {
+        const char r = portable[k * h0.size() + a];
+        ASSERT_TRUE(r == 0 || r == 1);
+        const bool near = closest_over_step(h0[a], h1[a], s0[k], s1[k]) < reach;
+        ASSERT_TRUE(r == 1 || !near) << "dim " << dim << " sheep " << k << " herder " << a;
+        kept += r;
+        close += near;
+      }
+    EXPECT_GT(close, 6);                  // the pairs placed together, and others
+    EXPECT_LT(kept, 0.3 * portable.size());  // most pairs are kept apart by the test
+    for (Simd simd : {Simd::kSse2, Simd::kAvx, Simd::kAvx512, Simd::kBest})
+      for (std::size_t count : {s0.size(), std::size_t{9}, std::size_t{1}}) {
+        std::vector<char> out(count * h0.size(), 2);
+        flocking::within_reach(s0.data(), s1.data(), count, h0, h1, reach, out.data(), simd);
+        ASSERT_TRUE(std::equal(out.begin(), out.end(), portable.begin())) << flocking::simd_name(simd) << " " << count;
+      }
+  }
+}
+
 TEST(LargeHerd, StrombomTicksDoNotDependOnTheThreadCount) {
   // The k-d tree sights are computed on threads, the random draws after them in agent order.
   Model m = large_model(2);

@@ -67,6 +67,13 @@ void herder_repulsion(const std::vector<Vec3>& sheep, const int* index, std::siz
                       const std::vector<Vec3>& herders, double gain, double min_distance, Vec3* out,
                       Simd simd = Simd::kBest);
 
+//! The contact count's axis test (simulation.cc) of sheep k < count, moving from s0[k] to s1[k] over a step, against
+//! the herders moving from h0[a] to h1[a], in `simd`'s lanes: out[k m + a] = 0 when the pair stays apart along one
+//! axis j for the whole step, |d0_j| > 1.5 (reach + |dd_j|) (d0 = s0 - h0, dd = (s1 - h1) - d0, 1.5: a margin over
+//! rounding), else 1. Each lane does the scalar test's operations, so every set gives the same answers.
+void within_reach(const Vec3* s0, const Vec3* s1, std::size_t count, const std::vector<Vec3>& h0,
+                  const std::vector<Vec3>& h1, double reach, char* out, Simd simd = Simd::kBest);
+
 //! Barnes-Hut tree over the sheep (quadtree in 2-D, octree in 3-D) with one shared walk per cell (the largest
 //! nodes of at most 256 sheep): groups far from the whole cell go into a second-order local expansion about its
 //! centroid, the rest into each sheep's own walk. Built and evaluated once per step; read concurrently.
@@ -113,6 +120,8 @@ class RepulsionTree {
   struct Local;
   template <Simd kSet>
   struct Walk;  //!< the per-sheep walks in instruction set kSet (control/internal/walk.h)
+  friend void within_reach(const Vec3*, const Vec3*, std::size_t, const std::vector<Vec3>&, const std::vector<Vec3>&,
+                           double, char*, Simd);
   friend void herder_repulsion(const std::vector<Vec3>&, const int*, std::size_t, const std::vector<Vec3>&, double,
                                double, Vec3*, Simd);
   using Nodes = std::vector<Node>;
