@@ -12,7 +12,8 @@ namespace {
 constexpr int kLeafSize = 16;  // sheep per leaf: below this a node is summed pair by pair
 constexpr int kMaxDepth = 48;  // coincident sheep stop the subdivision here
 constexpr int kPartDepth = 2;  // the build's parts: the subtrees at this depth, built on the threads
-constexpr double kCellSize2 = 256, kCellSize3 = 512;  // sheep per target cell (2-D, 3-D): the largest nodes of at most this many share a walk
+// Sheep per target cell (2-D, 3-D): the largest nodes of at most this many share a walk.
+constexpr double kCellSize2 = 256, kCellSize3 = 512;
 // tau_l / tau of the budgeted walk (docs/large-herds.md): a group may err by more than tau times its own 1/d^2 sum
 // at its opening radius and the sheep still meet tau A_i, as the exact near pairs carry a large part of A_i and each
 // group's bound is taken at its own R (below its opening angle).
@@ -271,8 +272,9 @@ void RepulsionTree::bounds(Node* node, const std::array<double, 6>& quad, double
 }
 
 // Splits node `id` of `nodes` (box centre, half-width; `sum`: its sheep's sum [m]) into its non-empty
-// quadrants/octants, stably, and recurses (with `parts`, nodes at depth kPartDepth are left as parts_ instead): finish() with the sheep's codes, the counts and the scatter from the codes, then each child's
-// sum (in the child's order, so the child's centroid is the one a pass over it would give).
+// quadrants/octants, stably, and recurses (with `parts`, nodes at depth kPartDepth are left as parts_ instead):
+// finish() with the sheep's codes, the counts and the scatter from the codes, then each child's sum (in the child's
+// order, so the child's centroid is the one a pass over it would give).
 int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre, double half, int depth,
                          const Vec3& sum, std::size_t* parts) {
   if (parts != nullptr && depth == kPartDepth) {  // left to the threads, with the other subtrees at this depth
@@ -294,10 +296,13 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
   std::array<int, 9> start{};
   const auto codes = codes_.begin() + begin;
   for (int c = 0; c < kids; ++c)
-    start[static_cast<std::size_t>(c + 1)] = start[static_cast<std::size_t>(c)] + static_cast<int>(std::count(codes, codes + (end - begin), c));
+    start[static_cast<std::size_t>(c + 1)] =
+        start[static_cast<std::size_t>(c)] + static_cast<int>(std::count(codes, codes + (end - begin), c));
   std::array<int, 9> fill = start;
-  for (int k = begin; k < end; ++k)
-    scratch_[static_cast<std::size_t>(begin + fill[codes_[static_cast<std::size_t>(k)]]++)] = order_[static_cast<std::size_t>(k)];
+  for (int k = begin; k < end; ++k) {
+    const auto c = static_cast<std::size_t>(codes_[static_cast<std::size_t>(k)]);
+    scratch_[static_cast<std::size_t>(begin + fill[c]++)] = order_[static_cast<std::size_t>(k)];
+  }
   std::copy(scratch_.begin() + begin, scratch_.begin() + end, order_.begin() + begin);
   std::array<Vec3, 8> sums;  // each child's sum, in its own order [m]
   for (int c = 0; c < kids; ++c) {
@@ -501,8 +506,8 @@ void within_reach(const Vec3* s0, const Vec3* s1, std::size_t count, const std::
 }
 
 // A cell with the loose tolerance: its shared walk, then, a batch of sheep at a time in the build's instruction set,
-// each sheep's near pairs and undecided walks. A sheep whose bound E exceeds tau A_lo (A_lo <= A_i) is summed again by the strict walk from the
-// root.
+// each sheep's near pairs and undecided walks. A sheep whose bound E exceeds tau A_lo (A_lo <= A_i) is summed again
+// by the strict walk from the root.
 void RepulsionTree::evaluate(const Node& cell) {
   if (dim_ == 3) {
     evaluate_in<3>(cell);

@@ -75,8 +75,9 @@ void within_reach(const Vec3* s0, const Vec3* s1, std::size_t count, const std::
                   const std::vector<Vec3>& h1, double reach, char* out, Simd simd = Simd::kBest);
 
 //! Barnes-Hut tree over the sheep (quadtree in 2-D, octree in 3-D) with one shared walk per cell (the largest
-//! nodes of at most 256 sheep): groups far from the whole cell go into a second-order local expansion about its
-//! centroid, the rest into each sheep's own walk. Built and evaluated once per step; read concurrently.
+//! nodes of at most 256 sheep in 2-D, 512 in 3-D): groups far from the whole cell go into a second-order local
+//! expansion about its centroid, the rest into each sheep's own walk. Built and evaluated once per step; read
+//! concurrently.
 class RepulsionTree {
  public:
   //! Builds over `sheep` and evaluates every sheep's repulsion (on `threads` threads of `pool` when given: the
