@@ -473,36 +473,33 @@ void RepulsionTree::cell_walk(const Node& cell, Use use, Near near, Undecided un
 #undef HERD_WALK_TARGET
 #endif
 
-void herder_repulsion(const std::vector<Vec3>& sheep, const int* index, std::size_t count,
-                      const std::vector<Vec3>& herders, double gain, double min_distance, Vec3* out, Simd simd) {
+// Calls f(Walk<set>()) for the set `simd` stands for (kBest, or one this CPU lacks: simd_best()).
+template <class F>
+void RepulsionTree::with_walk(Simd simd, F f) {
   switch (simd != Simd::kBest && simd_available(simd) ? simd : simd_best()) {
 #ifdef HERD_LANES_X86
     case Simd::kAvx512:
-      return RepulsionTree::Walk<Simd::kAvx512>::herders(sheep, index, count, herders, gain, min_distance, out);
+      return f(Walk<Simd::kAvx512>());
     case Simd::kAvx:
-      return RepulsionTree::Walk<Simd::kAvx>::herders(sheep, index, count, herders, gain, min_distance, out);
+      return f(Walk<Simd::kAvx>());
     case Simd::kSse2:
-      return RepulsionTree::Walk<Simd::kSse2>::herders(sheep, index, count, herders, gain, min_distance, out);
+      return f(Walk<Simd::kSse2>());
 #endif
     default:
-      return RepulsionTree::Walk<Simd::kPortable>::herders(sheep, index, count, herders, gain, min_distance, out);
+      return f(Walk<Simd::kPortable>());
   }
+}
+
+void herder_repulsion(const std::vector<Vec3>& sheep, const int* index, std::size_t count,
+                      const std::vector<Vec3>& herders, double gain, double min_distance, Vec3* out, Simd simd) {
+  RepulsionTree::with_walk(simd, [&](auto walk) {
+    decltype(walk)::herders(sheep, index, count, herders, gain, min_distance, out);
+  });
 }
 
 void within_reach(const Vec3* s0, const Vec3* s1, std::size_t count, const std::vector<Vec3>& h0,
                   const std::vector<Vec3>& h1, double reach, char* out, Simd simd) {
-  switch (simd != Simd::kBest && simd_available(simd) ? simd : simd_best()) {
-#ifdef HERD_LANES_X86
-    case Simd::kAvx512:
-      return RepulsionTree::Walk<Simd::kAvx512>::reach(s0, s1, count, h0, h1, reach, out);
-    case Simd::kAvx:
-      return RepulsionTree::Walk<Simd::kAvx>::reach(s0, s1, count, h0, h1, reach, out);
-    case Simd::kSse2:
-      return RepulsionTree::Walk<Simd::kSse2>::reach(s0, s1, count, h0, h1, reach, out);
-#endif
-    default:
-      return RepulsionTree::Walk<Simd::kPortable>::reach(s0, s1, count, h0, h1, reach, out);
-  }
+  RepulsionTree::with_walk(simd, [&](auto walk) { decltype(walk)::reach(s0, s1, count, h0, h1, reach, out); });
 }
 
 // A cell with the loose tolerance: its shared walk, then, a batch of sheep at a time in the build's instruction set,
@@ -530,18 +527,9 @@ void RepulsionTree::evaluate_in(const Node& cell) {
         cell_scale += nd.count / ((R + cell.b) * (R + cell.b) + nd.b2sum / nd.count);  // AM-HM, |x - c| <= R + a
       },
       [&](int id) { near.push_back(id); }, [&](int id) { undecided.push_back(id); });
-  switch (simd_used_) {
-#ifdef HERD_LANES_X86
-    case Simd::kAvx512:
-      return Walk<Simd::kAvx512>::sheep<kDim>(this, cell, local, near, undecided, cell_bound, cell_scale);
-    case Simd::kAvx:
-      return Walk<Simd::kAvx>::sheep<kDim>(this, cell, local, near, undecided, cell_bound, cell_scale);
-    case Simd::kSse2:
-      return Walk<Simd::kSse2>::sheep<kDim>(this, cell, local, near, undecided, cell_bound, cell_scale);
-#endif
-    default:
-      return Walk<Simd::kPortable>::sheep<kDim>(this, cell, local, near, undecided, cell_bound, cell_scale);
-  }
+  with_walk(simd_used_, [&](auto walk) {
+    decltype(walk)::template sheep<kDim>(this, cell, local, near, undecided, cell_bound, cell_scale);
+  });
 }
 
 }  // namespace herd::control::flocking

@@ -121,6 +121,8 @@ class RepulsionTree {
   struct Local;
   template <Simd kSet>
   struct Walk;  //!< the per-sheep walks in instruction set kSet (control/internal/walk.h)
+  template <class F>
+  static void with_walk(Simd simd, F f);
   friend void within_reach(const Vec3*, const Vec3*, std::size_t, const std::vector<Vec3>&, const std::vector<Vec3>&,
                            double, char*, Simd);
   friend void herder_repulsion(const std::vector<Vec3>&, const int*, std::size_t, const std::vector<Vec3>&, double,
