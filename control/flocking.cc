@@ -106,6 +106,11 @@ Simd simd_best() {
   return best;
 }
 
+namespace {
+// The set `simd` asks for when this CPU has it, else the widest it has (never kBest).
+Simd runnable(Simd simd) { return simd != Simd::kBest && simd_available(simd) ? simd : simd_best(); }
+}  // namespace
+
 const char* simd_name(Simd simd) {
   switch (simd) {
     case Simd::kPortable:
@@ -129,7 +134,7 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   far_ = std::max(cutoff, min_distance);
   min_distance_ = min_distance;
   loose_ = (dim == 2 ? kLoose2 : kLoose3) * tolerance;
-  simd_used_ = simd_ != Simd::kBest && simd_available(simd_) ? simd_ : simd_best();
+  simd_used_ = runnable(simd_);
   if (tolerance != table_tolerance_ || dim != table_dim_) {  // the angle tables depend on tau and the dimension only
     table_tolerance_ = tolerance;
     table_dim_ = dim;
@@ -346,11 +351,7 @@ void RepulsionTree::build_parts(std::size_t parts, ThreadPool* pool, int threads
       split(part.nodes, part.quads, 0, part.centre, part.half, part.depth, part.sum, nullptr);
     }
   };
-  if (pool != nullptr && threads > 1) {
-    parallel_for(*pool, static_cast<std::size_t>(threads), threads, work);
-  } else {
-    work(0, 1);
-  }
+  parallel_for(*pool, static_cast<std::size_t>(threads), threads, work);
   quads_.resize(nodes_.size());
   for (std::size_t k = 0; k < parts; ++k) {
     const Part& part = parts_[k];
@@ -473,10 +474,10 @@ void RepulsionTree::cell_walk(const Node& cell, Use use, Near near, Undecided un
 #undef HERD_WALK_TARGET
 #endif
 
-// Calls f(Walk<set>()) for the set `simd` stands for (kBest, or one this CPU lacks: simd_best()).
+// Calls f(Walk<set>()) for `simd`, one runnable() returned.
 template <class F>
 void RepulsionTree::with_walk(Simd simd, F f) {
-  switch (simd != Simd::kBest && simd_available(simd) ? simd : simd_best()) {
+  switch (simd) {
 #ifdef HERD_LANES_X86
     case Simd::kAvx512:
       return f(Walk<Simd::kAvx512>());
@@ -492,14 +493,15 @@ void RepulsionTree::with_walk(Simd simd, F f) {
 
 void herder_repulsion(const std::vector<Vec3>& sheep, const int* index, std::size_t count,
                       const std::vector<Vec3>& herders, double gain, double min_distance, Vec3* out, Simd simd) {
-  RepulsionTree::with_walk(simd, [&](auto walk) {
+  RepulsionTree::with_walk(runnable(simd), [&](auto walk) {
     decltype(walk)::herders(sheep, index, count, herders, gain, min_distance, out);
   });
 }
 
 void within_reach(const Vec3* s0, const Vec3* s1, std::size_t count, const std::vector<Vec3>& h0,
                   const std::vector<Vec3>& h1, double reach, char* out, Simd simd) {
-  RepulsionTree::with_walk(simd, [&](auto walk) { decltype(walk)::reach(s0, s1, count, h0, h1, reach, out); });
+  RepulsionTree::with_walk(runnable(simd),
+                           [&](auto walk) { decltype(walk)::reach(s0, s1, count, h0, h1, reach, out); });
 }
 
 // A cell with the loose tolerance: its shared walk, then, a batch of sheep at a time in the build's instruction set,
