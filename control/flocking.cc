@@ -127,7 +127,8 @@ const char* simd_name(Simd simd) {
 }
 
 void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolerance, double cutoff,
-                          double min_distance, ThreadPool* pool, int threads) {
+                          double min_distance, ThreadPool* pool, int threads,
+                          const std::function<void()>& beside) {
   sheep_ = &sheep;
   dim_ = dim;
   tolerance_ = tolerance;
@@ -154,7 +155,10 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   cells_.clear();
   field_.resize(order_.size());  // every sheep is in one cell, whose evaluation writes it
   bound_.resize(order_.size());
-  if (n == 0) return;
+  if (n == 0) {
+    if (beside) beside();
+    return;
+  }
   Vec3 lo = sheep[0], hi = sheep[0], sum = Vec3::Zero();
   for (const Vec3& s : sheep) {
     lo = lo.cwiseMin(s);
@@ -163,22 +167,26 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   }
   const double half = 0.5 * (hi - lo).maxCoeff() * (1.0 + 1e-9) + 1e-12;
   codes_.resize(order_.size());
+  xs_.resize(order_.size());  // written leaf by leaf, in tree order, by split()
+  ys_.resize(order_.size());
+  zs_.resize(order_.size());
   nodes_.push_back(Node{});
   nodes_[0].begin = 0;
   nodes_[0].end = n;
   std::size_t parts = 0;  // on threads, the subtrees at kPartDepth are built in parallel (the same tree)
-  const bool parallel = pool != nullptr && threads > 1;
-  split(nodes_, quads_, 0, 0.5 * (lo + hi), half, 0, sum, parallel ? &parts : nullptr);
-  if (parts > 0) build_parts(parts, pool, threads);
-  xs_.resize(order_.size());
-  ys_.resize(order_.size());
-  zs_.resize(order_.size());
-  for (std::size_t k = 0; k < order_.size(); ++k) {
-    const Vec3& s = sheep[static_cast<std::size_t>(order_[k])];
-    xs_[k] = s.x();
-    ys_[k] = s.y();
-    zs_[k] = s.z();
+  if (pool != nullptr && threads > 1) {  // the top split on this thread, `beside` on a worker
+    parallel_for(*pool, 2, threads, [&](std::size_t begin, std::size_t) {
+      if (begin == 0) {
+        split(nodes_, quads_, 0, 0.5 * (lo + hi), half, 0, sum, &parts);
+      } else if (beside) {
+        beside();
+      }
+    });
+  } else {
+    if (beside) beside();
+    split(nodes_, quads_, 0, 0.5 * (lo + hi), half, 0, sum, nullptr);
   }
+  if (parts > 0) build_parts(parts, pool, threads);
   std::vector<int> stack{0};  // the cells: the largest nodes of at most kCellSize2 or kCellSize3 sheep, in tree order
   while (!stack.empty()) {
     const int id = stack.back();
@@ -296,7 +304,15 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
   const int begin = nodes[static_cast<std::size_t>(id)].begin, end = nodes[static_cast<std::size_t>(id)].end;
   const bool leaf = end - begin <= kLeafSize || depth >= kMaxDepth;
   finish(&nodes[static_cast<std::size_t>(id)], &quads[static_cast<std::size_t>(id)], sum, centre, !leaf);
-  if (leaf) return id;
+  if (leaf) {  // its sheep's positions in tree order: the leaves cover the tree once
+    for (int k = begin; k < end; ++k) {
+      const Vec3& s = (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
+      xs_[static_cast<std::size_t>(k)] = s.x();
+      ys_[static_cast<std::size_t>(k)] = s.y();
+      zs_[static_cast<std::size_t>(k)] = s.z();
+    }
+    return id;
+  }
   const int kids = 1 << dim_;
   std::array<int, 9> start{};
   const auto codes = codes_.begin() + begin;
@@ -336,12 +352,12 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
   return id;
 }
 
-// Builds each part's subtree in its own nodes (part.nodes[0] is the part's node), on the threads, then appends them
-// to nodes_ in part order. Each subtree is built by the same code whichever thread takes it, so the tree does not
-// depend on the thread count.
+// Builds each part's subtree in its own nodes (part.nodes[0] is the part's node), on the threads, then places them
+// in nodes_ in part order (a part's node m > 0 at nodes_[offset + m]), also on the threads. Each subtree is built by
+// the same code whichever thread takes it, so the tree does not depend on the thread count.
 void RepulsionTree::build_parts(std::size_t parts, ThreadPool* pool, int threads) {
   std::atomic<std::size_t> next{0};
-  auto work = [&](std::size_t, std::size_t) {
+  parallel_for(*pool, static_cast<std::size_t>(threads), threads, [&](std::size_t, std::size_t) {
     for (std::size_t k = next++; k < parts; k = next++) {
       Part& part = parts_[k];
       part.nodes.assign(1, Node{});
@@ -350,23 +366,28 @@ void RepulsionTree::build_parts(std::size_t parts, ThreadPool* pool, int threads
       part.quads.clear();
       split(part.nodes, part.quads, 0, part.centre, part.half, part.depth, part.sum, nullptr);
     }
-  };
-  parallel_for(*pool, static_cast<std::size_t>(threads), threads, work);
-  quads_.resize(nodes_.size());
+  });
+  std::size_t total = nodes_.size();
   for (std::size_t k = 0; k < parts; ++k) {
-    const Part& part = parts_[k];
-    const int offset = static_cast<int>(nodes_.size()) - 1;  // the part's node k > 0 is nodes_[offset + k]
-    auto place = [&](Node nd) {
-      if (nd.children > 0) nd.first_child += offset;
-      return nd;
-    };
-    nodes_[static_cast<std::size_t>(part.node)] = place(part.nodes[0]);
-    quads_[static_cast<std::size_t>(part.node)] = part.quads[0];
-    for (std::size_t m = 1; m < part.nodes.size(); ++m) {
-      nodes_.push_back(place(part.nodes[m]));
-      quads_.push_back(part.quads[m]);
-    }
+    parts_[k].offset = static_cast<int>(total) - 1;
+    total += parts_[k].nodes.size() - 1;
   }
+  nodes_.resize(total);
+  quads_.resize(total);
+  next = 0;
+  parallel_for(*pool, static_cast<std::size_t>(threads), threads, [&](std::size_t, std::size_t) {
+    for (std::size_t k = next++; k < parts; k = next++) {
+      const Part& part = parts_[k];
+      auto place = [&](std::size_t to, std::size_t m) {
+        Node nd = part.nodes[m];
+        if (nd.children > 0) nd.first_child += part.offset;
+        nodes_[to] = nd;
+        quads_[to] = part.quads[m];
+      };
+      place(static_cast<std::size_t>(part.node), 0);
+      for (std::size_t m = 1; m < part.nodes.size(); ++m) place(static_cast<std::size_t>(part.offset) + m, m);
+    }
+  });
 }
 
 // Whether `group` at R = |z - c| from the cell's centroid z is used whole for the cell: no pair closer than

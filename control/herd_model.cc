@@ -55,18 +55,18 @@ class PotentialHerd : public HerdModel {
     const HerdParams& hp = model.herd;
     flocking::RepulsionTree& built = ws->repulsion;  // built here; the workers read it through `tree`
     const flocking::RepulsionTree& tree = built;
-    built.build(st.sheep, model.controller.dimension, hp.flock_tolerance, flocking::cutoff(hp), hp.min_distance,
-                &ws->pool, threads);
-    const Vec3 mean = herd_mean(st.sheep);
-    const std::vector<int>& order = tree.order();  // tree order: consecutive sheep walk the same nodes (cache)
-    std::vector<Vec3>& herders = ws->herder_push;  // eq. 2 per tree position [m/s]
+    std::vector<Vec3>& herders = ws->herder_push;  // eq. 2 per sheep [m/s], beside the top of the tree's build
     herders.resize(st.sheep.size());
+    Vec3 mean = Vec3::Zero();
+    built.build(st.sheep, model.controller.dimension, hp.flock_tolerance, flocking::cutoff(hp), hp.min_distance,
+                &ws->pool, threads, [&] {
+                  flocking::herder_repulsion(st.sheep, nullptr, st.sheep.size(), st.herders, hp.repulsion_gain,
+                                             hp.min_distance, herders.data());
+                  mean = herd_mean(st.sheep);
+                });
     parallel_for(ws->pool, st.sheep.size(), threads, [&](std::size_t begin, std::size_t end) {
-      flocking::herder_repulsion(st.sheep, order.data() + begin, end - begin, st.herders, hp.repulsion_gain,
-                                 hp.min_distance, herders.data() + begin);
-      for (std::size_t k = begin; k < end; ++k) {
-        const auto i = static_cast<std::size_t>(order[k]);
-        (*out)[i] = herders[k] + hp.flock_repulsion * tree.repulsion(i) +
+      for (std::size_t i = begin; i < end; ++i) {
+        (*out)[i] = herders[i] + hp.flock_repulsion * tree.repulsion(i) +
                     flocking::attraction(st.sheep[i], mean, hp.flock_attraction);
       }
     });

@@ -465,8 +465,15 @@ void integrate(const Model& model, const ObstacleField* walls, State* st, Worksp
   const double dt = model.sim.dt;
   const std::size_t n = st->sheep.size(), m = st->herders.size();
   ws->herders0 = st->herders;
-  ws->sheep0 = st->sheep;
-  for (std::size_t i = 0; i < n; ++i) st->sheep[i] += dt * ws->sheep_vel[i];
+  ws->sheep0.resize(n);
+  const bool planar = model.controller.dimension == 2;
+  parallel_for(ws->pool, n, resolve_threads(model.sim.threads, n), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      ws->sheep0[i] = st->sheep[i];
+      st->sheep[i] += dt * ws->sheep_vel[i];
+      if (planar) st->sheep[i].z() = 0.0;
+    }
+  });
   const std::vector<Vec3>& herder_vel = ws->herder_vel;
   if (hd.vehicle == VehicleKind::kIntegrator || hd.perfect_tracking) {
     for (std::size_t j = 0; j < m; ++j) st->herders[j] += dt * herder_vel[j];
@@ -485,10 +492,8 @@ void integrate(const Model& model, const ObstacleField* walls, State* st, Worksp
       st->herder_speed[j] = v.speed;
     }
   }
-  if (model.controller.dimension == 2) {
-    for (auto& s : st->sheep) s.z() = 0.0;
+  if (planar)
     for (auto& d : st->herders) d.z() = 0.0;
-  }
   if (walls) st->report.wall_corrections += keep_out_of_walls(model.herd, *walls, &st->sheep);
 }
 

@@ -83,7 +83,8 @@ struct RepulsionTree::Walk<Simd::HERD_WALK_SET> {
       const std::size_t valid = std::min<std::size_t>(kWidth, count - first);
       alignas(64) double x[kWidth], y[kWidth], z[kWidth];
       for (std::size_t l = 0; l < static_cast<std::size_t>(kWidth); ++l) {
-        const Vec3& s = sheep[static_cast<std::size_t>(index[first + (l < valid ? l : 0)])];
+        const std::size_t k = first + (l < valid ? l : 0);
+        const Vec3& s = sheep[index != nullptr ? static_cast<std::size_t>(index[k]) : k];
         x[l] = s.x();
         y[l] = s.y();
         z[l] = s.z();
@@ -186,7 +187,8 @@ struct RepulsionTree::Walk<Simd::HERD_WALK_SET> {
                                    const Lanes& R2, const Lanes& m, Sums* acc) {
     using namespace lanes::HERD_WALK_NS;
     const Node& nd = t.nodes_[static_cast<std::size_t>(id)];
-    const Lanes inv2 = set1(1.0) / R2, rinv = sqrt(R2) * inv2, inv3 = rinv * inv2;  // division and root in parallel
+    // 1/R^2 and 1/R, zero in the lanes outside m (every term below then is zero there); division and root in parallel
+    const Lanes full2 = set1(1.0) / R2, rinv = (sqrt(R2) * full2) & m, inv2 = full2 & m, inv3 = rinv * inv2;
     if (kDim == 3) {  // monopole and quadrupole: N e/R^3 - Q e/R^5 + (5/2)(e.Q e) e/R^7
       const auto& Q = t.quads_[static_cast<std::size_t>(id)];
       const Lanes inv5 = inv3 * inv2;
@@ -194,16 +196,16 @@ struct RepulsionTree::Walk<Simd::HERD_WALK_SET> {
       const Lanes qy = set1(Q[1]) * ex + set1(Q[3]) * ey + set1(Q[4]) * ez;
       const Lanes qz = set1(Q[2]) * ex + set1(Q[4]) * ey + set1(Q[5]) * ez;
       const Lanes a = set1(nd.count) * inv3 + set1(2.5) * (ex * qx + ey * qy + ez * qz) * inv5 * inv2;
-      acc->fx = acc->fx + ((a * ex - qx * inv5) & m);
-      acc->fy = acc->fy + ((a * ey - qy * inv5) & m);
-      acc->fz = acc->fz + ((a * ez - qz * inv5) & m);
+      acc->fx = acc->fx + (a * ex - qx * inv5);
+      acc->fy = acc->fy + (a * ey - qy * inv5);
+      acc->fz = acc->fz + (a * ez - qz * inv5);
     } else {  // monopole: N e/R^3
-      const Lanes s = (set1(nd.count) * inv3) & m;
+      const Lanes s = set1(nd.count) * inv3;
       acc->fx = acc->fx + s * ex;
       acc->fy = acc->fy + s * ey;
     }
-    acc->bound = acc->bound + (((set1(nd.err2) + set1(kStrict ? nd.err3_strict : nd.err3) * rinv) * inv2 * inv2) & m);
-    acc->scale = acc->scale + (((set1(nd.count) - set1(nd.b2sum) * inv2) * inv2) & m);
+    acc->bound = acc->bound + (set1(nd.err2) + set1(kStrict ? nd.err3_strict : nd.err3) * rinv) * inv2 * inv2;
+    acc->scale = acc->scale + (set1(nd.count) - set1(nd.b2sum) * inv2) * inv2;
   }
 
   // The pairs of the batch's lanes in `active` (bit l: lane l) with the sheep at tree positions [begin, end), a

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <cstddef>
 #include <vector>
 
@@ -61,8 +62,9 @@ Simd simd_best();
 //! "best", "portable", "sse2", "avx" or "avx512".
 const char* simd_name(Simd simd);
 
-//! The herders' repulsion (eq. 2, repulsion_velocity in formation.h) on sheep[index[k]] into out[k], k < count, in
-//! `simd`'s lanes: each lane does repulsion_velocity's operations in its order, so the values are its bits [m/s].
+//! The herders' repulsion (eq. 2, repulsion_velocity in formation.h) on sheep[index[k]] (index null: sheep[k]) into
+//! out[k], k < count, in `simd`'s lanes: each lane does repulsion_velocity's operations in its order, so the values
+//! are its bits [m/s].
 void herder_repulsion(const std::vector<Vec3>& sheep, const int* index, std::size_t count,
                       const std::vector<Vec3>& herders, double gain, double min_distance, Vec3* out,
                       Simd simd = Simd::kBest);
@@ -89,8 +91,10 @@ class RepulsionTree {
   //! <= tau_l (rho from spatial_quadrupole_bound in 3-D). tau_l is 2 tau; each group's bound is taken at its own R,
   //! and a sheep whose summed bound exceeds tau times a lower bound of its A_i is summed again with tau_l = tau, group
   //! by group within tau (docs/large-herds.md).
+  //! `beside` (optional) runs on a worker while the caller splits the top of the tree (on one thread: before it);
+  //! it must not touch the tree.
   void build(const std::vector<Vec3>& sheep, int dim, double tolerance, double cutoff, double min_distance,
-             ThreadPool* pool = nullptr, int threads = 1);
+             ThreadPool* pool = nullptr, int threads = 1, const std::function<void()>& beside = {});
   //! The instruction set of the walks from the next build on (kBest by default; one not available here: kBest).
   void set_simd(Simd simd) { simd_ = simd; }
   //! The set the last build ran on (never kBest).
@@ -131,7 +135,7 @@ class RepulsionTree {
   using Quads = std::vector<std::array<double, 6>>;
   //! A subtree of the build left to the threads: nodes_[node], its box and its sheep's sum; built in nodes.
   struct Part {
-    int node{0}, depth{0};
+    int node{0}, depth{0}, offset{0};  // offset: its node m > 0 is nodes_[offset + m]
     Vec3 centre{Vec3::Zero()}, sum{Vec3::Zero()};
     double half{0.0};
     Nodes nodes;

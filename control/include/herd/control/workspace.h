@@ -20,7 +20,7 @@ struct Workspace {
   std::vector<Vec3> route, estimates, herder_vel, sheep_vel, asked, herders0, sheep0, rollout, slots0;
   std::vector<OrcaPlane> planes;      //!< HerderAvoidance's half-planes of one herder
   flocking::RepulsionTree repulsion;  //!< the potential herd's far field (herds of herd.flocking.exact_below+)
-  std::vector<Vec3> herder_push;      //!< with it, the herders' repulsion (eq. 2) per tree position [m/s]
+  std::vector<Vec3> herder_push;      //!< with it, the herders' repulsion (eq. 2) per sheep [m/s]
   NeighbourIndex neighbours;          //!< Stroembom's neighbour index (herds of kStrombomIndexed+)
   std::vector<NeighbourScratch> queries;  //!< its query buffers, one per parallel_for chunk
   std::vector<std::size_t> contact_counts;  //!< herder-sheep contacts begun, one per parallel_for chunk
