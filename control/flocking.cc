@@ -27,9 +27,14 @@ double monopole_error_bound(double theta) {
   return theta * theta * (3.0 - 2.0 * theta) / ((1.0 - theta) * (1.0 - theta));
 }
 
-double local_error_bound(double theta) {
+namespace {
+// local_error_bound, inlined in the cells' walks.
+inline double tail_bound(double theta) {
   return theta * theta * theta * (4.0 - 3.0 * theta) / ((1.0 - theta) * (1.0 - theta));
 }
+}  // namespace
+
+double local_error_bound(double theta) { return tail_bound(theta); }
 
 double planar_quadrupole_bound(double b2sum, double dxx, double sxy) {
   return 0.75 * b2sum + 2.25 * std::sqrt(dxx * dxx + 4.0 * sxy * sxy);
@@ -212,8 +217,9 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
 }
 
 // Count, centroid and radius b of a node from its sheep, whose sum is `sum` [m]; when `coded`, also each sheep's
-// quadrant/octant about `centre` (codes_): the split's first pass.
-void RepulsionTree::finish(Node* node, std::array<double, 6>* quad, const Vec3& sum, const Vec3& centre, bool coded) {
+// quadrant/octant about `centre` (codes_) and the sheep in each (counts[c] += ...): the split's first pass.
+void RepulsionTree::finish(Node* node, std::array<double, 6>* quad, const Vec3& sum, const Vec3& centre, bool coded,
+                           int* counts) {
   node->count = node->end - node->begin;
   node->centroid = sum / node->count;
   double b2 = 0.0, b2sum = 0.0, dxx = 0.0, sxy = 0.0;
@@ -224,6 +230,7 @@ void RepulsionTree::finish(Node* node, std::array<double, 6>* quad, const Vec3& 
       int c = 0;
       for (int a = 0; a < dim_; ++a) c |= (s[a] >= centre[a] ? 1 : 0) << a;
       codes_[static_cast<std::size_t>(k)] = static_cast<unsigned char>(c);
+      ++counts[c];
     }
     const Vec3 u = s - node->centroid;
     const double u2 = u.squaredNorm();
@@ -248,6 +255,7 @@ void RepulsionTree::bounds(Node* node, const std::array<double, 6>& quad, double
                            double sxy) const {
   node->b = std::sqrt(b2);
   node->b2sum = sum;
+  node->q = node->b > 0.0 ? sum / (node->count * node->b * node->b) : 0.0;
   // The monopole's error at R >= b/theta from c is at most N q (rho theta^2 + h(theta))/R^2: the l = 2 term
   // rho B_2/R^4 (planar_quadrupole_bound in 2-D, spatial_quadrupole_bound in 3-D; rho <= 3), the rest
   // sum_{l>=3} (l+1) |u|^l/R^(l+2) <= N q h(theta)/R^2. The 3-D walk adds the quadrupole (its rho is 0).
@@ -286,8 +294,8 @@ void RepulsionTree::bounds(Node* node, const std::array<double, 6>& quad, double
 
 // Splits node `id` of `nodes` (box centre, half-width; `sum`: its sheep's sum [m]) into its non-empty
 // quadrants/octants, stably, and recurses (with `parts`, nodes at depth kPartDepth are left as parts_ instead):
-// finish() with the sheep's codes, the counts and the scatter from the codes, then each child's sum (in the child's
-// order, so the child's centroid is the one a pass over it would give).
+// finish() with the sheep's codes and counts, then the scatter, which sums each child in its own order (so the
+// child's centroid is the one a pass over it would give).
 int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre, double half, int depth,
                          const Vec3& sum, std::size_t* parts) {
   if (parts != nullptr && depth == kPartDepth) {  // left to the threads, with the other subtrees at this depth
@@ -303,7 +311,9 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
   quads.resize(nodes.size());
   const int begin = nodes[static_cast<std::size_t>(id)].begin, end = nodes[static_cast<std::size_t>(id)].end;
   const bool leaf = end - begin <= kLeafSize || depth >= kMaxDepth;
-  finish(&nodes[static_cast<std::size_t>(id)], &quads[static_cast<std::size_t>(id)], sum, centre, !leaf);
+  std::array<int, 9> start{};  // start[c]: child c's first position, relative to begin
+  finish(&nodes[static_cast<std::size_t>(id)], &quads[static_cast<std::size_t>(id)], sum, centre, !leaf,
+         start.data() + 1);
   if (leaf) {  // its sheep's positions in tree order: the leaves cover the tree once
     for (int k = begin; k < end; ++k) {
       const Vec3& s = (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
@@ -314,24 +324,17 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
     return id;
   }
   const int kids = 1 << dim_;
-  std::array<int, 9> start{};
-  const auto codes = codes_.begin() + begin;
-  for (int c = 0; c < kids; ++c)
-    start[static_cast<std::size_t>(c + 1)] =
-        start[static_cast<std::size_t>(c)] + static_cast<int>(std::count(codes, codes + (end - begin), c));
+  for (int c = 0; c < kids; ++c) start[static_cast<std::size_t>(c + 1)] += start[static_cast<std::size_t>(c)];
   std::array<int, 9> fill = start;
+  std::array<Vec3, 8> sums;  // each child's sum, in its own order (the scatter keeps it) [m]
+  sums.fill(Vec3::Zero());
   for (int k = begin; k < end; ++k) {
     const auto c = static_cast<std::size_t>(codes_[static_cast<std::size_t>(k)]);
-    scratch_[static_cast<std::size_t>(begin + fill[c]++)] = order_[static_cast<std::size_t>(k)];
+    const int i = order_[static_cast<std::size_t>(k)];
+    scratch_[static_cast<std::size_t>(begin + fill[c]++)] = i;
+    sums[c] += (*sheep_)[static_cast<std::size_t>(i)];
   }
   std::copy(scratch_.begin() + begin, scratch_.begin() + end, order_.begin() + begin);
-  std::array<Vec3, 8> sums;  // each child's sum, in its own order [m]
-  for (int c = 0; c < kids; ++c) {
-    Vec3 total = Vec3::Zero();
-    for (int k = begin + start[static_cast<std::size_t>(c)]; k < begin + start[static_cast<std::size_t>(c + 1)]; ++k)
-      total += (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
-    sums[static_cast<std::size_t>(c)] = total;
-  }
   const int first = static_cast<int>(nodes.size());
   for (int c = 0; c < kids; ++c) {
     if (start[static_cast<std::size_t>(c + 1)] == start[static_cast<std::size_t>(c)]) continue;
@@ -398,9 +401,8 @@ bool RepulsionTree::cell_accepts(const Node& cell, const Node& group, double R, 
   const double a = cell.b, b = group.b;
   if (R - a - b < far_) return false;
   const double Rn = R - a, beta = b / Rn, alpha = a / R, span = (R + a) * (R + a) + group.b2sum / group.count;
-  const double q = b > 0.0 ? group.b2sum / (group.count * b * b) : 0.0;
   const double rel =
-      q * (group.rho * beta * beta + local_error_bound(beta)) / (Rn * Rn) + local_error_bound(alpha) / (R * R);
+      group.q * (group.rho * beta * beta + tail_bound(beta)) / (Rn * Rn) + tail_bound(alpha) / (R * R);
   if (rel * span > loose_) return false;
   *error = group.count * rel;
   return true;

@@ -121,6 +121,7 @@ class RepulsionTree {
     double b{0.0};      //!< largest distance of a sheep from the centroid [m]
     double open{0.0};   //!< sqrt(open2) [m]
     double rho{3.0};    //!< l = 2 coefficient of the monopole's error, at most rho B_2/R^4 (planar_quadrupole_bound)
+    double q{0.0};      //!< B_2/(N b^2), 0 for b = 0
   };
   struct Local;
   template <Simd kSet>
@@ -144,7 +145,7 @@ class RepulsionTree {
   int split(Nodes& nodes, Quads& quads, int node, const Vec3& centre, double half, int depth, const Vec3& sum,
             std::size_t* parts);
   void build_parts(std::size_t parts, ThreadPool* pool, int threads);
-  void finish(Node* node, std::array<double, 6>* quad, const Vec3& sum, const Vec3& centre, bool coded);
+  void finish(Node* node, std::array<double, 6>* quad, const Vec3& sum, const Vec3& centre, bool coded, int* counts);
   void bounds(Node* node, const std::array<double, 6>& quad, double b2, double sum, double dxx, double sxy) const;
   void evaluate(const Node& cell);
   template <int kDim>
