@@ -172,7 +172,7 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   }
   const double half = 0.5 * (hi - lo).maxCoeff() * (1.0 + 1e-9) + 1e-12;
   codes_.resize(order_.size());
-  xs_.resize(order_.size());  // written leaf by leaf, in tree order, by split()
+  xs_.resize(order_.size());  // written leaf by leaf, in tree order, by finish()
   ys_.resize(order_.size());
   zs_.resize(order_.size());
   nodes_.push_back(Node{});
@@ -217,20 +217,26 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
 }
 
 // Count, centroid and radius b of a node from its sheep, whose sum is `sum` [m]; when `coded`, also each sheep's
-// quadrant/octant about `centre` (codes_) and the sheep in each (counts[c] += ...): the split's first pass.
+// quadrant/octant about `centre` (codes_) and the sheep in each (counts[c] += ...): the split's first pass; else (a
+// leaf) its sheep's positions in tree order (xs_, ys_, zs_). kDim is dim_ (the quadrupole: 3-D only).
+template <int kDim>
 void RepulsionTree::finish(Node* node, std::array<double, 6>* quad, const Vec3& sum, const Vec3& centre, bool coded,
                            int* counts) {
   node->count = node->end - node->begin;
   node->centroid = sum / node->count;
   double b2 = 0.0, b2sum = 0.0, dxx = 0.0, sxy = 0.0;
-  *quad = {};
+  std::array<double, 6> Q{};  // in registers for the loop
   for (int k = node->begin; k < node->end; ++k) {
     const Vec3& s = (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
     if (coded) {
-      int c = 0;
-      for (int a = 0; a < dim_; ++a) c |= (s[a] >= centre[a] ? 1 : 0) << a;
+      int c = (s.x() >= centre.x() ? 1 : 0) | (s.y() >= centre.y() ? 2 : 0);
+      if (kDim == 3) c |= s.z() >= centre.z() ? 4 : 0;
       codes_[static_cast<std::size_t>(k)] = static_cast<unsigned char>(c);
       ++counts[c];
+    } else {  // a leaf: its sheep's positions in tree order (the leaves cover the tree once)
+      xs_[static_cast<std::size_t>(k)] = s.x();
+      ys_[static_cast<std::size_t>(k)] = s.y();
+      zs_[static_cast<std::size_t>(k)] = s.z();
     }
     const Vec3 u = s - node->centroid;
     const double u2 = u.squaredNorm();
@@ -238,14 +244,15 @@ void RepulsionTree::finish(Node* node, std::array<double, 6>* quad, const Vec3& 
     b2sum += u2;
     dxx += u.x() * u.x() - u.y() * u.y();
     sxy += u.x() * u.y();
-    if (dim_ != 3) continue;  // the walk uses quadrupoles in 3-D only
-    (*quad)[0] += 3.0 * u.x() * u.x() - u2;
-    (*quad)[1] += 3.0 * u.x() * u.y();
-    (*quad)[2] += 3.0 * u.x() * u.z();
-    (*quad)[3] += 3.0 * u.y() * u.y() - u2;
-    (*quad)[4] += 3.0 * u.y() * u.z();
-    (*quad)[5] += 3.0 * u.z() * u.z() - u2;
+    if (kDim != 3) continue;
+    Q[0] += 3.0 * u.x() * u.x() - u2;
+    Q[1] += 3.0 * u.x() * u.y();
+    Q[2] += 3.0 * u.x() * u.z();
+    Q[3] += 3.0 * u.y() * u.y() - u2;
+    Q[4] += 3.0 * u.y() * u.z();
+    Q[5] += 3.0 * u.z() * u.z() - u2;
   }
+  *quad = Q;
   bounds(node, *quad, b2, b2sum, dxx, sxy);
 }
 
@@ -312,17 +319,13 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
   const int begin = nodes[static_cast<std::size_t>(id)].begin, end = nodes[static_cast<std::size_t>(id)].end;
   const bool leaf = end - begin <= kLeafSize || depth >= kMaxDepth;
   std::array<int, 9> start{};  // start[c]: child c's first position, relative to begin
-  finish(&nodes[static_cast<std::size_t>(id)], &quads[static_cast<std::size_t>(id)], sum, centre, !leaf,
-         start.data() + 1);
-  if (leaf) {  // its sheep's positions in tree order: the leaves cover the tree once
-    for (int k = begin; k < end; ++k) {
-      const Vec3& s = (*sheep_)[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
-      xs_[static_cast<std::size_t>(k)] = s.x();
-      ys_[static_cast<std::size_t>(k)] = s.y();
-      zs_[static_cast<std::size_t>(k)] = s.z();
-    }
-    return id;
+  Node* node = &nodes[static_cast<std::size_t>(id)];
+  if (dim_ == 3) {
+    finish<3>(node, &quads[static_cast<std::size_t>(id)], sum, centre, !leaf, start.data() + 1);
+  } else {
+    finish<2>(node, &quads[static_cast<std::size_t>(id)], sum, centre, !leaf, start.data() + 1);
   }
+  if (leaf) return id;
   const int kids = 1 << dim_;
   for (int c = 0; c < kids; ++c) start[static_cast<std::size_t>(c + 1)] += start[static_cast<std::size_t>(c)];
   std::array<int, 9> fill = start;

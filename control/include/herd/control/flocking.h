@@ -145,6 +145,7 @@ class RepulsionTree {
   int split(Nodes& nodes, Quads& quads, int node, const Vec3& centre, double half, int depth, const Vec3& sum,
             std::size_t* parts);
   void build_parts(std::size_t parts, ThreadPool* pool, int threads);
+  template <int kDim>
   void finish(Node* node, std::array<double, 6>* quad, const Vec3& sum, const Vec3& centre, bool coded, int* counts);
   void bounds(Node* node, const std::array<double, 6>& quad, double b2, double sum, double dxx, double sxy) const;
   void evaluate(const Node& cell);
