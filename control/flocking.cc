@@ -27,14 +27,9 @@ double monopole_error_bound(double theta) {
   return theta * theta * (3.0 - 2.0 * theta) / ((1.0 - theta) * (1.0 - theta));
 }
 
-namespace {
-// local_error_bound, inlined in the cells' walks.
-inline double tail_bound(double theta) {
+double local_error_bound(double theta) {
   return theta * theta * theta * (4.0 - 3.0 * theta) / ((1.0 - theta) * (1.0 - theta));
 }
-}  // namespace
-
-double local_error_bound(double theta) { return tail_bound(theta); }
 
 double planar_quadrupole_bound(double b2sum, double dxx, double sxy) {
   return 0.75 * b2sum + 2.25 * std::sqrt(dxx * dxx + 4.0 * sxy * sxy);
@@ -396,21 +391,6 @@ void RepulsionTree::build_parts(std::size_t parts, ThreadPool* pool, int threads
   });
 }
 
-// Whether `group` at R = |z - c| from the cell's centroid z is used whole for the cell: no pair closer than
-// max(r_c, d_min), and its monopole error (at R - a or more from c) plus the truncation of its field's second-order
-// expansion about z, times (R + a)^2 + B_2/N (AM-HM: N over it is at most the group's sum of 1/d^2 at every sheep of
-// the cell), at most tau_l. *error: N (q (rho beta^2 + h(beta))/(R-a)^2 + h(a/R)/R^2), beta = b/(R-a) [1/m^2].
-bool RepulsionTree::cell_accepts(const Node& cell, const Node& group, double R, double* error) const {
-  const double a = cell.b, b = group.b;
-  if (R - a - b < far_) return false;
-  const double Rn = R - a, beta = b / Rn, alpha = a / R, span = (R + a) * (R + a) + group.b2sum / group.count;
-  const double rel =
-      group.q * (group.rho * beta * beta + tail_bound(beta)) / (Rn * Rn) + tail_bound(alpha) / (R * R);
-  if (rel * span > loose_) return false;
-  *error = group.count * rel;
-  return true;
-}
-
 // The local expansion of the far field about a cell's centroid: F(w) = f + J w + (1/2) H[w, w] [1/m^2].
 struct RepulsionTree::Local {
   Vec3 f{Vec3::Zero()};
@@ -439,34 +419,6 @@ struct RepulsionTree::Local {
     return out;
   }
 };
-
-// The shared walk of a cell: use(node, r, R, error) for groups every sheep of it takes through the local
-// expansion, near(node) for leaves every sheep must open (summed pair by pair), undecided(node) for the rest
-// (walked by each sheep with the per-sheep rule).
-template <class Use, class Near, class Undecided>
-void RepulsionTree::cell_walk(const Node& cell, Use use, Near near, Undecided undecided) const {
-  std::array<int, 8 * kMaxDepth + 8> stack;
-  int top = 0;
-  stack[static_cast<std::size_t>(top++)] = 0;
-  while (top > 0) {
-    const int id = stack[static_cast<std::size_t>(--top)];
-    const Node& nd = nodes_[static_cast<std::size_t>(id)];
-    const Vec3 r = cell.centroid - nd.centroid;
-    const double R = r.norm();
-    double err = 0.0;
-    if (cell_accepts(cell, nd, R, &err)) {
-      use(nd, r, R, err);
-    } else if (R + cell.b < nd.open) {  // every sheep of the cell opens it
-      if (nd.children == 0) {
-        near(id);
-      } else {
-        for (int c = nd.children - 1; c >= 0; --c) stack[static_cast<std::size_t>(top++)] = nd.first_child + c;
-      }
-    } else {
-      undecided(id);
-    }
-  }
-}
 
 // The per-sheep walks, once per lane set (control/internal/walk.h).
 #define HERD_WALK_SET kPortable
@@ -547,15 +499,15 @@ void RepulsionTree::evaluate_in(const Node& cell) {
   Local local;
   double cell_bound = 0.0, cell_scale = 0.0;
   std::vector<int> near, undecided;
-  cell_walk(
-      cell,
-      [&](const Node& nd, const Vec3& r, double R, double err) {
-        local.add(nd.count, r, R, dim_);
-        cell_bound += err;
-        cell_scale += nd.count / ((R + cell.b) * (R + cell.b) + nd.b2sum / nd.count);  // AM-HM, |x - c| <= R + a
-      },
-      [&](int id) { near.push_back(id); }, [&](int id) { undecided.push_back(id); });
+  auto use = [&](const Node& nd, const Vec3& r, double R, double err) {
+    local.add(nd.count, r, R, dim_);
+    cell_bound += err;
+    cell_scale += nd.count / ((R + cell.b) * (R + cell.b) + nd.b2sum / nd.count);  // AM-HM, |x - c| <= R + a
+  };
+  auto opened = [&](int id) { near.push_back(id); };
+  auto left = [&](int id) { undecided.push_back(id); };
   with_walk(simd_used_, [&](auto walk) {
+    decltype(walk)::cells(*this, cell, use, opened, left);
     decltype(walk)::template sheep<kDim>(this, cell, local, near, undecided, cell_bound, cell_scale);
   });
 }

@@ -222,6 +222,9 @@ void count_contacts(const Model& model, const std::vector<Vec3>& herders0, const
                            rd + rs, reach.data() + begin * m);
     std::size_t count = 0;
     for (std::size_t i = begin; i < end; ++i) {
+      char any = 0;  // a pair of this sheep within reach or touching: most sheep have none
+      for (std::size_t a = 0; a < m; ++a) any |= reach[i * m + a] | st->sheep_touching[i * m + a];
+      if (any == 0) continue;
       for (std::size_t a = 0; a < m; ++a) {
         const bool touch = reach[i * m + a] != 0 &&
                            swept_distance(herders0[a], st->herders[a], sheep0[i], st->sheep[i]) < rd + rs;

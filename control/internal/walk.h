@@ -74,6 +74,91 @@ struct RepulsionTree::Walk<Simd::HERD_WALK_SET> {
     }
   }
 
+  // The cell's shared walk: use(node, r, R, error) for the groups every sheep of it takes through the local
+  // expansion, near(id) for the leaves every sheep must open (summed pair by pair), undecided(id) for the rest
+  // (walked by each sheep with the per-sheep rule), in depth-first order. A node's children are decided together,
+  // one lane each (decide()); every lane does the scalar rule's operations, so the calls do not depend on the set.
+  template <class Use, class Near, class Undecided>
+  HERD_WALK_TARGET static void cells(const RepulsionTree& t, const Node& cell, Use& use, Near& near,
+                                     Undecided& undecided) {
+    Decisions d;
+    decide(t, cell, 0, 1, &d);
+    dispatch(t, cell, 0, d, 0, use, near, undecided);
+  }
+
+  // decide() for nodes first, first + 1, ...: bit l of accept/open for node first + l, its r = z - c [m], R [m] and
+  // error [1/m^2] (when accepted).
+  struct Decisions {
+    int accept{0}, open{0};
+    alignas(64) double rx[kWidth], ry[kWidth], rz[kWidth], R[kWidth], err[kWidth];
+  };
+
+  // Node `id` (lane l of d): taken, opened (its children decided and dispatched in order, or a leaf: near) or left
+  // undecided.
+  template <class Use, class Near, class Undecided>
+  HERD_WALK_TARGET static void dispatch(const RepulsionTree& t, const Node& cell, int id, const Decisions& d, int l,
+                                        Use& use, Near& near, Undecided& undecided) {
+    const Node& nd = t.nodes_[static_cast<std::size_t>(id)];
+    if ((d.accept >> l) & 1) {
+      use(nd, Vec3(d.rx[l], d.ry[l], d.rz[l]), d.R[l], d.err[l]);
+    } else if (((d.open >> l) & 1) == 0) {
+      undecided(id);
+    } else if (nd.children == 0) {
+      near(id);
+    } else {
+      for (int first = 0; first < nd.children; first += kWidth) {
+        const int count = std::min(kWidth, nd.children - first);
+        Decisions kids;
+        decide(t, cell, nd.first_child + first, count, &kids);
+        for (int c = 0; c < count; ++c) dispatch(t, cell, nd.first_child + first + c, kids, c, use, near, undecided);
+      }
+    }
+  }
+
+  // Whether group g (R = |z - c| from the cell's centroid z, radius a) is used whole for the cell: no pair closer than
+  // max(r_c, d_min), and its monopole error (at R - a or more from c) plus the truncation of its field's second-order
+  // expansion about z, times (R + a)^2 + B_2/N (AM-HM: N over it is at most the group's sum of 1/d^2 at every sheep
+  // of the cell), at most tau_l; error N (q (rho beta^2 + h(beta))/(R - a)^2 + h(a/R)/R^2), beta = b/(R - a)
+  // [1/m^2]. Else opened by every sheep of the cell when R + a < r_open. For the `count` nodes from `first`.
+  HERD_WALK_TARGET static void decide(const RepulsionTree& t, const Node& cell, int first, int count, Decisions* d) {
+    using namespace lanes::HERD_WALK_NS;
+    alignas(64) double cx[kWidth], cy[kWidth], cz[kWidth], b[kWidth], b2sum[kWidth], n[kWidth], q[kWidth],
+        rho[kWidth], open[kWidth];
+    for (int l = 0; l < kWidth; ++l) {
+      const Node& g = t.nodes_[static_cast<std::size_t>(first + (l < count ? l : 0))];
+      cx[l] = g.centroid.x();
+      cy[l] = g.centroid.y();
+      cz[l] = g.centroid.z();
+      b[l] = g.b;
+      b2sum[l] = g.b2sum;
+      n[l] = g.count;
+      q[l] = g.q;
+      rho[l] = g.rho;
+      open[l] = g.open;
+    }
+    const Lanes a = set1(cell.b), B = load(b);
+    const Lanes rx = set1(cell.centroid.x()) - load(cx), ry = set1(cell.centroid.y()) - load(cy),
+                rz = set1(cell.centroid.z()) - load(cz);
+    const Lanes R = sqrt(rx * rx + ry * ry + rz * rz);
+    const int valid = (1 << count) - 1;
+    const int far = ge_bits(R - a - B, set1(t.far_));
+    const Lanes Rn = R - a, beta = B / Rn, alpha = a / R, span = (R + a) * (R + a) + load(b2sum) / load(n);
+    const Lanes rel = load(q) * (load(rho) * beta * beta + tail(beta)) / (Rn * Rn) + tail(alpha) / (R * R);
+    d->accept = far & ~bits(gt(rel * span, set1(t.loose_))) & valid;
+    d->open = bits(gt(load(open), R + a)) & valid;
+    store(rx, d->rx);
+    store(ry, d->ry);
+    store(rz, d->rz);
+    store(R, d->R);
+    store(load(n) * rel, d->err);
+  }
+
+  // local_error_bound, lane by lane.
+  HERD_WALK_TARGET static Lanes tail(const Lanes& x) {
+    using namespace lanes::HERD_WALK_NS;
+    return x * x * x * (set1(4.0) - set1(3.0) * x) / ((set1(1.0) - x) * (set1(1.0) - x));
+  }
+
   // herder_repulsion (flocking.h): each lane does repulsion_velocity's operations for its sheep, in its order.
   HERD_WALK_TARGET static void herders(const std::vector<Vec3>& sheep, const int* index, std::size_t count,
                                        const std::vector<Vec3>& dogs, double gain, double min_distance, Vec3* out) {

@@ -151,9 +151,6 @@ class RepulsionTree {
   void evaluate(const Node& cell);
   template <int kDim>
   void evaluate_in(const Node& cell);
-  bool cell_accepts(const Node& cell, const Node& group, double R, double* error) const;
-  template <class Use, class Near, class Undecided>
-  void cell_walk(const Node& cell, Use use, Near near, Undecided undecided) const;
 
   const std::vector<Vec3>* sheep_{nullptr};
   int dim_{2};
