@@ -86,6 +86,11 @@ inline Lanes lane_mask(int lanes) {
 }
 //! bits(ge(a, b)): the lanes where a >= b.
 inline int ge_bits(const Lanes& a, const Lanes& b) { return bits(ge(a, b)); }
+//! Lane l < count: get(l) (a double); the others 0.
+template <class Get>
+inline Lanes gather(Get get, int count) {
+  return each([&](int l) { return l < count ? get(l) : 0.0; });
+}
 }  // namespace portable
 
 #ifdef HERD_LANES_X86
@@ -130,6 +135,12 @@ inline Lanes lane_mask(int lanes) {
 }
 //! bits(ge(a, b)): the lanes where a >= b.
 inline int ge_bits(const Lanes& a, const Lanes& b) { return bits(ge(a, b)); }
+//! Lane l < count: get(l) (a double); the others 0.
+template <class Get>
+inline Lanes gather(Get get, int count) {
+  auto at = [&](int l) { return l < count ? get(l) : 0.0; };
+  return {_mm_set_pd(at(1), at(0)), _mm_set_pd(at(3), at(2))};
+}
 }  // namespace sse2
 
 namespace avx {
@@ -162,6 +173,13 @@ HERD_LANES_AVX_TARGET inline Lanes lane_mask(int lanes) {
 }
 //! bits(ge(a, b)): the lanes where a >= b.
 HERD_LANES_AVX_TARGET inline int ge_bits(const Lanes& a, const Lanes& b) { return bits(ge(a, b)); }
+//! Lane l < count: get(l) (a double); the others 0.
+template <class Get>
+HERD_LANES_AVX_TARGET inline Lanes gather(Get get, int count) {
+  double v[kWidth];
+  for (int l = 0; l < kWidth; ++l) v[l] = l < count ? get(l) : 0.0;
+  return {_mm256_set_pd(v[3], v[2], v[1], v[0])};
+}
 }  // namespace avx
 
 // The arithmetic goes through the rounding-mode forms (the current mode): the compiler cannot fuse them into a
@@ -208,6 +226,14 @@ HERD_LANES_AVX512_TARGET inline Lanes select(const Lanes& m, const Lanes& a, con
 //! bits(ge(a, b)): the lanes where a >= b, from the comparison's mask register.
 HERD_LANES_AVX512_TARGET inline int ge_bits(const Lanes& a, const Lanes& b) {
   return static_cast<int>(_mm512_cmp_pd_mask(a.v, b.v, _CMP_GE_OQ));
+}
+//! Lane l < count: get(l) (a double); the others 0 (set lane by lane, not stored and loaded whole: no stall on the
+//! store's forwarding).
+template <class Get>
+HERD_LANES_AVX512_TARGET inline Lanes gather(Get get, int count) {
+  double v[kWidth];
+  for (int l = 0; l < kWidth; ++l) v[l] = l < count ? get(l) : 0.0;
+  return {_mm512_set_pd(v[7], v[6], v[5], v[4], v[3], v[2], v[1], v[0])};
 }
 }  // namespace avx512
 #endif

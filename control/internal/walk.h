@@ -122,35 +122,26 @@ struct RepulsionTree::Walk<Simd::HERD_WALK_SET> {
   // [1/m^2]. Else opened by every sheep of the cell when R + a < r_open. For the `count` nodes from `first`.
   HERD_WALK_TARGET static void decide(const RepulsionTree& t, const Node& cell, int first, int count, Decisions* d) {
     using namespace lanes::HERD_WALK_NS;
-    alignas(64) double cx[kWidth], cy[kWidth], cz[kWidth], b[kWidth], b2sum[kWidth], n[kWidth], q[kWidth],
-        rho[kWidth], open[kWidth];
-    for (int l = 0; l < kWidth; ++l) {
-      const Node& g = t.nodes_[static_cast<std::size_t>(first + (l < count ? l : 0))];
-      cx[l] = g.centroid.x();
-      cy[l] = g.centroid.y();
-      cz[l] = g.centroid.z();
-      b[l] = g.b;
-      b2sum[l] = g.b2sum;
-      n[l] = g.count;
-      q[l] = g.q;
-      rho[l] = g.rho;
-      open[l] = g.open;
-    }
-    const Lanes a = set1(cell.b), B = load(b);
-    const Lanes rx = set1(cell.centroid.x()) - load(cx), ry = set1(cell.centroid.y()) - load(cy),
-                rz = set1(cell.centroid.z()) - load(cz);
+    const Node* g = &t.nodes_[static_cast<std::size_t>(first)];  // nodes first .. first + count - 1, a lane each
+    const Lanes a = set1(cell.b), B = gather([&](int l) { return g[l].b; }, count),
+                n = gather([&](int l) { return g[l].count; }, count);
+    const Lanes rx = set1(cell.centroid.x()) - gather([&](int l) { return g[l].centroid.x(); }, count),
+                ry = set1(cell.centroid.y()) - gather([&](int l) { return g[l].centroid.y(); }, count),
+                rz = set1(cell.centroid.z()) - gather([&](int l) { return g[l].centroid.z(); }, count);
     const Lanes R = sqrt(rx * rx + ry * ry + rz * rz);
     const int valid = (1 << count) - 1;
     const int far = ge_bits(R - a - B, set1(t.far_));
-    const Lanes Rn = R - a, beta = B / Rn, alpha = a / R, span = (R + a) * (R + a) + load(b2sum) / load(n);
-    const Lanes rel = load(q) * (load(rho) * beta * beta + tail(beta)) / (Rn * Rn) + tail(alpha) / (R * R);
+    const Lanes b2sum = gather([&](int l) { return g[l].b2sum; }, count);
+    const Lanes Rn = R - a, beta = B / Rn, alpha = a / R, span = (R + a) * (R + a) + b2sum / n;
+    const Lanes q = gather([&](int l) { return g[l].q; }, count), rho = gather([&](int l) { return g[l].rho; }, count);
+    const Lanes rel = q * (rho * beta * beta + tail(beta)) / (Rn * Rn) + tail(alpha) / (R * R);
     d->accept = far & ~bits(gt(rel * span, set1(t.loose_))) & valid;
-    d->open = bits(gt(load(open), R + a)) & valid;
+    d->open = bits(gt(gather([&](int l) { return g[l].open; }, count), R + a)) & valid;
     store(rx, d->rx);
     store(ry, d->ry);
     store(rz, d->rz);
     store(R, d->R);
-    store(load(n) * rel, d->err);
+    store(n * rel, d->err);
   }
 
   // local_error_bound, lane by lane.
