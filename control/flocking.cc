@@ -396,8 +396,10 @@ struct RepulsionTree::Local {
   Vec3 f{Vec3::Zero()};
   double J[3][3]{};
   double H[3][3][3]{};
-  // Adds N K(r + w), K(e) = e/|e|^3, to second order in w; r = z - c, R = |r|.
-  void add(double N, const Vec3& r, double R, int dim) {
+  // Adds N K(r + w), K(e) = e/|e|^3, to second order in w; r = z - c, R = |r|; dim: 2 or 3 (the loops' bound, known
+  // when compiled).
+  template <int dim>
+  void add(double N, const Vec3& r, double R) {
     const double i2 = 1.0 / (R * R), i3 = N * i2 / R, i5 = 3.0 * i3 * i2, i7 = 5.0 * i5 * i2;
     f += i3 * r;
     for (int a = 0; a < dim; ++a)
@@ -408,7 +410,8 @@ struct RepulsionTree::Local {
                         i5 * ((a == b ? r[c] : 0.0) + (a == c ? r[b] : 0.0) + (b == c ? r[a] : 0.0));
       }
   }
-  Vec3 at(const Vec3& w, int dim) const {
+  template <int dim>
+  Vec3 at(const Vec3& w) const {
     Vec3 out = f;
     for (int a = 0; a < dim; ++a)
       for (int b = 0; b < dim; ++b) {
@@ -500,7 +503,7 @@ void RepulsionTree::evaluate_in(const Node& cell) {
   double cell_bound = 0.0, cell_scale = 0.0;
   std::vector<int> near, undecided;
   auto use = [&](const Node& nd, const Vec3& r, double R, double err) {
-    local.add(nd.count, r, R, dim_);
+    local.add<kDim>(nd.count, r, R);
     cell_bound += err;
     cell_scale += nd.count / ((R + cell.b) * (R + cell.b) + nd.b2sum / nd.count);  // AM-HM, |x - c| <= R + a
   };

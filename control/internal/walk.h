@@ -40,7 +40,7 @@ struct RepulsionTree::Walk<Simd::HERD_WALK_SET> {
       alignas(64) double fx[kWidth] = {}, fy[kWidth] = {}, fz[kWidth] = {};
       for (int l = 0; l < count; ++l) {
         const auto i = static_cast<std::size_t>(t->order_[static_cast<std::size_t>(first + l)]);
-        const Vec3 f = local.at((*t->sheep_)[i] - cell.centroid, kDim);
+        const Vec3 f = local.template at<kDim>((*t->sheep_)[i] - cell.centroid);
         fx[l] = f.x();
         fy[l] = f.y();
         fz[l] = f.z();
