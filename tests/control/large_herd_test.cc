@@ -327,18 +327,27 @@ TEST(LargeHerd, EveryInstructionSetGivesThePortableBits) {
 }
 
 TEST(LargeHerd, TreeBuiltOnThreadsGivesTheBitsOfTheTreeBuiltAlone) {
-  // On threads the subtrees two levels down are built in parallel and appended in order: the same tree order and
-  // the same repulsion and bound to the bit as the tree built on the calling thread alone.
+  // On threads the subtrees two levels down are built in parallel and placed in order: the same tree order and
+  // the same repulsion and bound to the bit as the tree built on the calling thread alone. The work given to run
+  // beside the top of the build runs once, on a worker when there are threads, and does not change the tree.
   ThreadPool pool;
+  const std::thread::id caller = std::this_thread::get_id();
   for (int dim : {2, 3}) {
     const double radius = 0.15 * std::pow(4000.0, 1.0 / dim);
     for (const auto& herd : {random_herd(4000, dim, radius, 0, 71 + dim), random_herd(3001, dim, radius, 5, 73 + dim),
                              herd_with_outliers(2000, dim, radius, 100.0, 75 + dim)}) {
       flocking::RepulsionTree alone;
       alone.build(herd, dim, 0.25, 0.585, kMinDistance);
-      for (int threads : {2, 3}) {
+      for (int threads : {1, 2, 3}) {
         flocking::RepulsionTree tree;
-        tree.build(herd, dim, 0.25, 0.585, kMinDistance, &pool, threads);
+        int runs = 0;
+        std::thread::id ran_on;
+        tree.build(herd, dim, 0.25, 0.585, kMinDistance, &pool, threads, [&] {
+          ++runs;
+          ran_on = std::this_thread::get_id();
+        });
+        ASSERT_EQ(runs, 1) << "dim " << dim << " threads " << threads;
+        ASSERT_EQ(ran_on == caller, threads == 1) << "dim " << dim << " threads " << threads;
         ASSERT_EQ(tree.order(), alone.order()) << "dim " << dim << " threads " << threads;
         for (std::size_t i = 0; i < herd.size(); ++i) {
           const Vec3 f = tree.repulsion(i), g = alone.repulsion(i);
@@ -366,13 +375,16 @@ TEST(LargeHerd, HerderRepulsionInEveryInstructionSetGivesTheScalarBits) {
     for (std::size_t k = 0; k < index.size(); ++k) index[k] = static_cast<int>((k * 37) % index.size());
     for (Simd simd : {Simd::kPortable, Simd::kSse2, Simd::kAvx, Simd::kAvx512, Simd::kBest}) {
       for (std::size_t count : {index.size(), std::size_t{5}, std::size_t{1}}) {
-        std::vector<Vec3> out(count, Vec3::Constant(-1.0));
-        flocking::herder_repulsion(sheep, index.data(), count, herders, 2.5, kMinDistance, out.data(), simd);
-        for (std::size_t k = 0; k < count; ++k) {
-          const Vec3 ref = repulsion_velocity(sheep[static_cast<std::size_t>(index[k])], herders, 2.5, kMinDistance);
-          ASSERT_TRUE(std::memcmp(out[k].data(), ref.data(), sizeof(double) * 3) == 0)
-              << flocking::simd_name(simd) << " dim " << dim << " sheep " << index[k] << ": " << out[k].transpose()
-              << " vs " << ref.transpose();
+        for (const int* at : {index.data(), static_cast<const int*>(nullptr)}) {  // null: the sheep in index order
+          std::vector<Vec3> out(count, Vec3::Constant(-1.0));
+          flocking::herder_repulsion(sheep, at, count, herders, 2.5, kMinDistance, out.data(), simd);
+          for (std::size_t k = 0; k < count; ++k) {
+            const std::size_t i = at != nullptr ? static_cast<std::size_t>(at[k]) : k;
+            const Vec3 ref = repulsion_velocity(sheep[i], herders, 2.5, kMinDistance);
+            ASSERT_TRUE(std::memcmp(out[k].data(), ref.data(), sizeof(double) * 3) == 0)
+                << flocking::simd_name(simd) << " dim " << dim << " sheep " << i << ": " << out[k].transpose()
+                << " vs " << ref.transpose();
+          }
         }
       }
     }
