@@ -375,7 +375,8 @@ TEST(LargeHerd, HerderRepulsionInEveryInstructionSetGivesTheScalarBits) {
     for (std::size_t k = 0; k < index.size(); ++k) index[k] = static_cast<int>((k * 37) % index.size());
     for (Simd simd : {Simd::kPortable, Simd::kSse2, Simd::kAvx, Simd::kAvx512, Simd::kBest}) {
       for (std::size_t count : {index.size(), std::size_t{5}, std::size_t{1}}) {
-        for (const int* at : {index.data(), static_cast<const int*>(nullptr)}) {  // null: the sheep in index order
+        const int* in_order = nullptr;  // the sheep in index order
+        for (const int* at : {static_cast<const int*>(index.data()), in_order}) {
           std::vector<Vec3> out(count, Vec3::Constant(-1.0));
           flocking::herder_repulsion(sheep, at, count, herders, 2.5, kMinDistance, out.data(), simd);
           for (std::size_t k = 0; k < count; ++k) {
