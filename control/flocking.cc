@@ -109,6 +109,21 @@ Simd simd_best() {
 namespace {
 // The set `simd` asks for when this CPU has it, else the widest it has (never kBest).
 Simd runnable(Simd simd) { return simd != Simd::kBest && simd_available(simd) ? simd : simd_best(); }
+
+// f(k) for every k < count, each thread of the pool taking the next k until none is left (no pool or one thread:
+// in order here). Each k is computed by the same code whichever thread takes it, so the values do not depend on the
+// thread count or the schedule.
+template <class F>
+void each_taken(ThreadPool* pool, int threads, std::size_t count, F f) {
+  if (pool == nullptr || threads <= 1) {
+    for (std::size_t k = 0; k < count; ++k) f(k);
+    return;
+  }
+  std::atomic<std::size_t> next{0};
+  parallel_for(*pool, static_cast<std::size_t>(threads), threads, [&](std::size_t, std::size_t) {
+    for (std::size_t k = next++; k < count; k = next++) f(k);
+  });
+}
 }  // namespace
 
 const char* simd_name(Simd simd) {
@@ -198,17 +213,8 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
       for (int c = nd.children - 1; c >= 0; --c) stack.push_back(nd.first_child + c);
     }
   }
-  // Each thread takes the next cell until none is left: a cell's sheep are computed by the same code whichever
-  // thread takes it, so the values do not depend on the thread count or the schedule.
-  std::atomic<std::size_t> next{0};
-  auto work = [&](std::size_t, std::size_t) {
-    for (std::size_t c = next++; c < cells_.size(); c = next++) evaluate(nodes_[static_cast<std::size_t>(cells_[c])]);
-  };
-  if (pool != nullptr && threads > 1) {
-    parallel_for(*pool, static_cast<std::size_t>(threads), threads, work);
-  } else {
-    work(0, 1);
-  }
+  each_taken(pool, threads, cells_.size(),
+             [&](std::size_t c) { evaluate(nodes_[static_cast<std::size_t>(cells_[c])]); });
 }
 
 // Count, centroid and radius b of a node from its sheep, whose sum is `sum` [m]; when `coded`, also each sheep's
@@ -357,16 +363,13 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
 // in nodes_ in part order (a part's node m > 0 at nodes_[offset + m]), also on the threads. Each subtree is built by
 // the same code whichever thread takes it, so the tree does not depend on the thread count.
 void RepulsionTree::build_parts(std::size_t parts, ThreadPool* pool, int threads) {
-  std::atomic<std::size_t> next{0};
-  parallel_for(*pool, static_cast<std::size_t>(threads), threads, [&](std::size_t, std::size_t) {
-    for (std::size_t k = next++; k < parts; k = next++) {
-      Part& part = parts_[k];
-      part.nodes.assign(1, Node{});
-      part.nodes[0].begin = nodes_[static_cast<std::size_t>(part.node)].begin;
-      part.nodes[0].end = nodes_[static_cast<std::size_t>(part.node)].end;
-      part.quads.clear();
-      split(part.nodes, part.quads, 0, part.centre, part.half, part.depth, part.sum, nullptr);
-    }
+  each_taken(pool, threads, parts, [&](std::size_t k) {
+    Part& part = parts_[k];
+    part.nodes.assign(1, Node{});
+    part.nodes[0].begin = nodes_[static_cast<std::size_t>(part.node)].begin;
+    part.nodes[0].end = nodes_[static_cast<std::size_t>(part.node)].end;
+    part.quads.clear();
+    split(part.nodes, part.quads, 0, part.centre, part.half, part.depth, part.sum, nullptr);
   });
   std::size_t total = nodes_.size();
   for (std::size_t k = 0; k < parts; ++k) {
@@ -375,19 +378,16 @@ void RepulsionTree::build_parts(std::size_t parts, ThreadPool* pool, int threads
   }
   nodes_.resize(total);
   quads_.resize(total);
-  next = 0;
-  parallel_for(*pool, static_cast<std::size_t>(threads), threads, [&](std::size_t, std::size_t) {
-    for (std::size_t k = next++; k < parts; k = next++) {
-      const Part& part = parts_[k];
-      auto place = [&](std::size_t to, std::size_t m) {
-        Node nd = part.nodes[m];
-        if (nd.children > 0) nd.first_child += part.offset;
-        nodes_[to] = nd;
-        quads_[to] = part.quads[m];
-      };
-      place(static_cast<std::size_t>(part.node), 0);
-      for (std::size_t m = 1; m < part.nodes.size(); ++m) place(static_cast<std::size_t>(part.offset) + m, m);
-    }
+  each_taken(pool, threads, parts, [&](std::size_t k) {
+    const Part& part = parts_[k];
+    auto place = [&](std::size_t to, std::size_t m) {
+      Node nd = part.nodes[m];
+      if (nd.children > 0) nd.first_child += part.offset;
+      nodes_[to] = nd;
+      quads_[to] = part.quads[m];
+    };
+    place(static_cast<std::size_t>(part.node), 0);
+    for (std::size_t m = 1; m < part.nodes.size(); ++m) place(static_cast<std::size_t>(part.offset) + m, m);
   });
 }
 
