@@ -112,17 +112,22 @@ Simd runnable(Simd simd) { return simd != Simd::kBest && simd_available(simd) ? 
 
 // f(k) for every k < count, each thread of the pool taking the next k until none is left (no pool or one thread:
 // in order here). Each k is computed by the same code whichever thread takes it, so the values do not depend on the
-// thread count or the schedule.
-template <class F>
-void each_taken(ThreadPool* pool, int threads, std::size_t count, F f) {
+// thread count or the schedule. On threads, each thread first calls `first()` (a preparation that computes nothing).
+template <class F, class First>
+void each_taken(ThreadPool* pool, int threads, std::size_t count, F f, First first) {
   if (pool == nullptr || threads <= 1) {
     for (std::size_t k = 0; k < count; ++k) f(k);
     return;
   }
   std::atomic<std::size_t> next{0};
   parallel_for(*pool, static_cast<std::size_t>(threads), threads, [&](std::size_t, std::size_t) {
+    first();
     for (std::size_t k = next++; k < count; k = next++) f(k);
   });
+}
+template <class F>
+void each_taken(ThreadPool* pool, int threads, std::size_t count, F f) {
+  each_taken(pool, threads, count, f, [] {});
 }
 }  // namespace
 
@@ -185,9 +190,7 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   xs_.resize(order_.size());  // written leaf by leaf, in tree order, by finish()
   ys_.resize(order_.size());
   zs_.resize(order_.size());
-  nodes_.push_back(Node{});
-  nodes_[0].begin = 0;
-  nodes_[0].end = n;
+  nodes_.push_back(Node::over(0, n));
   std::size_t parts = 0;  // on threads, the subtrees at kPartDepth are built in parallel (the same tree)
   if (pool != nullptr && threads > 1) {  // the top split on this thread, `beside` on a worker
     parallel_for(*pool, 2, threads, [&](std::size_t begin, std::size_t) {
@@ -213,8 +216,19 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
       for (int c = nd.children - 1; c >= 0; --c) stack.push_back(nd.first_child + c);
     }
   }
-  each_taken(pool, threads, cells_.size(),
-             [&](std::size_t c) { evaluate(nodes_[static_cast<std::size_t>(cells_[c])]); });
+  each_taken(
+      pool, threads, cells_.size(), [&](std::size_t c) { evaluate(nodes_[static_cast<std::size_t>(cells_[c])]); },
+      [&] { warm(); });
+}
+
+// Reads the tree once in address order, so that a thread's walks find in its cache what the other threads built:
+// streamed lines arrive at the memory's rate, those a walk asks for one by one at its latency.
+void RepulsionTree::warm() const {
+  double sum = 0.0;
+  for (const Node& nd : nodes_) sum += nd.count;
+  for (std::size_t k = 0; k < xs_.size(); k += 8) sum += xs_[k] + ys_[k] + (dim_ == 3 ? zs_[k] : 0.0);
+  volatile double sink = sum;  // the reads are the point: kept
+  (void)sink;
 }
 
 // Count, centroid and radius b of a node from its sheep, whose sum is `sum` [m]; when `coded`, also each sheep's
@@ -342,10 +356,8 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
   const int first = static_cast<int>(nodes.size());
   for (int c = 0; c < kids; ++c) {
     if (start[static_cast<std::size_t>(c + 1)] == start[static_cast<std::size_t>(c)]) continue;
-    Node child;
-    child.begin = begin + start[static_cast<std::size_t>(c)];
-    child.end = begin + start[static_cast<std::size_t>(c + 1)];
-    nodes.push_back(child);
+    const auto c0 = static_cast<std::size_t>(c);
+    nodes.push_back(Node::over(begin + start[c0], begin + start[c0 + 1]));
   }
   nodes[static_cast<std::size_t>(id)].first_child = first;
   nodes[static_cast<std::size_t>(id)].children = static_cast<int>(nodes.size()) - first;
@@ -365,9 +377,8 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
 void RepulsionTree::build_parts(std::size_t parts, ThreadPool* pool, int threads) {
   each_taken(pool, threads, parts, [&](std::size_t k) {
     Part& part = parts_[k];
-    part.nodes.assign(1, Node{});
-    part.nodes[0].begin = nodes_[static_cast<std::size_t>(part.node)].begin;
-    part.nodes[0].end = nodes_[static_cast<std::size_t>(part.node)].end;
+    const Node& top = nodes_[static_cast<std::size_t>(part.node)];
+    part.nodes.assign(1, Node::over(top.begin, top.end));
     part.quads.clear();
     split(part.nodes, part.quads, 0, part.centre, part.half, part.depth, part.sum, nullptr);
   });

@@ -13,6 +13,7 @@
 #include <string>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace herd::control {
 namespace {
@@ -468,12 +469,14 @@ void integrate(const Model& model, const ObstacleField* walls, State* st, Worksp
   const double dt = model.sim.dt;
   const std::size_t n = st->sheep.size(), m = st->herders.size();
   ws->herders0 = st->herders;
-  ws->sheep0.resize(n);
+  // The step's start kept by a swap, the new positions written into the other buffer: every thread has read
+  // st->sheep this step (the tree), and a write over it would first take each line out of the other cores' caches.
+  std::swap(ws->sheep0, st->sheep);
+  st->sheep.resize(n);
   const bool planar = model.controller.dimension == 2;
   parallel_for(ws->pool, n, resolve_threads(model.sim.threads, n), [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
-      ws->sheep0[i] = st->sheep[i];
-      st->sheep[i] += dt * ws->sheep_vel[i];
+      st->sheep[i] = ws->sheep0[i] + dt * ws->sheep_vel[i];
       if (planar) st->sheep[i].z() = 0.0;
     }
   });

@@ -4,6 +4,9 @@
 
 #include <array>
 #include <functional>
+#include <memory>
+#include <new>
+#include <utility>
 #include <cstddef>
 #include <vector>
 
@@ -108,20 +111,49 @@ class RepulsionTree {
 
  private:
   //! What a lane reads to test and take a group comes first, in one 64-byte line (the children in the second).
+  //! No member initializers: the tree's storage grows without writing what the build overwrites (Storage).
   struct alignas(64) Node {
-    Vec3 centroid{Vec3::Zero()};  //!< mean of the node's sheep [m]
-    double open2{0.0};  //!< used whole by one sheep for R^2 >= open2 (loose tolerance) [m^2]
-    double count{0.0};  //!< N
-    double err2{0.0};   //!< rho B_2, rho of the walk (0 in 3-D): the l = 2 part of the bound, times R^4 [m^2]
-    double err3{0.0};   //!< B_2 b h(theta_o)/theta_o^3, theta_o = b/r_open: the rest of the bound, times R^5 [m^3]
-    double b2sum{0.0};  //!< B_2 = sum |s_k - c|^2 [m^2]
-    int first_child{-1}, children{0};  //!< contiguous children, none for a leaf
-    int begin{0}, end{0};              //!< range in order_
-    double open2_strict{0.0}, err3_strict{0.0};  //!< the same with the tolerance itself
-    double b{0.0};      //!< largest distance of a sheep from the centroid [m]
-    double open{0.0};   //!< sqrt(open2) [m]
-    double rho{3.0};    //!< l = 2 coefficient of the monopole's error, at most rho B_2/R^4 (planar_quadrupole_bound)
-    double q{0.0};      //!< B_2/(N b^2), 0 for b = 0
+    Vec3 centroid;       //!< mean of the node's sheep [m]
+    double open2;        //!< used whole by one sheep for R^2 >= open2 (loose tolerance) [m^2]
+    double count;        //!< N
+    double err2;         //!< rho B_2, rho of the walk (0 in 3-D): the l = 2 part of the bound, times R^4 [m^2]
+    double err3;         //!< B_2 b h(theta_o)/theta_o^3, theta_o = b/r_open: the rest of the bound, times R^5 [m^3]
+    double b2sum;        //!< B_2 = sum |s_k - c|^2 [m^2]
+    int first_child, children;  //!< contiguous children, none for a leaf
+    int begin, end;             //!< range in order_
+    double open2_strict, err3_strict;  //!< the same with the tolerance itself
+    double b;            //!< largest distance of a sheep from the centroid [m]
+    double open;         //!< sqrt(open2) [m]
+    double rho;          //!< l = 2 coefficient of the monopole's error, at most rho B_2/R^4 (planar_quadrupole_bound)
+    double q;            //!< B_2/(N b^2), 0 for b = 0
+    //! A node of the sheep at [begin, end) of order_, no children yet (finish() sets the rest).
+    static Node over(int begin, int end) {
+      Node nd{};
+      nd.first_child = -1;
+      nd.begin = begin;
+      nd.end = end;
+      return nd;
+    }
+  };
+  //! An allocator whose resize() leaves new elements default-initialized (unwritten): the parts' placement writes
+  //! every node once, and a first write here would also have to take each cache line from the other core.
+  template <class T>
+  struct Storage : std::allocator<T> {
+    template <class U>
+    struct rebind {
+      using other = Storage<U>;
+    };
+    Storage() = default;
+    template <class U>
+    Storage(const Storage<U>&) noexcept {}
+    template <class U>
+    void construct(U* p) noexcept {
+      ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... A>
+    void construct(U* p, A&&... a) {
+      ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+    }
   };
   struct Local;
   template <Simd kSet>
@@ -132,8 +164,8 @@ class RepulsionTree {
                            double, char*, Simd);
   friend void herder_repulsion(const std::vector<Vec3>&, const int*, std::size_t, const std::vector<Vec3>&, double,
                                double, Vec3*, Simd);
-  using Nodes = std::vector<Node>;
-  using Quads = std::vector<std::array<double, 6>>;
+  using Nodes = std::vector<Node, Storage<Node>>;
+  using Quads = std::vector<std::array<double, 6>, Storage<std::array<double, 6>>>;
   //! A subtree of the build left to the threads: nodes_[node], its box and its sheep's sum; built in nodes.
   struct Part {
     int node{0}, depth{0}, offset{0};  // offset: its node m > 0 is nodes_[offset + m]
@@ -148,6 +180,7 @@ class RepulsionTree {
   template <int kDim>
   void finish(Node* node, std::array<double, 6>* quad, const Vec3& sum, const Vec3& centre, bool coded, int* counts);
   void bounds(Node* node, const std::array<double, 6>& quad, double b2, double sum, double dxx, double sxy) const;
+  void warm() const;
   void evaluate(const Node& cell);
   template <int kDim>
   void evaluate_in(const Node& cell);
