@@ -39,8 +39,8 @@ struct RepulsionTree::Walk<Simd::HERD_WALK_SET> {
       const Batch bt = batch(*t, first, count);
       alignas(64) double fx[kWidth] = {}, fy[kWidth] = {}, fz[kWidth] = {};
       for (int l = 0; l < count; ++l) {
-        const auto i = static_cast<std::size_t>(t->order_[static_cast<std::size_t>(first + l)]);
-        const Vec3 f = local.template at<kDim>((*t->sheep_)[i] - cell.centroid);
+        const auto k = static_cast<std::size_t>(first + l);  // the sheep's position, in tree order
+        const Vec3 f = local.template at<kDim>(Vec3(t->xs_[k], t->ys_[k], t->zs_[k]) - cell.centroid);
         fx[l] = f.x();
         fy[l] = f.y();
         fz[l] = f.z();
