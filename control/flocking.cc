@@ -4,6 +4,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <thread>
 
 #include "control/internal/lanes.h"
 
@@ -12,6 +13,7 @@ namespace {
 constexpr int kLeafSize = 16;  // sheep per leaf: below this a node is summed pair by pair
 constexpr int kMaxDepth = 48;  // coincident sheep stop the subdivision here
 constexpr int kPartDepth = 2;  // the build's parts: the subtrees at this depth, built on the threads
+constexpr std::size_t kMaxParts = 64;  // 8^kPartDepth
 // Sheep per target cell (2-D, 3-D): the largest nodes of at most this many share a walk.
 constexpr double kCellSize2 = 256, kCellSize3 = 512;
 // tau_l / tau of the budgeted walk (docs/large-herds.md): a group may err by more than tau times its own 1/d^2 sum
@@ -192,19 +194,28 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   zs_.resize(order_.size());
   nodes_.push_back(Node::over(0, n));
   std::size_t parts = 0;  // on threads, the subtrees at kPartDepth are built in parallel (the same tree)
-  if (pool != nullptr && threads > 1) {  // the top split on this thread, `beside` on a worker
-    parallel_for(*pool, 2, threads, [&](std::size_t begin, std::size_t) {
-      if (begin == 0) {
+  if (pool != nullptr && threads > 1) {  // the top split on this thread, `beside` on a worker, then the parts
+    if (parts_.size() < kMaxParts) parts_.resize(kMaxParts);  // not grown while the threads read it
+    Handout handout;
+    handout_ = &handout;
+    parallel_for(*pool, static_cast<std::size_t>(threads), threads, [&](std::size_t chunk, std::size_t) {
+      if (chunk == 0) {
+        struct Done {  // set however the split ends, so that no thread waits for more parts
+          Handout& h;
+          ~Done() { h.done.store(true, std::memory_order_release); }
+        } done{handout};
         split(nodes_, quads_, 0, 0.5 * (lo + hi), half, 0, sum, &parts);
-      } else if (beside) {
+      } else if (chunk == 1 && beside) {
         beside();
       }
+      build_handed(handout);
     });
+    handout_ = nullptr;
+    if (parts > 0) place_parts(parts, pool, threads);
   } else {
     if (beside) beside();
     split(nodes_, quads_, 0, 0.5 * (lo + hi), half, 0, sum, nullptr);
   }
-  if (parts > 0) build_parts(parts, pool, threads);
   std::vector<int> stack{0};  // the cells: the largest nodes of at most kCellSize2 or kCellSize3 sheep, in tree order
   while (!stack.empty()) {
     const int id = stack.back();
@@ -321,13 +332,15 @@ void RepulsionTree::bounds(Node* node, const std::array<double, 6>& quad, double
 int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre, double half, int depth,
                          const Vec3& sum, std::size_t* parts) {
   if (parts != nullptr && depth == kPartDepth) {  // left to the threads, with the other subtrees at this depth
-    if (*parts == parts_.size()) parts_.emplace_back();
     Part& part = parts_[(*parts)++];
     part.node = id;
+    part.begin = nodes[static_cast<std::size_t>(id)].begin;
+    part.end = nodes[static_cast<std::size_t>(id)].end;
     part.centre = centre;
     part.half = half;
     part.depth = depth;
     part.sum = sum;
+    handout_->ready.store(*parts, std::memory_order_release);  // the threads may build it now
     return id;
   }
   quads.resize(nodes.size());
@@ -371,17 +384,31 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
   return id;
 }
 
-// Builds each part's subtree in its own nodes (part.nodes[0] is the part's node), on the threads, then places them
-// in nodes_ in part order (a part's node m > 0 at nodes_[offset + m]), also on the threads. Each subtree is built by
-// the same code whichever thread takes it, so the tree does not depend on the thread count.
-void RepulsionTree::build_parts(std::size_t parts, ThreadPool* pool, int threads) {
-  each_taken(pool, threads, parts, [&](std::size_t k) {
-    Part& part = parts_[k];
-    const Node& top = nodes_[static_cast<std::size_t>(part.node)];
-    part.nodes.assign(1, Node::over(top.begin, top.end));
-    part.quads.clear();
-    split(part.nodes, part.quads, 0, part.centre, part.half, part.depth, part.sum, nullptr);
-  });
+// Builds the parts handed out, each by the thread that takes it next (in part order), until the top split is done
+// and none is left; waits, polling, while the split has none ready. Each part's subtree is built in its own nodes
+// (part.nodes[0] is the part's node) by the same code whichever thread takes it.
+void RepulsionTree::build_handed(Handout& handout) {
+  for (int polls = 0;; ++polls) {
+    std::size_t k = handout.taken.load(std::memory_order_relaxed);
+    if (k < handout.ready.load(std::memory_order_acquire)) {
+      if (!handout.taken.compare_exchange_weak(k, k + 1, std::memory_order_relaxed)) continue;
+      Part& part = parts_[k];
+      part.nodes.assign(1, Node::over(part.begin, part.end));
+      part.quads.clear();
+      split(part.nodes, part.quads, 0, part.centre, part.half, part.depth, part.sum, nullptr);
+      continue;
+    }
+    if (handout.done.load(std::memory_order_acquire) && k >= handout.ready.load(std::memory_order_acquire)) return;
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+    if ((polls & 63) == 63) std::this_thread::yield();
+  }
+}
+
+// Places the built parts in nodes_ in part order (a part's node m > 0 at nodes_[offset + m]), on the threads. With
+// build_handed, the tree does not depend on the thread count.
+void RepulsionTree::place_parts(std::size_t parts, ThreadPool* pool, int threads) {
   std::size_t total = nodes_.size();
   for (std::size_t k = 0; k < parts; ++k) {
     parts_[k].offset = static_cast<int>(total) - 1;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <new>
@@ -169,6 +170,7 @@ class RepulsionTree {
   //! A subtree of the build left to the threads: nodes_[node], its box and its sheep's sum; built in nodes.
   struct Part {
     int node{0}, depth{0}, offset{0};  // offset: its node m > 0 is nodes_[offset + m]
+    int begin{0}, end{0};              // its range in order_
     Vec3 centre{Vec3::Zero()}, sum{Vec3::Zero()};
     double half{0.0};
     Nodes nodes;
@@ -176,7 +178,14 @@ class RepulsionTree {
   };
   int split(Nodes& nodes, Quads& quads, int node, const Vec3& centre, double half, int depth, const Vec3& sum,
             std::size_t* parts);
-  void build_parts(std::size_t parts, ThreadPool* pool, int threads);
+  //! The parts handed to the threads as the top split leaves them: how many are ready, taken, and whether it is done.
+  struct Handout {
+    std::atomic<std::size_t> ready{0}, taken{0};
+    std::atomic<bool> done{false};
+  };
+  void build_handed(Handout& handout);
+  void place_parts(std::size_t parts, ThreadPool* pool, int threads);
+  Handout* handout_{nullptr};
   template <int kDim>
   void finish(Node* node, std::array<double, 6>* quad, const Vec3& sum, const Vec3& centre, bool coded, int* counts);
   void bounds(Node* node, const std::array<double, 6>& quad, double b2, double sum, double dxx, double sxy) const;
