@@ -4,7 +4,6 @@
 #include <array>
 #include <atomic>
 #include <cmath>
-#include <thread>
 
 #include "control/internal/lanes.h"
 
@@ -13,7 +12,7 @@ namespace {
 constexpr int kLeafSize = 16;  // sheep per leaf: below this a node is summed pair by pair
 constexpr int kMaxDepth = 48;  // coincident sheep stop the subdivision here
 constexpr int kPartDepth = 2;  // the build's parts: the subtrees at this depth, built on the threads
-constexpr std::size_t kMaxParts = 64;  // 8^kPartDepth
+constexpr std::size_t kMaxParts = std::size_t{1} << (3 * kPartDepth);  // 8^kPartDepth (3-D)
 // Sheep per target cell (2-D, 3-D): the largest nodes of at most this many share a walk.
 constexpr double kCellSize2 = 256, kCellSize3 = 512;
 // tau_l / tau of the budgeted walk (docs/large-herds.md): a group may err by more than tau times its own 1/d^2 sum
@@ -193,25 +192,22 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   ys_.resize(order_.size());
   zs_.resize(order_.size());
   nodes_.push_back(Node::over(0, n));
-  std::size_t parts = 0;  // on threads, the subtrees at kPartDepth are built in parallel (the same tree)
   if (pool != nullptr && threads > 1) {  // the top split on this thread, `beside` on a worker, then the parts
     if (parts_.size() < kMaxParts) parts_.resize(kMaxParts);  // not grown while the threads read it
-    Handout handout;
-    handout_ = &handout;
+    Handout handout;  // the subtrees at kPartDepth, built in parallel (the same tree)
     parallel_for(*pool, static_cast<std::size_t>(threads), threads, [&](std::size_t chunk, std::size_t) {
       if (chunk == 0) {
         struct Done {  // set however the split ends, so that no thread waits for more parts
           Handout& h;
           ~Done() { h.done.store(true, std::memory_order_release); }
         } done{handout};
-        split(nodes_, quads_, 0, 0.5 * (lo + hi), half, 0, sum, &parts);
+        split(nodes_, quads_, 0, 0.5 * (lo + hi), half, 0, sum, &handout);
       } else if (chunk == 1 && beside) {
         beside();
       }
       build_handed(handout);
     });
-    handout_ = nullptr;
-    if (parts > 0) place_parts(parts, pool, threads);
+    if (handout.count > 0) place_parts(handout.count, pool, threads);
   } else {
     if (beside) beside();
     split(nodes_, quads_, 0, 0.5 * (lo + hi), half, 0, sum, nullptr);
@@ -326,13 +322,13 @@ void RepulsionTree::bounds(Node* node, const std::array<double, 6>& quad, double
 }
 
 // Splits node `id` of `nodes` (box centre, half-width; `sum`: its sheep's sum [m]) into its non-empty
-// quadrants/octants, stably, and recurses (with `parts`, nodes at depth kPartDepth are left as parts_ instead):
+// quadrants/octants, stably, and recurses (with `handout`, nodes at depth kPartDepth are left to it as parts_):
 // finish() with the sheep's codes and counts, then the scatter, which sums each child in its own order (so the
 // child's centroid is the one a pass over it would give).
 int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre, double half, int depth,
-                         const Vec3& sum, std::size_t* parts) {
-  if (parts != nullptr && depth == kPartDepth) {  // left to the threads, with the other subtrees at this depth
-    Part& part = parts_[(*parts)++];
+                         const Vec3& sum, Handout* handout) {
+  if (handout != nullptr && depth == kPartDepth) {  // left to the threads, with the other subtrees at this depth
+    Part& part = parts_[handout->count++];
     part.node = id;
     part.begin = nodes[static_cast<std::size_t>(id)].begin;
     part.end = nodes[static_cast<std::size_t>(id)].end;
@@ -340,7 +336,7 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
     part.half = half;
     part.depth = depth;
     part.sum = sum;
-    handout_->ready.store(*parts, std::memory_order_release);  // the threads may build it now
+    handout->ready.store(handout->count, std::memory_order_release);  // the threads may build it now
     return id;
   }
   quads.resize(nodes.size());
@@ -379,7 +375,7 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
     if (start[static_cast<std::size_t>(c + 1)] == start[static_cast<std::size_t>(c)]) continue;
     Vec3 mid = centre;
     for (int a = 0; a < dim_; ++a) mid[a] += ((c >> a) & 1 ? 0.5 : -0.5) * half;
-    split(nodes, quads, slot++, mid, 0.5 * half, depth + 1, sums[static_cast<std::size_t>(c)], parts);
+    split(nodes, quads, slot++, mid, 0.5 * half, depth + 1, sums[static_cast<std::size_t>(c)], handout);
   }
   return id;
 }
@@ -399,10 +395,7 @@ void RepulsionTree::build_handed(Handout& handout) {
       continue;
     }
     if (handout.done.load(std::memory_order_acquire) && k >= handout.ready.load(std::memory_order_acquire)) return;
-#if defined(__x86_64__) || defined(__i386__)
-    __builtin_ia32_pause();
-#endif
-    if ((polls & 63) == 63) std::this_thread::yield();
+    spin_pause(polls);
   }
 }
 

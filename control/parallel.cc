@@ -18,24 +18,27 @@ namespace herd::control {
 // parallel calls are shorter than this, and a pool left idle longer costs no CPU.
 constexpr auto kSpin = std::chrono::microseconds(200);
 
-// Polls ready() until it holds or kSpin has passed; whether it held. Between polls the core is told it spins (a
-// pause, no system call: a yield costs about a microsecond on a virtual machine); every 64th poll reads the clock
-// and yields, so that a thread waiting on a busy machine still lets the others run.
+void spin_pause(int k) {
+  if ((k & 63) == 63) {
+    std::this_thread::yield();
+  } else {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#else
+    std::this_thread::yield();
+#endif
+  }
+}
+
+// Polls ready() until it holds or kSpin has passed; whether it held. Between polls spin_pause; every 64th poll
+// also reads the clock.
 template <class Ready>
 bool spin_until(Ready ready) {
   const auto until = std::chrono::steady_clock::now() + kSpin;
   for (int k = 0;; ++k) {
     if (ready()) return true;
-    if ((k & 63) == 63) {
-      if (std::chrono::steady_clock::now() >= until) return false;
-      std::this_thread::yield();
-    } else {
-#if defined(__x86_64__) || defined(__i386__)
-      __builtin_ia32_pause();
-#else
-      std::this_thread::yield();
-#endif
-    }
+    if ((k & 63) == 63 && std::chrono::steady_clock::now() >= until) return false;
+    spin_pause(k);
   }
 }
 

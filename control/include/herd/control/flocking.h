@@ -176,16 +176,17 @@ class RepulsionTree {
     Nodes nodes;
     Quads quads;
   };
-  int split(Nodes& nodes, Quads& quads, int node, const Vec3& centre, double half, int depth, const Vec3& sum,
-            std::size_t* parts);
-  //! The parts handed to the threads as the top split leaves them: how many are ready, taken, and whether it is done.
+  //! The parts handed to the threads as the top split leaves them: how many it left (its thread's), how many are
+  //! ready and taken, and whether it is done.
   struct Handout {
+    std::size_t count{0};
     std::atomic<std::size_t> ready{0}, taken{0};
     std::atomic<bool> done{false};
   };
+  int split(Nodes& nodes, Quads& quads, int node, const Vec3& centre, double half, int depth, const Vec3& sum,
+            Handout* handout);
   void build_handed(Handout& handout);
   void place_parts(std::size_t parts, ThreadPool* pool, int threads);
-  Handout* handout_{nullptr};
   template <int kDim>
   void finish(Node* node, std::array<double, 6>* quad, const Vec3& sum, const Vec3& centre, bool coded, int* counts);
   void bounds(Node* node, const std::array<double, 6>& quad, double b2, double sum, double dxx, double sxy) const;

@@ -27,6 +27,10 @@ class ThreadPool {
   friend void parallel_for(ThreadPool&, std::size_t, int, const std::function<void(std::size_t, std::size_t)>&);
 };
 
+//! Between polls k = 0, 1, ... of a thread spinning on a flag: the core is told it spins (a pause, no system call:
+//! a yield costs about a microsecond on a virtual machine), and every 64th poll yields, so that a thread waiting on
+//! a busy machine still lets the others run.
+void spin_pause(int k);
 //! Threads for a herd of n: `requested` when > 0, else all cores for n >= kParallelHerd and 1 below.
 int resolve_threads(int requested, std::size_t n);
 //! Calls fn(begin, end) on `threads` contiguous chunks of [0, n) (chunk 0 on the calling thread) and waits.
