@@ -188,6 +188,7 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
   }
   const double half = 0.5 * (hi - lo).maxCoeff() * (1.0 + 1e-9) + 1e-12;
   codes_.resize(order_.size());
+  ranks_.resize(order_.size());
   xs_.resize(order_.size());  // written leaf by leaf, in tree order, by finish()
   ys_.resize(order_.size());
   zs_.resize(order_.size());
@@ -239,13 +240,15 @@ void RepulsionTree::warm() const {
 }
 
 // Count, centroid and radius b of a node from its sheep, whose sum is `sum` [m]; when `coded`, also each sheep's
-// quadrant/octant about `centre` (codes_) and the sheep in each (counts[c] += ...): the split's first pass; else (a
-// leaf) its sheep's positions in tree order (xs_, ys_, zs_). kDim is dim_ (the quadrupole: 3-D only).
+// quadrant/octant about `centre` (codes_), its place among that child's sheep (ranks_) and the sheep in each
+// (counts[c] += ...): the split's first pass; else (a leaf) its sheep's positions in tree order (xs_, ys_, zs_).
+// kDim is dim_ (the quadrupole: 3-D only).
 template <int kDim>
 void RepulsionTree::finish(Node* node, std::array<double, 6>* quad, const Vec3& sum, const Vec3& centre, bool coded,
                            int* counts) {
   node->count = node->end - node->begin;
   node->centroid = sum / node->count;
+  const Vec3 mean = node->centroid;  // in registers for the loop
   double b2 = 0.0, b2sum = 0.0, dxx = 0.0, sxy = 0.0;
   std::array<double, 6> Q{};  // in registers for the loop
   for (int k = node->begin; k < node->end; ++k) {
@@ -254,13 +257,13 @@ void RepulsionTree::finish(Node* node, std::array<double, 6>* quad, const Vec3& 
       int c = (s.x() >= centre.x() ? 1 : 0) | (s.y() >= centre.y() ? 2 : 0);
       if (kDim == 3) c |= s.z() >= centre.z() ? 4 : 0;
       codes_[static_cast<std::size_t>(k)] = static_cast<unsigned char>(c);
-      ++counts[c];
+      ranks_[static_cast<std::size_t>(k)] = counts[c]++;
     } else {  // a leaf: its sheep's positions in tree order (the leaves cover the tree once)
       xs_[static_cast<std::size_t>(k)] = s.x();
       ys_[static_cast<std::size_t>(k)] = s.y();
       zs_[static_cast<std::size_t>(k)] = s.z();
     }
-    const Vec3 u = s - node->centroid;
+    const Vec3 u = s - mean;
     const double u2 = u.squaredNorm();
     b2 = std::max(b2, u2);
     b2sum += u2;
@@ -323,8 +326,9 @@ void RepulsionTree::bounds(Node* node, const std::array<double, 6>& quad, double
 
 // Splits node `id` of `nodes` (box centre, half-width; `sum`: its sheep's sum [m]) into its non-empty
 // quadrants/octants, stably, and recurses (with `handout`, nodes at depth kPartDepth are left to it as parts_):
-// finish() with the sheep's codes and counts, then the scatter, which sums each child in its own order (so the
-// child's centroid is the one a pass over it would give).
+// finish() with the sheep's codes, ranks and counts, then the scatter (each sheep to its child's start plus its
+// rank: no store waits on the one before) and each child's sum in its own order (so the child's centroid is the one
+// a pass over it would give).
 int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre, double half, int depth,
                          const Vec3& sum, Handout* handout) {
   if (handout != nullptr && depth == kPartDepth) {  // left to the threads, with the other subtrees at this depth
@@ -352,14 +356,17 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
   if (leaf) return id;
   const int kids = 1 << dim_;
   for (int c = 0; c < kids; ++c) start[static_cast<std::size_t>(c + 1)] += start[static_cast<std::size_t>(c)];
-  std::array<int, 9> fill = start;
   std::array<Vec3, 8> sums;  // each child's sum, in its own order (the scatter keeps it) [m]
-  sums.fill(Vec3::Zero());
   for (int k = begin; k < end; ++k) {
     const auto c = static_cast<std::size_t>(codes_[static_cast<std::size_t>(k)]);
-    const int i = order_[static_cast<std::size_t>(k)];
-    scratch_[static_cast<std::size_t>(begin + fill[c]++)] = i;
-    sums[c] += (*sheep_)[static_cast<std::size_t>(i)];
+    const auto to = static_cast<std::size_t>(begin + start[c] + ranks_[static_cast<std::size_t>(k)]);  // no chain by c
+    scratch_[to] = order_[static_cast<std::size_t>(k)];
+  }
+  for (int c = 0; c < kids; ++c) {  // each child's sum in its order, in a register (not through memory by c)
+    Vec3 acc = Vec3::Zero();
+    for (int k = begin + start[static_cast<std::size_t>(c)]; k < begin + start[static_cast<std::size_t>(c + 1)]; ++k)
+      acc += (*sheep_)[static_cast<std::size_t>(scratch_[static_cast<std::size_t>(k)])];
+    sums[static_cast<std::size_t>(c)] = acc;
   }
   std::copy(scratch_.begin() + begin, scratch_.begin() + end, order_.begin() + begin);
   const int first = static_cast<int>(nodes.size());

@@ -209,6 +209,7 @@ class RepulsionTree {
   std::vector<int> order_, scratch_, cells_;  //!< cells_: the target cells, in tree order
   std::vector<Part> parts_;                   //!< the last build's parts (their storage kept for the next)
   std::vector<unsigned char> codes_;          //!< per tree position: the sheep's child in the node being split
+  std::vector<int> ranks_;                    //!< per tree position: the sheep's place among its child's
   std::vector<double> xs_, ys_, zs_;          //!< sheep positions in tree order [m]
   std::vector<Vec3> field_;                   //!< repulsion per sheep index [1/m^2]
   std::vector<double> bound_;                 //!< error bound per sheep index [1/m^2]
