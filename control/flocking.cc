@@ -4,6 +4,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 
 #include "control/internal/lanes.h"
 
@@ -111,19 +112,37 @@ namespace {
 // The set `simd` asks for when this CPU has it, else the widest it has (never kBest).
 Simd runnable(Simd simd) { return simd != Simd::kBest && simd_available(simd) ? simd : simd_best(); }
 
-// f(k) for every k < count, each thread of the pool taking the next k until none is left (no pool or one thread:
-// in order here). Each k is computed by the same code whichever thread takes it, so the values do not depend on the
-// thread count or the schedule. On threads, each thread first calls `first()` (a preparation that computes nothing).
+// Items [0, count) taken from both ends, in one word: the next from the front (low half), the end of those left
+// (high half). The caller takes from the front and worker 1 from the back, so each tends to take the items it took
+// the step before, whose data is still in its core's cache; more workers take from the front.
+std::uint64_t ends_of(std::size_t count) { return static_cast<std::uint64_t>(count) << 32; }
+
+// The next item below `limit` from the front or the back of *ends into k; false when none is left below it.
+bool take_end(std::atomic<std::uint64_t>* ends, bool back, std::size_t limit, std::size_t* k) {
+  std::uint64_t e = ends->load(std::memory_order_relaxed);
+  for (;;) {
+    const std::size_t lo = e & 0xffffffffu, hi = std::min<std::size_t>(e >> 32, limit);
+    if (lo >= hi) return false;
+    *k = back ? hi - 1 : lo;
+    const std::uint64_t next = back ? (static_cast<std::uint64_t>(*k) << 32) | lo : e + 1;
+    if (ends->compare_exchange_weak(e, next, std::memory_order_relaxed)) return true;
+  }
+}
+
+// f(k) for every k < count, each thread of the pool taking one k at a time from an end (take_end) until none is
+// left (no pool or one thread: in order here). Each k is computed by the same code whichever thread takes it, so the
+// values do not depend on the thread count or the schedule. On threads, each thread first calls `first()` (a
+// preparation that computes nothing).
 template <class F, class First>
 void each_taken(ThreadPool* pool, int threads, std::size_t count, F f, First first) {
   if (pool == nullptr || threads <= 1) {
     for (std::size_t k = 0; k < count; ++k) f(k);
     return;
   }
-  std::atomic<std::size_t> next{0};
-  parallel_for(*pool, static_cast<std::size_t>(threads), threads, [&](std::size_t, std::size_t) {
+  std::atomic<std::uint64_t> ends{ends_of(count)};
+  parallel_for(*pool, static_cast<std::size_t>(threads), threads, [&](std::size_t chunk, std::size_t) {
     first();
-    for (std::size_t k = next++; k < count; k = next++) f(k);
+    for (std::size_t k; take_end(&ends, chunk == 1, count, &k);) f(k);
   });
 }
 template <class F>
@@ -206,7 +225,7 @@ void RepulsionTree::build(const std::vector<Vec3>& sheep, int dim, double tolera
       } else if (chunk == 1 && beside) {
         beside();
       }
-      build_handed(handout);
+      build_handed(handout, chunk == 1);
     });
     if (handout.count > 0) place_parts(handout.count, pool, threads);
   } else {
@@ -387,21 +406,21 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
   return id;
 }
 
-// Builds the parts handed out, each by the thread that takes it next (in part order), until the top split is done
-// and none is left; waits, polling, while the split has none ready. Each part's subtree is built in its own nodes
+// Builds the parts handed out, one at a time from the front as the split leaves them, or from the back (`back`)
+// once it is done (take_end), until none is left; waits, polling, while there is none to take. Each part's subtree is built in its own nodes
 // (part.nodes[0] is the part's node) by the same code whichever thread takes it.
-void RepulsionTree::build_handed(Handout& handout) {
+void RepulsionTree::build_handed(Handout& handout, bool back) {
   for (int polls = 0;; ++polls) {
-    std::size_t k = handout.taken.load(std::memory_order_relaxed);
-    if (k < handout.ready.load(std::memory_order_acquire)) {
-      if (!handout.taken.compare_exchange_weak(k, k + 1, std::memory_order_relaxed)) continue;
+    const bool done = handout.done.load(std::memory_order_acquire);
+    std::size_t k;
+    if ((!back || done) && take_end(&handout.ends, back, handout.ready.load(std::memory_order_acquire), &k)) {
       Part& part = parts_[k];
       part.nodes.assign(1, Node::over(part.begin, part.end));
       part.quads.clear();
       split(part.nodes, part.quads, 0, part.centre, part.half, part.depth, part.sum, nullptr);
       continue;
     }
-    if (handout.done.load(std::memory_order_acquire) && k >= handout.ready.load(std::memory_order_acquire)) return;
+    if (done) return;
     spin_pause(polls);
   }
 }

@@ -177,15 +177,16 @@ class RepulsionTree {
     Quads quads;
   };
   //! The parts handed to the threads as the top split leaves them: how many it left (its thread's), how many are
-  //! ready and taken, and whether it is done.
+  //! ready, those taken from each end (take_end in flocking.cc) and whether it is done.
   struct Handout {
     std::size_t count{0};
-    std::atomic<std::size_t> ready{0}, taken{0};
+    std::atomic<std::size_t> ready{0};
+    std::atomic<std::uint64_t> ends{std::uint64_t{0xffffffffu} << 32};  // taken from the front and the back
     std::atomic<bool> done{false};
   };
   int split(Nodes& nodes, Quads& quads, int node, const Vec3& centre, double half, int depth, const Vec3& sum,
             Handout* handout);
-  void build_handed(Handout& handout);
+  void build_handed(Handout& handout, bool back);
   void place_parts(std::size_t parts, ThreadPool* pool, int threads);
   template <int kDim>
   void finish(Node* node, std::array<double, 6>* quad, const Vec3& sum, const Vec3& centre, bool coded, int* counts);
