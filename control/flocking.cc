@@ -539,7 +539,13 @@ void herder_repulsion(const std::vector<Vec3>& sheep, const int* index, std::siz
 void within_reach(const Vec3* s0, const Vec3* s1, std::size_t count, const std::vector<Vec3>& h0,
                   const std::vector<Vec3>& h1, double reach, char* out, Simd simd) {
   RepulsionTree::with_walk(runnable(simd),
-                           [&](auto walk) { decltype(walk)::reach(s0, s1, count, h0, h1, reach, out); });
+                           [&](auto walk) { decltype(walk)::template reach<false>(s0, s1, count, h0, h1, reach, out); });
+}
+
+void any_within_reach(const Vec3* s0, const Vec3* s1, std::size_t count, const std::vector<Vec3>& h0,
+                      const std::vector<Vec3>& h1, double reach, char* out, Simd simd) {
+  RepulsionTree::with_walk(runnable(simd),
+                           [&](auto walk) { decltype(walk)::template reach<true>(s0, s1, count, h0, h1, reach, out); });
 }
 
 // A cell with the loose tolerance: its shared walk, then, a batch of sheep at a time in the build's instruction set,

@@ -212,26 +212,30 @@ void count_contacts(const Model& model, const std::vector<Vec3>& herders0, const
     }
   }
   // Sheep by sheep, in chunks on the threads (a chunk writes only its sheep's flags; the counts are summed whole):
-  // the axis test in lanes (flocking::within_reach) for every pair, then the swept distance of the pairs it keeps.
+  // the axis test in lanes for every sheep against all herders (flocking::any_within_reach), then, for the few
+  // sheep it keeps, the test pair by pair (flocking::within_reach, the same answers) and the swept distance.
   const int threads = resolve_threads(model.sim.threads, n);
   std::vector<std::size_t>& counts = ws->contact_counts;
   counts.assign(chunk_count(n, threads), 0);
-  std::vector<char>& reach = ws->within_reach;  // per pair: 0 when the axis test keeps them apart
-  reach.resize(n * m);
+  std::vector<char>& reach = ws->within_reach;  // per sheep: 0 when the axis test keeps it apart from every herder
+  reach.resize(n);
   parallel_for(ws->pool, n, threads, [&](std::size_t begin, std::size_t end) {
-    flocking::within_reach(sheep0.data() + begin, st->sheep.data() + begin, end - begin, herders0, st->herders,
-                           rd + rs, reach.data() + begin * m);
+    flocking::any_within_reach(sheep0.data() + begin, st->sheep.data() + begin, end - begin, herders0, st->herders,
+                               rd + rs, reach.data() + begin);
+    std::vector<char> pairs(m);  // the kept sheep's pairs
     std::size_t count = 0;
     for (std::size_t i = begin; i < end; ++i) {
-      char any = 0;  // a pair of this sheep within reach or touching: most sheep have none
-      for (std::size_t a = 0; a < m; ++a) any |= reach[i * m + a] | st->sheep_touching[i * m + a];
-      if (any == 0) continue;
+      char* was = &st->sheep_touching[i * m];
+      if (reach[i] == 0) {  // no pair within reach: none touches (most sheep, most steps)
+        if (std::any_of(was, was + m, [](char w) { return w != 0; })) std::fill(was, was + m, char{0});
+        continue;
+      }
+      flocking::within_reach(sheep0.data() + i, st->sheep.data() + i, 1, herders0, st->herders, rd + rs, pairs.data());
       for (std::size_t a = 0; a < m; ++a) {
-        const bool touch = reach[i * m + a] != 0 &&
-                           swept_distance(herders0[a], st->herders[a], sheep0[i], st->sheep[i]) < rd + rs;
-        char& was = st->sheep_touching[i * m + a];
-        count += touch && !was;
-        was = touch;
+        const bool touch =
+            pairs[a] != 0 && swept_distance(herders0[a], st->herders[a], sheep0[i], st->sheep[i]) < rd + rs;
+        count += touch && !was[a];
+        was[a] = touch;
       }
     }
     counts[chunk_index(begin, n, threads)] = count;

@@ -181,7 +181,8 @@ struct RepulsionTree::Walk<Simd::HERD_WALK_SET> {
     }
   }
 
-  // within_reach (flocking.h): each lane does the scalar test's operations for its sheep.
+  // within_reach (flocking.h), or any_within_reach (kAny): each lane does the scalar test's operations for its sheep.
+  template <bool kAny>
   HERD_WALK_TARGET static void reach(const Vec3* s0, const Vec3* s1, std::size_t count, const std::vector<Vec3>& h0,
                                      const std::vector<Vec3>& h1, double reach, char* out) {
     using namespace lanes::HERD_WALK_NS;
@@ -198,6 +199,7 @@ struct RepulsionTree::Walk<Simd::HERD_WALK_SET> {
         }
       }
       const Lanes b0[3] = {load(p[0]), load(p[1]), load(p[2])}, b1[3] = {load(p[3]), load(p[4]), load(p[5])};
+      int kept = 0;  // bit l: some pair of lane l's sheep is kept
       for (std::size_t a = 0; a < m; ++a) {
         int apart = 0;  // bit l: lane l's sheep stays apart from herder a along some axis
         for (int j = 0; j < 3; ++j) {
@@ -205,8 +207,12 @@ struct RepulsionTree::Walk<Simd::HERD_WALK_SET> {
           const Lanes ad0 = max(d0, zero - d0), add = max(dd, zero - dd);  // |.|
           apart |= bits(gt(ad0, margin * (r + add)));
         }
-        for (std::size_t l = 0; l < valid; ++l) out[(first + l) * m + a] = ((apart >> l) & 1) == 0;
+        kept |= ~apart;
+        if (!kAny)
+          for (std::size_t l = 0; l < valid; ++l) out[(first + l) * m + a] = ((apart >> l) & 1) == 0;
       }
+      if (kAny)
+        for (std::size_t l = 0; l < valid; ++l) out[first + l] = (kept >> l) & 1;
     }
   }
 

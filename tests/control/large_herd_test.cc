@@ -529,6 +529,21 @@ TEST(LargeHerd, AxisTestOfTheContactsKeepsEveryPairWithinReachInEverySet) {
         flocking::within_reach(s0.data(), s1.data(), count, h0, h1, reach, out.data(), simd);
         ASSERT_TRUE(std::equal(out.begin(), out.end(), portable.begin())) << flocking::simd_name(simd) << " " << count;
       }
+    // Every herder at once: sheep k is kept exactly when its row of pairs has a kept pair, in every set.
+    int rows = 0;
+    for (Simd simd : {Simd::kPortable, Simd::kSse2, Simd::kAvx, Simd::kAvx512, Simd::kBest})
+      for (std::size_t count : {s0.size(), std::size_t{9}, std::size_t{1}}) {
+        std::vector<char> any(count + 1, 2);  // one past the count: not written
+        flocking::any_within_reach(s0.data(), s1.data(), count, h0, h1, reach, any.data(), simd);
+        for (std::size_t k = 0; k < count; ++k) {
+          const auto row = portable.begin() + static_cast<std::ptrdiff_t>(k * h0.size());
+          const char kept = std::any_of(row, row + static_cast<std::ptrdiff_t>(h0.size()), [](char r) { return r == 1; });
+          ASSERT_EQ(any[k], kept) << flocking::simd_name(simd) << " sheep " << k;
+          rows += kept;
+        }
+        EXPECT_EQ(any[count], 2) << flocking::simd_name(simd) << " " << count;
+      }
+    EXPECT_GT(rows, 0);
   }
 }
 

@@ -79,6 +79,10 @@ void herder_repulsion(const std::vector<Vec3>& sheep, const int* index, std::siz
 //! rounding), else 1. Each lane does the scalar test's operations, so every set gives the same answers.
 void within_reach(const Vec3* s0, const Vec3* s1, std::size_t count, const std::vector<Vec3>& h0,
                   const std::vector<Vec3>& h1, double reach, char* out, Simd simd = Simd::kBest);
+//! within_reach's answers of sheep k < count against every herder at once: out[k] = 1 when the test keeps some pair
+//! of sheep k (its row of within_reach has a 1), else 0.
+void any_within_reach(const Vec3* s0, const Vec3* s1, std::size_t count, const std::vector<Vec3>& h0,
+                      const std::vector<Vec3>& h1, double reach, char* out, Simd simd = Simd::kBest);
 
 //! Barnes-Hut tree over the sheep (quadtree in 2-D, octree in 3-D) with one shared walk per cell (the largest
 //! nodes of at most 256 sheep in 2-D, 512 in 3-D): groups far from the whole cell go into a second-order local
@@ -163,6 +167,8 @@ class RepulsionTree {
   static void with_walk(Simd simd, F f);
   friend void within_reach(const Vec3*, const Vec3*, std::size_t, const std::vector<Vec3>&, const std::vector<Vec3>&,
                            double, char*, Simd);
+  friend void any_within_reach(const Vec3*, const Vec3*, std::size_t, const std::vector<Vec3>&,
+                               const std::vector<Vec3>&, double, char*, Simd);
   friend void herder_repulsion(const std::vector<Vec3>&, const int*, std::size_t, const std::vector<Vec3>&, double,
                                double, Vec3*, Simd);
   using Nodes = std::vector<Node, Storage<Node>>;

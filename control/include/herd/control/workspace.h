@@ -24,7 +24,7 @@ struct Workspace {
   NeighbourIndex neighbours;          //!< Stroembom's neighbour index (herds of kStrombomIndexed+)
   std::vector<NeighbourScratch> queries;  //!< its query buffers, one per parallel_for chunk
   std::vector<std::size_t> contact_counts;  //!< herder-sheep contacts begun, one per parallel_for chunk
-  std::vector<char> within_reach;           //!< per sheep-herder pair: not kept apart by the axis test
+  std::vector<char> within_reach;           //!< per sheep: some herder not kept apart by the axis test
   ThreadPool pool;                    //!< the herd models' and the contact count's workers (sim.threads > 1)
 };
 
