@@ -113,7 +113,7 @@ namespace {
 Simd runnable(Simd simd) { return simd != Simd::kBest && simd_available(simd) ? simd : simd_best(); }
 
 // Items [0, count) taken from both ends, in one word: the next from the front (low half), the end of those left
-// (high half). The caller takes from the front and worker 1 from the back, so each tends to take the items it took
+// (high half; counts below 2^32). The caller takes from the front and worker 1 from the back, so each tends to take the items it took
 // the step before, whose data is still in its core's cache; more workers take from the front.
 std::uint64_t ends_of(std::size_t count) { return static_cast<std::uint64_t>(count) << 32; }
 
@@ -407,8 +407,8 @@ int RepulsionTree::split(Nodes& nodes, Quads& quads, int id, const Vec3& centre,
 }
 
 // Builds the parts handed out, one at a time from the front as the split leaves them, or from the back (`back`)
-// once it is done (take_end), until none is left; waits, polling, while there is none to take. Each part's subtree is built in its own nodes
-// (part.nodes[0] is the part's node) by the same code whichever thread takes it.
+// once it is done (take_end), until none is left; waits, polling, while there is none to take. Each part's subtree
+// is built in its own nodes (part.nodes[0] is the part's node) by the same code whichever thread takes it.
 void RepulsionTree::build_handed(Handout& handout, bool back) {
   for (int polls = 0;; ++polls) {
     const bool done = handout.done.load(std::memory_order_acquire);
@@ -538,14 +538,16 @@ void herder_repulsion(const std::vector<Vec3>& sheep, const int* index, std::siz
 
 void within_reach(const Vec3* s0, const Vec3* s1, std::size_t count, const std::vector<Vec3>& h0,
                   const std::vector<Vec3>& h1, double reach, char* out, Simd simd) {
-  RepulsionTree::with_walk(runnable(simd),
-                           [&](auto walk) { decltype(walk)::template reach<false>(s0, s1, count, h0, h1, reach, out); });
+  RepulsionTree::with_walk(runnable(simd), [&](auto walk) {
+    decltype(walk)::template reach<false>(s0, s1, count, h0, h1, reach, out);
+  });
 }
 
 void any_within_reach(const Vec3* s0, const Vec3* s1, std::size_t count, const std::vector<Vec3>& h0,
                       const std::vector<Vec3>& h1, double reach, char* out, Simd simd) {
-  RepulsionTree::with_walk(runnable(simd),
-                           [&](auto walk) { decltype(walk)::template reach<true>(s0, s1, count, h0, h1, reach, out); });
+  RepulsionTree::with_walk(runnable(simd), [&](auto walk) {
+    decltype(walk)::template reach<true>(s0, s1, count, h0, h1, reach, out);
+  });
 }
 
 // A cell with the loose tolerance: its shared walk, then, a batch of sheep at a time in the build's instruction set,

@@ -222,7 +222,7 @@ void count_contacts(const Model& model, const std::vector<Vec3>& herders0, const
   parallel_for(ws->pool, n, threads, [&](std::size_t begin, std::size_t end) {
     flocking::any_within_reach(sheep0.data() + begin, st->sheep.data() + begin, end - begin, herders0, st->herders,
                                rd + rs, reach.data() + begin);
-    std::vector<char> pairs(m);  // the kept sheep's pairs
+    std::vector<char> pairs;  // the kept sheep's pairs (sized at the first)
     std::size_t count = 0;
     for (std::size_t i = begin; i < end; ++i) {
       char* was = &st->sheep_touching[i * m];
@@ -230,6 +230,7 @@ void count_contacts(const Model& model, const std::vector<Vec3>& herders0, const
         if (std::any_of(was, was + m, [](char w) { return w != 0; })) std::fill(was, was + m, char{0});
         continue;
       }
+      pairs.resize(m);
       flocking::within_reach(sheep0.data() + i, st->sheep.data() + i, 1, herders0, st->herders, rd + rs, pairs.data());
       for (std::size_t a = 0; a < m; ++a) {
         const bool touch =

@@ -537,7 +537,8 @@ TEST(LargeHerd, AxisTestOfTheContactsKeepsEveryPairWithinReachInEverySet) {
         flocking::any_within_reach(s0.data(), s1.data(), count, h0, h1, reach, any.data(), simd);
         for (std::size_t k = 0; k < count; ++k) {
           const auto row = portable.begin() + static_cast<std::ptrdiff_t>(k * h0.size());
-          const char kept = std::any_of(row, row + static_cast<std::ptrdiff_t>(h0.size()), [](char r) { return r == 1; });
+          const char kept =
+              std::any_of(row, row + static_cast<std::ptrdiff_t>(h0.size()), [](char r) { return r == 1; });
           ASSERT_EQ(any[k], kept) << flocking::simd_name(simd) << " sheep " << k;
           rows += kept;
         }
