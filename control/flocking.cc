@@ -113,8 +113,8 @@ namespace {
 Simd runnable(Simd simd) { return simd != Simd::kBest && simd_available(simd) ? simd : simd_best(); }
 
 // Items [0, count) taken from both ends, in one word: the next from the front (low half), the end of those left
-// (high half; counts below 2^32). The caller takes from the front and worker 1 from the back, so each tends to take the items it took
-// the step before, whose data is still in its core's cache; more workers take from the front.
+// (high half; counts below 2^32). The caller takes from the front and worker 1 from the back, so each tends to take
+// the items it took the step before, whose data is still in its core's cache; more workers take from the front.
 std::uint64_t ends_of(std::size_t count) { return static_cast<std::uint64_t>(count) << 32; }
 
 // The next item below `limit` from the front or the back of *ends into k; false when none is left below it.

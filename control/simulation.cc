@@ -225,7 +225,7 @@ void count_contacts(const Model& model, const std::vector<Vec3>& herders0, const
     std::vector<char> pairs;  // the kept sheep's pairs (sized at the first)
     std::size_t count = 0;
     for (std::size_t i = begin; i < end; ++i) {
-      char* was = &st->sheep_touching[i * m];
+      char* was = st->sheep_touching.data() + i * m;  // this sheep's flags, one a herder
       if (reach[i] == 0) {  // no pair within reach: none touches (most sheep, most steps)
         if (std::any_of(was, was + m, [](char w) { return w != 0; })) std::fill(was, was + m, char{0});
         continue;
