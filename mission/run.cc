@@ -111,15 +111,18 @@ bool plan_route(const maps::World& world, const RunOptions& opt, Result* result,
       if (!(f >= ring && f < full)) continue;
       planning::PlanRequest req = herd_plan_request(sc, world.resolution());
       req.footprint_radius = f;
+      req.preferred_radius = full;  // bends moved out to where the bend allowance fits, passages crossed mid-way
       req.cancel = opt.cancel;
       planning::PlanResult retry = planning::plan(world, req);
       if (retry.status != planning::PlanStatus::kExact) continue;
       retry.planning_time += res.planning_time;
-      result->scenario.warnings.push_back(
-          "planner: the footprint with the bend allowance (" + std::to_string(full) + " m) has no route; planned for " +
-          std::to_string(f) + (f >= least ? " m: the route is safe to follow but the herd may stall at a tight bend"
-                                          : " m, below the tracking allowance (" + std::to_string(least) +
-                                                " m): no tracking guarantee"));
+      const std::string kept = f >= least ? ": the route is safe to follow but the herd may stall at a tight bend"
+                                          : ", below the tracking allowance (" + std::to_string(least) +
+                                                " m): no tracking guarantee";
+      result->scenario.warnings.push_back("planner: the footprint with the bend allowance (" + std::to_string(full) +
+                                          " m) has no route; planned for " + std::to_string(f) +
+                                          " m, moved out to keep up to " + std::to_string(full) +
+                                          " m where the space allows" + kept);
       res = std::move(retry);
       break;
     }

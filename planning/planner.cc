@@ -21,6 +21,8 @@ namespace herd::planning {
 
 namespace {
 
+constexpr std::size_t kMaxExact = 2000;  // FCL checks of one route's verification, at most
+
 std::string format(const char* fmt, ...) {
   char buf[512];
   va_list args;
@@ -262,11 +264,11 @@ class PlanCall {
 
   // Verifies a route and, when it is clear, makes it the result.
   bool accept(std::vector<Eigen::Vector3d> route, PlanStatus st) {
-    constexpr std::size_t kMaxExact = 2000;
     const auto t_verify = Clock::now();
     route = internal::dedupe(route, 1e-9);
     if (route.size() < 2) route = {start_, goal_};
-    const internal::RouteCheck check = internal::verify_route(world_, route, f_, verify_step_, band_, kMaxExact);
+    internal::RouteCheck check = internal::verify_route(world_, route, f_, verify_step_, band_, kMaxExact);
+    if (check.clear && request_.preferred_radius > f_) move_out(&route, &check);
     r_.timing.verify += seconds_since(t_verify);
     if (!check.clear) return false;
     r_.status = st;
@@ -274,6 +276,18 @@ class PlanCall {
     r_.length = polyline_length(route);
     r_.min_clearance = check.min_clearance;
     return true;
+  }
+
+  // A clear route moved out to keep request_.preferred_radius where the space allows (internal::widen), when the
+  // moved route verifies too; else it stands.
+  void move_out(std::vector<Eigen::Vector3d>* route, internal::RouteCheck* check) const {
+    const double step = world_.resolution() > 0.0 ? 0.5 * world_.resolution() : 0.02 * f_;  // [m]
+    std::vector<Eigen::Vector3d> wide =
+        internal::widen(world_, *route, request_.preferred_radius, std::max(4.0 * step, 0.1 * f_), step);
+    const internal::RouteCheck wide_check = internal::verify_route(world_, wide, f_, verify_step_, band_, kMaxExact);
+    if (!wide_check.clear) return;
+    *route = std::move(wide);
+    *check = wide_check;
   }
 
   // The bottleneck analysis, run at most once per call.

@@ -262,6 +262,7 @@ class ObstacleMonitor : public control::StepMonitor {
                  " m: holding the current route until it is back in its corridor";
     } else {
       planning::PlanRequest req = plan_request(sc_, mean, sc_.mission.goal, fp);
+      req.preferred_radius = scenario_footprint(sc_, world_.resolution());  // as the first route (mission/run.cc)
       req.params.seed = sc_.model.sim.seed + 1000003ULL * (report_.replans.size() + 1);
       const planning::PlanResult res = planning::plan(world_, req);
       e.status = planning::to_string(res.status);

@@ -68,4 +68,46 @@ std::vector<Eigen::Vector3d> dedupe(const std::vector<Eigen::Vector3d>& polyline
   return out;
 }
 
+namespace {
+// The clearance field's gradient at p by central differences of half-width h [1/1]; z kept 0 in 2-D.
+Eigen::Vector3d clearance_gradient(const maps::World& world, const Eigen::Vector3d& p, double h) {
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+  for (int a = 0; a < world.dimension(); ++a) {
+    Eigen::Vector3d e = Eigen::Vector3d::Zero();
+    e[a] = h;
+    g[a] = (world.clearance(p + e) - world.clearance(p - e)) / (2.0 * h);
+  }
+  return g;
+}
+
+// p walked up the clearance field in steps of `step` [m] until it keeps `preferred` [m] or no step gains (a ridge).
+Eigen::Vector3d climb(const maps::World& world, Eigen::Vector3d p, double preferred, double step) {
+  double c = world.clearance(p);
+  for (int it = 0; it < 4096 && c < preferred; ++it) {
+    const Eigen::Vector3d g = clearance_gradient(world, p, step);
+    if (!(g.norm() > 1e-9)) break;
+    const Eigen::Vector3d q = p + step * g.normalized();
+    const double cq = world.clearance(q);
+    if (!(cq > c)) break;
+    p = q;
+    c = cq;
+  }
+  return p;
+}
+}  // namespace
+
+std::vector<Eigen::Vector3d> widen(const maps::World& world, const std::vector<Eigen::Vector3d>& polyline,
+                                   double preferred, double spacing, double step) {
+  std::vector<Eigen::Vector3d> pts = emit_waypoints(polyline, spacing);
+  for (std::size_t i = 1; i + 1 < pts.size(); ++i) pts[i] = climb(world, pts[i], preferred, step);
+  std::vector<Eigen::Vector3d> out{pts.front()};  // each point kept goes on along the last segment and to the end
+  for (std::size_t i = 1; i + 1 < pts.size(); ++i) {
+    const Eigen::Vector3d d = pts[i] - out.back();
+    const bool back = out.size() >= 2 && d.dot(out.back() - out[out.size() - 2]) <= 0.0;
+    if (d.norm() >= 0.25 * spacing && !back && d.dot(pts.back() - out.back()) > 0.0) out.push_back(pts[i]);
+  }
+  out.push_back(pts.back());
+  return out;
+}
+
 }  // namespace herd::planning::internal

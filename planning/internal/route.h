@@ -29,6 +29,13 @@ RouteCheck verify_route(const maps::World& world, const std::vector<Eigen::Vecto
 //! The polyline's vertices plus equally spaced points on each segment so that no gap exceeds `spacing` [m].
 std::vector<Eigen::Vector3d> emit_waypoints(const std::vector<Eigen::Vector3d>& polyline, double spacing);
 
+//! The polyline resampled every `spacing` [m] with each inner point moved up the clearance field (steps of `step`
+//! [m] along its gradient) until it keeps `preferred` [m] or stands on a ridge (the middle of a passage), then the
+//! points that would turn the route back on itself dropped: bends move out to where the trailing herd centre can
+//! cut them, and narrow passages are crossed along their middle. The caller verifies the result.
+std::vector<Eigen::Vector3d> widen(const maps::World& world, const std::vector<Eigen::Vector3d>& polyline,
+                                   double preferred, double spacing, double step);
+
 //! Removes consecutive duplicates (closer than `eps` [m]).
 std::vector<Eigen::Vector3d> dedupe(const std::vector<Eigen::Vector3d>& polyline, double eps);
 

@@ -101,6 +101,49 @@ TEST(Tracking, AHerdThatMakesNoProgressEndsStalled) {
   EXPECT_EQ(r.failure.stage, mission::Stage::kSimulation);
 }
 
+TEST(Tracking, ARouteMovedOutOfTheBendsCrossesADoorTheHuggingRouteStalledAt) {
+  // A 24 m x 16 m office (0.05 m cells) split at y = 8 m by a wall with a 2.8 m door centred at x = 17 m. The
+  // footprint with the bend allowance (1.89 m) does not fit the door, so the route is planned for the largest that
+  // does (1.35 m). As the shortest route at that footprint it bent at the door's jamb, where the trailing herd centre
+  // cut below the corridor clearance, and the herd stalled there (main before the route was moved out). Moved out
+  // to keep the full footprint where the rooms allow, it crosses the door in its middle and the herd gets through.
+  maps::Grid g = maps::Grid::filled(2, 480, 320, 1, 0.05, Eigen::Vector3d::Zero(), maps::Cell::kFree);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const bool border = i < 4 || j < 4 || i >= g.nx - 4 || j >= g.ny - 4;
+      const bool wall = j >= 160 && j < 164 && (i < 312 || i >= 368);  // the door: x in [15.6, 18.4) m
+      if (border || wall) g.cells[g.index(i, j)] = maps::Cell::kOccupied;
+    }
+  const auto world = maps::make_grid_world(std::move(g));
+  json j = {{"dimension", 2},
+            {"goal", {{"position", {21.0, 4.0}}}},
+            {"herd", {{"positions", {{5.0, 12.0}}}}},
+            {"herders", {{"count", 4}, {"tracking_gain", 20.0}, {"body_radius", 0.1}, {"placement", "formation"}}},
+            {"controller", {{"gain", 0.1}, {"offset", 0.8}, {"radius", 0.8}}},
+            {"simulation", {{"seed", 1}}}};
+  const mission::Scenario sc = mission::parse_scenario(j, "door.json");  // with a map file: formation by default
+  mission::RunOptions opt;
+  opt.timing = false;
+  const mission::Result r = mission::run_mission(sc, world.get(), opt);
+  ASSERT_TRUE(r.simulation);
+  bool reduced = false;
+  for (const auto& w : r.scenario.warnings)
+    reduced = reduced || w.find("has no route; planned for") != std::string::npos;
+  EXPECT_TRUE(reduced) << "the door is meant to be too narrow for the bend allowance";
+  EXPECT_EQ(r.simulation->outcome.status, control::RunStatus::kReachedGoal) << r.simulation->outcome.reason;
+  EXPECT_EQ(r.simulation->collisions.herd_collisions + r.simulation->collisions.herder_collisions, 0);
+  const std::vector<Eigen::Vector3d>& route = r.plan.waypoints;
+  bool crossed = false;
+  for (std::size_t i = 1; i < route.size(); ++i) {
+    const Eigen::Vector3d a = route[i - 1], b = route[i];
+    if ((a.y() - 8.1) * (b.y() - 8.1) > 0.0 || a.y() == b.y()) continue;
+    const double x = a.x() + (8.1 - a.y()) / (b.y() - a.y()) * (b.x() - a.x());
+    EXPECT_NEAR(x, 17.0, 0.1) << "the route crosses the wall's middle line at x = " << x;
+    crossed = true;
+  }
+  EXPECT_TRUE(crossed);
+}
+
 TEST(Tracking, ReplansNearWallsKeepTheFootprint) {
   // A tolerance of 1 mm provokes replans wherever the noisy herd leaves its certified path, walls included.
   json j = json::parse(R"({"planner": {"corridor_tolerance": 0.001, "max_replans": 5}})");

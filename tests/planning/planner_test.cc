@@ -294,6 +294,60 @@ TEST(Plan, ThreeDimensionalWallWithAHole) {
   EXPECT_NEAR(*no.max_feasible_footprint, 1.2, 0.1);
 }
 
+// Where the route's segment between consecutive waypoints crosses the plane x = x0: the crossing point.
+V crossing(const std::vector<V>& route, double x0) {
+  for (std::size_t i = 1; i < route.size(); ++i) {
+    const V a = route[i - 1], b = route[i];
+    if ((a.x() - x0) * (b.x() - x0) <= 0.0 && a.x() != b.x()) return a + (x0 - a.x()) / (b.x() - a.x()) * (b - a);
+  }
+  return V::Constant(std::nan(""));
+}
+
+// Consecutive segments of a route never turn back (the carrot's arc length grows along it).
+void expect_no_turn_back(const std::vector<V>& route) {
+  for (std::size_t i = 2; i < route.size(); ++i)
+    EXPECT_GT((route[i] - route[i - 1]).dot(route[i - 1] - route[i - 2]), 0.0) << "at waypoint " << i - 1;
+}
+
+TEST(Plan, PreferredRadiusCrossesTheDoorInItsMiddleAndKeepsItInTheOpen) {
+  // Start and goal both above the 2 m door (y in [4, 6] at x = 10): the shortest route at f = 0.6 hugs the door's
+  // upper jambs (crossing at y = 6 - 0.6); moved out to keep 1.5 m where the room allows, it crosses on the door's
+  // middle line y = 5 (the ridge of the distance field, half-width 1 m) and keeps 1.5 m away from the door.
+  const AnalyticWorld w = door();
+  PlanRequest req = request(V(3, 8, 0), V(17, 8, 0), 0.6);
+  const PlanResult shortest = plan(w, req);
+  expect_valid_route(w, req, shortest);
+  EXPECT_GT(crossing(shortest.waypoints, 10.0).y(), 5.3);
+  req.preferred_radius = 1.5;
+  const PlanResult wide = plan(w, req);
+  expect_valid_route(w, req, wide);
+  expect_no_turn_back(wide.waypoints);
+  EXPECT_NEAR(crossing(wide.waypoints, 10.0).y(), 5.0, 0.05);
+  for (const V& p : wide.waypoints) {
+    if (std::abs(p.x() - 10.0) < 3.0) continue;  // by the door, the jambs are closer than 1.5 m
+    EXPECT_GE(w.clearance(p), 1.5 - 1e-6) << p.transpose();
+  }
+  EXPECT_GT(wide.length, shortest.length);
+  EXPECT_LT(wide.length, 1.2 * shortest.length);
+}
+
+TEST(Plan, PreferredRadiusCrossesTheHoleOfA3dWallOnItsAxis) {
+  AnalyticWorld w(3, V(0, 0, 0), V(12, 6, 6));
+  // Wall at x = 6 with a 2.4 m square hole centred at (y, z) = (3, 3): its axis is the distance field's ridge.
+  w.box(V(5.8, -1, -1), V(6.2, 1.8, 7)).box(V(5.8, 4.2, -1), V(6.2, 7, 7));
+  w.box(V(5.8, 1.8, -1), V(6.2, 4.2, 1.8)).box(V(5.8, 1.8, 4.2), V(6.2, 4.2, 7));
+  PlanRequest req = request(V(2, 1.8, 1.8), V(10, 1.8, 1.8), 0.8);
+  const PlanResult shortest = plan(w, req);
+  expect_valid_route(w, req, shortest);
+  const V off = crossing(shortest.waypoints, 6.0);
+  EXPECT_GT((off - V(6, 3, 3)).norm(), 0.3);
+  req.preferred_radius = 1.8;
+  const PlanResult wide = plan(w, req);
+  expect_valid_route(w, req, wide);
+  expect_no_turn_back(wide.waypoints);
+  EXPECT_LT((crossing(wide.waypoints, 6.0) - V(6, 3, 3)).norm(), 0.08);
+}
+
 TEST(Benchmark, WritesAnOmplLog) {
   const AnalyticWorld w = room();
   const PlanRequest req = request(V(1.5, 5, 0), V(18.5, 5, 0), 0.9);

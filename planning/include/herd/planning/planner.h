@@ -75,6 +75,9 @@ struct PlanRequest {
   Eigen::Vector3d start{Eigen::Vector3d::Zero()};  //!< herd centre at the start [m]
   Eigen::Vector3d goal{Eigen::Vector3d::Zero()};   //!< herd centre at the goal [m]
   double footprint_radius{1.3};                     //!< radius kept clear around the herd centre [m]
+  //! When larger than footprint_radius: the route found is moved out to keep this much where the space allows
+  //! (bends out into the open, narrow passages crossed along their middle), still keeping footprint_radius [m].
+  double preferred_radius{0.0};
   PlannerParams params;                             //!< how to plan
   //! When set and true, the planner stops (every OMPL solve polls it through its termination condition, the
   //! grid search every 256 cells) and plan() fails with reason "cancelled". Ctrl-C's flag in the command line.
