@@ -277,11 +277,16 @@ TEST(Plan, ClearanceWeightKeepsRoutesAwayFromObstacles) {
   EXPECT_GE(wide.min_clearance, shortest.min_clearance);
 }
 
-TEST(Plan, ThreeDimensionalWallWithAHole) {
+// A 12 x 6 x 6 m box with a wall at x = 6 with a 2.4 m square hole centred at (y, z) = (3, 3).
+AnalyticWorld wall_with_hole() {
   AnalyticWorld w(3, V(0, 0, 0), V(12, 6, 6));
-  // Wall at x = 6 with a 2.4 m square hole centred at (y, z) = (3, 3).
   w.box(V(5.8, -1, -1), V(6.2, 1.8, 7)).box(V(5.8, 4.2, -1), V(6.2, 7, 7));
   w.box(V(5.8, 1.8, -1), V(6.2, 4.2, 1.8)).box(V(5.8, 1.8, 4.2), V(6.2, 4.2, 7));
+  return w;
+}
+
+TEST(Plan, ThreeDimensionalWallWithAHole) {
+  const AnalyticWorld w = wall_with_hole();
   PlanRequest req = request(V(2, 1.5, 1.5), V(10, 4.5, 4.5), 0.8);
   const PlanResult r = plan(w, req);
   expect_valid_route(w, req, r);
@@ -332,10 +337,7 @@ TEST(Plan, PreferredRadiusCrossesTheDoorInItsMiddleAndKeepsItInTheOpen) {
 }
 
 TEST(Plan, PreferredRadiusCrossesTheHoleOfA3dWallOnItsAxis) {
-  AnalyticWorld w(3, V(0, 0, 0), V(12, 6, 6));
-  // Wall at x = 6 with a 2.4 m square hole centred at (y, z) = (3, 3): its axis is the distance field's ridge.
-  w.box(V(5.8, -1, -1), V(6.2, 1.8, 7)).box(V(5.8, 4.2, -1), V(6.2, 7, 7));
-  w.box(V(5.8, 1.8, -1), V(6.2, 4.2, 1.8)).box(V(5.8, 1.8, 4.2), V(6.2, 4.2, 7));
+  const AnalyticWorld w = wall_with_hole();  // the hole's axis is the distance field's ridge
   PlanRequest req = request(V(2, 1.8, 1.8), V(10, 1.8, 1.8), 0.8);
   const PlanResult shortest = plan(w, req);
   expect_valid_route(w, req, shortest);
