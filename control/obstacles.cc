@@ -2,16 +2,13 @@
 
 #include <algorithm>
 
+#include "herd/core/differences.h"
+
 namespace herd::control {
 
 Vec3 ObstacleField::gradient(const Vec3& p) const {
-  const double h = gradient_step();
-  Vec3 g = Vec3::Zero();
-  for (int k = 0; k < dimension(); ++k) {
-    Vec3 e = Vec3::Zero();
-    e[k] = h;
-    g[k] = clearance(p + e) - clearance(p - e);  // central difference (scale dropped: normalised below)
-  }
+  const auto field = [this](const Vec3& q) { return clearance(q); };
+  const Vec3 g = central_differences(field, dimension(), p, gradient_step());  // scale dropped: normalised below
   const double norm = g.norm();
   return norm > 0.0 ? Vec3(g / norm) : Vec3::Zero();
 }

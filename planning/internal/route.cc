@@ -1,6 +1,8 @@
 #include "planning/internal/route.h"
 #include "herd/planning/planner.h"
 
+#include "herd/core/differences.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -69,22 +71,12 @@ std::vector<Eigen::Vector3d> dedupe(const std::vector<Eigen::Vector3d>& polyline
 }
 
 namespace {
-// The clearance field's gradient at p by central differences of half-width h [1/1]; z kept 0 in 2-D.
-Eigen::Vector3d clearance_gradient(const maps::World& world, const Eigen::Vector3d& p, double h) {
-  Eigen::Vector3d g = Eigen::Vector3d::Zero();
-  for (int a = 0; a < world.dimension(); ++a) {
-    Eigen::Vector3d e = Eigen::Vector3d::Zero();
-    e[a] = h;
-    g[a] = (world.clearance(p + e) - world.clearance(p - e)) / (2.0 * h);
-  }
-  return g;
-}
-
 // p walked up the clearance field in steps of `step` [m] until it keeps `preferred` [m] or no step gains (a ridge).
 Eigen::Vector3d climb(const maps::World& world, Eigen::Vector3d p, double preferred, double step) {
+  const auto field = [&world](const Eigen::Vector3d& q) { return world.clearance(q); };
   double c = world.clearance(p);
   for (int it = 0; it < 4096 && c < preferred; ++it) {
-    const Eigen::Vector3d g = clearance_gradient(world, p, step);
+    const Eigen::Vector3d g = central_differences(field, world.dimension(), p, step) / (2.0 * step);  // [1/1]
     if (!(g.norm() > 1e-9)) break;
     const Eigen::Vector3d q = p + step * g.normalized();
     const double cq = world.clearance(q);
