@@ -3,15 +3,18 @@
 #include "herd/control/avoidance.h"
 #include "herd/control/corridor.h"
 #include "herd/control/flocking.h"
+#include "herd/control/formation.h"
 #include "herd/control/herd_model.h"
 #include "herd/control/strategy.h"
 #include "herd/control/vehicle.h"
 #include "herd/core/polyline.h"
 
 #include <algorithm>
-#include <cstdio>
-#include <string>
 #include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <sstream>
+#include <string>
 #include <limits>
 #include <utility>
 
@@ -560,6 +563,32 @@ bool at_goal(const Model& model, const Controller& controller, const Mission& mi
   return (tracked_point(model, controller, st, herd_mean(st.sheep)) - mission.goal).norm() <= tol;
 }
 
+double standstill_push(const Model& model, const Controller& controller, const State& st) {
+  if (model.controller.strategy != StrategyKind::kPointOffset || st.sheep.empty()) return 0.0;
+  ControlOutput still;
+  still.R = controller.rotation(st.control);
+  still.spread = controller.speed_map().spread(0.0);
+  std::vector<Vec3> slots;
+  controller.desired_positions(still, {herd_mean(st.sheep)}, &slots);
+  Vec3 sum = Vec3::Zero();
+  for (const Vec3& s : st.sheep) sum += repulsion_velocity(s, slots, model.herd.repulsion_gain, model.herd.min_distance);
+  return (sum / static_cast<double>(st.sheep.size())).norm();
+}
+
+std::string standstill_note(const Model& model, const Controller& controller, const Mission& mission,
+                            const State& st) {
+  if (st.target < mission.waypoints.size()) return "";  // not yet on the last leg
+  const double push = standstill_push(model, controller, st);
+  const double settle = model.controller.gain * model.sim.goal_tolerance;  // k x tolerance [m/s]
+  if (!(push > settle)) return "";
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(3) << "; standing still, the formation pushes this herd of " << st.sheep.size()
+     << " sheep at " << push << " m/s (eq. 2 over the sheep), more than k x goal.tolerance = " << settle
+     << " m/s: the offset point cannot settle on the goal (more herders or a larger controller.radius hold it, "
+        "docs/closed_loop.md)";
+  return os.str();
+}
+
 namespace {
 bool finite_state(const State& s) {
   for (const Vec3& v : s.sheep)
@@ -648,6 +677,7 @@ void Simulation::step_once() {
   if (options_.monitor) {
     const RunStatus verdict = options_.monitor->after_step(model_, &mission_, &st_, &reason_);
     if (verdict != RunStatus::kRunning) status_ = verdict;
+    if (verdict == RunStatus::kStalled) reason_ += standstill_note(model_, controller_, mission_, st_);
   }
   if (status_ == RunStatus::kRunning && at_goal && sp.stop_at_goal) status_ = RunStatus::kReachedGoal;
   if (status_ == RunStatus::kRunning && (herd_mean(st_.sheep) - mission_.goal).norm() > diverge_at_) {
@@ -675,7 +705,8 @@ Outcome Simulation::finish() {
   if (status_ == RunStatus::kRunning) {
     const bool held = control::at_goal(model_, controller_, mission_, st_);
     status_ = held ? RunStatus::kReachedGoal : RunStatus::kTimeout;
-    if (!held) reason_ = "the goal was not reached within " + seconds(sp.duration) + " s";
+    if (!held) reason_ = "the goal was not reached within " + seconds(sp.duration) + " s" +
+                         standstill_note(model_, controller_, mission_, st_);
   }
   if (sp.record_trajectory && (out_.trajectory.t.empty() || out_.trajectory.t.back() < st_.t)) sample();
   Outcome out = std::move(out_);

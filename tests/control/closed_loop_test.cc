@@ -1,11 +1,16 @@
 // Closed-loop runs of the paper's free-space figures with the ERRATA parameter set.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "herd/control/random.h"
 #include "herd/control/simulation.h"
 
 namespace herd::control {
 namespace {
+
+constexpr double kPi = 3.14159265358979323846;
 
 struct Start {
   std::vector<Vec3> sheep, dogs;
@@ -88,6 +93,90 @@ TEST(ClosedLoop, Fig8ThreeSheepConvergeOnlyWithTheFullBranch) {
   }
   // ERRATA row 12: the (0, 3 pi) branch cannot realise v* < 0 and stalls multi-sheep herds.
   EXPECT_GE(paper_stalls, 5);
+}
+
+// The 3-herder formation standing still (Delta = 4 pi/3: an equilateral triangle behind the heading, v = 0 in the
+// paper's point model) of radius r around the origin, heading +x.
+std::vector<Vec3> standstill_triangle(double r) {
+  std::vector<Vec3> d;
+  for (double a : {kPi / 3.0, kPi, 5.0 * kPi / 3.0}) d.push_back(r * Vec3(std::cos(a), std::sin(a), 0.0));
+  return d;
+}
+
+// Mean over the sheep of eq. 2 as minus the central-difference gradient of the potential sum_j G / |x - d_j| [m/s].
+Vec3 push_from_potential(const std::vector<Vec3>& sheep, const std::vector<Vec3>& d) {
+  auto phi = [&](const Vec3& x) {
+    double sum = 0.0;
+    for (const Vec3& dj : d) sum += 1.0 / (x - dj).norm();
+    return sum;
+  };
+  const double h = 1e-5;
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& s : sheep)
+    for (int k = 0; k < 2; ++k) {
+      Vec3 e = Vec3::Zero();
+      e[k] = h;
+      mean[k] -= (phi(s + e) - phi(s - e)) / (2.0 * h) / static_cast<double>(sheep.size());
+    }
+  return mean;
+}
+
+TEST(ClosedLoop, StandstillPushIsZeroOnOneSheepAndTheShapeTermOnAPair) {
+  const Model model = paper_model(2, 3, 0.675);
+  const Controller ctrl(model);
+  State st;  // heading 0
+  st.sheep = {Vec3::Zero()};
+  EXPECT_LT(standstill_push(model, ctrl, st), 1e-9);  // the point model stops there
+  double lo = 1e9, hi = 0.0;
+  for (int k = 0; k < 12; ++k) {
+    const double beta = kPi * k / 12.0;
+    const Vec3 u(std::cos(beta), std::sin(beta), 0.0);
+    for (double a : {0.01, 0.02, 0.128}) {
+      st.sheep = {a * u, -a * u};
+      const double push = standstill_push(model, ctrl, st);
+      const double expect = push_from_potential(st.sheep, standstill_triangle(0.675)).norm();
+      EXPECT_NEAR(push, expect, 1e-6 * expect + 1e-9) << "a " << a << ", beta " << beta;
+      if (a == 0.02) {
+        lo = std::min(lo, push);
+        hi = std::max(hi, push);
+        st.sheep = {0.01 * u, -0.01 * u};
+        EXPECT_NEAR(push / standstill_push(model, ctrl, st), 4.0, 0.02);  // second order in the herd's extent
+      }
+    }
+  }
+  EXPECT_LT(hi / lo, 1.01);  // the triangle's quadratic term: the same size whatever the pair's orientation
+  EXPECT_GT(lo, 0.005);
+}
+
+TEST(ClosedLoop, APairThreeHerdersCannotHoldStillMissesTheGoalAndSaysWhy) {
+  // Two sheep 0.256 m apart (near their natural spacing), 3 herders on a 0.675 m ring, goal 3 m ahead: one sheep
+  // reaches it, the pair is pushed about and never comes within the tolerance (generated offices, docs/closed_loop.md).
+  Model model = paper_model(2, 3, 0.675);
+  model.controller.offset = 0.87;
+  model.sim.duration = 300.0;
+  const Controller ctrl(model);
+  Mission mission;
+  mission.goal = Vec3(3.0, 0.0, 0.0);
+  std::vector<Vec3> dogs = standstill_triangle(0.675);
+  for (Vec3& d : dogs) d = -d;  // ahead of the herd: the first formation pushes it toward the goal
+  for (int n : {1, 2}) {
+    const std::vector<Vec3> sheep = n == 1 ? std::vector<Vec3>{Vec3::Zero()}
+                                           : std::vector<Vec3>{Vec3(0.0, 0.128, 0.0), Vec3(0.0, -0.128, 0.0)};
+    Simulation sim(model, ctrl, mission, initial_state(model, ctrl, mission, sheep, dogs));
+    sim.run();
+    const double push = standstill_push(model, ctrl, sim.state());
+    const Outcome out = sim.finish();
+    if (n == 1) {
+      EXPECT_EQ(out.status, RunStatus::kReachedGoal) << out.reason;
+      EXPECT_LT(push, 1e-9);
+      continue;
+    }
+    EXPECT_EQ(out.status, RunStatus::kTimeout);
+    EXPECT_GT(out.min_offset_distance, model.sim.goal_tolerance);  // never within the tolerance
+    EXPECT_GT(push, 10.0 * model.controller.gain * model.sim.goal_tolerance);
+    EXPECT_NE(out.reason.find("standing still, the formation pushes this herd of 2 sheep at"), std::string::npos)
+        << out.reason;
+  }
 }
 
 TEST(ClosedLoop, WaypointRunReachesItsLastWaypointInOrder) {
