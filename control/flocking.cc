@@ -57,7 +57,7 @@ double equilibrium_spacing(const HerdParams& hp) {
 }
 
 double cutoff(const HerdParams& hp) {
-  return hp.flock_cutoff >= 0.0 ? hp.flock_cutoff : equilibrium_spacing(hp) / std::sqrt(hp.flock_tolerance);
+  return hp.flock_cutoff >= 0.0 ? hp.flock_cutoff : equilibrium_spacing(hp);
 }
 
 Vec3 exact_repulsion(const std::vector<Vec3>& sheep, std::size_t i, double min_distance) {

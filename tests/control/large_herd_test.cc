@@ -273,6 +273,20 @@ TEST(LargeHerd, DenseTenThousandNeedsTheFarField) {
   EXPECT_GT((cut - exact).norm(), tau * flocking::repulsion_scale(herd, edge, kMinDistance));
 }
 
+TEST(LargeHerd, DefaultCutoffIsWhereTwoSheepBalanceWhateverTheTolerance) {
+  // r_c = s_eq: a pair's repulsion c_rep/r^2 equals the attraction's pull c_att r there (issue 26's twelfth step).
+  for (double tau : {0.01, 0.25, 1.0}) {
+    HerdParams hp;
+    hp.flock_tolerance = tau;
+    hp.flock_repulsion = 0.05;
+    hp.flock_attraction = 2.0;
+    const double r = flocking::cutoff(hp);
+    EXPECT_NEAR(hp.flock_repulsion / (r * r), hp.flock_attraction * r, 1e-12) << "tau " << tau;
+    hp.flock_cutoff = 0.7;  // given: used as it is
+    EXPECT_EQ(flocking::cutoff(hp), 0.7);
+  }
+}
+
 TEST(LargeHerd, TreeIsExactWhenTheCutoffCoversTheHerd) {
   for (int dim : {2, 3}) {
     const auto herd = random_herd(500, dim, 2.0, 0, 3);

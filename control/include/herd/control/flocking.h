@@ -40,7 +40,7 @@ double spatial_quadrupole_bound(const std::array<double, 6>& quadrupole);
 double opening_angle(double tolerance, double q, double rho = 3.0);
 //! s_eq = (c_rep / c_att)^(1/3): two sheep at s_eq balance c_rep/s^2 = c_att s [m] (1 m when c_att = 0).
 double equilibrium_spacing(const HerdParams& hp);
-//! r_c: herd.flocking.cutoff, or s_eq / sqrt(tau) when negative (every pair term above tau c_rep/s_eq^2) [m].
+//! r_c: herd.flocking.cutoff, or s_eq when negative (every pair term above c_rep/s_eq^2 = c_att s_eq exact) [m].
 double cutoff(const HerdParams& hp);
 
 //! Exact sum_k (s_i - s_k)/max(|s_i - s_k|, d_min)^3 over k != i [1/m^2] (the reference; times c_rep = m/s).

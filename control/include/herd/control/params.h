@@ -89,7 +89,7 @@ struct HerdParams {
   int flock_exact_below{500};
   //! tau: per sheep |fast - exact repulsion| <= tau sum_k c_rep/|s_i - s_k|^2 (rigorous bound, docs/large-herds.md)
   double flock_tolerance{0.25};
-  //! r_c: pairs closer than this are always summed exactly [m]; < 0 = derived, s_eq / sqrt(tau)
+  //! r_c: pairs closer than this are always summed exactly [m]; < 0 = derived, s_eq = (c_rep/c_att)^(1/3)
   double flock_cutoff{-1.0};
   NoiseParams motion_noise;      //!< K_n X added to s_dot (Section V-C) [m/s]
   double body_radius{0.0};       //!< radius of one sheep's body, for footprints and collisions [m]
