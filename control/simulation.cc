@@ -572,7 +572,8 @@ double standstill_push(const Model& model, const Controller& controller, const S
   controller.desired_positions(still, {herd_mean(st.sheep)}, &slots);
   Vec3 sum = Vec3::Zero();
   for (const Vec3& s : st.sheep) sum += repulsion_velocity(s, slots, model.herd.repulsion_gain, model.herd.min_distance);
-  return (sum / static_cast<double>(st.sheep.size())).norm();
+  const Vec3 point = controller.speed_map().speed(still.spread) * still.R.col(0);  // 0 unless it cannot stop [m/s]
+  return (sum / static_cast<double>(st.sheep.size()) - point).norm();
 }
 
 std::string standstill_note(const Model& model, const Controller& controller, const Mission& mission,

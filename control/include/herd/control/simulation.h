@@ -49,10 +49,10 @@ Vec3 tracked_point(const Model& model, const Controller& controller, const State
 //! True when the goal counts as reached under model.sim.success (after the last waypoint).
 bool at_goal(const Model& model, const Controller& controller, const Mission& mission, const State& state);
 
-//! |Mean over the sheep of eq. 2| from the point-offset formation standing still (the spread at which the paper's
-//! point model of the herd stops, v = 0) around the herd's mean with the state's heading [m/s]. 0 for one sheep;
-//! for several it is what keeps the herd moving where the point model stops (docs/closed_loop.md). 0 for other
-//! strategies.
+//! |Mean over the sheep of eq. 2 minus the point model's v b_x| for the point-offset formation standing still (the
+//! spread at which the paper's point model of the herd stops, v = 0, or its slowest) around the herd's mean with the
+//! state's heading [m/s]. 0 for one sheep; for several it is what keeps the herd moving where the point model stops
+//! (docs/closed_loop.md). 0 for other strategies.
 double standstill_push(const Model& model, const Controller& controller, const State& state);
 
 //! Why a run that did not settle on its goal may not have: "" or, when the standstill push exceeds
