@@ -678,7 +678,6 @@ void Simulation::step_once() {
   if (options_.monitor) {
     const RunStatus verdict = options_.monitor->after_step(model_, &mission_, &st_, &reason_);
     if (verdict != RunStatus::kRunning) status_ = verdict;
-    if (verdict == RunStatus::kStalled) reason_ += standstill_note(model_, controller_, mission_, st_);
   }
   if (status_ == RunStatus::kRunning && at_goal && sp.stop_at_goal) status_ = RunStatus::kReachedGoal;
   if (status_ == RunStatus::kRunning && (herd_mean(st_.sheep) - mission_.goal).norm() > diverge_at_) {
@@ -706,9 +705,10 @@ Outcome Simulation::finish() {
   if (status_ == RunStatus::kRunning) {
     const bool held = control::at_goal(model_, controller_, mission_, st_);
     status_ = held ? RunStatus::kReachedGoal : RunStatus::kTimeout;
-    if (!held) reason_ = "the goal was not reached within " + seconds(sp.duration) + " s" +
-                         standstill_note(model_, controller_, mission_, st_);
+    if (!held) reason_ = "the goal was not reached within " + seconds(sp.duration) + " s";
   }
+  if (status_ == RunStatus::kStalled || status_ == RunStatus::kTimeout)
+    reason_ += standstill_note(model_, controller_, mission_, st_);
   if (sp.record_trajectory && (out_.trajectory.t.empty() || out_.trajectory.t.back() < st_.t)) sample();
   Outcome out = std::move(out_);
   out.status = status_;
